@@ -1,0 +1,226 @@
+//! Diagnostics: what every stage reports, and the registry of stable codes.
+//!
+//! A [`Diagnostic`] carries byte spans into the `.plates` source it was
+//! reported against; conversion to lines and columns (for the terminal) or to
+//! editor positions (for the language server) happens in the drivers.
+
+use std::fmt;
+
+/// A half-open range of **byte offsets** into one source text.
+///
+/// Byte offsets are deliberately not line/column pairs: those depend on the
+/// encoding the consumer counts in (Unicode scalar values for the terminal,
+/// UTF-16 or UTF-8 code units for an editor) and are computed once, at the edge.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Span {
+    /// First byte of the range.
+    pub start: usize,
+    /// One past the last byte of the range.
+    pub end: usize,
+}
+
+impl Span {
+    /// A span from `start` to `end` (byte offsets, `start <= end`).
+    pub fn new(start: usize, end: usize) -> Self {
+        Span {
+            start,
+            end: end.max(start),
+        }
+    }
+
+    /// The smallest span covering both `self` and `other`.
+    pub fn to(self, other: Span) -> Span {
+        Span::new(self.start.min(other.start), self.end.max(other.end))
+    }
+
+    /// Length in bytes.
+    pub fn len(&self) -> usize {
+        self.end - self.start
+    }
+
+    /// Whether the span covers no byte.
+    pub fn is_empty(&self) -> bool {
+        self.start == self.end
+    }
+}
+
+/// How bad a problem is. Only errors make `check`/`build` fail.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Severity {
+    /// The model cannot be built.
+    Error,
+    /// The model builds, but something is probably not what was meant.
+    Warning,
+}
+
+impl Severity {
+    /// The lowercase word used in both output formats.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        }
+    }
+}
+
+/// A secondary location that explains the primary one.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Related {
+    /// Where, in the same source.
+    pub span: Span,
+    /// What is there.
+    pub message: String,
+}
+
+/// One problem found in a model, located in its source.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// Error or warning.
+    pub severity: Severity,
+    /// The stable code (`P` + four digits).
+    pub code: Code,
+    /// The headline: what is wrong.
+    pub message: String,
+    /// The offending token(s).
+    pub span: Span,
+    /// Text printed under the caret; may be empty.
+    pub label: String,
+    /// Other places that explain the problem.
+    pub related: Vec<Related>,
+    /// Hints and the way out ("help: …", "note: …" are not prefixed here).
+    pub notes: Vec<String>,
+}
+
+impl Diagnostic {
+    /// An error of `code` at `span`.
+    pub fn error(code: Code, span: Span, message: impl Into<String>) -> Self {
+        Diagnostic {
+            severity: Severity::Error,
+            code,
+            message: message.into(),
+            span,
+            label: String::new(),
+            related: Vec::new(),
+            notes: Vec::new(),
+        }
+    }
+
+    /// A warning of `code` at `span`.
+    pub fn warning(code: Code, span: Span, message: impl Into<String>) -> Self {
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(code, span, message)
+        }
+    }
+
+    /// Sets the text under the caret.
+    pub fn with_label(mut self, label: impl Into<String>) -> Self {
+        self.label = label.into();
+        self
+    }
+
+    /// Adds a related location.
+    pub fn with_related(mut self, span: Span, message: impl Into<String>) -> Self {
+        self.related.push(Related {
+            span,
+            message: message.into(),
+        });
+        self
+    }
+
+    /// Adds a note (a hint, the measured value, the way out).
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+
+    /// Whether this is an error.
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+}
+
+/// Sorts diagnostics by position, then code, so that output is deterministic.
+pub fn sort(diagnostics: &mut [Diagnostic]) {
+    diagnostics.sort_by(|a, b| {
+        (a.span.start, a.span.end, a.code, &a.message).cmp(&(
+            b.span.start,
+            b.span.end,
+            b.code,
+            &b.message,
+        ))
+    });
+}
+
+/// A stable diagnostic code. The registry below is the single source of
+/// truth; `docs/diagnostics.md` is checked against it by a test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Code(pub &'static str);
+
+impl fmt::Display for Code {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
+/// Declares the code constants and the registry in one place.
+macro_rules! codes {
+    ($($name:ident = $code:literal, $summary:literal, $fix:literal;)*) => {
+        $(
+            #[doc = $summary]
+            pub const $name: Code = Code($code);
+        )*
+        /// Every code: (code, what it means, how to fix it).
+        pub const REGISTRY: &[(Code, &str, &str)] = &[$(($name, $summary, $fix)),*];
+    };
+}
+
+/// The codes, by stage: P01xx syntax, P02xx names and values, P03xx
+/// assembly, P04xx geometry, P05xx contacts, P06xx joints, P09xx limits.
+pub mod code {
+    use super::Code;
+
+    codes! {
+        SYNTAX = "P0101", "the text does not follow the grammar at this point", "write what the message says is expected here; every statement ends with `;`";
+        UNTERMINATED_STRING = "P0102", "a string is not closed before the end of the line or file", "close the string with `\"`";
+        UNTERMINATED_COMMENT = "P0103", "a block comment `/* …` is never closed", "close the comment with `*/` (block comments do not nest)";
+        BAD_NUMBER = "P0104", "a number is malformed or out of the range of a 64-bit float", "write digits with an optional fraction and exponent, e.g. `12`, `-0.5`, `2.5e-2`";
+        BAD_UNIT = "P0105", "a number carries an unknown unit suffix", "use `mm`, `cm`, `m`, `deg` or `rad`, written right after the number";
+        KEYWORD_AS_NAME = "P0106", "a reserved keyword is used as a name", "pick another name; keywords such as `plate` or `module` are reserved";
+        BAD_ESCAPE = "P0107", "a string contains an escape other than `\\\"` or `\\\\`", "write the character itself, or escape only `\"` and `\\`";
+        TOO_MANY_ERRORS = "P0108", "the error limit was reached and later problems are not reported", "fix the errors shown first, then check again";
+        UNKNOWN_NAME = "P0201", "a name does not refer to any plate, module or import", "declare it, fix its spelling (see the suggestion), or import the file that defines it";
+        DUPLICATE_NAME = "P0202", "a name is declared twice", "rename one of the two declarations";
+        PLATE_TWICE_IN_SEQUENCE = "P0203", "a plate appears more than once in the sequence and its modules", "keep one occurrence: a plate is inserted exactly once";
+        MODULE_USED_TWICE = "P0204", "a named module is used more than once", "use each named module exactly once, or declare a second module";
+        MODULE_UNUSED = "P0205", "a named module is never used in the sequence", "add the module to the sequence (or to another module), or delete it";
+        PLATE_NOT_IN_SEQUENCE = "P0206", "a plate is missing from the explicit sequence", "add it to the sequence or a module; until then it has no assembly step";
+        UNITS_MISPLACED = "P0207", "`units` is given twice, or after a length was written", "write a single `units` statement at the top of the file";
+        UNKNOWN_TOLERANCE = "P0208", "`tolerance` has an unknown key", "use `distance`, `angle`, `area` or `planarity`";
+        UNKNOWN_JOINT = "P0209", "a joint name is not one of the five joints", "use `dowel`, `tenon`, `dovetail`, `finger` or `halflap`";
+        UNKNOWN_PARAMETER = "P0210", "an argument name is not a parameter of this form", "use one of the parameters the message lists";
+        WRONG_KIND = "P0211", "a value has the wrong kind or unit (a length where an angle is expected, …)", "write a value of the kind the message names, e.g. `30deg` for an angle";
+        OUT_OF_RANGE = "P0212", "a value is outside its allowed range or set", "use a value inside the range the message gives";
+        MISSING_ARGUMENT = "P0213", "a required argument is missing", "add the argument the message names";
+        DUPLICATE_ARGUMENT = "P0214", "an argument is given twice", "keep one of the two";
+        JOINT_TYPE_MISMATCH = "P0215", "a joint does not fit this contact type", "use the joint made for that contact type (see the language reference)";
+        UNKNOWN_CONTACT_TYPE = "P0216", "a name is not one of the five contact types", "use `face_to_face`, `side_to_face`, `edgewise`, `side_to_side` or `intersecting`";
+        DUPLICATE_STATEMENT = "P0217", "a statement that may appear once appears again", "merge the two statements into one";
+        DUPLICATE_CONTACT = "P0218", "the same pair of plates is given two `contact` statements, or a plate is paired with itself", "keep one statement per pair of distinct plates";
+        NO_SUCH_PLATE_IN_IMPORT = "P0219", "an import has no plate with this index or id", "use an index below the import's plate count or one of its ids";
+        EMPTY_LIST = "P0220", "a module or sequence is empty", "put at least one plate or module in it";
+        UNSUPPORTED_FORMAT = "P0221", "a geometry file has an extension platesd does not read", "use a `.xml`, `.obj` or `.json` file";
+        BAD_CONSTRAINT = "P0222", "an insertion constraint is malformed (zero axis, bad angle, unknown form)", "write `cone(AXIS, HALF_ANGLE)` or `direction(V)` with a non-zero vector";
+        MODULE_CYCLE = "P0223", "a module contains itself, directly or through other modules", "break the cycle: a module cannot be part of itself";
+        GEOMETRY_UNREADABLE = "P0401", "a geometry file is missing or cannot be read", "check the path: it is relative to the `.plates` file";
+        GEOMETRY_MALFORMED = "P0402", "a geometry file is not valid in its format (truncated, bad number, wrong structure)", "fix or re-export the file; the message gives the place in it";
+        FACE_NOT_PLANAR = "P0403", "a face of a plate is not planar within the tolerance", "flatten the face, or raise `tolerance(planarity: …)` if the deviation is acceptable";
+        FACES_NOT_PARALLEL = "P0404", "a plate has no two parallel largest faces (top and bottom)", "make the top and bottom faces parallel and larger than every side";
+        VERTEX_CORRESPONDENCE = "P0405", "a top vertex is not joined to exactly one bottom vertex (or loops differ in length)", "give top and bottom the same number of vertices, `top[i]` above `bottom[i]`";
+        NOT_CLOSED = "P0406", "a plate is not a closed, consistently oriented polyhedron", "close the solid: every edge must be shared by exactly two faces";
+        DEGENERATE_PLATE = "P0407", "a plate is degenerate (zero thickness, zero area, repeated or collinear vertices, self-intersecting outline)", "fix the outline so that it is a simple polygon with a positive thickness";
+        BAD_HOLE = "P0408", "a hole is not a simple loop inside the plate's outline", "put the hole strictly inside the outline, in the outline's plane";
+        EMPTY_GEOMETRY = "P0409", "a geometry file contains no plate", "check that the file is the one meant, and that it holds polyline pairs, objects or plates";
+        LIMIT_EXCEEDED = "P0901", "a size limit was exceeded (file size, plate count, vertex count)", "split the model, or simplify the geometry; the limits are listed in the language reference";
+    }
+}

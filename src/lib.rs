@@ -1,0 +1,6 @@
+//! platesd: timber plate structures from a `.plates` text file to a solved
+//! model and its fabrication artefacts, after Rogeau, Latteur & Weinand (2021).
+
+pub mod diagnostics;
+pub mod geometry;
+pub mod syntax;
