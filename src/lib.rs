@@ -4,3 +4,5 @@
 pub mod diagnostics;
 pub mod geometry;
 pub mod syntax;
+pub mod import;
+pub mod model;

@@ -1,0 +1,834 @@
+//! Lowering: syntax tree + geometry bytes → [`Model`] and diagnostics.
+
+use std::collections::BTreeMap;
+
+use crate::diagnostics::{Diagnostic, Span, code};
+use crate::import::{self, Format};
+use crate::model::joints::{ContactType, Joint, JointKind};
+use crate::model::names::{Symbol, suggest};
+use crate::model::params::{self, require};
+use crate::model::plate::{self, GeometryTolerance, Loops, PlateGeometry};
+use crate::model::refs::{Scope, Target};
+use crate::model::sequence::{self, NamedModuleDecl};
+use crate::model::settings::{self, Constraint, Machine, Robot, Tolerance};
+use crate::model::units::{LengthUnit, Units, list_names};
+use crate::model::{
+    ContactAction, ContactDecl, Import, JointDefault, Model, Plate, PlateId, PlateOrigin,
+};
+use crate::syntax::ast::{self, Args, Call, ContactSpec, JointSpec, PlateExpr, Statement, Value};
+
+/// The bytes of each geometry file, keyed by the path as written in the
+/// `import` statement; `Err` holds the reason it could not be read.
+pub type GeometryBytes = BTreeMap<String, Result<Vec<u8>, String>>;
+
+/// How many invalid plates of one import are reported one by one; the rest
+/// are summed up in a note, so that a broken file does not bury the others.
+const PLATE_ERRORS_PER_IMPORT: usize = 10;
+
+/// The geometry files a syntax tree imports: (path as written, its span).
+pub fn imports(file: &ast::File) -> Vec<(String, Span)> {
+    file.statements
+        .iter()
+        .filter_map(|s| match s {
+            Statement::Import { path, .. } => Some((path.value.clone(), path.span)),
+            _ => None,
+        })
+        .collect()
+}
+
+fn contains_number(v: &Value) -> bool {
+    match v {
+        Value::Number(_) => true,
+        Value::Tuple(items, _) | Value::List(items, _) => items.iter().any(contains_number),
+        Value::Call(c) => c.args.as_ref().is_some_and(args_contain_number),
+        Value::String(_) | Value::Ident(_) => false,
+    }
+}
+
+fn args_contain_number(a: &Args) -> bool {
+    a.positional.iter().any(contains_number) || a.named.iter().any(|n| contains_number(&n.value))
+}
+
+fn call_contains_number(c: &Call) -> bool {
+    c.args.as_ref().is_some_and(args_contain_number)
+}
+
+/// Whether a statement writes a length (for the "units first" rule).
+fn writes_number(s: &Statement) -> bool {
+    match s {
+        Statement::Tolerance { args, .. }
+        | Statement::Machine { args, .. }
+        | Statement::Robot { args, .. } => args_contain_number(args),
+        Statement::Plate {
+            value: PlateExpr::Call(c),
+            ..
+        } => call_contains_number(c),
+        Statement::Joints { entries, .. } => entries.iter().any(|e| call_contains_number(&e.joint)),
+        Statement::Contact { spec, .. } => match spec {
+            ContactSpec::None(_) => false,
+            ContactSpec::Joint { joint, insertion } => {
+                matches!(joint, JointSpec::Joint(c) if call_contains_number(c))
+                    || insertion.as_ref().is_some_and(call_contains_number)
+            }
+        },
+        _ => false,
+    }
+}
+
+struct Lowering<'a> {
+    units: Units,
+    diagnostics: Vec<Diagnostic>,
+    geometry: &'a GeometryBytes,
+}
+
+/// Lowers a parsed file. The model is always returned, as complete as the
+/// errors allow, so that an editor can still navigate it.
+pub fn lower(file: &ast::File, geometry: &GeometryBytes) -> (Model, Vec<Diagnostic>) {
+    let mut lw = Lowering {
+        units: Units {
+            length: LengthUnit::Mm,
+        },
+        diagnostics: Vec::new(),
+        geometry,
+    };
+    let statements = &file.statements;
+
+    // Units: at most once, before any length.
+    let mut units_seen: Option<Span> = None;
+    for (i, s) in statements.iter().enumerate() {
+        let Statement::Units { unit, span } = s else {
+            continue;
+        };
+        if let Some(first) = units_seen {
+            lw.diagnostics.push(
+                Diagnostic::error(code::UNITS_MISPLACED, *span, "`units` is given twice")
+                    .with_label("second `units`")
+                    .with_related(first, "first given here"),
+            );
+            continue;
+        }
+        units_seen = Some(*span);
+        match LengthUnit::from_name(&unit.name) {
+            Some(u) => lw.units.length = u,
+            None => lw.diagnostics.push(
+                Diagnostic::error(
+                    code::OUT_OF_RANGE,
+                    unit.span,
+                    format!("`{}` is not a length unit", unit.name),
+                )
+                .with_label("expected `mm`, `cm` or `m`"),
+            ),
+        }
+        if let Some(before) = statements[..i].iter().find(|s| writes_number(s)) {
+            lw.diagnostics.push(
+                Diagnostic::error(
+                    code::UNITS_MISPLACED,
+                    *span,
+                    "`units` comes after a statement that already wrote numbers",
+                )
+                .with_label("too late")
+                .with_related(before.span(), "numbers written here")
+                .with_note("move `units` to the top of the file"),
+            );
+        }
+    }
+
+    let tolerance = lw.tolerance(statements);
+    let geometry_tolerance = GeometryTolerance {
+        planarity: tolerance.planarity,
+        angle: tolerance.angle,
+    };
+
+    // Pass 1: imports and inline plates, in declaration order; the scope.
+    let mut scope = Scope::default();
+    let mut imports: Vec<Import> = Vec::new();
+    let mut plates: Vec<Plate> = Vec::new();
+    let mut named_modules: Vec<NamedModuleDecl<'_>> = Vec::new();
+    for s in statements {
+        match s {
+            Statement::Import {
+                path, name, args, ..
+            } => {
+                let index = imports.len();
+                if !lw.declare(&mut scope, name, Symbol::Import(index)) {
+                    // A duplicate name: the import is still loaded so that its
+                    // own errors show, but it cannot be referred to.
+                }
+                let broken = lw.import(path, name, args.as_ref(), &geometry_tolerance, &mut plates, &mut imports);
+                scope.broken_imports.push(broken);
+            }
+            Statement::Plate {
+                name,
+                value: PlateExpr::Call(call),
+                ..
+            } => {
+                let id = plates.len();
+                lw.declare(&mut scope, name, Symbol::Plate(id));
+                let geometry = lw.inline_plate(&name.name, call, &geometry_tolerance);
+                plates.push(Plate {
+                    name: name.name.clone(),
+                    origin: PlateOrigin::Inline,
+                    span: name.span,
+                    alias_span: None,
+                    geometry,
+                });
+            }
+            Statement::Module { name, items, .. } => {
+                let index = named_modules.len();
+                if lw.declare(&mut scope, name, Symbol::Module(index)) {
+                    named_modules.push(NamedModuleDecl {
+                        name: &name.name,
+                        name_span: name.span,
+                        items,
+                    });
+                }
+            }
+            _ => {}
+        }
+    }
+
+    // Pass 2: aliases (they may refer to imports declared after them).
+    let mut aliased: BTreeMap<PlateId, Span> = BTreeMap::new();
+    for s in statements {
+        let Statement::Plate {
+            name,
+            value: PlateExpr::Ref(r),
+            ..
+        } = s
+        else {
+            continue;
+        };
+        match scope.resolve(r, &imports, &plates, false, false) {
+            Ok(Target::Plates(ps)) if ps.len() == 1 => {
+                let p = ps[0];
+                if let Some(first) = aliased.get(&p) {
+                    lw.diagnostics.push(
+                        Diagnostic::error(
+                            code::DUPLICATE_NAME,
+                            name.span,
+                            format!("plate `{}` already has a name", plates[p].name),
+                        )
+                        .with_label("second name")
+                        .with_related(*first, "named here"),
+                    );
+                    continue;
+                }
+                if !matches!(plates[p].origin, PlateOrigin::Import { .. }) {
+                    lw.diagnostics.push(
+                        Diagnostic::error(
+                            code::DUPLICATE_NAME,
+                            r.span(),
+                            format!("`{}` is already a plate name", plates[p].name),
+                        )
+                        .with_label("an alias names an imported plate")
+                        .with_note("use the existing name instead of a second one"),
+                    );
+                    continue;
+                }
+                if lw.declare(&mut scope, name, Symbol::Plate(p)) {
+                    aliased.insert(p, name.span);
+                    plates[p].name = name.name.clone();
+                    plates[p].alias_span = Some(name.span);
+                }
+            }
+            Ok(_) => {}
+            Err(Some(d)) => lw.diagnostics.push(d),
+            Err(None) => {}
+        }
+    }
+
+    // The sequence and its modules.
+    let mut sequence_stmt = None;
+    for s in statements {
+        if let Statement::Sequence { items, span } = s {
+            match sequence_stmt {
+                None => sequence_stmt = Some((items, *span)),
+                Some((_, first)) => lw.diagnostics.push(
+                    Diagnostic::error(code::DUPLICATE_STATEMENT, *span, "`sequence` is given twice")
+                        .with_label("second sequence")
+                        .with_related(first, "first given here")
+                        .with_note("the model has one assembly sequence; merge the two"),
+                ),
+            }
+        }
+    }
+    let (sequence, seq_diags) = sequence::build(
+        &scope,
+        &imports,
+        &plates,
+        &named_modules,
+        sequence_stmt.map(|(items, _)| items),
+    );
+    lw.diagnostics.extend(seq_diags);
+
+    // Joints, contacts, machine, robot, output.
+    let joint_defaults = lw.joint_defaults(statements);
+    let contacts = lw.contacts(statements, &scope, &imports, &plates);
+    let machine = lw.once_any(statements, "machine", |s| match s {
+        Statement::Machine { name, args, span } => Some((name, args, *span)),
+        _ => None,
+    });
+    let machine = machine.map(|(name, args, _)| {
+        let c = params::check(args, settings::MACHINE, 0, "machine", &lw.units, &mut lw.diagnostics);
+        Machine::from_checked(name.name.clone(), &c)
+    });
+    let robot = lw.once_any(statements, "robot", |s| match s {
+        Statement::Robot { name, args, span } => Some((name, args, *span)),
+        _ => None,
+    });
+    let robot = robot.map(|(name, args, _)| {
+        let c = params::check(args, settings::ROBOT, 0, "robot", &lw.units, &mut lw.diagnostics);
+        Robot::from_checked(name.name.clone(), &c)
+    });
+    let output = lw
+        .once_any(statements, "output", |s| match s {
+            Statement::Output { path, span } => Some((path, (), *span)),
+            _ => None,
+        })
+        .and_then(|(path, _, _)| lw.output(path));
+    let _ = settings::DEFAULT_PLANARITY;
+
+    let model = Model {
+        units: lw.units.length,
+        tolerance,
+        imports,
+        plates,
+        sequence,
+        joint_defaults,
+        contacts,
+        machine,
+        robot,
+        output,
+    };
+    (model, lw.diagnostics)
+}
+
+impl Lowering<'_> {
+    /// Declares a top-level name; reports a duplicate and returns false.
+    fn declare(&mut self, scope: &mut Scope, name: &ast::Ident, symbol: Symbol) -> bool {
+        if let Some((other, first)) = scope.symbols.get(&name.name) {
+            self.diagnostics.push(
+                Diagnostic::error(
+                    code::DUPLICATE_NAME,
+                    name.span,
+                    format!("`{}` is declared twice", name.name),
+                )
+                .with_label(format!("this {} …", symbol.kind()))
+                .with_related(*first, format!("… has the name of this {}", other.kind()))
+                .with_note("every plate, module and import needs its own name"),
+            );
+            return false;
+        }
+        scope.symbols.insert(name.name.clone(), (symbol, name.span));
+        true
+    }
+
+    /// The first statement selected by `pick`; later ones are duplicates.
+    fn once_any<'s, T, U>(
+        &mut self,
+        statements: &'s [Statement],
+        what: &str,
+        pick: impl Fn(&'s Statement) -> Option<(T, U, Span)>,
+    ) -> Option<(T, U, Span)> {
+        let mut first: Option<(T, U, Span)> = None;
+        for s in statements {
+            if let Some(found) = pick(s) {
+                match &first {
+                    None => first = Some(found),
+                    Some((_, _, span)) => self.diagnostics.push(
+                        Diagnostic::error(
+                            code::DUPLICATE_STATEMENT,
+                            found.2,
+                            format!("`{what}` is given twice"),
+                        )
+                        .with_label(format!("second `{what}`"))
+                        .with_related(*span, "first given here"),
+                    ),
+                }
+            }
+        }
+        first
+    }
+
+    fn tolerance(&mut self, statements: &[Statement]) -> Tolerance {
+        let mut tol = Tolerance::default();
+        let picked = self.once_any(statements, "tolerance", |s| match s {
+            Statement::Tolerance { args, span } => Some((args, (), *span)),
+            _ => None,
+        });
+        let Some((args, _, _)) = picked else {
+            return tol;
+        };
+        let mut diags = Vec::new();
+        let c = params::check(args, settings::TOLERANCE, 0, "tolerance", &self.units, &mut diags);
+        for d in &mut diags {
+            if d.code == code::UNKNOWN_PARAMETER {
+                d.code = code::UNKNOWN_TOLERANCE;
+            }
+        }
+        self.diagnostics.extend(diags);
+        tol.distance = c.number_or("distance", tol.distance);
+        tol.angle = c.number_or("angle", tol.angle);
+        // `area` is in the square of the file unit (LANGUAGE.md).
+        if let Some(a) = c.number("area") {
+            tol.area = a * self.units.length.to_mm().powi(2);
+        }
+        tol.planarity = c.number_or("planarity", tol.planarity);
+        tol
+    }
+
+    /// Loads one import; returns whether it is broken (no plates to refer to).
+    fn import(
+        &mut self,
+        path: &ast::StringLit,
+        name: &ast::Ident,
+        args: Option<&Args>,
+        tol: &GeometryTolerance,
+        plates: &mut Vec<Plate>,
+        imports: &mut Vec<Import>,
+    ) -> bool {
+        let mut scale = self.units.length.to_mm();
+        if let Some(args) = args {
+            for a in &args.positional {
+                self.diagnostics.push(
+                    Diagnostic::error(code::UNKNOWN_PARAMETER, a.span(), "unexpected value without a name")
+                        .with_label("`import` takes `units: mm|cm|m`"),
+                );
+            }
+            for a in &args.named {
+                if a.key.name != "units" {
+                    let mut d = Diagnostic::error(
+                        code::UNKNOWN_PARAMETER,
+                        a.key.span,
+                        format!("`import` has no parameter `{}`", a.key.name),
+                    )
+                    .with_label("expected `units`");
+                    if suggest(&a.key.name, ["units"]).is_some() {
+                        d = d.with_note("did you mean `units`?");
+                    }
+                    self.diagnostics.push(d);
+                    continue;
+                }
+                match self.units.choice(&a.value, &["mm", "cm", "m"], "length unit") {
+                    Ok(u) => scale = LengthUnit::from_name(u).map_or(1.0, LengthUnit::to_mm),
+                    Err(d) => self.diagnostics.push(d),
+                }
+            }
+        }
+        let index = imports.len();
+        imports.push(Import {
+            name: name.name.clone(),
+            path: path.value.clone(),
+            name_span: name.span,
+            path_span: path.span,
+            plates: Vec::new(),
+        });
+        let Some(format) = Format::from_path(&path.value) else {
+            self.diagnostics.push(
+                Diagnostic::error(
+                    code::UNSUPPORTED_FORMAT,
+                    path.span,
+                    format!("platesd cannot read `{}`", path.value),
+                )
+                .with_label("unknown geometry format")
+                .with_note("use a `.xml` (polyline pairs), `.obj` or `.json` file"),
+            );
+            return true;
+        };
+        let bytes = match self.geometry.get(&path.value) {
+            Some(Ok(bytes)) => bytes,
+            Some(Err(reason)) => {
+                self.diagnostics.push(
+                    Diagnostic::error(
+                        code::GEOMETRY_UNREADABLE,
+                        path.span,
+                        format!("cannot read `{}`: {reason}", path.value),
+                    )
+                    .with_label("imported here")
+                    .with_note("the path is relative to the `.plates` file"),
+                );
+                return true;
+            }
+            None => {
+                self.diagnostics.push(
+                    Diagnostic::error(
+                        code::GEOMETRY_UNREADABLE,
+                        path.span,
+                        format!("`{}` was not loaded", path.value),
+                    )
+                    .with_label("imported here"),
+                );
+                return true;
+            }
+        };
+        let raw = match import::import(format, bytes, scale) {
+            Ok(raw) => raw,
+            Err(e) => {
+                let at = match (e.line, e.column) {
+                    (Some(l), Some(c)) => format!(" (line {l}, column {c})"),
+                    (Some(l), None) => format!(" (line {l})"),
+                    _ => String::new(),
+                };
+                self.diagnostics.push(
+                    Diagnostic::error(e.code, path.span, format!("`{}`: {}{at}", path.value, e.message))
+                        .with_label("imported here"),
+                );
+                return true;
+            }
+        };
+        let mut invalid = 0usize;
+        for (i, r) in raw.into_iter().enumerate() {
+            let plate_name = match &r.id {
+                Some(id) => format!("{}.{id}", name.name),
+                None => format!("{}.{i}", name.name),
+            };
+            let geometry = match r.loops.and_then(|l| PlateGeometry::new(&plate_name, l, tol)) {
+                Ok(g) => Some(g),
+                Err(e) => {
+                    invalid += 1;
+                    if invalid <= PLATE_ERRORS_PER_IMPORT {
+                        let mut d = Diagnostic::error(e.code, path.span, e.message)
+                            .with_label(format!("plate `{plate_name}` comes from here"));
+                        if let Some(line) = r.line {
+                            d = d.with_note(format!("the plate starts at line {line} of `{}`", path.value));
+                        }
+                        self.diagnostics.push(d);
+                    }
+                    None
+                }
+            };
+            let id = plates.len();
+            imports[index].plates.push(id);
+            plates.push(Plate {
+                name: plate_name,
+                origin: PlateOrigin::Import {
+                    import: index,
+                    index: i,
+                    id: r.id,
+                    line: r.line,
+                },
+                span: path.span,
+                alias_span: None,
+                geometry,
+            });
+        }
+        if invalid > PLATE_ERRORS_PER_IMPORT {
+            self.diagnostics.push(
+                Diagnostic::error(
+                    code::TOO_MANY_ERRORS,
+                    path.span,
+                    format!(
+                        "{} more invalid plates in `{}` are not shown",
+                        invalid - PLATE_ERRORS_PER_IMPORT,
+                        path.value
+                    ),
+                )
+                .with_label("imported here"),
+            );
+        }
+        false
+    }
+
+    fn inline_plate(&mut self, name: &str, call: &Call, tol: &GeometryTolerance) -> Option<PlateGeometry> {
+        let form = call.name.name.as_str();
+        let (schema, required): (&[params::Param], &[&str]) = match form {
+            "extrude" => (EXTRUDE, &["outline", "thickness"]),
+            "loft" => (LOFT, &["top", "bottom"]),
+            other => {
+                let mut d = Diagnostic::error(
+                    code::UNKNOWN_NAME,
+                    call.name.span,
+                    format!("`{other}` is not a way to make a plate"),
+                )
+                .with_label("expected `extrude(…)` or `loft(…)`, or the name of an imported plate");
+                if let Some(s) = suggest(other, ["extrude", "loft"]) {
+                    d = d.with_note(format!("did you mean `{s}`?"));
+                }
+                self.diagnostics.push(d);
+                return None;
+            }
+        };
+        let empty = Args::default();
+        let args = call.args.as_ref().unwrap_or(&empty);
+        let before = self.diagnostics.len();
+        let c = params::check(args, schema, 0, form, &self.units, &mut self.diagnostics);
+        if !require(&c, required, form, call.span, &mut self.diagnostics) || self.diagnostics.len() > before {
+            return None;
+        }
+        let loops: Result<Loops, _> = match form {
+            "extrude" => plate::extrude(
+                c.points("outline").unwrap_or_default(),
+                c.number_or("thickness", 0.0),
+                c.loops("holes").unwrap_or_default(),
+            ),
+            _ => Ok(plate::loft(
+                c.points("top").unwrap_or_default().to_vec(),
+                c.points("bottom").unwrap_or_default().to_vec(),
+            )),
+        };
+        match loops.and_then(|l| PlateGeometry::new(name, l, tol)) {
+            Ok(g) => Some(g),
+            Err(e) => {
+                self.diagnostics.push(
+                    Diagnostic::error(e.code, call.span, e.message)
+                        .with_label(format!("plate `{name}` is made here")),
+                );
+                None
+            }
+        }
+    }
+
+    /// A joint call checked against its schema.
+    fn joint(&mut self, call: &Call) -> Option<Joint> {
+        let Some(kind) = JointKind::from_name(&call.name.name) else {
+            let names: Vec<&str> = JointKind::ALL.iter().map(|j| j.as_str()).collect();
+            let mut d = Diagnostic::error(
+                code::UNKNOWN_JOINT,
+                call.name.span,
+                format!("there is no joint called `{}`", call.name.name),
+            )
+            .with_label(format!("expected {}", list_names(&names)));
+            if let Some(s) = suggest(&call.name.name, names.iter().copied()) {
+                d = d.with_note(format!("did you mean `{s}`?"));
+            }
+            self.diagnostics.push(d);
+            return None;
+        };
+        let empty = Args::default();
+        let args = call.args.as_ref().unwrap_or(&empty);
+        let c = params::check(args, kind.schema(), 0, kind.as_str(), &self.units, &mut self.diagnostics);
+        Some(Joint { kind, args: c })
+    }
+
+    fn joint_defaults(&mut self, statements: &[Statement]) -> BTreeMap<ContactType, JointDefault> {
+        let mut out: BTreeMap<ContactType, JointDefault> = BTreeMap::new();
+        for s in statements {
+            let Statement::Joints { entries, .. } = s else {
+                continue;
+            };
+            for e in entries {
+                let Some(t) = ContactType::from_name(&e.contact_type.name) else {
+                    let names: Vec<&str> = ContactType::ALL.iter().map(|t| t.as_str()).collect();
+                    let mut d = Diagnostic::error(
+                        code::UNKNOWN_CONTACT_TYPE,
+                        e.contact_type.span,
+                        format!("`{}` is not a contact type", e.contact_type.name),
+                    )
+                    .with_label(format!("expected {}", list_names(&names)));
+                    if let Some(s) = suggest(&e.contact_type.name, names.iter().copied()) {
+                        d = d.with_note(format!("did you mean `{s}`?"));
+                    }
+                    self.diagnostics.push(d);
+                    continue;
+                };
+                let Some(joint) = self.joint(&e.joint) else {
+                    continue;
+                };
+                if joint.kind.contact_type() != t {
+                    self.diagnostics.push(
+                        Diagnostic::error(
+                            code::JOINT_TYPE_MISMATCH,
+                            e.joint.name.span,
+                            format!("a `{}` joint cannot join a `{}` contact", joint.kind.as_str(), t.as_str()),
+                        )
+                        .with_label(format!("`{}` is made for `{}` contacts", joint.kind.as_str(), joint.kind.contact_type().as_str()))
+                        .with_note(format!("the joint for `{}` is `{}`", t.as_str(), t.default_joint().as_str())),
+                    );
+                    continue;
+                }
+                if let Some(first) = out.get(&t) {
+                    self.diagnostics.push(
+                        Diagnostic::error(
+                            code::DUPLICATE_STATEMENT,
+                            e.contact_type.span,
+                            format!("the default joint of `{}` is given twice", t.as_str()),
+                        )
+                        .with_label("second default")
+                        .with_related(first.span, "first given here"),
+                    );
+                    continue;
+                }
+                out.insert(t, JointDefault { joint, span: e.span });
+            }
+        }
+        out
+    }
+
+    fn constraint(&mut self, call: &Call) -> Option<Constraint> {
+        let form = call.name.name.as_str();
+        let empty = Args::default();
+        let args = call.args.as_ref().unwrap_or(&empty);
+        let before = self.diagnostics.len();
+        let (schema, positional, required): (&[params::Param], usize, &[&str]) = match form {
+            "cone" => (settings::CONE, 2, &["axis", "angle"]),
+            "direction" => (settings::DIRECTION, 1, &["vector"]),
+            other => {
+                let mut d = Diagnostic::error(
+                    code::BAD_CONSTRAINT,
+                    call.name.span,
+                    format!("`{other}` is not an insertion constraint"),
+                )
+                .with_label("expected `cone(AXIS, HALF_ANGLE)` or `direction(V)`");
+                if let Some(s) = suggest(other, ["cone", "direction"]) {
+                    d = d.with_note(format!("did you mean `{s}`?"));
+                }
+                self.diagnostics.push(d);
+                return None;
+            }
+        };
+        let c = params::check(args, schema, positional, form, &self.units, &mut self.diagnostics);
+        if !require(&c, required, form, call.span, &mut self.diagnostics) || self.diagnostics.len() > before {
+            return None;
+        }
+        let key = if form == "cone" { "axis" } else { "vector" };
+        let v = c.vector(key)?;
+        let norm = v.norm();
+        if !(norm > 1e-12) || !norm.is_finite() {
+            self.diagnostics.push(
+                Diagnostic::error(code::BAD_CONSTRAINT, c.span(key).unwrap_or(call.span), "the zero vector has no direction")
+                    .with_label("expected a non-zero vector"),
+            );
+            return None;
+        }
+        let unit = v / norm;
+        Some(match form {
+            "cone" => Constraint::Cone {
+                axis: unit,
+                half_angle: c.number_or("angle", 0.0),
+            },
+            _ => Constraint::Direction(unit),
+        })
+    }
+
+    fn contacts(
+        &mut self,
+        statements: &[Statement],
+        scope: &Scope,
+        imports: &[Import],
+        plates: &[Plate],
+    ) -> Vec<ContactDecl> {
+        let mut out = Vec::new();
+        let mut pairs: BTreeMap<(PlateId, PlateId), Span> = BTreeMap::new();
+        for s in statements {
+            let Statement::Contact { a, b, spec, span } = s else {
+                continue;
+            };
+            let resolve = |r: &ast::PlateRef, this: &mut Self| match scope.resolve(r, imports, plates, false, false) {
+                Ok(Target::Plates(ps)) if ps.len() == 1 => Some(ps[0]),
+                Ok(_) => None,
+                Err(Some(d)) => {
+                    this.diagnostics.push(d);
+                    None
+                }
+                Err(None) => None,
+            };
+            let pa = resolve(a, self);
+            let pb = resolve(b, self);
+            let action = match spec {
+                ContactSpec::None(_) => Some(ContactAction::Discard),
+                ContactSpec::Joint { joint, insertion } => {
+                    let j = match joint {
+                        JointSpec::Default(_) => Ok(None),
+                        JointSpec::Joint(call) => self.joint(call).map(Some).ok_or(()),
+                    };
+                    let ins = insertion.as_ref().map(|c| (self.constraint(c), c.span));
+                    match (j, ins) {
+                        (Ok(joint), None) => Some(ContactAction::Keep { joint, insertion: None }),
+                        (Ok(joint), Some((Some(c), sp))) => Some(ContactAction::Keep {
+                            joint,
+                            insertion: Some((c, sp)),
+                        }),
+                        _ => None,
+                    }
+                }
+            };
+            let (Some(pa), Some(pb)) = (pa, pb) else {
+                continue;
+            };
+            if pa == pb {
+                self.diagnostics.push(
+                    Diagnostic::error(
+                        code::DUPLICATE_CONTACT,
+                        a.span().to(b.span()),
+                        format!("a contact joins two plates, here `{}` twice", plates[pa].name),
+                    )
+                    .with_label("the same plate"),
+                );
+                continue;
+            }
+            let key = (pa.min(pb), pa.max(pb));
+            if let Some(first) = pairs.get(&key) {
+                self.diagnostics.push(
+                    Diagnostic::error(
+                        code::DUPLICATE_CONTACT,
+                        *span,
+                        format!(
+                            "the contact ({}, {}) is given twice",
+                            plates[key.0].name, plates[key.1].name
+                        ),
+                    )
+                    .with_label("second statement")
+                    .with_related(*first, "first given here")
+                    .with_note("merge them into one `contact` statement"),
+                );
+                continue;
+            }
+            pairs.insert(key, *span);
+            if let Some(action) = action {
+                out.push(ContactDecl {
+                    a: pa,
+                    b: pb,
+                    action,
+                    span: *span,
+                });
+            }
+        }
+        out
+    }
+
+    fn output(&mut self, path: &ast::StringLit) -> Option<String> {
+        let p = path.value.trim();
+        if p.is_empty() {
+            self.diagnostics.push(
+                Diagnostic::error(code::OUT_OF_RANGE, path.span, "the output directory is empty")
+                    .with_label("expected a directory, e.g. `\"build\"`"),
+            );
+            return None;
+        }
+        Some(p.to_string())
+    }
+}
+
+const fn geo(name: &'static str, kind: crate::model::units::Kind, meaning: &'static str) -> params::Param {
+    params::Param {
+        name,
+        kind,
+        range: params::Range::Any,
+        default: None,
+        default_text: "required",
+        symbol: "",
+        meaning,
+    }
+}
+
+const EXTRUDE: &[params::Param] = &[
+    geo("outline", crate::model::units::Kind::Points, "the bottom face's outline, a planar loop"),
+    params::Param {
+        name: "thickness",
+        kind: crate::model::units::Kind::Length,
+        range: params::Range::Positive,
+        default: None,
+        default_text: "required",
+        symbol: "",
+        meaning: "distance from the bottom face to the top face, along the outline's right-hand normal",
+    },
+    params::Param {
+        default_text: "[]",
+        ..geo("holes", crate::model::units::Kind::Loops, "through holes, each a planar loop in the outline's plane")
+    },
+];
+
+const LOFT: &[params::Param] = &[
+    geo("top", crate::model::units::Kind::Points, "the top face's outline"),
+    geo("bottom", crate::model::units::Kind::Points, "the bottom face's outline; `top[i]` joins `bottom[i]`"),
+];

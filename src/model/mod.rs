@@ -1,0 +1,152 @@
+//! The semantic model (paper section 2.1): a [`Model`] holds every plate with
+//! its computed attributes, the assembly [`Sequence`] of modules, the
+//! tolerances, the joint choices and the machine and robot settings.
+//!
+//! [`lower`] builds it from a syntax tree and the bytes of the geometry files
+//! the tree imports: names resolved, units converted to millimetres and
+//! radians, every value checked. It does no I/O; the driver reads the files
+//! that [`imports`] lists and hands their bytes in.
+
+pub mod joints;
+mod lower;
+pub mod names;
+pub mod params;
+pub mod plate;
+mod refs;
+pub mod sequence;
+pub mod settings;
+pub mod units;
+
+use std::collections::BTreeMap;
+
+use crate::diagnostics::Span;
+pub use joints::{ContactType, Joint, JointKind};
+pub use lower::{GeometryBytes, imports, lower};
+pub use plate::PlateGeometry;
+pub use sequence::{Element, ElementKind, Module, Sequence};
+pub use settings::{Constraint, Machine, Robot, Tolerance};
+pub use units::LengthUnit;
+
+/// Index of a plate in [`Model::plates`].
+pub type PlateId = usize;
+
+/// Where a plate's geometry comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlateOrigin {
+    /// `plate NAME = extrude(…)` / `loft(…)`.
+    Inline,
+    /// A plate of an import: its index in the file and its id, if named.
+    Import {
+        /// Index into [`Model::imports`].
+        import: usize,
+        /// 0-based index in the file.
+        index: usize,
+        /// The id the file gives it (OBJ object, JSON `name`).
+        id: Option<String>,
+        /// 1-based line in the geometry file, where known.
+        line: Option<u32>,
+    },
+}
+
+/// One plate of the model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plate {
+    /// How the file refers to it (INTERFACE.md, model.json `name`).
+    pub name: String,
+    /// Where its geometry comes from.
+    pub origin: PlateOrigin,
+    /// The declaration: the `plate` statement's name, or the `import` path.
+    pub span: Span,
+    /// An alias statement that renamed it (`plate lid = box.5;`), if any.
+    pub alias_span: Option<Span>,
+    /// The validated geometry; `None` when it broke a rule (an error says which).
+    pub geometry: Option<PlateGeometry>,
+}
+
+/// One `import` statement.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Import {
+    /// The name plates are referred to by.
+    pub name: String,
+    /// The path as written, relative to the `.plates` file.
+    pub path: String,
+    /// The name's span.
+    pub name_span: Span,
+    /// The path literal's span: geometry errors point here.
+    pub path_span: Span,
+    /// The plates it brought in, in file order (indices into [`Model::plates`]).
+    pub plates: Vec<PlateId>,
+}
+
+/// A `TYPE: JOINT;` entry of the `joints` block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointDefault {
+    /// The joint.
+    pub joint: Joint,
+    /// The entry.
+    pub span: Span,
+}
+
+/// What a `contact(A, B): …;` statement asks for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ContactAction {
+    /// `none`: no joint, no insertion constraint.
+    Discard,
+    /// A joint (`None`: the type's default) and optionally a constraint.
+    Keep {
+        /// The joint, or `None` for `default`.
+        joint: Option<Joint>,
+        /// The replacement insertion constraint and its span.
+        insertion: Option<(Constraint, Span)>,
+    },
+}
+
+/// One `contact` statement, resolved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactDecl {
+    /// The first plate as written.
+    pub a: PlateId,
+    /// The second plate as written.
+    pub b: PlateId,
+    /// What to do.
+    pub action: ContactAction,
+    /// The statement.
+    pub span: Span,
+}
+
+/// The lowered model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    /// The unit of bare lengths in the file (everything inside is mm).
+    pub units: LengthUnit,
+    /// Contact detection and validation tolerances.
+    pub tolerance: Tolerance,
+    /// The imports, in statement order.
+    pub imports: Vec<Import>,
+    /// Every plate, in declaration/file order.
+    pub plates: Vec<Plate>,
+    /// The assembly sequence: modules and their elements.
+    pub sequence: Sequence,
+    /// Default joint per contact type, from `joints { … }`.
+    pub joint_defaults: BTreeMap<ContactType, JointDefault>,
+    /// The `contact` statements.
+    pub contacts: Vec<ContactDecl>,
+    /// The CNC machine, if declared.
+    pub machine: Option<Machine>,
+    /// The robot, if declared.
+    pub robot: Option<Robot>,
+    /// The output directory as written, relative to the source.
+    pub output: Option<String>,
+}
+
+impl Model {
+    /// The plate called `name`, if any.
+    pub fn plate_by_name(&self, name: &str) -> Option<PlateId> {
+        self.plates.iter().position(|p| p.name == name)
+    }
+
+    /// Whether every plate has a valid geometry.
+    pub fn geometry_complete(&self) -> bool {
+        self.plates.iter().all(|p| p.geometry.is_some())
+    }
+}
