@@ -6,3 +6,8 @@ pub mod geometry;
 pub mod syntax;
 pub mod import;
 pub mod model;
+pub mod line_index;
+pub mod solve;
+pub mod output;
+pub mod render;
+pub mod driver;

@@ -1,1 +1,181 @@
-fn main() {}
+//! The `platesd` command line: argument parsing and exit codes only.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use platesd::driver;
+use platesd::line_index::LineIndex;
+use platesd::output::WriteOutcome;
+use platesd::render::{self, MessageFormat};
+use platesd::solve::Timings;
+
+/// Exit code: no error (warnings allowed).
+const EXIT_OK: u8 = 0;
+/// Exit code: the model has errors.
+const EXIT_MODEL_ERRORS: u8 = 1;
+/// Exit code: usage or I/O failure of platesd itself.
+const EXIT_FAILURE: u8 = 2;
+
+#[derive(Parser)]
+#[command(
+    name = "platesd",
+    version,
+    about = "Timber plate structures from a `.plates` file: check it, build its artefacts",
+    disable_help_subcommand = false
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Parse and solve, print diagnostics, write nothing.
+    Check(SolveArgs),
+    /// Parse, solve and write every artefact the model allows.
+    Build {
+        #[command(flatten)]
+        args: SolveArgs,
+        /// Output directory (overrides the file's `output`).
+        #[arg(long, value_name = "DIR")]
+        output: Option<PathBuf>,
+    },
+}
+
+#[derive(Args)]
+struct SolveArgs {
+    /// The `.plates` files.
+    #[arg(required = true, value_name = "FILE")]
+    files: Vec<PathBuf>,
+    /// How diagnostics are printed.
+    #[arg(long, value_enum, default_value_t = Format::Human)]
+    message_format: Format,
+    /// Print errors only: no warnings, no summary.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Print the time of each stage to stderr (`timing: <stage> <ms> ms`).
+    #[arg(long)]
+    timings: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Format {
+    Human,
+    Json,
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { EXIT_FAILURE } else { EXIT_OK });
+        }
+    };
+    let code = match cli.command {
+        Command::Check(args) => run(&args, None, false),
+        Command::Build { args, output } => run(&args, output, true),
+    };
+    ExitCode::from(code)
+}
+
+fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
+    let format = match args.message_format {
+        Format::Human => MessageFormat::Human,
+        Format::Json => MessageFormat::Json,
+    };
+    let mut exit = EXIT_OK;
+    let stdout = std::io::stdout();
+    let stderr = std::io::stderr();
+    for path in &args.files {
+        let mut timings = Timings::default();
+        let source = match timings.time("read", || driver::read_source(path)) {
+            Ok(s) => s,
+            Err(message) => {
+                let _ = writeln!(stderr.lock(), "error: {message}");
+                exit = exit.max(EXIT_FAILURE);
+                continue;
+            }
+        };
+        let solution = driver::load_and_solve(&source, &mut timings);
+        let index = LineIndex::new(&source.text);
+        let (mut errors, mut warnings) = (0usize, 0usize);
+        for d in &solution.diagnostics {
+            if d.is_error() {
+                errors += 1;
+            } else {
+                warnings += 1;
+                if args.quiet {
+                    continue;
+                }
+            }
+            match format {
+                MessageFormat::Human => {
+                    let _ = write!(stderr.lock(), "{}", render::human(d, &source.display, &source.text));
+                }
+                MessageFormat::Json => {
+                    let _ = writeln!(
+                        stdout.lock(),
+                        "{}",
+                        render::json(d, &source.display, &source.text, &index)
+                    );
+                }
+            }
+        }
+        let mut summary = format!(
+            "{} `{}`: {} plates, {} {}, {} {}",
+            if build { "built" } else { "checked" },
+            source.display,
+            solution.model.plates.len(),
+            errors,
+            if errors == 1 { "error" } else { "errors" },
+            warnings,
+            if warnings == 1 { "warning" } else { "warnings" },
+        );
+        if errors > 0 {
+            exit = exit.max(EXIT_MODEL_ERRORS);
+            if build {
+                summary = format!(
+                    "`{}` has {} {}: nothing written",
+                    source.display,
+                    errors,
+                    if errors == 1 { "error" } else { "errors" }
+                );
+            }
+        } else if build {
+            let dir = driver::output_dir(path, solution.model.output.as_deref(), output.as_deref());
+            match timings.time("write", || driver::write_artefacts(&solution, path, &dir)) {
+                Ok(written) => {
+                    let changed = written.iter().filter(|(_, o)| *o == WriteOutcome::Written).count();
+                    summary.push_str(&format!(
+                        " → {} ({} written, {} unchanged)",
+                        dir.display(),
+                        changed,
+                        written.len() - changed
+                    ));
+                }
+                Err(e) => {
+                    let _ = writeln!(
+                        stderr.lock(),
+                        "error: cannot write artefacts to `{}`: {}",
+                        dir.display(),
+                        driver::io_reason(&e)
+                    );
+                    exit = exit.max(EXIT_FAILURE);
+                    continue;
+                }
+            }
+        }
+        if args.timings {
+            for (stage, ms) in &timings.stages {
+                let _ = writeln!(stderr.lock(), "timing: {stage} {ms:.3} ms");
+            }
+        }
+        if !args.quiet && format == MessageFormat::Human {
+            let _ = writeln!(stderr.lock(), "{summary}");
+        }
+    }
+    exit
+}

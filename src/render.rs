@@ -1,0 +1,126 @@
+//! Diagnostics for people (rustc style, with the source line and a caret)
+//! and for programs (one JSON object per line), per INTERFACE.md.
+
+use codespan_reporting::diagnostic as cs;
+use codespan_reporting::files::SimpleFile;
+use codespan_reporting::term;
+
+use crate::diagnostics::{Diagnostic, Severity};
+use crate::line_index::LineIndex;
+use crate::output::json::{Json, to_compact_string};
+
+/// Output format of diagnostics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MessageFormat {
+    /// rustc style.
+    Human,
+    /// One JSON object per line.
+    Json,
+}
+
+fn note_text(note: &str) -> String {
+    if note.starts_with("did you mean") {
+        format!("help: {note}")
+    } else {
+        format!("note: {note}")
+    }
+}
+
+/// Renders one diagnostic in the human format. `file` is the name shown
+/// after `-->`; `source` the text the spans point into.
+pub fn human(d: &Diagnostic, file: &str, source: &str) -> String {
+    let files = SimpleFile::new(file, source);
+    let clamp = |s: crate::diagnostics::Span| {
+        let start = s.start.min(source.len());
+        start..s.end.clamp(start, source.len())
+    };
+    let mut labels = vec![cs::Label::primary((), clamp(d.span)).with_message(&d.label)];
+    for r in &d.related {
+        labels.push(cs::Label::secondary((), clamp(r.span)).with_message(&r.message));
+    }
+    let diag = match d.severity {
+        Severity::Error => cs::Diagnostic::error(),
+        Severity::Warning => cs::Diagnostic::warning(),
+    }
+    .with_code(d.code.0)
+    .with_message(&d.message)
+    .with_labels(labels)
+    .with_notes(d.notes.iter().map(|n| note_text(n)).collect());
+    let config = term::Config::default();
+    term::emit_into_string(&config, &files, &diag).unwrap_or_else(|_| {
+        // The spans are clamped to the text above, so rendering cannot fail
+        // on them; fall back to the headline rather than lose the message.
+        format!("{}[{}]: {}\n", d.severity.as_str(), d.code, d.message)
+    })
+}
+
+/// Renders one diagnostic as a line of JSON (without the newline).
+pub fn json(d: &Diagnostic, file: &str, source: &str, index: &LineIndex) -> String {
+    let start = index.line_col(source, d.span.start);
+    let end = index.line_col(source, d.span.end);
+    let related = d
+        .related
+        .iter()
+        .map(|r| {
+            let at = index.line_col(source, r.span.start);
+            Json::Object(vec![
+                ("file", Json::String(file.into())),
+                ("line", Json::Int(at.line as i64 + 1)),
+                ("column", Json::Int(at.col as i64 + 1)),
+                ("message", Json::String(r.message.clone())),
+            ])
+        })
+        .collect();
+    let mut message = d.message.clone();
+    if !d.label.is_empty() {
+        message = format!("{message}: {}", d.label);
+    }
+    let doc = Json::Object(vec![
+        ("severity", Json::String(d.severity.as_str().into())),
+        ("code", Json::String(d.code.0.into())),
+        ("message", Json::String(message)),
+        ("file", Json::String(file.into())),
+        ("line", Json::Int(start.line as i64 + 1)),
+        ("column", Json::Int(start.col as i64 + 1)),
+        ("end_line", Json::Int(end.line as i64 + 1)),
+        ("end_column", Json::Int(end.col as i64 + 1)),
+        ("related", Json::Array(related)),
+        (
+            "notes",
+            Json::Array(d.notes.iter().map(|n| Json::String(n.clone())).collect()),
+        ),
+    ]);
+    to_compact_string(&doc)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnostics::{Span, code};
+
+    #[test]
+    fn human_shows_line_caret_and_notes() {
+        let src = "units mm;\nsequence [a, bb];\n";
+        let start = src.find("bb").unwrap();
+        let d = Diagnostic::error(code::UNKNOWN_NAME, Span::new(start, start + 2), "no plate is called `bb`")
+            .with_label("not found")
+            .with_note("did you mean `b`?");
+        let out = human(&d, "x.plates", src);
+        assert!(out.contains("error[P0201]: no plate is called `bb`"), "{out}");
+        assert!(out.contains("x.plates:2:14"), "{out}");
+        assert!(out.contains("^^ not found"), "{out}");
+        assert!(out.contains("= help: did you mean `b`?"), "{out}");
+    }
+
+    #[test]
+    fn json_counts_columns_in_scalar_values() {
+        let src = "// é\nplate é2 = x;";
+        let start = src.find("x;").unwrap();
+        let d = Diagnostic::error(code::UNKNOWN_NAME, Span::new(start, start + 1), "m");
+        let line = json(&d, "f.plates", src, &LineIndex::new(src));
+        let v: serde_json::Value = serde_json::from_str(&line).unwrap();
+        assert_eq!(v["line"], 2);
+        assert_eq!(v["column"], 12);
+        assert_eq!(v["end_column"], 13);
+    }
+}
