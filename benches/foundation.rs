@@ -1,1 +1,64 @@
-fn main(){}
+//! Foundation stages: parse + import + validate.
+//!
+//! - the 143-plate IBOIS hexshell (`examples/hexshell`), target < 20 ms;
+//! - a generated 10,000-plate model (a 100 × 100 grid of plates in one
+//!   polyline-pair file), target < 1 s.
+//!
+//! Run with `cargo bench --bench foundation`; figures in docs/benchmarks.md.
+
+use platesd::model::GeometryBytes;
+use platesd::solve::{self, Timings};
+
+fn main() {
+    divan::main();
+}
+
+const HEXSHELL_SOURCE: &str = "import \"hexshell.xml\" as shell;\n";
+const HEXSHELL_XML: &[u8] = include_bytes!("../examples/hexshell/hexshell.xml");
+
+/// A polyline-pair file of `n × n` plates, 90 × 90 × 10 mm, 100 mm apart.
+pub fn grid_xml(n: usize) -> Vec<u8> {
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"utf-8\"?><input_polylines>");
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y) = (i as f64 * 100.0, j as f64 * 100.0);
+            for z in [0.0, 10.0] {
+                s.push_str("<Polyline>");
+                for (px, py) in [(x, y), (x + 90.0, y), (x + 90.0, y + 90.0), (x, y + 90.0), (x, y)] {
+                    s.push_str(&format!(
+                        "<point><x>{px}</x><y>{py}</y><z>{z}</z></point>"
+                    ));
+                }
+                s.push_str("</Polyline>");
+            }
+        }
+    }
+    s.push_str("</input_polylines>");
+    s.into_bytes()
+}
+
+fn files(file: &str, bytes: &[u8]) -> GeometryBytes {
+    let mut geometry = GeometryBytes::new();
+    geometry.insert(file.to_string(), Ok(bytes.to_vec()));
+    geometry
+}
+
+fn run(source: &str, geometry: &GeometryBytes) -> usize {
+    let mut timings = Timings::default();
+    let parsed = solve::parse(source, &mut timings);
+    let solution = solve::solve(parsed, geometry, &mut timings);
+    assert!(!solution.has_errors(), "{:?}", solution.diagnostics);
+    solution.model.plates.len()
+}
+
+#[divan::bench]
+fn hexshell_parse_import_validate(bencher: divan::Bencher) {
+    let geometry = files("hexshell.xml", HEXSHELL_XML);
+    bencher.bench(|| run(HEXSHELL_SOURCE, &geometry));
+}
+
+#[divan::bench(sample_count = 10)]
+fn grid_10k_parse_import_validate(bencher: divan::Bencher) {
+    let geometry = files("grid.xml", &grid_xml(100));
+    bencher.bench(|| run("import \"grid.xml\" as g;\n", &geometry));
+}
