@@ -35,7 +35,10 @@ pub(crate) fn not_a_statement(source: &str, chunk: &Chunk) -> Option<Diagnostic>
             let d = Diagnostic::error(
                 code::SYNTAX,
                 first.span,
-                format!("unknown statement {}: expected one of {expected}", describe(source, Some(first))),
+                format!(
+                    "unknown statement {}: expected one of {expected}",
+                    describe(source, Some(first))
+                ),
             )
             .with_label("not a statement keyword");
             match closest(text, &STATEMENT_KEYWORDS) {
@@ -47,7 +50,10 @@ pub(crate) fn not_a_statement(source: &str, chunk: &Chunk) -> Option<Diagnostic>
             let d = Diagnostic::error(
                 code::SYNTAX,
                 first.span,
-                format!("expected a statement, found {}", describe(source, Some(first))),
+                format!(
+                    "expected a statement, found {}",
+                    describe(source, Some(first))
+                ),
             )
             .with_label("expected a statement keyword")
             .with_note(format!("a statement starts with one of {expected}"));
@@ -59,6 +65,26 @@ pub(crate) fn not_a_statement(source: &str, chunk: &Chunk) -> Option<Diagnostic>
         }
     };
     Some(d)
+}
+
+/// The tokens around the point where the grammar failed.
+struct Around<'a> {
+    /// The token at the failure point (possibly past the chunk), if any.
+    found: Option<Token>,
+    found_text: &'a str,
+    /// The last token of the chunk before the failure point, if any.
+    previous: Option<Token>,
+    previous_text: &'a str,
+}
+
+impl Around<'_> {
+    fn previous_is_word(&self) -> bool {
+        self.previous.is_some_and(|t| t.kind == TokenKind::Word)
+    }
+
+    fn previous_is_keyword(&self) -> bool {
+        self.previous_is_word() && KEYWORDS.contains(&self.previous_text)
+    }
 }
 
 /// The diagnostic for a pest error in `chunk`.
@@ -73,64 +99,39 @@ pub(crate) fn from_pest(error: &Error<Rule>, source: &str, chunk: &Chunk) -> Dia
         // pest's own stack and call guards; the nesting limit of the
         // pre-scan should keep them from firing.
         ErrorVariant::CustomError { .. } => {
-            return Diagnostic::error(code::LIMIT_EXCEEDED, Span::new(pos, pos), "this statement is too complex to parse")
-                .with_note("split it into smaller statements (named modules, shorter lists)");
+            return Diagnostic::error(
+                code::LIMIT_EXCEEDED,
+                Span::new(pos, pos),
+                "this statement is too complex to parse",
+            )
+            .with_note("split it into smaller statements (named modules, shorter lists)");
         }
     };
     let found = Lexer::new(source, pos).next();
     let previous = Lexer::new(source, chunk.span.start)
         .take_while(|t| t.span.end <= pos)
         .last();
-    let found_text = found.map_or("", |t| &source[t.span.start..t.span.end]);
-    let found_desc = describe(source, found);
-
-    if let Some(d) = keyword_as_name(positives, found, found_text) {
+    let text = |t: Option<Token>| t.map_or("", |t| &source[t.span.start..t.span.end]);
+    let around = Around {
+        found,
+        found_text: text(found),
+        previous,
+        previous_text: text(previous),
+    };
+    if let Some(d) =
+        keyword_as_name(positives, &around).or_else(|| keyword_as_value(positives, &around))
+    {
         return d;
     }
 
-    let previous_text = previous.map_or("", |t| &source[t.span.start..t.span.end]);
-    let previous_is_keyword = previous.is_some_and(|t| t.kind == TokenKind::Word) && KEYWORDS.contains(&previous_text);
-    if positives.contains(&Rule::colon) && previous_is_keyword && !matches!(previous_text, "none" | "default") {
-        // `f(plate)`: a keyword parses as an argument name (keys may be
-        // keywords, as in `units: m`), so the grammar then wants a `:`.
-        if let (Some(prev), Some(tok)) = (previous, found) {
-            if matches!(tok.kind, TokenKind::Punct(b')' | b',')) {
-                return Diagnostic::error(
-                    code::KEYWORD_AS_NAME,
-                    prev.span,
-                    format!("`{previous_text}` is a keyword and cannot be used as a value"),
-                )
-                .with_label("reserved keyword")
-                .with_note(format!("the keywords are {}", quoted_list(KEYWORDS)));
-            }
-        }
-    }
-
-    let list = expected_list(positives, false);
-    let mut notes = Vec::new();
-    let argument_name = previous.is_some_and(|t| t.kind == TokenKind::Word)
-        && positives.contains(&Rule::colon)
-        && (positives.contains(&Rule::rparen) || previous_is_keyword);
-    let expected = match positives {
-        [Rule::semi] => {
-            if previous_text == "none" && found_text == "insertion" {
-                notes.push(
-                    "`none` discards the contact, so it takes no insertion constraint; `default insertion …` keeps the default joint"
-                        .to_string(),
-                );
-            }
-            "`;` after the statement".to_string()
-        }
-        [Rule::entry_semi] => "`;` after the joint".to_string(),
-        _ if argument_name => format!("`:` after the argument name `{previous_text}`"),
-        _ => list.clone(),
-    };
-
+    let (expected, label, notes) = expectation(positives, &around);
     // Something is missing, rather than wrong, when the next token is on a
     // later line or past the statement: point just after the previous token.
     let missing = match (previous, found) {
         (Some(_), None) => true,
-        (Some(prev), Some(tok)) => tok.span.start >= chunk.span.end || source[prev.span.end..tok.span.start].contains('\n'),
+        (Some(prev), Some(tok)) => {
+            tok.span.start >= chunk.span.end || source[prev.span.end..tok.span.start].contains('\n')
+        }
         _ => false,
     };
     let span = match (missing, previous, found) {
@@ -138,14 +139,70 @@ pub(crate) fn from_pest(error: &Error<Rule>, source: &str, chunk: &Chunk) -> Dia
         (_, _, Some(tok)) => tok.span,
         _ => Span::new(pos, pos),
     };
-    let label = if argument_name {
-        "expected `:`".to_string()
-    } else {
-        format!("expected {}", expected_list(positives, true))
-    };
-    let mut d = Diagnostic::error(code::SYNTAX, span, format!("expected {expected}, found {found_desc}")).with_label(label);
+    let found_desc = describe(source, found);
+    let mut d = Diagnostic::error(
+        code::SYNTAX,
+        span,
+        format!("expected {expected}, found {found_desc}"),
+    )
+    .with_label(label);
     d.notes = notes;
     d
+}
+
+/// What was expected, for the message and for the label, and any hints.
+fn expectation(positives: &[Rule], around: &Around<'_>) -> (String, String, Vec<String>) {
+    let mut notes = Vec::new();
+    let label = format!("expected {}", expected_list(positives, true));
+    let expected = match positives {
+        [Rule::semi] => {
+            if around.previous_text == "none" && around.found_text == "insertion" {
+                notes.push(
+                    "`none` discards the contact, so it takes no insertion constraint; \
+                     `default insertion …` keeps the default joint"
+                        .to_string(),
+                );
+            }
+            "`;` after the statement".to_string()
+        }
+        [Rule::entry_semi] => "`;` after the joint".to_string(),
+        [Rule::string] => {
+            let label = "expected a path in quotes".to_string();
+            return ("a path in quotes (`\"box.xml\"`)".to_string(), label, notes);
+        }
+        // `width 3` in an argument list: a name that wants its `:`.
+        _ if around.previous_is_word()
+            && positives.contains(&Rule::colon)
+            && (positives.contains(&Rule::rparen) || around.previous_is_keyword()) =>
+        {
+            let expected = format!("`:` after the argument name `{}`", around.previous_text);
+            return (expected, "expected `:`".to_string(), notes);
+        }
+        _ => expected_list(positives, false),
+    };
+    (expected, label, notes)
+}
+
+/// P0106 for `f(plate)`: a keyword parses as an argument name (keys may be
+/// keywords, as in `units: m`), after which the grammar wants a `:`.
+fn keyword_as_value(positives: &[Rule], around: &Around<'_>) -> Option<Diagnostic> {
+    let (prev, found) = (around.previous?, around.found?);
+    let applies = positives.contains(&Rule::colon)
+        && around.previous_is_keyword()
+        && !matches!(around.previous_text, "none" | "default")
+        && matches!(found.kind, TokenKind::Punct(b')' | b','));
+    applies.then(|| {
+        Diagnostic::error(
+            code::KEYWORD_AS_NAME,
+            prev.span,
+            format!(
+                "`{}` is a keyword and cannot be used as a value",
+                around.previous_text
+            ),
+        )
+        .with_label("reserved keyword")
+        .with_note(format!("the keywords are {}", quoted_list(KEYWORDS)))
+    })
 }
 
 /// The phrases for the rules pest expected, deduplicated, in a stable order:
@@ -155,7 +212,11 @@ fn expected_list(positives: &[Rule], short: bool) -> String {
     let mut phrases: Vec<&str> = Vec::new();
     for &rule in positives {
         let p = phrase(rule);
-        let p = if short { p.split(" (").next().unwrap_or(p) } else { p };
+        let p = if short {
+            p.split(" (").next().unwrap_or(p)
+        } else {
+            p
+        };
         if !phrases.contains(&p) {
             phrases.push(p);
         }
@@ -177,8 +238,11 @@ fn expected_list(positives: &[Rule], short: bool) -> String {
 }
 
 /// P0106 when a keyword stands where only a name can.
-fn keyword_as_name(positives: &[Rule], found: Option<Token>, found_text: &str) -> Option<Diagnostic> {
-    let tok = found.filter(|t| t.kind == TokenKind::Word && KEYWORDS.contains(&found_text))?;
+fn keyword_as_name(positives: &[Rule], around: &Around<'_>) -> Option<Diagnostic> {
+    let found_text = around.found_text;
+    let tok = around
+        .found
+        .filter(|t| t.kind == TokenKind::Word && KEYWORDS.contains(&found_text))?;
     if positives.iter().any(|&r| is_keyword_rule(r)) {
         // A keyword was also possible here: the one found is more likely
         // misplaced than meant as a name.
@@ -186,9 +250,16 @@ fn keyword_as_name(positives: &[Rule], found: Option<Token>, found_text: &str) -
     }
     let role = positives.iter().find_map(|&r| name_role(r))?;
     Some(
-        Diagnostic::error(code::KEYWORD_AS_NAME, tok.span, format!("`{found_text}` is a keyword and {role}"))
-            .with_label("reserved keyword")
-            .with_note(format!("pick another name; the keywords are {}", quoted_list(KEYWORDS))),
+        Diagnostic::error(
+            code::KEYWORD_AS_NAME,
+            tok.span,
+            format!("`{found_text}` is a keyword and {role}"),
+        )
+        .with_label("reserved keyword")
+        .with_note(format!(
+            "pick another name; the keywords are {}",
+            quoted_list(KEYWORDS)
+        )),
     )
 }
 
@@ -262,8 +333,12 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::joint_entry | Rule::contact_type => {
             "a contact type (`face_to_face`, `side_to_face`, `edgewise`, `side_to_side` or `intersecting`)"
         }
-        Rule::joint | Rule::joint_name => "a joint (`dowel`, `tenon`, `dovetail`, `finger` or `halflap`)",
-        Rule::constraint | Rule::constraint_name => "an insertion constraint (`cone(…)` or `direction(…)`)",
+        Rule::joint | Rule::joint_name => {
+            "a joint (`dowel`, `tenon`, `dovetail`, `finger` or `halflap`)"
+        }
+        Rule::constraint | Rule::constraint_name => {
+            "an insertion constraint (`cone(…)` or `direction(…)`)"
+        }
         Rule::item_list => "a list `[…]`",
         Rule::item_ref | Rule::item_name => "a plate name, a module name",
         Rule::plate_ref | Rule::ref_name => "a plate reference (`lid`, `box.0`)",
@@ -325,7 +400,11 @@ fn join(phrases: &[&str]) -> String {
 
 /// "`a`, `b`, `c`"
 fn quoted_list(words: &[&str]) -> String {
-    words.iter().map(|w| format!("`{w}`")).collect::<Vec<_>>().join(", ")
+    words
+        .iter()
+        .map(|w| format!("`{w}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The closest word of `candidates` to a misspelt `word`, if close enough to
@@ -348,7 +427,11 @@ fn describe(source: &str, token: Option<Token>) -> String {
     };
     let text = &source[token.span.start..token.span.end];
     let quoted = || {
-        let mut shown: String = text.chars().take(MAX_QUOTED_CHARS).flat_map(char::escape_debug).collect();
+        let mut shown: String = text
+            .chars()
+            .take(MAX_QUOTED_CHARS)
+            .flat_map(char::escape_debug)
+            .collect();
         if text.chars().count() > MAX_QUOTED_CHARS {
             shown.push('…');
         }

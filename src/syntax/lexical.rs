@@ -194,11 +194,16 @@ impl Iterator for Lexer<'_> {
     }
 }
 
-/// A number token resolved: its value and unit, or the diagnostics that
-/// explain why it is not one.
-pub(crate) fn number(text: &str, span: Span) -> Result<(f64, Option<UnitSuffix>), Diagnostic> {
+/// A number token resolved: its value and unit, or the diagnostic that
+/// explains why it is not one (boxed: the error path is the rare one).
+pub(crate) fn number(text: &str, span: Span) -> Result<(f64, Option<UnitSuffix>), Box<Diagnostic>> {
     let bytes = text.as_bytes();
-    let digits = |from: usize| from + bytes[from..].iter().take_while(|b| b.is_ascii_digit()).count();
+    let digits = |from: usize| {
+        from + bytes[from..]
+            .iter()
+            .take_while(|b| b.is_ascii_digit())
+            .count()
+    };
     let sign = usize::from(bytes.first() == Some(&b'-'));
     let int_end = digits(sign);
     let mut end = int_end;
@@ -217,11 +222,11 @@ pub(crate) fn number(text: &str, span: Span) -> Result<(f64, Option<UnitSuffix>)
             .with_note(note.to_string())
     };
     if int_end == sign {
-        return Err(malformed(&format!(
+        return Err(Box::new(malformed(&format!(
             "write a digit before the decimal point: `{}0{}`",
             &text[..sign],
             &text[sign..]
-        )));
+        ))));
     }
     let suffix = &text[end..];
     let unit = match suffix {
@@ -231,17 +236,23 @@ pub(crate) fn number(text: &str, span: Span) -> Result<(f64, Option<UnitSuffix>)
         "m" => Some(UnitSuffix::M),
         "deg" => Some(UnitSuffix::Deg),
         "rad" => Some(UnitSuffix::Rad),
-        _ => return Err(bad_suffix(text, end, suffix, span)),
+        _ => return Err(Box::new(bad_suffix(text, end, suffix, span))),
     };
-    let value: f64 = text[..end].parse().map_err(|_| malformed("write digits with an optional fraction and exponent, e.g. `2.5e-2`"))?;
+    let value: f64 = text[..end].parse().map_err(|_| {
+        Box::new(malformed(
+            "write digits with an optional fraction and exponent, e.g. `2.5e-2`",
+        ))
+    })?;
     if !value.is_finite() {
-        return Err(Diagnostic::error(
-            code::BAD_NUMBER,
-            span,
-            format!("the number `{}` is too large", &text[..end]),
-        )
-        .with_label("does not fit in a 64-bit float")
-        .with_note("numbers must lie within ±1.8e308"));
+        return Err(Box::new(
+            Diagnostic::error(
+                code::BAD_NUMBER,
+                span,
+                format!("the number `{}` is too large", &text[..end]),
+            )
+            .with_label("does not fit in a 64-bit float")
+            .with_note("numbers must lie within ±1.8e308"),
+        ));
     }
     Ok((value, unit))
 }
@@ -271,8 +282,10 @@ fn bad_suffix(text: &str, end: usize, suffix: &str, span: Span) -> Diagnostic {
         .with_note("units are `mm`, `cm`, `m` (lengths) and `deg`, `rad` (angles), written right after the number");
     let close = ["mm", "cm", "m", "deg", "rad"]
         .into_iter()
-        .filter(|u| strsim::levenshtein(u, &suffix.to_ascii_lowercase()) <= 1)
-        .min_by_key(|u| strsim::levenshtein(u, suffix));
+        .map(|u| (strsim::osa_distance(u, &suffix.to_ascii_lowercase()), u))
+        .filter(|(d, _)| *d <= 1)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, u)| u);
     if let Some(unit) = close {
         d = d.with_note(format!("did you mean `{unit}`?"));
     }
@@ -300,9 +313,15 @@ pub(crate) fn string(text: &str, span: Span, diags: &mut Vec<Diagnostic>) -> Str
                 let end = span.start + 1 + j + e.len_utf8();
                 let shown: String = e.escape_debug().collect();
                 diags.push(
-                    Diagnostic::error(code::BAD_ESCAPE, Span::new(start, end), format!("unknown escape `\\{shown}` in a string"))
-                        .with_label("not an escape")
-                        .with_note("only `\\\"` and `\\\\` are escapes; write other characters as they are"),
+                    Diagnostic::error(
+                        code::BAD_ESCAPE,
+                        Span::new(start, end),
+                        format!("unknown escape `\\{shown}` in a string"),
+                    )
+                    .with_label("not an escape")
+                    .with_note(
+                        "only `\\\"` and `\\\\` are escapes; write other characters as they are",
+                    ),
                 );
             }
             None => value.push('\\'),
@@ -316,7 +335,9 @@ mod tests {
     use super::*;
 
     fn kinds(src: &str) -> Vec<(TokenKind, &str)> {
-        Lexer::new(src, 0).map(|t| (t.kind, &src[t.span.start..t.span.end])).collect()
+        Lexer::new(src, 0)
+            .map(|t| (t.kind, &src[t.span.start..t.span.end]))
+            .collect()
     }
 
     #[test]
@@ -335,14 +356,22 @@ mod tests {
                 (Word, "z-2"),
             ]
         );
-        assert_eq!(kinds("\"abc\nx"), vec![(String { closed: false }, "\"abc"), (Word, "x")]);
-        assert_eq!(kinds("a /* b"), vec![(Word, "a"), (UnterminatedComment, "/* b")]);
+        assert_eq!(
+            kinds("\"abc\nx"),
+            vec![(String { closed: false }, "\"abc"), (Word, "x")]
+        );
+        assert_eq!(
+            kinds("a /* b"),
+            vec![(Word, "a"), (UnterminatedComment, "/* b")]
+        );
         assert_eq!(kinds("\"\\é"), vec![(String { closed: false }, "\"\\é")]);
     }
 
     #[test]
     fn marks_tokens_that_start_a_line() {
-        let starts: Vec<bool> = Lexer::new("a b\n c /*\n*/ d e", 0).map(|t| t.line_start).collect();
+        let starts: Vec<bool> = Lexer::new("a b\n c /*\n*/ d e", 0)
+            .map(|t| t.line_start)
+            .collect();
         assert_eq!(starts, vec![true, false, true, true, false]);
     }
 
@@ -369,16 +398,31 @@ mod tests {
         assert_eq!(err("1.2.3"), Some((code::BAD_NUMBER, Span::new(0, 5))));
         assert_eq!(err("1e999"), Some((code::BAD_NUMBER, Span::new(0, 5))));
         let d = n("3mn").err();
-        assert_eq!(d.map(|d| d.notes).unwrap_or_default().last().map(String::as_str), Some("did you mean `mm`?"));
+        assert_eq!(
+            d.map(|d| d.notes)
+                .unwrap_or_default()
+                .last()
+                .map(String::as_str),
+            Some("did you mean `mm`?")
+        );
     }
 
     #[test]
     fn resolves_escapes() {
         let mut diags = Vec::new();
-        assert_eq!(string(r#""a\"b\\c""#, Span::new(10, 19), &mut diags), "a\"b\\c");
+        assert_eq!(
+            string(r#""a\"b\\c""#, Span::new(10, 19), &mut diags),
+            "a\"b\\c"
+        );
         assert!(diags.is_empty());
         assert_eq!(string("\"x\\né\\é\"", Span::new(0, 10), &mut diags), "xé");
         let spans: Vec<_> = diags.iter().map(|d| (d.code, d.span)).collect();
-        assert_eq!(spans, vec![(code::BAD_ESCAPE, Span::new(2, 4)), (code::BAD_ESCAPE, Span::new(6, 9))]);
+        assert_eq!(
+            spans,
+            vec![
+                (code::BAD_ESCAPE, Span::new(2, 4)),
+                (code::BAD_ESCAPE, Span::new(6, 9))
+            ]
+        );
     }
 }

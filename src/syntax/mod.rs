@@ -11,6 +11,9 @@
 //!    [`ast`] nodes, checking numbers, units and escapes;
 //! 3. `errors` words pest's failures for users.
 
+// A syntax tree is built once and walked; boxing the large variants would
+// only make the lowering's pattern matching clumsier.
+#[allow(clippy::large_enum_variant)]
 pub mod ast;
 mod errors;
 mod lexical;
@@ -62,9 +65,15 @@ pub fn parse(source: &str) -> Parsed {
     let mut file = ast::File::default();
     if source.len() > MAX_SOURCE_BYTES {
         sink.push(
-            Diagnostic::error(code::LIMIT_EXCEEDED, Span::new(0, 0), "the file is too large to be a model")
-                .with_label(format!("{} bytes", source.len()))
-                .with_note(format!("a `.plates` file may hold at most {MAX_SOURCE_BYTES} bytes (16 MiB)")),
+            Diagnostic::error(
+                code::LIMIT_EXCEEDED,
+                Span::new(0, 0),
+                "the file is too large to be a model",
+            )
+            .with_label(format!("{} bytes", source.len()))
+            .with_note(format!(
+                "a `.plates` file may hold at most {MAX_SOURCE_BYTES} bytes (16 MiB)"
+            )),
         );
         return Parsed {
             file,

@@ -18,7 +18,11 @@ pub(crate) struct Grammar;
 /// Parses one chunk. Returns the statement if it is free of errors; every
 /// error found goes to `diags` (a statement with an error is dropped whole,
 /// so that lowering never sees a half-understood statement).
-pub(crate) fn statement(source: &str, chunk: &Chunk, diags: &mut Vec<Diagnostic>) -> Option<Statement> {
+pub(crate) fn statement(
+    source: &str,
+    chunk: &Chunk,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Statement> {
     if let Some(d) = errors::not_a_statement(source, chunk) {
         diags.push(d);
         return None;
@@ -126,7 +130,12 @@ impl Builder {
                 let path = self.string(next("`import` has a path"));
                 let name = self.ident(&next("`import` has a name"));
                 let args = parts.next().map(|a| self.args(a));
-                Statement::Import { path, name, args, span }
+                Statement::Import {
+                    path,
+                    name,
+                    args,
+                    span,
+                }
             }
             Rule::plate_stmt => {
                 let name = self.ident(&next("`plate` has a name"));
@@ -174,7 +183,11 @@ impl Builder {
         }
     }
 
-    fn contact_spec(&mut self, first: Pair<'_, Rule>, insertion: Option<Pair<'_, Rule>>) -> ContactSpec {
+    fn contact_spec(
+        &mut self,
+        first: Pair<'_, Rule>,
+        insertion: Option<Pair<'_, Rule>>,
+    ) -> ContactSpec {
         let joint = match first.as_rule() {
             Rule::kw_none => return ContactSpec::None(self.span(&first)),
             Rule::kw_default => JointSpec::Default(self.span(&first)),
@@ -189,7 +202,11 @@ impl Builder {
     fn joint_entry(&mut self, pair: Pair<'_, Rule>) -> JointDefault {
         let span = self.span(&pair);
         let mut parts = parts(pair);
-        let contact_type = self.ident(&parts.next().expect("grammar: a joint entry starts with a contact type"));
+        let contact_type = self.ident(
+            &parts
+                .next()
+                .expect("grammar: a joint entry starts with a contact type"),
+        );
         let joint = self.call(parts.next().expect("grammar: a joint entry has a joint"));
         JointDefault {
             contact_type,
@@ -201,10 +218,12 @@ impl Builder {
     /// `shape`, `joint`, `constraint` and value `call` pairs: a name, then
     /// arguments (optional for joints and constraints).
     fn call(&mut self, pair: Pair<'_, Rule>) -> Call {
-        let span = self.span(&pair);
         let mut parts = parts(pair);
         let name = self.ident(&parts.next().expect("grammar: a call starts with its name"));
         let args = parts.next().map(|a| self.args(a));
+        // Not the pair's span: after a missing optional `(…)`, pest's span
+        // includes the trivia it skipped looking for it.
+        let span = name.span.to(args.as_ref().map_or(name.span, |a| a.span));
         Call { name, args, span }
     }
 
@@ -214,7 +233,10 @@ impl Builder {
             ..Args::default()
         };
         for arg in parts(pair) {
-            let arg = arg.into_inner().next().expect("grammar: an argument is named or a value");
+            let arg = arg
+                .into_inner()
+                .next()
+                .expect("grammar: an argument is named or a value");
             if arg.as_rule() == Rule::named_arg {
                 let span = self.span(&arg);
                 let mut kv = parts(arg);
@@ -225,10 +247,14 @@ impl Builder {
                 let value = self.value(arg);
                 if let Some(first_named) = args.named.first() {
                     self.diags.push(
-                        Diagnostic::error(code::SYNTAX, value.span(), "positional argument after a named one")
-                            .with_label("move this value before the named arguments")
-                            .with_related(first_named.span, "the first named argument")
-                            .with_note("write positional values first, e.g. `cone((0, 0, -1), 30deg)`"),
+                        Diagnostic::error(
+                            code::SYNTAX,
+                            value.span(),
+                            "positional argument after a named one",
+                        )
+                        .with_label("move this value before the named arguments")
+                        .with_related(first_named.span, "the first named argument")
+                        .with_note("write positional values first, e.g. `cone((0, 0, -1), 30deg)`"),
                     );
                 }
                 args.positional.push(value);
@@ -238,7 +264,10 @@ impl Builder {
     }
 
     fn value(&mut self, pair: Pair<'_, Rule>) -> Value {
-        let pair = pair.into_inner().next().expect("grammar: a value has one form");
+        let pair = pair
+            .into_inner()
+            .next()
+            .expect("grammar: a value has one form");
         let span = self.span(&pair);
         match pair.as_rule() {
             Rule::number => Value::Number(self.number(&pair)),
@@ -253,7 +282,7 @@ impl Builder {
     fn number(&mut self, pair: &Pair<'_, Rule>) -> Number {
         let span = self.span(pair);
         let (value, unit) = lexical::number(pair.as_str(), span).unwrap_or_else(|d| {
-            self.diags.push(d);
+            self.diags.push(*d);
             (0.0, None)
         });
         Number { value, unit, span }
@@ -280,20 +309,28 @@ impl Builder {
 
     /// `plate_ref` and `item_ref` pairs.
     fn plate_ref(&mut self, pair: Pair<'_, Rule>) -> PlateRef {
-        let span = self.span(&pair);
         let mut parts = parts(pair);
-        let name = self.ident(&parts.next().expect("grammar: a plate reference starts with a name"));
+        let name = self.ident(
+            &parts
+                .next()
+                .expect("grammar: a plate reference starts with a name"),
+        );
         let Some(tail) = parts.next() else {
             return PlateRef::Name(name);
         };
         let tail_span = self.span(&tail);
+        let span = name.span.to(tail_span);
         match tail.as_rule() {
             Rule::ref_index => {
                 let index = tail.as_str().parse::<u64>().unwrap_or_else(|_| {
                     self.diags.push(
-                        Diagnostic::error(code::BAD_NUMBER, tail_span, format!("the plate index `{}` is too large", tail.as_str()))
-                            .with_label("does not fit in 64 bits")
-                            .with_note("plate indices count the plates of the import from 0"),
+                        Diagnostic::error(
+                            code::BAD_NUMBER,
+                            tail_span,
+                            format!("the plate index `{}` is too large", tail.as_str()),
+                        )
+                        .with_label("does not fit in 64 bits")
+                        .with_note("plate indices count the plates of the import from 0"),
                     );
                     0
                 });

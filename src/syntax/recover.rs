@@ -128,7 +128,9 @@ pub(crate) fn split(source: &str) -> Vec<Chunk> {
                 o.chunk.diagnostics.push(
                     Diagnostic::error(code::UNTERMINATED_STRING, tok.span, "unterminated string")
                         .with_label("this string is never closed")
-                        .with_note("close it with `\"` on the same line; strings do not span lines"),
+                        .with_note(
+                            "close it with `\"` on the same line; strings do not span lines",
+                        ),
                 );
             }
             _ => {}
@@ -163,7 +165,10 @@ mod tests {
     use super::*;
 
     fn texts(src: &str) -> Vec<&str> {
-        split(src).iter().map(|c| &src[c.span.start..c.span.end]).collect()
+        split(src)
+            .iter()
+            .map(|c| &src[c.span.start..c.span.end])
+            .collect()
     }
 
     #[test]
@@ -171,14 +176,21 @@ mod tests {
         let src = "units mm; // c\n joints { a: b; c: d(x: 1); }\n contact(a, b): none;  ";
         assert_eq!(
             texts(src),
-            vec!["units mm;", "joints { a: b; c: d(x: 1); }", "contact(a, b): none;"]
+            vec![
+                "units mm;",
+                "joints { a: b; c: d(x: 1); }",
+                "contact(a, b): none;"
+            ]
         );
     }
 
     #[test]
     fn ignores_semicolons_in_strings_comments_and_brackets() {
         let src = "output \";\"; /* ; */ machine m(a: [1; 2]); plate";
-        assert_eq!(texts(src), vec!["output \";\";", "machine m(a: [1; 2]);", "plate"]);
+        assert_eq!(
+            texts(src),
+            vec!["output \";\";", "machine m(a: [1; 2]);", "plate"]
+        );
     }
 
     #[test]
