@@ -394,3 +394,21 @@ fn error_catalogue() {
     }
     insta::assert_snapshot!(out);
 }
+
+#[test]
+fn the_grammar_reserves_exactly_the_ast_keywords() {
+    let grammar = include_str!("../../../grammar/plates.pest");
+    let block = grammar
+        .split("keyword    = _{")
+        .nth(1)
+        .and_then(|rest| rest.split('}').next())
+        .expect("the grammar has a `keyword` rule");
+    let mut reserved: Vec<&str> = block.split('"').skip(1).step_by(2).collect();
+    let mut keywords = KEYWORDS.to_vec();
+    reserved.sort_unstable();
+    keywords.sort_unstable();
+    assert_eq!(reserved, keywords);
+    for kw in crate::syntax::recover::STATEMENT_KEYWORDS {
+        assert!(KEYWORDS.contains(&kw), "{kw}");
+    }
+}
