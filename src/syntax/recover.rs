@@ -53,6 +53,8 @@ pub(crate) struct Chunk {
 struct Open {
     chunk: Chunk,
     depth: usize,
+    /// Whether the nesting limit was already reported (once per chunk).
+    too_deep: bool,
     joints: bool,
 }
 
@@ -100,6 +102,7 @@ pub(crate) fn split(source: &str) -> Vec<Chunk> {
                     follows_joints,
                 },
                 depth: 0,
+                too_deep: false,
                 joints: tok.kind == TokenKind::Word && text == "joints",
             }
         });
@@ -108,7 +111,8 @@ pub(crate) fn split(source: &str) -> Vec<Chunk> {
         match tok.kind {
             TokenKind::Punct(b'(' | b'[' | b'{') => {
                 o.depth += 1;
-                if o.depth == MAX_NESTING + 1 {
+                if o.depth > MAX_NESTING && !o.too_deep {
+                    o.too_deep = true;
                     o.chunk.parse = false;
                     o.chunk.diagnostics.push(
                         Diagnostic::error(code::LIMIT_EXCEEDED, tok.span, "brackets nested too deeply")
@@ -231,6 +235,13 @@ mod tests {
         assert_eq!(d.len(), 1);
         assert_eq!(d[0].code, code::LIMIT_EXCEEDED);
         assert_eq!(d[0].span, Span::new(9 + MAX_NESTING, 10 + MAX_NESTING));
+        // Reported once per statement, however often the limit is crossed.
+        let twice = format!(
+            "sequence [{0}{1}, {0}{1}];",
+            "[".repeat(MAX_NESTING),
+            "]".repeat(MAX_NESTING)
+        );
+        assert_eq!(split(&twice)[0].diagnostics.len(), 1);
     }
 
     #[test]
