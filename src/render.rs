@@ -46,7 +46,11 @@ pub fn human(d: &Diagnostic, file: &str, source: &str) -> String {
     .with_message(&d.message)
     .with_labels(labels)
     .with_notes(d.notes.iter().map(|n| note_text(n)).collect());
-    let config = term::Config::default();
+    // rustc's look (INTERFACE.md): `-->`, `|`, `=`.
+    let config = term::Config {
+        chars: term::Chars::ascii(),
+        ..term::Config::default()
+    };
     term::emit_into_string(&config, &files, &diag).unwrap_or_else(|_| {
         // The spans are clamped to the text above, so rendering cannot fail
         // on them; fall back to the headline rather than lose the message.
@@ -71,14 +75,11 @@ pub fn json(d: &Diagnostic, file: &str, source: &str, index: &LineIndex) -> Stri
             ])
         })
         .collect();
-    let mut message = d.message.clone();
-    if !d.label.is_empty() {
-        message = format!("{message}: {}", d.label);
-    }
     let doc = Json::Object(vec![
         ("severity", Json::String(d.severity.as_str().into())),
         ("code", Json::String(d.code.0.into())),
-        ("message", Json::String(message)),
+        ("message", Json::String(d.message.clone())),
+        ("label", Json::String(d.label.clone())),
         ("file", Json::String(file.into())),
         ("line", Json::Int(start.line as i64 + 1)),
         ("column", Json::Int(start.col as i64 + 1)),

@@ -13,7 +13,8 @@ pub fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
             continue;
         }
         let d = strsim::damerau_levenshtein(name, c);
-        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+        // Replacing every character is not a typo: `a` does not suggest `m`.
+        if d < name.chars().count().max(c.chars().count()) && d <= limit && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, c));
         }
     }
@@ -54,6 +55,8 @@ mod tests {
         assert_eq!(suggest("lld", names), Some("lid"));
         assert_eq!(suggest("roof", names), None);
         assert_eq!(suggest("walls", names), None);
+        assert_eq!(suggest("a", ["m", "ab"]), Some("ab"));
+        assert_eq!(suggest("x", ["m"]), None);
     }
 
     #[test]
