@@ -3,4 +3,6 @@
 
 pub mod diagnostics;
 pub mod geometry;
+pub mod import;
+pub mod model;
 pub mod syntax;

@@ -1,0 +1,1 @@
+//! Geometry import: bytes of a geometry file to raw plates.

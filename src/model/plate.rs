@@ -1,0 +1,211 @@
+//! One timber plate's geometry (paper, section 3.1): a closed polyhedron with
+//! planar faces whose two largest faces, top and bottom, are parallel, each
+//! top vertex joined to exactly one bottom vertex; through holes allowed.
+//!
+//! A plate arrives as two matched [`Loops`] (from an import, `extrude` or
+//! `loft`) and becomes a [`PlateGeometry`] only through
+//! [`PlateGeometry::new`], which checks every rule of section 3.1 and
+//! computes the attributes the later stages read (section 2.1: "computed
+//! during the instantiation of the object and stored").
+
+use std::fmt;
+
+use crate::diagnostics::{Code, code};
+use crate::geometry::polygon::newell_normal;
+use crate::geometry::{Frame, Plane, Point3, Vector3};
+
+mod check;
+mod solid;
+#[cfg(test)]
+mod tests;
+
+/// The two loops of a plate before validation. Outer loops without the
+/// closing repeated point; `top[i]` is joined to `bottom[i]` by a side edge.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loops {
+    /// The outline of the top face.
+    pub top: Vec<Point3>,
+    /// The outline of the bottom face.
+    pub bottom: Vec<Point3>,
+    /// Through holes.
+    pub holes: Vec<HoleLoops>,
+}
+
+/// The two loops of a through hole, `top[i]` joined to `bottom[i]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HoleLoops {
+    /// The hole's loop on the top face.
+    pub top: Vec<Point3>,
+    /// The hole's loop on the bottom face.
+    pub bottom: Vec<Point3>,
+}
+
+/// Why a plate is invalid.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlateError {
+    /// One of `P0403`..`P0408` (see [`crate::diagnostics::code`]).
+    pub code: Code,
+    /// Names the plate, the rule and the measured value, e.g. "the top face
+    /// of `vault.12` is not planar: its vertex 3 lies 2.4 mm off the face's
+    /// plane (tolerance 0.1 mm)".
+    pub message: String,
+}
+
+impl PlateError {
+    pub(crate) fn new(code: Code, message: impl Into<String>) -> Self {
+        PlateError {
+            code,
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for PlateError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.code, self.message)
+    }
+}
+
+impl std::error::Error for PlateError {}
+
+/// The tolerances a plate's geometry is checked against.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GeometryTolerance {
+    /// Largest distance, in mm, of a face's vertex from the face's plane.
+    pub planarity: f64,
+    /// Largest angle, in radians, between the top and bottom faces.
+    pub angle: f64,
+}
+
+impl GeometryTolerance {
+    /// Default planarity: 0.1 mm. The IBOIS datasets' faces are planar to
+    /// about 1e-4 mm (see the dataset tests), and 0.1 mm is the precision a
+    /// CNC router cuts timber to; a face warped by more is a modelling error.
+    pub const DEFAULT_PLANARITY: f64 = 0.1;
+    /// Default angle: 0.5°, the language's default `tolerance(angle: …)`.
+    pub const DEFAULT_ANGLE: f64 = 0.5 * std::f64::consts::PI / 180.0;
+}
+
+impl Default for GeometryTolerance {
+    fn default() -> Self {
+        GeometryTolerance {
+            planarity: Self::DEFAULT_PLANARITY,
+            angle: Self::DEFAULT_ANGLE,
+        }
+    }
+}
+
+/// A validated plate (paper, section 2.1: attributes computed once, at
+/// instantiation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlateGeometry {
+    /// The top face's outline, counter-clockwise about [`normal`](Self::normal).
+    pub top: Vec<Point3>,
+    /// The bottom face's outline, counter-clockwise about `normal`
+    /// (seen from above, like the top); `top[i]` is joined to `bottom[i]`.
+    pub bottom: Vec<Point3>,
+    /// Through holes, each clockwise about `normal`, `top[i]` joined to
+    /// `bottom[i]`.
+    pub holes: Vec<HoleLoops>,
+    /// The top face's plane: `normal` is [`normal`](Self::normal) (outward),
+    /// `origin` is the top face's area centroid.
+    pub top_plane: Plane,
+    /// The bottom face's plane: `normal` is `-normal` (outward), `origin` is
+    /// the bottom face's area centroid.
+    pub bottom_plane: Plane,
+    /// Unit normal from bottom to top: the mean of the two faces' own
+    /// normals, so that the two planes above are exactly parallel.
+    pub normal: Vector3,
+    /// Distance between the two planes, mm.
+    pub thickness: f64,
+    /// Area of the top face net of holes, mm².
+    pub area: f64,
+    /// Volume of the solid, mm³.
+    pub volume: f64,
+    /// The true centroid of the solid's volume (centre of mass of a plate of
+    /// uniform density), not the mean of its vertices.
+    pub centroid: Point3,
+    /// Origin at the bottom face's area centroid, `z` = `normal`, `x` along
+    /// the first bottom edge (`bottom[0]` to `bottom[1]`).
+    pub frame: Frame,
+}
+
+impl PlateGeometry {
+    /// Checks `loops` against the plate rules of section 3.1 and computes the
+    /// plate's attributes. `name` is only used in messages.
+    ///
+    /// The rules, in the order they are checked (the first broken one is
+    /// reported, with the indices of the loops as given):
+    /// finite coordinates, at least three distinct non-collinear vertices
+    /// per loop (P0407); equal vertex counts (P0405); planar top and bottom
+    /// (P0403); parallel top and bottom (P0404); top and bottom running the
+    /// same way (P0405); positive thickness and side edges (P0407); planar
+    /// sides (P0403); holes in the faces' planes (P0408); simple outlines
+    /// (P0407); holes strictly inside, not touching each other (P0408); top
+    /// and bottom the two largest faces (P0404).
+    pub fn new(
+        name: &str,
+        loops: Loops,
+        tol: &GeometryTolerance,
+    ) -> Result<PlateGeometry, PlateError> {
+        let faces = check::validate(name, &loops, tol)?;
+        Ok(solid::build(loops, faces))
+    }
+}
+
+/// `extrude(outline, thickness, holes)`: the bottom is `outline`, the top is
+/// `outline` moved by `thickness` along the outline's right-hand normal
+/// (counter-clockwise seen from its tip); holes are moved likewise.
+///
+/// Fails (P0407) if the outline has fewer than three vertices or no area, or
+/// if the thickness is not positive. Messages say "the extrusion" since the
+/// plate's name is the caller's.
+pub fn extrude(
+    outline: &[Point3],
+    thickness: f64,
+    holes: &[Vec<Point3>],
+) -> Result<Loops, PlateError> {
+    let degenerate = |m: String| PlateError::new(code::DEGENERATE_PLATE, m);
+    if outline.len() < 3 {
+        return Err(degenerate(format!(
+            "the outline of the extrusion has {} vertices; it needs at least 3",
+            outline.len()
+        )));
+    }
+    if !(thickness.is_finite() && thickness > 0.0) {
+        return Err(degenerate(format!(
+            "the thickness of the extrusion must be positive, not {}",
+            crate::model::measure::mm(thickness)
+        )));
+    }
+    let normal = newell_normal(outline)
+        .try_normalize(0.0)
+        .filter(|n| n.iter().all(|c| c.is_finite()))
+        .ok_or_else(|| {
+            degenerate("the outline of the extrusion encloses no area (its vertices are collinear or coincide)".into())
+        })?;
+    let offset = normal * thickness;
+    let lift = |l: &[Point3]| l.iter().map(|p| p + offset).collect::<Vec<_>>();
+    Ok(Loops {
+        top: lift(outline),
+        bottom: outline.to_vec(),
+        holes: holes
+            .iter()
+            .map(|h| HoleLoops {
+                top: lift(h),
+                bottom: h.clone(),
+            })
+            .collect(),
+    })
+}
+
+/// `loft(top, bottom)`: a plate between two matched loops, without holes;
+/// `top[i]` is joined to `bottom[i]`. Nothing is checked here: that is
+/// [`PlateGeometry::new`]'s job.
+pub fn loft(top: Vec<Point3>, bottom: Vec<Point3>) -> Loops {
+    Loops {
+        top,
+        bottom,
+        holes: Vec::new(),
+    }
+}
