@@ -9,7 +9,10 @@
 use serde_json::Value;
 use serde_json::value::RawValue;
 
-use super::{ImportError, RawPlate, drop_closing_vertex, limits, line_column, saturate, scaled};
+use super::{
+    ImportError, RawPlate, drop_closing_vertex, drop_repeated_pairs, limits, line_column, saturate,
+    scaled,
+};
 use crate::diagnostics::code;
 use crate::geometry::Point3;
 use crate::model::plate::{HoleLoops, Loops};
@@ -107,8 +110,9 @@ fn plate(value: &Value, i: usize, scale: f64, line: Option<u32>) -> Result<RawPl
         Some(Value::String(s)) => Some(s.clone()),
         Some(_) => return Err(structure(format!("{path}.name must be a string"))),
     };
-    let top = points(obj.get("top"), &format!("{path}.top"), scale)?;
-    let bottom = points(obj.get("bottom"), &format!("{path}.bottom"), scale)?;
+    let mut top = points(obj.get("top"), &format!("{path}.top"), scale)?;
+    let mut bottom = points(obj.get("bottom"), &format!("{path}.bottom"), scale)?;
+    drop_repeated_pairs(&mut top, &mut bottom);
     let holes = match obj.get("holes") {
         None => Vec::new(),
         Some(Value::Array(hs)) => {
@@ -147,10 +151,10 @@ fn hole(value: &Value, path: &str, scale: f64) -> Result<HoleLoops, ImportError>
             "{path} has an unknown key `{k}`; a hole takes `top` and `bottom`"
         )));
     }
-    Ok(HoleLoops {
-        top: points(obj.get("top"), &format!("{path}.top"), scale)?,
-        bottom: points(obj.get("bottom"), &format!("{path}.bottom"), scale)?,
-    })
+    let mut top = points(obj.get("top"), &format!("{path}.top"), scale)?;
+    let mut bottom = points(obj.get("bottom"), &format!("{path}.bottom"), scale)?;
+    drop_repeated_pairs(&mut top, &mut bottom);
+    Ok(HoleLoops { top, bottom })
 }
 
 fn points(value: Option<&Value>, path: &str, scale: f64) -> Result<Vec<Point3>, ImportError> {

@@ -16,6 +16,7 @@
 //!    vertices to consecutive bottom vertices (paper, section 3.1 (3)).
 
 use std::collections::{BTreeMap, HashMap, VecDeque};
+use std::f64::consts::FRAC_1_SQRT_2;
 
 use crate::diagnostics::code;
 use crate::geometry::polygon::{newell_normal, vertex_mean};
@@ -215,7 +216,8 @@ impl Region {
 /// Groups the faces into regions: from the largest unassigned face, grow
 /// across edges to faces whose vertices all lie within `planarity` of the
 /// region's plane (refitted with the candidate, so a slightly warped quad
-/// split into two triangles stays one face) and that face the same way.
+/// split into two triangles stays one face) and that face about the same
+/// way.
 fn merge(s: &Solid, tol: &GeometryTolerance) -> (Vec<Region>, Vec<usize>) {
     let n = s.faces.len();
     let pts = |f: usize| s.faces[f].v.iter().map(|&i| s.pts[i]).collect::<Vec<_>>();
@@ -257,7 +259,10 @@ fn merge(s: &Solid, tol: &GeometryTolerance) -> (Vec<Region>, Vec<usize>) {
                 } else {
                     centre[g]
                 };
-                let facing = newell[g].dot(&normal) >= 0.0;
+                // Within 45° of the region: the halves of a warped quad
+                // qualify, a side meeting a thin plate's top at 90° (all
+                // its vertices within a loose planarity) does not.
+                let facing = newell[g].dot(&normal) >= FRAC_1_SQRT_2 * newell[g].norm();
                 let flat = s.faces[g]
                     .v
                     .iter()

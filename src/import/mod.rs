@@ -216,16 +216,48 @@ pub(crate) fn saturate(n: usize) -> u32 {
     u32::try_from(n).unwrap_or(u32::MAX)
 }
 
+/// Two points of a file closer than this (mm, one micrometre) are the same
+/// point written twice: exporters round each copy independently.
+const REPEAT: f64 = 1e-3;
+
 /// Drops the closing vertex of a loop that repeats its first one (the IBOIS
-/// polylines are closed that way). Repeats within a micrometre count, as
-/// exporters round the two copies independently.
+/// polylines are closed that way).
 pub(crate) fn drop_closing_vertex(points: &mut Vec<crate::geometry::Point3>) {
-    if points.len() >= 2 {
-        let (first, last) = (points[0], points[points.len() - 1]);
-        if (first - last).norm() <= 1e-3 {
-            points.pop();
-        }
+    if points.len() >= 2 && (points[0] - points[points.len() - 1]).norm() <= REPEAT {
+        points.pop();
     }
+}
+
+/// Drops index `i` from both loops wherever both repeat their previous
+/// vertex there (cyclically). The IBOIS `vidychapel` outlines do that: the
+/// side face between such a pair has no area, and dropping it from both
+/// loops keeps `top[i]` joined to `bottom[i]`. A repeat in one loop only is
+/// left for validation to report (P0407).
+pub(crate) fn drop_repeated_pairs(
+    top: &mut Vec<crate::geometry::Point3>,
+    bottom: &mut Vec<crate::geometry::Point3>,
+) {
+    if top.len() != bottom.len() {
+        return;
+    }
+    let same = |a: &crate::geometry::Point3, b: &crate::geometry::Point3| (a - b).norm() <= REPEAT;
+    let (mut t, mut b) = (Vec::with_capacity(top.len()), Vec::with_capacity(top.len()));
+    for (p, q) in top.iter().zip(bottom.iter()) {
+        if let (Some(lp), Some(lq)) = (t.last(), b.last())
+            && same(lp, p)
+            && same(lq, q)
+        {
+            continue;
+        }
+        t.push(*p);
+        b.push(*q);
+    }
+    while t.len() > 1 && same(&t[0], &t[t.len() - 1]) && same(&b[0], &b[b.len() - 1]) {
+        t.pop();
+        b.pop();
+    }
+    *top = t;
+    *bottom = b;
 }
 
 /// A finite coordinate scaled to millimetres, or why not.

@@ -7,7 +7,9 @@
 
 use roxmltree::{Document, Node, ParsingOptions};
 
-use super::{ImportError, RawPlate, drop_closing_vertex, limits, line_column, scaled};
+use super::{
+    ImportError, RawPlate, drop_closing_vertex, drop_repeated_pairs, limits, line_column, scaled,
+};
 use crate::diagnostics::code;
 use crate::geometry::Point3;
 use crate::model::plate::{Loops, PlateError};
@@ -50,8 +52,9 @@ pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError>
     }
     let mut plates = Vec::with_capacity(polylines.len() / 2);
     for (k, pair) in polylines.chunks_exact(2).enumerate() {
-        let bottom = polyline(&doc, pair[0], 2 * k, scale)?;
-        let top = polyline(&doc, pair[1], 2 * k + 1, scale)?;
+        let mut bottom = polyline(&doc, pair[0], 2 * k, scale)?;
+        let mut top = polyline(&doc, pair[1], 2 * k + 1, scale)?;
+        drop_repeated_pairs(&mut top, &mut bottom);
         let loops = if top.len() == bottom.len() {
             Ok(Loops {
                 top,

@@ -78,12 +78,19 @@ pub struct GeometryTolerance {
 }
 
 impl GeometryTolerance {
-    /// Default planarity: 0.1 mm. The IBOIS datasets' faces are planar to
-    /// about 1e-4 mm (see the dataset tests), and 0.1 mm is the precision a
-    /// CNC router cuts timber to; a face warped by more is a modelling error.
-    pub const DEFAULT_PLANARITY: f64 = 0.1;
-    /// Default angle: 0.5°, the language's default `tolerance(angle: …)`.
-    pub const DEFAULT_ANGLE: f64 = 0.5 * std::f64::consts::PI / 180.0;
+    /// Default planarity: 2.5 mm. Measured on the IBOIS datasets (test
+    /// `import::tests::dataset_planarity`): every face of 13 of the 14 files
+    /// is planar to 3.3e-5 mm, but plate 36 of `vidychapel_one_layer` has a
+    /// bottom face 2.18 mm out of plane (one misplaced vertex) and a side
+    /// 0.88 mm out of plane. The default accepts that real, fabricated
+    /// model with some margin while still refusing faces warped by
+    /// centimetres; write a tighter `tolerance(planarity: …)` to catch
+    /// millimetre defects.
+    pub const DEFAULT_PLANARITY: f64 = 2.5;
+    /// Default angle between top and bottom: 1.5°. The same plate's warped
+    /// bottom tilts its fitted plane 1.28° from the top (all other dataset
+    /// plates: under 1e-5°).
+    pub const DEFAULT_ANGLE: f64 = 1.5 * std::f64::consts::PI / 180.0;
 }
 
 impl Default for GeometryTolerance {
@@ -141,8 +148,11 @@ impl PlateGeometry {
     /// (P0403); parallel top and bottom (P0404); top and bottom running the
     /// same way (P0405); positive thickness and side edges (P0407); planar
     /// sides (P0403); holes in the faces' planes (P0408); simple outlines
-    /// (P0407); holes strictly inside, not touching each other (P0408); top
-    /// and bottom the two largest faces (P0404).
+    /// (P0407); holes strictly inside, not touching each other (P0408).
+    ///
+    /// That top and bottom are the two largest faces is *not* required:
+    /// the loops name them, and real models have beams thicker than wide.
+    /// Only the OBJ reader, which must find them, uses that rule.
     pub fn new(
         name: &str,
         loops: Loops,

@@ -8,10 +8,10 @@ use super::{GeometryTolerance, Loops, PlateError};
 use crate::diagnostics::code;
 use crate::geometry::intersect::{RingEdge, first_contact};
 use crate::geometry::polygon::{
-    collinearity, contains, fit_plane, max_deviation, newell_normal, signed_area,
+    collinearity, contains, fit_plane, max_deviation, newell_normal,
 };
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
-use crate::model::measure::{deg, mm, mm2};
+use crate::model::measure::{deg, mm};
 
 /// Two vertices closer than this (mm) are the same vertex, and two edges of
 /// a face closer than this touch. Far below any tolerance a user would
@@ -68,8 +68,8 @@ pub(super) fn validate(
             .map(|(j, h)| (Ring::Hole(j), &h.top[..], &h.bottom[..])),
     );
     for &(ring, top, bottom) in &rings {
-        well_formed_loop(name, ring, Face::Top, top, tol)?;
-        well_formed_loop(name, ring, Face::Bottom, bottom, tol)?;
+        well_formed_loop(name, ring, Face::Top, top)?;
+        well_formed_loop(name, ring, Face::Bottom, bottom)?;
         if top.len() != bottom.len() {
             let whose = match ring {
                 Ring::Outer => format!("`{name}`"),
@@ -111,13 +111,14 @@ pub(super) fn validate(
     let mean = (nt + nb).normalize();
     let rise = (top_plane.origin - bottom_plane.origin).dot(&mean);
     let normal = if rise < 0.0 { -mean } else { mean };
-    if !(rise.abs() > tol.planarity) {
+    // Any positive thickness: a veneer thinner than a loose planarity
+    // tolerance is still a plate.
+    if !(rise.abs() > COINCIDENT) {
         return Err(err(
             code::DEGENERATE_PLATE,
             format!(
-                "`{name}` has no thickness: its top and bottom faces are {} apart, not more than the planarity tolerance {}",
-                mm(rise.abs()),
-                mm(tol.planarity)
+                "`{name}` has no thickness: its top and bottom faces are {} apart",
+                mm(rise.abs())
             ),
         ));
     }
@@ -134,9 +135,13 @@ pub(super) fn validate(
 
     let frame = Frame::from_z(Point3::origin(), normal)
         .expect("invariant: the normal is a finite unit vector");
-    let top_area = face_layout(name, Face::Top, &rings, &frame)?;
-    let bottom_area = face_layout(name, Face::Bottom, &rings, &frame)?;
-    largest_faces(name, &rings, top_area, bottom_area)?;
+    face_layout(name, Face::Top, &rings, &frame)?;
+    face_layout(name, Face::Bottom, &rings, &frame)?;
+    // Not checked: that top and bottom are the two largest faces. That is
+    // how section 3.1 tells top from bottom in unlabelled geometry (the OBJ
+    // reader applies it); here the loops say which is which, and real
+    // models label beams thicker than wide (IBOIS `cross_corners`, plates
+    // 10-16: sides 35% larger than the top).
     Ok(normal)
 }
 
@@ -146,7 +151,6 @@ fn well_formed_loop(
     ring: Ring,
     face: Face,
     points: &[Point3],
-    tol: &GeometryTolerance,
 ) -> Result<(), PlateError> {
     let what = loop_name(ring, face);
     let degenerate = |m: String| err(code::DEGENERATE_PLATE, m);
@@ -175,8 +179,10 @@ fn well_formed_loop(
             )));
         }
     }
+    // Not the planarity tolerance: a narrow strip is a plate, however loose
+    // the tolerance on warped faces.
     let spread = collinearity(points);
-    if spread <= tol.planarity {
+    if spread <= COINCIDENT {
         return Err(degenerate(format!(
             "{what} of `{name}` is degenerate: all its vertices lie within {} of a line",
             mm(spread)
@@ -340,14 +346,13 @@ fn in_plane(
 }
 
 /// One face seen along the normal: a simple outline (P0407), holes that
-/// neither touch it nor each other and lie inside it (P0408). Returns the
-/// face's area net of holes.
+/// neither touch it nor each other and lie inside it (P0408).
 fn face_layout(
     name: &str,
     face: Face,
     rings: &[(Ring, &[Point3], &[Point3])],
     frame: &Frame,
-) -> Result<f64, PlateError> {
+) -> Result<(), PlateError> {
     let flat: Vec<Vec<Point2>> = rings
         .iter()
         .map(|&(_, top, bottom)| {
@@ -410,39 +415,6 @@ fn face_layout(
                         "hole {} of `{name}` lies inside hole {} on the {f} face: holes must not overlap",
                         h - 1,
                         k - 1
-                    ),
-                ));
-            }
-        }
-    }
-    let outer = signed_area(&flat[0]).abs();
-    Ok(outer - flat[1..].iter().map(|h| signed_area(h).abs()).sum::<f64>())
-}
-
-/// Top and bottom are the plate's two largest faces (P0404).
-fn largest_faces(
-    name: &str,
-    rings: &[(Ring, &[Point3], &[Point3])],
-    top_area: f64,
-    bottom_area: f64,
-) -> Result<(), PlateError> {
-    let (smaller, face) = if top_area <= bottom_area {
-        (top_area, "top")
-    } else {
-        (bottom_area, "bottom")
-    };
-    for &(ring, top, bottom) in rings {
-        for (i, quad) in side_quads(top, bottom) {
-            let area = newell_normal(&quad).norm() / 2.0;
-            // A relative margin so that a cube (all faces equal) passes.
-            if area > smaller * (1.0 + 1e-9) {
-                return Err(err(
-                    code::FACES_NOT_PARALLEL,
-                    format!(
-                        "{} has an area of {}, larger than the {face} face ({}): the top and bottom must be the two largest faces",
-                        side_name(name, ring, i, top.len()),
-                        mm2(area),
-                        mm2(smaller)
                     ),
                 ));
             }

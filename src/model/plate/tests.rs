@@ -9,8 +9,13 @@ fn rect(x0: f64, y0: f64, x1: f64, y1: f64, z: f64) -> Vec<Point3> {
     vec![p(x0, y0, z), p(x1, y0, z), p(x1, y1, z), p(x0, y1, z)]
 }
 
+/// Tolerances stricter than the defaults (which are loose enough for a
+/// defective dataset plate), so that small defects show.
 fn tol() -> GeometryTolerance {
-    GeometryTolerance::default()
+    GeometryTolerance {
+        planarity: 0.1,
+        angle: 0.5f64.to_radians(),
+    }
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -159,13 +164,11 @@ fn tilted_top_is_not_parallel() {
 }
 
 #[test]
-fn a_side_larger_than_the_faces_is_refused() {
+fn a_beam_keeps_the_top_and_bottom_it_was_given() {
+    // Sides ten times the top's area: labelled loops say which is the top.
     let loops = extrude(&rect(0.0, 0.0, 10.0, 10.0, 0.0), 100.0, &[]).unwrap();
-    fails(
-        loops,
-        code::FACES_NOT_PARALLEL,
-        &["side 0", "1000 mm²", "100 mm²", "two largest"],
-    );
+    let g = PlateGeometry::new("beam", loops, &tol()).unwrap();
+    assert!(close(g.thickness, 100.0) && close(g.area, 100.0));
 }
 
 #[test]
@@ -202,8 +205,11 @@ fn degenerate_loops_are_refused() {
     let mut nan = rect(0.0, 0.0, 100.0, 100.0, 20.0);
     nan[3].y = f64::INFINITY;
     fails(loft(nan, bottom.clone()), code::DEGENERATE_PLATE, &["vertex 3", "finite"]);
-    let flat = rect(0.0, 0.0, 100.0, 100.0, 0.01);
-    fails(loft(flat, bottom), code::DEGENERATE_PLATE, &["no thickness", "0.01 mm"]);
+    let flat = rect(0.0, 0.0, 100.0, 100.0, 1e-7);
+    fails(loft(flat, bottom.clone()), code::DEGENERATE_PLATE, &["no thickness", "1e-7 mm"]);
+    // A veneer thinner than the planarity tolerance is a plate.
+    let veneer = rect(0.0, 0.0, 100.0, 100.0, 0.05);
+    assert!(PlateGeometry::new("v", loft(veneer, bottom), &tol()).is_ok());
 }
 
 #[test]
