@@ -43,7 +43,11 @@ pub fn fit_plane(points: &[Point3]) -> Option<Plane> {
     let n = newell_normal(points);
     let normal = n.try_normalize(0.0)?;
     let origin = vertex_mean(points)?;
-    if !normal.iter().chain(origin.coords.iter()).all(|c| c.is_finite()) {
+    if !normal
+        .iter()
+        .chain(origin.coords.iter())
+        .all(|c| c.is_finite())
+    {
         return None;
     }
     Some(Plane { origin, normal })

@@ -35,7 +35,9 @@ pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError>
         }
     })?;
     let Value::Object(top) = &doc else {
-        return Err(structure("the document must be an object with a `plates` array"));
+        return Err(structure(
+            "the document must be an object with a `plates` array",
+        ));
     };
     if let Some(k) = top.keys().find(|k| *k != "plates") {
         return Err(structure(format!(
@@ -182,12 +184,9 @@ fn points(value: Option<&Value>, path: &str, scale: f64) -> Result<Vec<Point3>, 
             Value::Array(c) if c.len() == 3 => {
                 let mut xyz = [0.0; 3];
                 for (slot, v) in xyz.iter_mut().zip(c) {
-                    *slot = v
-                        .as_f64()
-                        .and_then(|v| scaled(v, scale))
-                        .ok_or_else(|| {
-                            structure(format!("{path}[{k}] must be an array of three numbers"))
-                        })?;
+                    *slot = v.as_f64().and_then(|v| scaled(v, scale)).ok_or_else(|| {
+                        structure(format!("{path}[{k}] must be an array of three numbers"))
+                    })?;
                 }
                 xyz
             }
@@ -231,11 +230,26 @@ mod tests {
         let cases = [
             (r#"[1]"#, "must be an object"),
             (r#"{"plate": []}"#, "unknown key `plate`"),
-            (r#"{"plates": [{"top": [], "bottom": [[0,0]]}]}"#, "plates[0].bottom[0] must be an array of three numbers"),
-            (r#"{"plates": [{"top": [[0,0,"1"]], "bottom": []}]}"#, "plates[0].top[0] must be"),
-            (r#"{"plates": [{"bottom": []}]}"#, "plates[0].top is missing"),
-            (r#"{"plates": [{"top": [], "bottom": [], "name": 3}]}"#, "plates[0].name must be a string"),
-            (r#"{"plates": [{"top": [], "bottom": [], "holes": [{"top": [], "bot": []}]}]}"#, "plates[0].holes[0] has an unknown key `bot`"),
+            (
+                r#"{"plates": [{"top": [], "bottom": [[0,0]]}]}"#,
+                "plates[0].bottom[0] must be an array of three numbers",
+            ),
+            (
+                r#"{"plates": [{"top": [[0,0,"1"]], "bottom": []}]}"#,
+                "plates[0].top[0] must be",
+            ),
+            (
+                r#"{"plates": [{"bottom": []}]}"#,
+                "plates[0].top is missing",
+            ),
+            (
+                r#"{"plates": [{"top": [], "bottom": [], "name": 3}]}"#,
+                "plates[0].name must be a string",
+            ),
+            (
+                r#"{"plates": [{"top": [], "bottom": [], "holes": [{"top": [], "bot": []}]}]}"#,
+                "plates[0].holes[0] has an unknown key `bot`",
+            ),
         ];
         for (text, words) in cases {
             let e = read(text, 1.0).unwrap_err();

@@ -5,24 +5,37 @@
 //! 2. Closed and consistently oriented: every edge is used by exactly two
 //!    faces, once in each direction (P0406); one connected solid.
 //! 3. Merge adjacent faces that lie in one plane within the planarity
-//!    tolerance into the plate's faces (triangulated exports).
-//! 4. Top and bottom: the two largest faces, parallel and opposite (P0404).
-//!    The top is the one whose outward normal has the larger z component
-//!    (ties within 1e-9: larger y, then larger x), so a horizontal plate's
-//!    top is up.
+//!    tolerance, capped at 0.1 mm, into the plate's faces (triangulated
+//!    exports).
+//! 4. Top and bottom (section 3.1: the two largest faces, parallel): the
+//!    largest face and the largest face parallel and opposite to it within
+//!    the angle tolerance, or P0404 if there is none. Of the two, the top is
+//!    the one whose outward normal has the larger z component (ties within
+//!    1e-9: larger y, then larger x), so a horizontal plate's top is up.
 //! 5. Their boundaries: one outline each plus inner boundaries (holes).
 //! 6. Side edges: each top vertex joined by exactly one edge between two
 //!    side faces to a bottom vertex, and conversely (P0405), consecutive top
 //!    vertices to consecutive bottom vertices (paper, section 3.1 (3)).
 
 use std::collections::{BTreeMap, HashMap, VecDeque};
-use std::f64::consts::FRAC_1_SQRT_2;
 
 use crate::diagnostics::code;
 use crate::geometry::polygon::{newell_normal, vertex_mean};
 use crate::geometry::{Point3, Vector3};
 use crate::model::measure::{deg, mm2, number};
 use crate::model::plate::{GeometryTolerance, HoleLoops, Loops, PlateError};
+
+/// cos 30°: the largest angle between a face and the plate face it joins.
+const COS_30: f64 = 0.866_025_403_784_438_6;
+
+/// The largest distance (mm) at which faces are merged into one plate
+/// face, whatever the planarity tolerance. The pieces of one CAD face are
+/// coplanar to rounding; the merge must stay far below any plate's
+/// thickness, or a thin plate's inclined side is swallowed by its top
+/// (IBOIS `vidychapel`, plate 39: 4 mm thick, sides 25° off the top,
+/// within the default 2.5 mm of its plane). Validation applies the full
+/// tolerance afterwards.
+const MAX_MERGE_DISTANCE: f64 = 0.1;
 
 /// A face after welding: local vertex ids and the line it came from.
 struct Face {
@@ -209,16 +222,20 @@ struct Region {
 
 impl Region {
     fn normal(&self) -> Vector3 {
-        self.newell.try_normalize(0.0).unwrap_or_else(Vector3::zeros)
+        self.newell
+            .try_normalize(0.0)
+            .unwrap_or_else(Vector3::zeros)
     }
 }
 
 /// Groups the faces into regions: from the largest unassigned face, grow
-/// across edges to faces whose vertices all lie within `planarity` of the
+/// across edges to faces whose vertices all lie within `planarity` (at most
+/// [`MAX_MERGE_DISTANCE`]) of the
 /// region's plane (refitted with the candidate, so a slightly warped quad
 /// split into two triangles stays one face) and that face about the same
 /// way.
 fn merge(s: &Solid, tol: &GeometryTolerance) -> (Vec<Region>, Vec<usize>) {
+    let within = tol.planarity.min(MAX_MERGE_DISTANCE);
     let n = s.faces.len();
     let pts = |f: usize| s.faces[f].v.iter().map(|&i| s.pts[i]).collect::<Vec<_>>();
     let newell: Vec<Vector3> = (0..n).map(|f| newell_normal(&pts(f))).collect();
@@ -226,7 +243,12 @@ fn merge(s: &Solid, tol: &GeometryTolerance) -> (Vec<Region>, Vec<usize>) {
         .map(|f| vertex_mean(&pts(f)).map_or(Vector3::zeros(), |p| p.coords))
         .collect();
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| newell[b].norm().total_cmp(&newell[a].norm()).then(a.cmp(&b)));
+    order.sort_by(|&a, &b| {
+        newell[b]
+            .norm()
+            .total_cmp(&newell[a].norm())
+            .then(a.cmp(&b))
+    });
     let mut region_of = vec![usize::MAX; n];
     let mut regions: Vec<Region> = Vec::new();
     for &seed in &order {
@@ -259,14 +281,14 @@ fn merge(s: &Solid, tol: &GeometryTolerance) -> (Vec<Region>, Vec<usize>) {
                 } else {
                     centre[g]
                 };
-                // Within 45° of the region: the halves of a warped quad
+                // Within 30° of the region: the halves of a warped quad
                 // qualify, a side meeting a thin plate's top at 90° (all
                 // its vertices within a loose planarity) does not.
-                let facing = newell[g].dot(&normal) >= FRAC_1_SQRT_2 * newell[g].norm();
+                let facing = newell[g].dot(&normal) >= COS_30 * newell[g].norm();
                 let flat = s.faces[g]
                     .v
                     .iter()
-                    .all(|&i| (s.pts[i].coords - origin).dot(&normal).abs() <= tol.planarity);
+                    .all(|&i| (s.pts[i].coords - origin).dot(&normal).abs() <= within);
                 if facing && flat {
                     region_of[g] = r;
                     region.faces.push(g);
@@ -307,28 +329,23 @@ fn top_and_bottom(
         let nb = regions[r].normal();
         na.cross(&nb).norm().atan2(-na.dot(&nb))
     };
-    // Faces as large as the second one are all candidates (a cube's six).
-    let second_area = regions[order[1]].area;
-    let second = order[1..]
-        .iter()
-        .copied()
-        .take_while(|&r| regions[r].area >= second_area * (1.0 - 1e-9))
-        .find(|&r| angle(r) <= tol.angle)
-        .unwrap_or(order[1]);
-    let theta = angle(second);
-    if !(theta <= tol.angle) {
+    // The largest face and the largest face parallel and opposite to it.
+    // Not simply the two largest: in a plate of nearly square section
+    // (IBOIS `cross_corners`, plate 17) a side can edge out the bottom.
+    let Some(second) = order[1..].iter().copied().find(|&r| angle(r) <= tol.angle) else {
+        let runner_up = order[1];
         return Err(err(
             code::FACES_NOT_PARALLEL,
             format!(
-                "the two largest faces of {} ({} and {}) are not parallel and opposite: they make an angle of {} (tolerance {})",
+                "the largest face of {} ({}) has no parallel face opposite it (tolerance {}); the next largest ({}) makes an angle of {} with it",
                 s.label,
                 mm2(regions[first].area),
-                mm2(regions[second].area),
-                deg(theta),
-                deg(tol.angle)
+                deg(tol.angle),
+                mm2(regions[runner_up].area),
+                deg(angle(runner_up))
             ),
         ));
-    }
+    };
     let nb = regions[second].normal();
     let key = |n: &Vector3| [n.z, n.y, n.x];
     let (ka, kb) = (key(&na), key(&nb));
@@ -538,6 +555,8 @@ fn match_loops(
     Ok(Loops {
         top,
         bottom,
-        holes: pairs.map(|(top, bottom)| HoleLoops { top, bottom }).collect(),
+        holes: pairs
+            .map(|(top, bottom)| HoleLoops { top, bottom })
+            .collect(),
     })
 }

@@ -27,10 +27,7 @@ pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError>
         let p = doc.text_pos_at(n.range().start);
         (p.row, p.col)
     };
-    let polylines: Vec<Node> = doc
-        .descendants()
-        .filter(|n| is(n, "polyline"))
-        .collect();
+    let polylines: Vec<Node> = doc.descendants().filter(|n| is(n, "polyline")).collect();
     if polylines.len() / 2 > limits::MAX_PLATES {
         return Err(ImportError::new(
             code::LIMIT_EXCEEDED,
@@ -178,7 +175,8 @@ mod tests {
     use super::*;
 
     fn doc(polylines: &[&[(f64, f64, f64)]]) -> String {
-        let mut s = String::from("\u{feff}<?xml version=\"1.0\" encoding=\"utf-8\"?><input_polylines>");
+        let mut s =
+            String::from("\u{feff}<?xml version=\"1.0\" encoding=\"utf-8\"?><input_polylines>");
         for pl in polylines {
             s.push_str("<Polyline>");
             for (x, y, z) in pl.iter() {
@@ -190,8 +188,18 @@ mod tests {
         s
     }
 
-    const SQ0: &[(f64, f64, f64)] = &[(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (1.0, 1.0, 0.0), (0.0, 0.0, 0.0)];
-    const SQ1: &[(f64, f64, f64)] = &[(0.0, 0.0, 2.0), (1.0, 0.0, 2.0), (1.0, 1.0, 2.0), (0.0, 0.0, 2.0)];
+    const SQ0: &[(f64, f64, f64)] = &[
+        (0.0, 0.0, 0.0),
+        (1.0, 0.0, 0.0),
+        (1.0, 1.0, 0.0),
+        (0.0, 0.0, 0.0),
+    ];
+    const SQ1: &[(f64, f64, f64)] = &[
+        (0.0, 0.0, 2.0),
+        (1.0, 0.0, 2.0),
+        (1.0, 1.0, 2.0),
+        (0.0, 0.0, 2.0),
+    ];
 
     #[test]
     fn pairs_become_plates_bottom_first() {
@@ -209,11 +217,21 @@ mod tests {
 
     #[test]
     fn unequal_pairs_are_a_plate_error() {
-        let four = &[(0.0, 0.0, 2.0), (1.0, 0.0, 2.0), (1.0, 1.0, 2.0), (0.0, 1.0, 2.0), (0.0, 0.0, 2.0)];
+        let four = &[
+            (0.0, 0.0, 2.0),
+            (1.0, 0.0, 2.0),
+            (1.0, 1.0, 2.0),
+            (0.0, 1.0, 2.0),
+            (0.0, 0.0, 2.0),
+        ];
         let plates = read(&doc(&[SQ0, four]), 1.0).unwrap();
         let e = plates[0].loops.as_ref().unwrap_err();
         assert_eq!(e.code, code::VERTEX_CORRESPONDENCE);
-        assert!(e.message.contains("3 vertices") && e.message.contains("has 4"), "{}", e.message);
+        assert!(
+            e.message.contains("3 vertices") && e.message.contains("has 4"),
+            "{}",
+            e.message
+        );
     }
 
     #[test]
@@ -226,11 +244,19 @@ mod tests {
         assert!(e.line.is_some() && e.column.is_some());
         let bad = text.replacen("<y>1</y>", "<y>1,5</y>", 1);
         let e = read(&bad, 1.0).unwrap_err();
-        assert!(e.message.contains("`1,5`, not a finite number"), "{}", e.message);
+        assert!(
+            e.message.contains("`1,5`, not a finite number"),
+            "{}",
+            e.message
+        );
         assert_eq!(e.line, Some(1));
         let missing = text.replacen("<z>0</z>", "", 1);
         let e = read(&missing, 1.0).unwrap_err();
-        assert!(e.message.contains("point 0 of polyline 0 has no <z>"), "{}", e.message);
+        assert!(
+            e.message.contains("point 0 of polyline 0 has no <z>"),
+            "{}",
+            e.message
+        );
         let inf = text.replacen("<x>1</x>", "<x>1e308</x>", 1);
         assert!(read(&inf, 1000.0).is_err());
         let multi = "<a>\n<Polyline>\n<point><x>1</x><y>2</y>\n<q/></point>";

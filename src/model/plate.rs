@@ -81,9 +81,10 @@ impl GeometryTolerance {
     /// Default planarity: 2.5 mm. Measured on the IBOIS datasets (test
     /// `import::tests::dataset_planarity`): every face of 13 of the 14 files
     /// is planar to 3.3e-5 mm, but plate 36 of `vidychapel_one_layer` has a
-    /// bottom face 2.18 mm out of plane (one misplaced vertex) and a side
-    /// 0.88 mm out of plane. The default accepts that real, fabricated
-    /// model with some margin while still refusing faces warped by
+    /// bottom face 2.18 mm out of its fitted plane and a side 0.88 mm out
+    /// (its bottom vertex 4 lies in the top's plane, 4 mm from where it
+    /// belongs). The default accepts that real model, as every dataset must
+    /// import with the defaults, while still refusing faces warped by
     /// centimetres; write a tighter `tolerance(planarity: …)` to catch
     /// millimetre defects.
     pub const DEFAULT_PLANARITY: f64 = 2.5;

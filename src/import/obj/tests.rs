@@ -9,7 +9,9 @@ fn obj(name: &str, v: &[[f64; 3]], faces: &[Vec<usize>], triangulate: bool) -> S
     }
     for f in faces {
         let polys: Vec<Vec<usize>> = if triangulate {
-            (1..f.len() - 1).map(|i| vec![f[0], f[i], f[i + 1]]).collect()
+            (1..f.len() - 1)
+                .map(|i| vec![f[0], f[i], f[i + 1]])
+                .collect()
         } else {
             vec![f.clone()]
         };
@@ -185,7 +187,16 @@ fn a_wedge_has_no_parallel_largest_faces() {
     ];
     let e = one(&obj("w", &v, &f, false)).unwrap_err();
     assert_eq!(e.code, code::FACES_NOT_PARALLEL, "{}", e.message);
-    assert!(e.message.contains("45°") || e.message.contains("90°"), "{}", e.message);
+    assert!(
+        e.message.contains("no parallel face opposite it"),
+        "{}",
+        e.message
+    );
+    assert!(
+        e.message.contains("1414 mm²") && e.message.contains("1000 mm²"),
+        "{}",
+        e.message
+    );
 }
 
 #[test]

@@ -7,9 +7,7 @@
 use super::{GeometryTolerance, Loops, PlateError};
 use crate::diagnostics::code;
 use crate::geometry::intersect::{RingEdge, first_contact};
-use crate::geometry::polygon::{
-    collinearity, contains, fit_plane, max_deviation, newell_normal,
-};
+use crate::geometry::polygon::{collinearity, contains, fit_plane, max_deviation, newell_normal};
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
 use crate::model::measure::{deg, mm};
 
@@ -46,6 +44,12 @@ fn loop_name(ring: Ring, face: Face) -> String {
         Ring::Outer => format!("the {} loop", face.word()),
         Ring::Hole(j) => format!("the {} loop of hole {j}", face.word()),
     }
+}
+
+/// `value <= limit`, false for NaN: a measurement that is not a number
+/// fails its check rather than passing it.
+fn within(value: f64, limit: f64) -> bool {
+    value <= limit
 }
 
 fn err(c: crate::diagnostics::Code, message: String) -> PlateError {
@@ -93,7 +97,7 @@ pub(super) fn validate(
     // Top and bottom parallel. atan2 keeps small angles accurate.
     let (nt, nb) = (top_plane.normal, bottom_plane.normal);
     let angle = nt.cross(&nb).norm().atan2(nt.dot(&nb).abs());
-    if !(angle <= tol.angle) {
+    if !within(angle, tol.angle) {
         return Err(err(
             code::FACES_NOT_PARALLEL,
             format!(
@@ -113,7 +117,7 @@ pub(super) fn validate(
     let normal = if rise < 0.0 { -mean } else { mean };
     // Any positive thickness: a veneer thinner than a loose planarity
     // tolerance is still a plate.
-    if !(rise.abs() > COINCIDENT) {
+    if within(rise.abs(), COINCIDENT) || rise.is_nan() {
         return Err(err(
             code::DEGENERATE_PLATE,
             format!(
@@ -210,7 +214,7 @@ fn face_plane(
         )
     })?;
     let (d, i) = max_deviation(&plane, points);
-    if !(d <= tol.planarity) {
+    if !within(d, tol.planarity) {
         return Err(err(
             code::FACE_NOT_PLANAR,
             format!(
@@ -305,7 +309,7 @@ fn sides_planar(
             ));
         };
         let (d, _) = max_deviation(&plane, &quad);
-        if !(d <= tol.planarity) {
+        if !within(d, tol.planarity) {
             return Err(err(
                 code::FACE_NOT_PLANAR,
                 format!(
@@ -330,7 +334,7 @@ fn in_plane(
     tol: &GeometryTolerance,
 ) -> Result<(), PlateError> {
     let (d, i) = max_deviation(plane, points);
-    if !(d <= tol.planarity) {
+    if !within(d, tol.planarity) {
         let Ring::Hole(j) = ring else { return Ok(()) };
         return Err(err(
             code::BAD_HOLE,

@@ -118,7 +118,8 @@ fn volume_centroid(
         volume += v;
         moment += (a + b + c) * (v / 4.0);
     };
-    let rings = std::iter::once((top, bottom)).chain(holes.iter().map(|h| (&h.top[..], &h.bottom[..])));
+    let rings =
+        std::iter::once((top, bottom)).chain(holes.iter().map(|h| (&h.top[..], &h.bottom[..])));
     for (t, b) in rings {
         let n = t.len();
         for i in 1..n.saturating_sub(1) {

@@ -66,7 +66,10 @@ fn clockwise_input_is_oriented_canonically() {
     let g = PlateGeometry::new(
         "cw",
         loft(
-            rect(0.0, 0.0, 100.0, 50.0, 20.0).into_iter().rev().collect(),
+            rect(0.0, 0.0, 100.0, 50.0, 20.0)
+                .into_iter()
+                .rev()
+                .collect(),
             rect(0.0, 0.0, 100.0, 50.0, 0.0).into_iter().rev().collect(),
         ),
         &tol(),
@@ -115,7 +118,10 @@ fn holes_are_subtracted_and_oriented_clockwise() {
 fn extrude_refuses_degenerate_input() {
     let r = rect(0.0, 0.0, 1.0, 1.0, 0.0);
     for t in [0.0, -3.0, f64::NAN] {
-        assert_eq!(extrude(&r, t, &[]).unwrap_err().code, code::DEGENERATE_PLATE);
+        assert_eq!(
+            extrude(&r, t, &[]).unwrap_err().code,
+            code::DEGENERATE_PLATE
+        );
     }
     assert!(extrude(&r[..2], 1.0, &[]).is_err());
     let line = [p(0.0, 0.0, 0.0), p(1.0, 0.0, 0.0), p(2.0, 0.0, 0.0)];
@@ -180,7 +186,10 @@ fn vertex_counts_and_directions_must_match() {
         code::VERTEX_CORRESPONDENCE,
         &["5 top vertices but 4 bottom"],
     );
-    let top = rect(0.0, 0.0, 100.0, 100.0, 20.0).into_iter().rev().collect();
+    let top = rect(0.0, 0.0, 100.0, 100.0, 20.0)
+        .into_iter()
+        .rev()
+        .collect();
     fails(
         loft(top, rect(0.0, 0.0, 100.0, 100.0, 0.0)),
         code::VERTEX_CORRESPONDENCE,
@@ -192,7 +201,11 @@ fn vertex_counts_and_directions_must_match() {
 fn degenerate_loops_are_refused() {
     let bottom = rect(0.0, 0.0, 100.0, 100.0, 0.0);
     let two = vec![p(0.0, 0.0, 20.0), p(1.0, 0.0, 20.0)];
-    fails(loft(two, bottom.clone()), code::DEGENERATE_PLATE, &["2 vertices"]);
+    fails(
+        loft(two, bottom.clone()),
+        code::DEGENERATE_PLATE,
+        &["2 vertices"],
+    );
     let mut repeated = rect(0.0, 0.0, 100.0, 100.0, 20.0);
     repeated[2] = repeated[1];
     fails(
@@ -200,13 +213,30 @@ fn degenerate_loops_are_refused() {
         code::DEGENERATE_PLATE,
         &["vertices 1 and 2", "coincide"],
     );
-    let line = vec![p(0.0, 0.0, 20.0), p(50.0, 0.0, 20.0), p(100.0, 0.0, 20.0), p(70.0, 0.0, 20.0)];
-    fails(loft(line, bottom.clone()), code::DEGENERATE_PLATE, &["of a line"]);
+    let line = vec![
+        p(0.0, 0.0, 20.0),
+        p(50.0, 0.0, 20.0),
+        p(100.0, 0.0, 20.0),
+        p(70.0, 0.0, 20.0),
+    ];
+    fails(
+        loft(line, bottom.clone()),
+        code::DEGENERATE_PLATE,
+        &["of a line"],
+    );
     let mut nan = rect(0.0, 0.0, 100.0, 100.0, 20.0);
     nan[3].y = f64::INFINITY;
-    fails(loft(nan, bottom.clone()), code::DEGENERATE_PLATE, &["vertex 3", "finite"]);
+    fails(
+        loft(nan, bottom.clone()),
+        code::DEGENERATE_PLATE,
+        &["vertex 3", "finite"],
+    );
     let flat = rect(0.0, 0.0, 100.0, 100.0, 1e-7);
-    fails(loft(flat, bottom.clone()), code::DEGENERATE_PLATE, &["no thickness", "1e-7 mm"]);
+    fails(
+        loft(flat, bottom.clone()),
+        code::DEGENERATE_PLATE,
+        &["no thickness", "1e-7 mm"],
+    );
     // A veneer thinner than the planarity tolerance is a plate.
     let veneer = rect(0.0, 0.0, 100.0, 100.0, 0.05);
     assert!(PlateGeometry::new("v", loft(veneer, bottom), &tol()).is_ok());
@@ -239,7 +269,10 @@ fn hole_case(holes: Vec<Vec<Point3>>, words: &[&str]) {
 
 #[test]
 fn holes_must_lie_strictly_inside_and_apart() {
-    hole_case(vec![rect(120.0, 10.0, 130.0, 20.0, 0.0)], &["hole 0", "outside"]);
+    hole_case(
+        vec![rect(120.0, 10.0, 130.0, 20.0, 0.0)],
+        &["hole 0", "outside"],
+    );
     hole_case(
         vec![rect(90.0, 10.0, 130.0, 20.0, 0.0)],
         &["hole 0", "crosses or touches the top outline"],
@@ -249,11 +282,17 @@ fn holes_must_lie_strictly_inside_and_apart() {
         &["touches the top outline"],
     );
     hole_case(
-        vec![rect(10.0, 10.0, 50.0, 50.0, 0.0), rect(20.0, 20.0, 30.0, 30.0, 0.0)],
+        vec![
+            rect(10.0, 10.0, 50.0, 50.0, 0.0),
+            rect(20.0, 20.0, 30.0, 30.0, 0.0),
+        ],
         &["hole 1", "inside hole 0"],
     );
     hole_case(
-        vec![rect(10.0, 10.0, 50.0, 50.0, 0.0), rect(40.0, 40.0, 60.0, 60.0, 0.0)],
+        vec![
+            rect(10.0, 10.0, 50.0, 50.0, 0.0),
+            rect(40.0, 40.0, 60.0, 60.0, 0.0),
+        ],
         &["holes 0 and 1", "cross or touch"],
     );
     hole_case(
@@ -264,13 +303,25 @@ fn holes_must_lie_strictly_inside_and_apart() {
 
 #[test]
 fn hole_loops_are_checked_like_outlines() {
-    let mut l = extrude(&rect(0.0, 0.0, 100.0, 100.0, 0.0), 10.0, &[rect(10.0, 10.0, 20.0, 20.0, 0.0)])
-        .unwrap();
+    let mut l = extrude(
+        &rect(0.0, 0.0, 100.0, 100.0, 0.0),
+        10.0,
+        &[rect(10.0, 10.0, 20.0, 20.0, 0.0)],
+    )
+    .unwrap();
     l.holes[0].top.pop();
-    let e = fails(l, code::VERTEX_CORRESPONDENCE, &["hole 0", "3 top vertices"]);
+    let e = fails(
+        l,
+        code::VERTEX_CORRESPONDENCE,
+        &["hole 0", "3 top vertices"],
+    );
     assert!(e.message.contains("4 bottom"));
-    let mut l = extrude(&rect(0.0, 0.0, 100.0, 100.0, 0.0), 10.0, &[rect(10.0, 10.0, 20.0, 20.0, 0.0)])
-        .unwrap();
+    let mut l = extrude(
+        &rect(0.0, 0.0, 100.0, 100.0, 0.0),
+        10.0,
+        &[rect(10.0, 10.0, 20.0, 20.0, 0.0)],
+    )
+    .unwrap();
     l.holes[0].top[2].x += 3.0;
     l.holes[0].top[2].y += 3.0;
     fails(l, code::FACE_NOT_PLANAR, &["side 1 of hole 0"]);
