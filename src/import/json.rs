@@ -84,12 +84,13 @@ fn plate_lines(text: &str) -> Option<Vec<u32>> {
     }
     let doc: Doc = serde_json::from_str(text).ok()?;
     let base = text.as_ptr() as usize;
-    Some(
-        doc.plates
-            .iter()
-            .map(|raw| line_column(text, raw.get().as_ptr() as usize - base).0)
-            .collect(),
-    )
+    doc.plates
+        .iter()
+        .map(|raw| {
+            let offset = (raw.get().as_ptr() as usize).checked_sub(base)?;
+            (offset <= text.len()).then(|| line_column(text, offset).0)
+        })
+        .collect()
 }
 
 fn plate(value: &Value, i: usize, scale: f64, line: Option<u32>) -> Result<RawPlate, ImportError> {

@@ -12,10 +12,10 @@ use std::fmt;
 use crate::diagnostics::{Code, code};
 use crate::model::plate::{GeometryTolerance, Loops, PlateError};
 
-pub mod json;
+mod json;
 mod mesh;
-pub mod obj;
-pub mod xml;
+mod obj;
+mod xml;
 
 /// Size limits. They keep a malformed or hostile file from exhausting
 /// memory or time, with a clear error (P0901) rather than a crash.
@@ -43,11 +43,14 @@ pub mod limits {
 /// A geometry file format, chosen by the file's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Format {
-    /// The IBOIS polyline-pair XML.
+    /// The IBOIS polyline-pair XML: consecutive `<Polyline>` pairs, bottom
+    /// then top, one pair per plate.
     Xml,
-    /// Wavefront OBJ.
+    /// Wavefront OBJ: each object (`o`) or group (`g`) one closed planar-faced
+    /// polyhedron; n-gons or triangles, holes allowed.
     Obj,
-    /// The platesd JSON plate list.
+    /// The platesd JSON plate list: `{"plates": [{"name", "top", "bottom",
+    /// "holes"}]}`.
     Json,
 }
 

@@ -403,16 +403,22 @@ fn face_layout(
             ),
         });
     }
-    // No edges touch, so one vertex tells where a whole hole lies.
+    // No edges touch, so one vertex tells where a whole hole lies. Bounding
+    // boxes first: a plate may have thousands of holes.
+    let boxes: Vec<(Point2, Point2)> = flat.iter().map(|l| bounds(l)).collect();
+    let inside = |k: usize, p: &Point2| {
+        let (lo, hi) = boxes[k];
+        lo.x <= p.x && p.x <= hi.x && lo.y <= p.y && p.y <= hi.y && contains(&flat[k], p)
+    };
     for (h, hole) in flat.iter().enumerate().skip(1) {
-        if !contains(&flat[0], &hole[0]) {
+        if !inside(0, &hole[0]) {
             return Err(err(
                 code::BAD_HOLE,
                 format!("hole {} of `{name}` lies outside the {f} outline", h - 1),
             ));
         }
-        for (k, other) in flat.iter().enumerate().skip(1) {
-            if k != h && contains(other, &hole[0]) {
+        for k in 1..flat.len() {
+            if k != h && inside(k, &hole[0]) {
                 return Err(err(
                     code::BAD_HOLE,
                     format!(
@@ -425,4 +431,20 @@ fn face_layout(
         }
     }
     Ok(())
+}
+
+/// The corners of a 2D loop's bounding box.
+fn bounds(points: &[Point2]) -> (Point2, Point2) {
+    points.iter().fold(
+        (
+            Point2::new(f64::INFINITY, f64::INFINITY),
+            Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+        ),
+        |(lo, hi), p| {
+            (
+                Point2::new(lo.x.min(p.x), lo.y.min(p.y)),
+                Point2::new(hi.x.max(p.x), hi.y.max(p.y)),
+            )
+        },
+    )
 }
