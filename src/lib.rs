@@ -3,9 +3,9 @@
 
 pub mod diagnostics;
 pub mod geometry;
-pub mod syntax;
 pub mod import;
 pub mod model;
+pub mod syntax;
 pub mod line_index;
 pub mod solve;
 pub mod output;

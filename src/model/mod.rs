@@ -9,6 +9,7 @@
 
 pub mod joints;
 mod lower;
+pub(crate) mod measure;
 pub mod names;
 pub mod params;
 pub mod plate;
