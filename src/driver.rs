@@ -107,7 +107,7 @@ pub fn read_geometry(base: &Path, parsed: &Parsed) -> GeometryBytes {
 pub fn load_and_solve(source: &Source, timings: &mut Timings) -> Solution {
     let parsed = solve::parse(&source.text, timings);
     let base = base_dir(&source.path);
-    let geometry = timings.time("read", || read_geometry(&base, &parsed));
+    let geometry = timings.time("read-geometry", || read_geometry(&base, &parsed));
     solve::solve(parsed, &geometry, timings)
 }
 
