@@ -47,7 +47,9 @@ pub enum Format {
     /// then top, one pair per plate.
     Xml,
     /// Wavefront OBJ: each object (`o`) or group (`g`) one closed planar-faced
-    /// polyhedron; n-gons or triangles, holes allowed.
+    /// polyhedron; n-gons or triangles, holes allowed. Of the two parallel
+    /// faces found, the top is the one whose outward normal has the larger
+    /// z component (then y, then x).
     Obj,
     /// The platesd JSON plate list: `{"plates": [{"name", "top", "bottom",
     /// "holes"}]}`.

@@ -312,6 +312,26 @@ fn truncated_xml_points_at_its_end() {
     assert!(e.column.unwrap() > 5000, "{e}");
 }
 
+#[test]
+fn size_limits_are_errors() {
+    let point = "<point><x>0</x><y>0</y><z>0</z></point>";
+    let big = format!(
+        "<a><Polyline>{}</Polyline><Polyline/></a>",
+        point.repeat(limits::MAX_LOOP_VERTICES + 2)
+    );
+    let e = import(Format::Xml, big.as_bytes(), 1.0).unwrap_err();
+    assert_eq!(e.code, code::LIMIT_EXCEEDED);
+    assert!(
+        e.message.contains("polyline 0 has more than 100000 points"),
+        "{e}"
+    );
+    let holes = vec![r#"{"top": [], "bottom": []}"#; limits::MAX_HOLES + 1].join(",");
+    let json = format!(r#"{{"plates": [{{"top": [], "bottom": [], "holes": [{holes}]}}]}}"#);
+    let e = import(Format::Json, json.as_bytes(), 1.0).unwrap_err();
+    assert_eq!(e.code, code::LIMIT_EXCEEDED);
+    assert_eq!(e.line, Some(1));
+}
+
 mod never_panics {
     use super::*;
     use proptest::prelude::*;

@@ -230,3 +230,17 @@ fn malformed_obj_lines_have_positions() {
     let text = obj("c", &v, &f, false).replace("f 5 6 7 8", "f 5 6 \\\n 7 8 # top");
     assert!(one(&text).is_ok());
 }
+
+#[test]
+fn names_come_from_the_last_o_or_g_before_the_faces() {
+    let (v, f) = box_mesh(10.0, 10.0, 2.0);
+    let text = obj("Cube", &v, &f, false).replace("o Cube\n", "o Cube\ng Cube mat\n");
+    let plates = read(&text, 1.0, &GeometryTolerance::default()).unwrap();
+    assert_eq!(plates.len(), 1);
+    assert_eq!(plates[0].id.as_deref(), Some("Cube mat"));
+    assert_eq!(plates[0].line, Some(2));
+    let text = obj("x", &v, &f, false).replace("o x\n", "");
+    let plates = read(&text, 1.0, &GeometryTolerance::default()).unwrap();
+    assert_eq!((plates[0].id.clone(), plates[0].line), (None, Some(9)));
+    assert!(plates[0].loops.is_ok());
+}
