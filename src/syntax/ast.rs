@@ -182,9 +182,9 @@ impl PlateRef {
     pub fn span(&self) -> Span {
         match self {
             PlateRef::Name(i) => i.span,
-            PlateRef::Index { span, .. }
-            | PlateRef::Id { span, .. }
-            | PlateRef::All { span, .. } => *span,
+            PlateRef::Index { span, .. } | PlateRef::Id { span, .. } | PlateRef::All { span, .. } => {
+                *span
+            }
         }
     }
 }
