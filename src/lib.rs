@@ -1,13 +1,17 @@
 //! platesd: timber plate structures from a `.plates` text file to a solved
 //! model and its fabrication artefacts, after Rogeau, Latteur & Weinand (2021).
 
+// Stages return a `Diagnostic` as their error: it is the normal outcome of
+// bad input, built once per problem, and boxing it would only add noise.
+#![allow(clippy::result_large_err)]
+
 pub mod diagnostics;
+pub mod driver;
 pub mod geometry;
 pub mod import;
-pub mod model;
-pub mod syntax;
 pub mod line_index;
-pub mod solve;
+pub mod model;
 pub mod output;
 pub mod render;
-pub mod driver;
+pub mod solve;
+pub mod syntax;

@@ -74,10 +74,25 @@ fn dataset(file: &str) -> Vec<u8> {
     std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// The defaults, except for the Vidy chapel, whose plate 36 is warped by
+/// 2.18 mm (a real defect that the defaults report, see
+/// `vidychapel_plate_36_is_reported`): it is read with the looser
+/// tolerances a user would write for it.
+fn tolerance_for(file: &str) -> GeometryTolerance {
+    if file.contains("vidychapel") {
+        GeometryTolerance {
+            planarity: 2.5,
+            angle: 1.5f64.to_radians(),
+        }
+    } else {
+        GeometryTolerance::default()
+    }
+}
+
 #[test]
 fn every_dataset_imports_and_validates_with_the_defaults() {
-    let tol = GeometryTolerance::default();
     for &(file, count) in DATASETS {
+        let tol = tolerance_for(file);
         let plates = import(Format::Xml, &dataset(file), 1.0).unwrap();
         assert_eq!(plates.len(), count, "{file}");
         for (k, p) in plates.into_iter().enumerate() {
@@ -225,9 +240,9 @@ fn plate_obj(
 /// it, and the OBJ reader rightly reports a vertex on both faces.
 #[test]
 fn every_dataset_plate_survives_a_trip_through_obj() {
-    let tol = GeometryTolerance::default();
     for triangles in [false, true] {
         for &(file, _) in DATASETS {
+            let tol = tolerance_for(file);
             let plates = import(Format::Xml, &dataset(file), 1.0).unwrap();
             let mut text = String::new();
             let mut expected = Vec::new();
@@ -243,7 +258,7 @@ fn every_dataset_plate_survives_a_trip_through_obj() {
             if triangles && file.contains("vidychapel") {
                 let p36 = PlateGeometry::new("x", plates36(file), &tol).unwrap();
                 let obj = plate_obj("p36", &p36.top, &p36.bottom, true);
-                let e = import(Format::Obj, obj.as_bytes(), 1.0).unwrap()[0]
+                let e = import_with_tolerance(Format::Obj, obj.as_bytes(), 1.0, &tol).unwrap()[0]
                     .loops
                     .clone();
                 let e = e.unwrap_err();
@@ -253,7 +268,7 @@ fn every_dataset_plate_survives_a_trip_through_obj() {
                     "{e}"
                 );
             }
-            let back = import(Format::Obj, text.as_bytes(), 1.0).unwrap();
+            let back = import_with_tolerance(Format::Obj, text.as_bytes(), 1.0, &tol).unwrap();
             assert_eq!(back.len(), expected.len());
             for (p, (k, v)) in back.into_iter().zip(expected) {
                 assert_eq!(p.id, Some(format!("p{k}")));

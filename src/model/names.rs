@@ -14,7 +14,10 @@ pub fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
         }
         let d = strsim::damerau_levenshtein(name, c);
         // Replacing every character is not a typo: `a` does not suggest `m`.
-        if d < name.chars().count().max(c.chars().count()) && d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+        if d < name.chars().count().max(c.chars().count())
+            && d <= limit
+            && best.is_none_or(|(bd, _)| d < bd)
+        {
             best = Some((d, c));
         }
     }
@@ -31,6 +34,9 @@ pub enum Symbol {
     Module(usize),
     /// An import: index into `Model::imports`.
     Import(usize),
+    /// A name whose declaration has a syntax error: uses of it are not
+    /// reported again.
+    Unparsed,
 }
 
 impl Symbol {
@@ -40,6 +46,7 @@ impl Symbol {
             Symbol::Plate(_) => "plate",
             Symbol::Module(_) => "module",
             Symbol::Import(_) => "import",
+            Symbol::Unparsed => "declaration",
         }
     }
 }

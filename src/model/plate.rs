@@ -78,20 +78,19 @@ pub struct GeometryTolerance {
 }
 
 impl GeometryTolerance {
-    /// Default planarity: 2.5 mm. Measured on the IBOIS datasets (test
-    /// `import::tests::dataset_planarity`): every face of 13 of the 14 files
-    /// is planar to 3.3e-5 mm, but plate 36 of `vidychapel_one_layer` has a
-    /// bottom face 2.18 mm out of its fitted plane and a side 0.88 mm out
-    /// (its bottom vertex 4 lies in the top's plane, 4 mm from where it
-    /// belongs). The default accepts that real model, as every dataset must
-    /// import with the defaults, while still refusing faces warped by
-    /// centimetres; write a tighter `tolerance(planarity: …)` to catch
-    /// millimetre defects.
-    pub const DEFAULT_PLANARITY: f64 = 2.5;
-    /// Default angle between top and bottom: 1.5°. The same plate's warped
-    /// bottom tilts its fitted plane 1.28° from the top (all other dataset
-    /// plates: under 1e-5°).
-    pub const DEFAULT_ANGLE: f64 = 1.5 * std::f64::consts::PI / 180.0;
+    /// Default planarity: 0.1 mm, the default of `tolerance(planarity: …)`.
+    /// Measured on the IBOIS datasets (test `import::tests::dataset_planarity`):
+    /// every face of 13 of the 14 files is planar to 3.3e-5 mm, but plate 36
+    /// of `vidychapel_one_layer` has a bottom face 2.18 mm out of its fitted
+    /// plane and a side 0.88 mm out (its bottom vertex 4 lies in the top's
+    /// plane, 4 mm from where it belongs). That is a real defect: it is
+    /// reported by default, and `tolerance(planarity: 2.5mm, angle: 1.5deg)`
+    /// accepts it knowingly.
+    pub const DEFAULT_PLANARITY: f64 = crate::model::settings::DEFAULT_PLANARITY;
+    /// Default angle between top and bottom: 0.5°, the default of
+    /// `tolerance(angle: …)` (the same plate's warped bottom tilts 1.28°; all
+    /// other dataset plates under 1e-5°).
+    pub const DEFAULT_ANGLE: f64 = 0.5 * std::f64::consts::PI / 180.0;
 }
 
 impl Default for GeometryTolerance {

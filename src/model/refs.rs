@@ -57,6 +57,7 @@ impl Scope {
         imports: &'a [Import],
     ) -> Result<(usize, &'a Import), Option<Diagnostic>> {
         match self.symbols.get(&ident.name) {
+            Some((Symbol::Unparsed, _)) => Err(None),
             Some((Symbol::Import(i), _)) => {
                 if self.broken_imports.get(*i).copied().unwrap_or(false) {
                     Err(None)
@@ -73,9 +74,11 @@ impl Scope {
                 .with_label("expected the name of an import")
                 .with_related(*decl, "declared here"),
             )),
-            None => Err(Some(self.unknown(ident, "import", |s| {
-                matches!(s, Symbol::Import(_))
-            }))),
+            None => {
+                Err(Some(self.unknown(ident, "import", |s| {
+                    matches!(s, Symbol::Import(_))
+                })))
+            }
         }
     }
 
@@ -91,6 +94,7 @@ impl Scope {
     ) -> Resolution {
         match r {
             PlateRef::Name(ident) => match self.symbols.get(&ident.name) {
+                Some((Symbol::Unparsed, _)) => Err(None),
                 Some((Symbol::Plate(p), _)) => Ok(Target::Plates(vec![*p])),
                 Some((Symbol::Module(m), _)) if allow_module => Ok(Target::Module(*m)),
                 Some((Symbol::Module(_), decl)) => Err(Some(
@@ -132,7 +136,8 @@ impl Scope {
                         "plate"
                     };
                     Err(Some(self.unknown(ident, wanted, |s| {
-                        matches!(s, Symbol::Plate(_)) || (allow_module && matches!(s, Symbol::Module(_)))
+                        matches!(s, Symbol::Plate(_))
+                            || (allow_module && matches!(s, Symbol::Module(_)))
                     })))
                 }
             },
@@ -163,7 +168,10 @@ impl Scope {
                 }
             }
             PlateRef::Id {
-                import, id, id_span, ..
+                import,
+                id,
+                id_span,
+                ..
             } => {
                 let (_, imp) = self.import(import, imports)?;
                 let found = imp.plates.iter().copied().find(|p| {

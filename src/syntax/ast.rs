@@ -12,6 +12,10 @@ use crate::diagnostics::Span;
 pub struct File {
     /// The statements that parsed, in source order.
     pub statements: Vec<Statement>,
+    /// Names declared by statements that failed to parse (`plate NAME …`
+    /// with a syntax error): they exist, so that uses of them are not
+    /// reported a second time as unknown names.
+    pub unparsed_names: Vec<Ident>,
 }
 
 /// An identifier with its location.
@@ -182,9 +186,9 @@ impl PlateRef {
     pub fn span(&self) -> Span {
         match self {
             PlateRef::Name(i) => i.span,
-            PlateRef::Index { span, .. } | PlateRef::Id { span, .. } | PlateRef::All { span, .. } => {
-                *span
-            }
+            PlateRef::Index { span, .. }
+            | PlateRef::Id { span, .. }
+            | PlateRef::All { span, .. } => *span,
         }
     }
 }

@@ -82,10 +82,16 @@ pub fn parse(source: &str) -> Parsed {
     }
     'chunks: for chunk in recover::split(source) {
         let mut diags = chunk.diagnostics.clone();
-        if chunk.parse {
-            if let Some(statement) = parser::statement(source, &chunk, &mut diags) {
-                file.statements.push(statement);
-            }
+        let statement = if chunk.parse {
+            parser::statement(source, &chunk, &mut diags)
+        } else {
+            None
+        };
+        match statement {
+            Some(statement) => file.statements.push(statement),
+            None => file
+                .unparsed_names
+                .extend(parser::declared_name(source, &chunk)),
         }
         for d in diags {
             if !sink.push(d) {

@@ -48,9 +48,84 @@ pub(crate) fn statement(
         }
         Err(error) => {
             diags.push(errors::from_pest(&error, source, chunk));
-            None
+            // A statement that is complete but for its `;` is still kept
+            // (the error stands): otherwise every later use of the name it
+            // declares would be reported as unknown too.
+            if text.ends_with(';') || text.ends_with('}') {
+                return None;
+            }
+            let terminated = format!("{text};");
+            let pair = Grammar::parse(Rule::chunk, &terminated)
+                .ok()?
+                .next()
+                .and_then(|chunk| chunk.into_inner().next())?;
+            let mut builder = Builder {
+                offset: chunk.span.start,
+                diags: Vec::new(),
+            };
+            let mut statement = builder.statement(pair);
+            // The statement's span must not cover the `;` that was added.
+            clamp_end(&mut statement, chunk.span.end);
+            builder.diags.is_empty().then_some(statement)
         }
     }
+}
+
+/// Ends a statement's span at `end` at the latest.
+fn clamp_end(statement: &mut Statement, end: usize) {
+    let span = match statement {
+        Statement::Units { span, .. }
+        | Statement::Tolerance { span, .. }
+        | Statement::Import { span, .. }
+        | Statement::Plate { span, .. }
+        | Statement::Module { span, .. }
+        | Statement::Sequence { span, .. }
+        | Statement::Joints { span, .. }
+        | Statement::Contact { span, .. }
+        | Statement::Machine { span, .. }
+        | Statement::Robot { span, .. }
+        | Statement::Output { span, .. } => span,
+    };
+    span.end = span.end.min(end);
+}
+
+/// The name a statement declares, read from its first tokens, for a
+/// statement that failed to parse: `plate NAME`, `module NAME`,
+/// `import "…" as NAME`.
+pub(crate) fn declared_name(source: &str, chunk: &Chunk) -> Option<crate::syntax::ast::Ident> {
+    let text = &source[chunk.span.start..chunk.span.end];
+    let is_ident_start = |c: char| c.is_ascii_alphabetic() || c == '_';
+    let is_ident = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
+    let word_at = |from: usize| -> Option<(usize, usize)> {
+        let rest = &text[from..];
+        let skip = rest.len() - rest.trim_start().len();
+        let start = from + skip;
+        let first = text[start..].chars().next()?;
+        if !is_ident_start(first) {
+            return None;
+        }
+        let len = text[start..]
+            .find(|c: char| !is_ident(c))
+            .unwrap_or(text.len() - start);
+        Some((start, start + len))
+    };
+    let (k0, k1) = word_at(0)?;
+    let name = match &text[k0..k1] {
+        "plate" | "module" => word_at(k1)?,
+        "import" => {
+            let as_at = text.find(" as ")?;
+            word_at(as_at + 4)?
+        }
+        _ => return None,
+    };
+    let word = &text[name.0..name.1];
+    if crate::syntax::ast::KEYWORDS.contains(&word) {
+        return None;
+    }
+    Some(crate::syntax::ast::Ident {
+        name: word.to_string(),
+        span: Span::new(chunk.span.start + name.0, chunk.span.start + name.1),
+    })
 }
 
 /// Whether a rule is punctuation or a keyword that carries no information

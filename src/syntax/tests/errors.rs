@@ -29,8 +29,12 @@ fn single(src: &str) -> (Code, String, String) {
 
 #[test]
 fn p0101_syntax() {
+    // A statement complete but for its `;` is reported and still kept, so
+    // that the name it declares is known to the rest of the file.
     let src = "units mm";
-    let d = &errors(src)[0];
+    let parsed = parse(src);
+    assert_eq!(parsed.file.statements.len(), 1);
+    let d = &parsed.diagnostics[0];
     assert_eq!((d.code, d.span), (code::SYNTAX, Span::new(8, 8)));
     assert_eq!(
         d.message,
@@ -338,7 +342,12 @@ fn missing_semicolons_and_brackets_do_not_swallow_the_file() {
             (Span::new(46, 46), "expected `,` or `]`"),
         ]
     );
-    assert_eq!(parsed.file.statements.len(), 2);
+    // `units mm` (kept despite its missing `;`), the module, the import.
+    assert_eq!(parsed.file.statements.len(), 3);
+    // The plate whose bracket is never closed is left out, but its name
+    // is remembered.
+    assert_eq!(parsed.file.unparsed_names.len(), 1);
+    assert_eq!(parsed.file.unparsed_names[0].name, "a");
     ok("import \"x\" as b(\n  units: m);");
 }
 

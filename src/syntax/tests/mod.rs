@@ -209,7 +209,12 @@ impl Checker<'_> {
         } else {
             ';'
         };
-        assert!(t.ends_with(end), "{t:?} does not end with {end:?}");
+        // A statement whose only error is a missing `;` is kept (and reported).
+        let missing_semicolon = end == ';' && !self.src[span.end..].trim_start().starts_with(';');
+        assert!(
+            t.ends_with(end) || missing_semicolon,
+            "{t:?} does not end with {end:?}"
+        );
         match s {
             Statement::Units { unit, .. } => self.ident(unit),
             Statement::Tolerance { args, .. } => self.args(span, args),
