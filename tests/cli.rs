@@ -278,3 +278,89 @@ fn a_warped_dataset_plate_is_reported_with_its_measured_value() {
         (Some(1), Some(8))
     );
 }
+
+#[test]
+fn units_are_converted_to_millimetres() {
+    let file = examples().join("pavilion/pavilion.plates");
+    let dir = tempfile::tempdir().unwrap();
+    assert_cmd::Command::cargo_bin("platesd")
+        .unwrap()
+        .args([
+            "build",
+            file.to_str().unwrap(),
+            "--output",
+            dir.path().to_str().unwrap(),
+        ])
+        .assert()
+        .success();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("model.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["units"], "mm");
+    let plates = json["plates"].as_array().unwrap();
+    // `thickness: 0.04` in metres, `40mm`, `4cm`: all 40 mm.
+    for p in plates {
+        assert_eq!(p["thickness"], 40.0, "{}", p["name"]);
+    }
+    assert_eq!(plates[0]["area"], 6_000_000.0);
+    assert_eq!(
+        plates[0]["top"][2],
+        serde_json::json!([3000.0, 2000.0, 40.0])
+    );
+}
+
+#[test]
+fn an_import_in_other_units_is_scaled() {
+    let json = r#"{"plates": [{"name": "slab",
+        "bottom": [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]],
+        "top": [[0, 0, 0.02], [1, 0, 0.02], [1, 1, 0.02], [0, 1, 0.02]]}]}"#;
+    let src = "import \"slab.json\" as s(units: m);\nsequence [s.slab];\n";
+    let p = Project::new(&[("m.plates", src), ("slab.json", json)]);
+    p.platesd(&["build", "m.plates"]).success();
+    let out: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.path("m.out/model.json")).unwrap())
+            .unwrap();
+    assert_eq!(out["plates"][0]["name"], "s.slab");
+    assert_eq!(out["plates"][0]["thickness"], 20.0);
+    assert_eq!(out["plates"][0]["area"], 1_000_000.0);
+}
+
+#[test]
+fn obj_and_json_imports_name_their_plates() {
+    // Two boxes as OBJ objects: one with n-gon faces, one triangulated.
+    let obj = "\
+o lid
+v 0 0 0\nv 100 0 0\nv 100 50 0\nv 0 50 0\nv 0 0 10\nv 100 0 10\nv 100 50 10\nv 0 50 10
+f 4 3 2 1\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8
+o base
+v 0 0 20\nv 100 0 20\nv 100 50 20\nv 0 50 20\nv 0 0 30\nv 100 0 30\nv 100 50 30\nv 0 50 30
+f 12 11 10\nf 12 10 9\nf 13 14 15\nf 13 15 16\nf 9 10 14\nf 9 14 13\nf 10 11 15\nf 10 15 14
+f 11 12 16\nf 11 16 15\nf 12 9 13\nf 12 13 16
+";
+    let json = r#"{"plates": [{"name": "ring",
+        "bottom": [[0, 0, 100], [100, 0, 100], [100, 100, 100], [0, 100, 100]],
+        "top": [[0, 0, 110], [100, 0, 110], [100, 100, 110], [0, 100, 110]],
+        "holes": [{"bottom": [[40, 40, 100], [60, 40, 100], [60, 60, 100], [40, 60, 100]],
+                   "top": [[40, 40, 110], [60, 40, 110], [60, 60, 110], [40, 60, 110]]}]},
+        {"bottom": [[0, 0, 200], [10, 0, 200], [10, 10, 200]], "top": [[0, 0, 205], [10, 0, 205], [10, 10, 205]]}]}"#;
+    let src = "import \"boxes.obj\" as o;\nimport \"plates.json\" as j;\nplate cover = j.1;\nsequence [o.base, o.lid, j.ring, cover];\n";
+    let p = Project::new(&[("m.plates", src), ("boxes.obj", obj), ("plates.json", json)]);
+    p.platesd(&["build", "m.plates"]).success();
+    let out: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.path("m.out/model.json")).unwrap())
+            .unwrap();
+    let names: Vec<&str> = out["plates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["o.lid", "o.base", "j.ring", "cover"]);
+    let plates = out["plates"].as_array().unwrap();
+    assert_eq!(plates[0]["thickness"], 10.0);
+    assert_eq!(plates[1]["thickness"], 10.0);
+    assert_eq!(plates[1]["area"], 5000.0);
+    assert_eq!(plates[2]["holes"], 1);
+    assert_eq!(plates[2]["area"], 9600.0);
+    assert_eq!(plates[3]["thickness"], 5.0);
+}
