@@ -5,6 +5,7 @@
 // bad input, built once per problem, and boxing it would only add noise.
 #![allow(clippy::result_large_err)]
 
+pub mod assembly;
 pub mod diagnostics;
 pub mod driver;
 pub mod geometry;
