@@ -474,3 +474,14 @@ fn p0901_limit_exceeded() {
     let first_too_deep = format!("{}a", "[".repeat(36));
     error_at(&src, "P0901", &first_too_deep);
 }
+
+#[test]
+fn every_registered_code_has_a_test_here() {
+    let this = include_str!("diagnostics.rs");
+    let missing: Vec<&str> = platesd::diagnostics::code::REGISTRY
+        .iter()
+        .map(|(c, _, _)| c.0)
+        .filter(|c| !this.contains(&format!("\"{c}\"")))
+        .collect();
+    assert!(missing.is_empty(), "codes without a test: {missing:?}");
+}
