@@ -46,6 +46,11 @@ impl LineIndex {
         (line, self.starts[line])
     }
 
+    /// The 0-based line of a byte offset (clamped to the text), in O(log n).
+    pub fn line(&self, offset: usize) -> u32 {
+        self.line_of(offset).0 as u32
+    }
+
     /// The position of a byte offset (clamped to the text, and moved back to a
     /// character boundary).
     pub fn line_col(&self, text: &str, offset: usize) -> LineCol {

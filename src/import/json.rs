@@ -10,8 +10,7 @@ use serde_json::Value;
 use serde_json::value::RawValue;
 
 use super::{
-    ImportError, RawPlate, drop_closing_vertex, drop_repeated_pairs, limits, line_column, saturate,
-    scaled,
+    ImportError, RawPlate, drop_closing_vertex, drop_repeated_pairs, limits, saturate, scaled,
 };
 use crate::diagnostics::code;
 use crate::geometry::Point3;
@@ -84,11 +83,14 @@ fn plate_lines(text: &str) -> Option<Vec<u32>> {
     }
     let doc: Doc = serde_json::from_str(text).ok()?;
     let base = text.as_ptr() as usize;
+    // One index for all plates: a line count per plate from the start of
+    // the text would make a large file quadratic.
+    let index = crate::line_index::LineIndex::new(text);
     doc.plates
         .iter()
         .map(|raw| {
             let offset = (raw.get().as_ptr() as usize).checked_sub(base)?;
-            (offset <= text.len()).then(|| line_column(text, offset).0)
+            (offset <= text.len()).then(|| saturate(index.line(offset) as usize + 1))
         })
         .collect()
 }

@@ -23,9 +23,12 @@ pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError>
         ..ParsingOptions::default()
     };
     let doc = Document::parse_with_options(text, options).map_err(|e| syntax_error(text, &e))?;
+    // One index for the whole text: `text_pos_at` counts from the start at
+    // every call, which made a 10,000-plate file quadratic (16 s).
+    let index = crate::line_index::LineIndex::new(text);
     let pos = |n: &Node| {
-        let p = doc.text_pos_at(n.range().start);
-        (p.row, p.col)
+        let p = index.line_col(text, n.range().start);
+        (p.line + 1, p.col + 1)
     };
     let polylines: Vec<Node> = doc.descendants().filter(|n| is(n, "polyline")).collect();
     if polylines.len() / 2 > limits::MAX_PLATES {
@@ -72,7 +75,7 @@ pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError>
         };
         plates.push(RawPlate {
             id: None,
-            line: Some(pos(&pair[0]).0),
+            line: Some(index.line(pair[0].range().start) + 1),
             loops,
         });
     }
