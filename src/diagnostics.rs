@@ -212,6 +212,10 @@ pub mod code {
         UNSUPPORTED_FORMAT = "P0221", "a geometry file has an extension platesd does not read", "use a `.xml`, `.obj` or `.json` file";
         BAD_CONSTRAINT = "P0222", "an insertion constraint is malformed (zero axis, bad angle, unknown form)", "write `cone(AXIS, HALF_ANGLE)` or `direction(V)` with a non-zero vector";
         MODULE_CYCLE = "P0223", "a module contains itself, directly or through other modules", "break the cycle: a module cannot be part of itself";
+        INFEASIBLE_STEP = "P0301", "no insertion vector satisfies every contact of an assembly step", "follow the note: discard the contact it names, relax its insertion constraint, or change the sequence";
+        NEEDS_SUPPORT = "P0302", "the moving element of a step touches nothing already placed (a warning)", "plan a temporary support, or reorder the sequence so that it lands on a placed plate";
+        FRAGILE_STEP = "P0303", "a step is feasible by a margin under 1° (a warning)", "widen the insertion constraints of its contacts or change the sequence; a small error will jam it";
+        INSERTION_BLOCKED = "P0304", "a placed plate lies in the path of the moving element", "insert the element before the plate in the way, or constrain its insertion to another direction";
         GEOMETRY_UNREADABLE = "P0401", "a geometry file is missing or cannot be read", "check the path: it is relative to the `.plates` file";
         GEOMETRY_MALFORMED = "P0402", "a geometry file is not valid in its format (truncated, bad number, wrong structure)", "fix or re-export the file; the message gives the place in it";
         FACE_NOT_PLANAR = "P0403", "a face of a plate is not planar within the tolerance", "flatten the face, or raise `tolerance(planarity: …)` if the deviation is acceptable";
@@ -221,6 +225,7 @@ pub mod code {
         DEGENERATE_PLATE = "P0407", "a plate is degenerate (zero thickness, zero area, repeated or collinear vertices, self-intersecting outline)", "fix the outline so that it is a simple polygon with a positive thickness";
         BAD_HOLE = "P0408", "a hole is not a simple loop inside the plate's outline", "put the hole strictly inside the outline, in the outline's plane";
         EMPTY_GEOMETRY = "P0409", "a geometry file contains no plate", "check that the file is the one meant, and that it holds polyline pairs, objects or plates";
+        NOT_IN_CONTACT = "P0501", "a `contact` statement names two plates that are not in contact", "check the plate names; the note gives the distance between the plates";
         LIMIT_EXCEEDED = "P0901", "a size limit was exceeded (file size, plate count, vertex count)", "split the model, or simplify the geometry; the limits are listed in the language reference";
     }
 }

@@ -885,11 +885,23 @@ impl Lowering<'_> {
             }
             pairs.insert(key, *span);
             if let Some(action) = action {
+                let joint_span = match spec {
+                    ContactSpec::None(s) => *s,
+                    ContactSpec::Joint {
+                        joint: JointSpec::Default(s),
+                        ..
+                    } => *s,
+                    ContactSpec::Joint {
+                        joint: JointSpec::Joint(call),
+                        ..
+                    } => call.name.span,
+                };
                 out.push(ContactDecl {
                     a: pa,
                     b: pb,
                     action,
                     span: *span,
+                    joint_span,
                 });
             }
         }

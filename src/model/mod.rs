@@ -113,6 +113,9 @@ pub struct ContactDecl {
     pub action: ContactAction,
     /// The statement.
     pub span: Span,
+    /// The joint's name as written (`none`, `default` or the joint), where
+    /// a joint that does not fit the contact's type is reported.
+    pub joint_span: Span,
 }
 
 /// The lowered model.

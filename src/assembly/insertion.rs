@@ -1,0 +1,390 @@
+//! The assembly stage (paper sections 4.2–4.3, done exactly): each step's
+//! contacts, the insertion vector that all their domains allow with the
+//! largest margin, and the diagnostics that explain a step that cannot be
+//! made.
+
+use crate::assembly::conflict::{minimal_conflict, single_relaxations};
+use crate::assembly::domain::Constraint;
+use crate::assembly::domains::{default_domain, written_domain};
+use crate::assembly::solver::{Insertion, solve};
+use crate::assembly::steps::{Step, module_label, steps};
+use crate::diagnostics::{Diagnostic, Span, code};
+use crate::model::{ContactAction, ElementKind, Model, PlateGeometry, PlateId};
+use crate::topology::{Contact, plate_distance, sweep::first_obstruction};
+
+/// Below this margin a step is feasible but fragile: a joint cut a little
+/// off, or a plate a little warped, makes it jam. Warned about (P0303).
+pub const FRAGILE_MARGIN_DEG: f64 = 1.0;
+
+/// A step with its contacts and its insertion vector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolvedStep {
+    /// The step (moving element, fixed group, module).
+    pub step: Step,
+    /// How the step's module is named in outputs.
+    pub module: String,
+    /// The contacts closed by this step (indices into the contacts).
+    pub contacts: Vec<usize>,
+    /// The insertion vector and its margin; `None` without contacts or when
+    /// the step is infeasible.
+    pub insertion: Option<Insertion>,
+}
+
+/// The result of the assembly stage.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Assembly {
+    /// Steps in assembly order.
+    pub steps: Vec<SolvedStep>,
+    /// For each contact: the index (into `steps`) of the step that closes
+    /// it; `None` when a plate of it is not in the sequence, or it is
+    /// discarded.
+    pub contact_step: Vec<Option<usize>>,
+    /// For each contact: whether a `contact(A, B): none;` discards it.
+    pub discarded: Vec<bool>,
+}
+
+fn names(model: &Model, plates: &[PlateId]) -> String {
+    const SHOWN: usize = 6;
+    let mut parts: Vec<&str> = plates
+        .iter()
+        .take(SHOWN)
+        .map(|p| model.plates[*p].name.as_str())
+        .collect();
+    if plates.len() > SHOWN {
+        parts.push("…");
+    }
+    format!("[{}]", parts.join(", "))
+}
+
+fn moving_name(model: &Model, step: &Step) -> String {
+    let module = &model.sequence.modules[step.module];
+    match module.elements.get(step.element).map(|e| e.kind) {
+        Some(ElementKind::Plate(p)) => format!("`{}`", model.plates[p].name),
+        Some(ElementKind::Module(m)) => match &model.sequence.modules[m].name {
+            Some(name) => format!("module `{name}`"),
+            None => format!("module {}", names(model, &step.moving)),
+        },
+        None => names(model, &step.moving),
+    }
+}
+
+/// `(a, b)` with the moving plate first.
+fn pair(model: &Model, c: &Contact, moving_first: PlateId) -> String {
+    let (x, y) = if c.a == moving_first { (c.a, c.b) } else { (c.b, c.a) };
+    format!("({}, {})", model.plates[x].name, model.plates[y].name)
+}
+
+/// Runs the assembly stage. `contacts` are those of the topology stage,
+/// sorted by (a, b).
+pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnostic>) {
+    let mut diagnostics = Vec::new();
+    let plates: Vec<Option<&PlateGeometry>> =
+        model.plates.iter().map(|p| p.geometry.as_ref()).collect();
+    let index_of = |a: PlateId, b: PlateId| {
+        let key = (a.min(b), a.max(b));
+        contacts.binary_search_by(|c| (c.a, c.b).cmp(&key)).ok()
+    };
+
+    // `contact` statements: which contact each one speaks of.
+    let mut decl_of: Vec<Option<usize>> = vec![None; contacts.len()];
+    let mut discarded = vec![false; contacts.len()];
+    for (d, decl) in model.contacts.iter().enumerate() {
+        let Some(c) = index_of(decl.a, decl.b) else {
+            let (pa, pb) = (&model.plates[decl.a], &model.plates[decl.b]);
+            let mut diag = Diagnostic::error(
+                code::NOT_IN_CONTACT,
+                decl.span,
+                format!("`{}` and `{}` are not in contact", pa.name, pb.name),
+            )
+            .with_label("no contact between these plates");
+            if let (Some(ga), Some(gb)) = (&pa.geometry, &pb.geometry) {
+                let gap = plate_distance(ga, gb);
+                diag = diag.with_note(format!(
+                    "the plates are {gap:.2} mm apart; contacts are found within {} mm (`tolerance(distance: …)`)",
+                    model.tolerance.distance
+                ));
+            }
+            diagnostics.push(diag.with_note("delete the statement, or move the plates into contact"));
+            continue;
+        };
+        decl_of[c] = Some(d);
+        match &decl.action {
+            ContactAction::Discard => discarded[c] = true,
+            ContactAction::Keep {
+                joint: Some(joint), ..
+            } if joint.kind.contact_type() != contacts[c].kind => {
+                diagnostics.push(
+                    Diagnostic::error(
+                        code::JOINT_TYPE_MISMATCH,
+                        decl.joint_span,
+                        format!(
+                            "a `{}` joint cannot join plates in `{}` contact",
+                            joint.kind.as_str(),
+                            contacts[c].kind.as_str()
+                        ),
+                    )
+                    .with_label(format!(
+                        "`{}` is made for `{}` contacts",
+                        joint.kind.as_str(),
+                        joint.kind.contact_type().as_str()
+                    ))
+                    .with_note(format!(
+                        "these plates are in `{}` contact, whose joint is `{}`",
+                        contacts[c].kind.as_str(),
+                        contacts[c].kind.default_joint().as_str()
+                    )),
+                );
+            }
+            ContactAction::Keep { .. } => {}
+        }
+    }
+
+    // Adjacency of kept contacts, per plate.
+    let mut touching: Vec<Vec<usize>> = vec![Vec::new(); model.plates.len()];
+    for (i, c) in contacts.iter().enumerate() {
+        if !discarded[i] {
+            touching[c.a].push(i);
+            touching[c.b].push(i);
+        }
+    }
+
+    let mut contact_step = vec![None; contacts.len()];
+    let mut solved = Vec::new();
+    // Which side of the current step a plate is on: 1 moving, 2 fixed.
+    let mut side = vec![0u8; model.plates.len()];
+    for step in steps(&model.sequence) {
+        for &p in &step.moving {
+            side[p] = 1;
+        }
+        for &p in &step.fixed {
+            side[p] = 2;
+        }
+        let mut closed: Vec<usize> = step
+            .moving
+            .iter()
+            .flat_map(|&p| touching[p].iter().copied())
+            .filter(|&c| side[contacts[c].a] + side[contacts[c].b] == 3)
+            .collect();
+        closed.sort_unstable();
+        closed.dedup();
+        for &p in step.moving.iter().chain(&step.fixed) {
+            side[p] = 0;
+        }
+        let k = solved.len();
+        for &c in &closed {
+            contact_step[c] = Some(k);
+        }
+        let insertion = solve_step(model, contacts, &plates, &step, &closed, &decl_of, &mut diagnostics);
+        solved.push(SolvedStep {
+            module: module_label(&model.sequence, step.module),
+            step,
+            contacts: closed,
+            insertion,
+        });
+    }
+    (
+        Assembly {
+            steps: solved,
+            contact_step,
+            discarded,
+        },
+        diagnostics,
+    )
+}
+
+/// The moving plate of `contact` in `step`.
+fn moving_plate(step: &Step, c: &Contact) -> PlateId {
+    if step.moving.contains(&c.a) { c.a } else { c.b }
+}
+
+/// The domain of one contact in one step: its written constraint, or its
+/// type's default.
+fn domain(
+    model: &Model,
+    contacts: &[Contact],
+    plates: &[Option<&PlateGeometry>],
+    step: &Step,
+    c: usize,
+    decl_of: &[Option<usize>],
+) -> (Vec<Constraint>, bool) {
+    let written = decl_of[c].and_then(|d| match &model.contacts[d].action {
+        ContactAction::Keep {
+            insertion: Some((w, _)),
+            ..
+        } => Some(w),
+        _ => None,
+    });
+    match written {
+        Some(w) => (written_domain(w), true),
+        None => (default_domain(&contacts[c], moving_plate(step, &contacts[c]), plates), false),
+    }
+}
+
+/// Where a contact's constraint comes from: its `contact` statement's
+/// constraint (or statement), else the two plates' declarations.
+fn sources(model: &Model, c: &Contact, decl: Option<usize>) -> Vec<(Span, String)> {
+    if let Some(d) = decl {
+        let decl = &model.contacts[d];
+        let span = match &decl.action {
+            ContactAction::Keep {
+                insertion: Some((_, s)),
+                ..
+            } => *s,
+            _ => decl.span,
+        };
+        return vec![(span, "its insertion constraint is given here".into())];
+    }
+    [c.a, c.b]
+        .iter()
+        .map(|&p| {
+            let plate = &model.plates[p];
+            (
+                plate.alias_span.unwrap_or(plate.span),
+                format!("`{}` is declared here (default `{}` domain)", plate.name, c.kind.as_str()),
+            )
+        })
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn solve_step(
+    model: &Model,
+    contacts: &[Contact],
+    plates: &[Option<&PlateGeometry>],
+    step: &Step,
+    closed: &[usize],
+    decl_of: &[Option<usize>],
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<Insertion> {
+    let who = moving_name(model, step);
+    let group = names(model, &step.fixed);
+    if closed.is_empty() {
+        diagnostics.push(
+            Diagnostic::warning(
+                code::NEEDS_SUPPORT,
+                step.span,
+                format!("step {}: {who} touches nothing in {group}", step.index),
+            )
+            .with_label("needs a temporary support")
+            .with_note("it has no contact with the plates already placed, so nothing holds it until later steps"),
+        );
+        return None;
+    }
+    let groups: Vec<(Vec<Constraint>, bool)> = closed
+        .iter()
+        .map(|&c| domain(model, contacts, plates, step, c, decl_of))
+        .collect();
+    let all: Vec<Constraint> = groups.iter().flat_map(|(g, _)| g.iter().copied()).collect();
+    let Some(insertion) = solve(&all) else {
+        diagnostics.push(infeasible(model, contacts, plates, step, closed, decl_of, &groups, &who, &group));
+        return None;
+    };
+    let margin_deg = insertion.margin.to_degrees();
+    if margin_deg < FRAGILE_MARGIN_DEG && has_inequality(&all) {
+        diagnostics.push(
+            Diagnostic::warning(
+                code::FRAGILE_STEP,
+                step.span,
+                format!("step {}: {who} can only just be inserted (margin {margin_deg:.2}°)", step.index),
+            )
+            .with_label(format!("margin under {FRAGILE_MARGIN_DEG}°"))
+            .with_note("the contacts' insertion domains barely overlap; a small fabrication error will jam the step"),
+        );
+    }
+    // Beyond the paper: the path in must be clear of the plates in place.
+    let moving: Vec<&PlateGeometry> = step.moving.iter().filter_map(|&p| plates[p]).collect();
+    let fixed_ids: Vec<PlateId> = step.fixed.iter().copied().filter(|&p| plates[p].is_some()).collect();
+    let fixed: Vec<&PlateGeometry> = fixed_ids.iter().filter_map(|&p| plates[p]).collect();
+    if let Some(hit) = first_obstruction(&moving, &fixed, insertion.vector, &model.tolerance) {
+        let blocker = &model.plates[fixed_ids[hit]];
+        let v = insertion.vector;
+        diagnostics.push(
+            Diagnostic::error(
+                code::INSERTION_BLOCKED,
+                step.span,
+                format!(
+                    "step {}: {who} cannot travel to its place: `{}` is in the way",
+                    step.index, blocker.name
+                ),
+            )
+            .with_label(format!("inserted along ({:.3}, {:.3}, {:.3})", v.x, v.y, v.z))
+            .with_related(blocker.alias_span.unwrap_or(blocker.span), format!("`{}` is declared here", blocker.name))
+            .with_note("change the sequence so that this element comes before the plate in the way, or constrain its insertion"),
+        );
+    }
+    Some(insertion)
+}
+
+fn has_inequality(constraints: &[Constraint]) -> bool {
+    constraints
+        .iter()
+        .any(|c| matches!(c, Constraint::HalfSpace { .. } | Constraint::Cone { .. }))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn infeasible(
+    model: &Model,
+    contacts: &[Contact],
+    plates: &[Option<&PlateGeometry>],
+    step: &Step,
+    closed: &[usize],
+    decl_of: &[Option<usize>],
+    groups: &[(Vec<Constraint>, bool)],
+    who: &str,
+    group: &str,
+) -> Diagnostic {
+    let only: Vec<Vec<Constraint>> = groups.iter().map(|(g, _)| g.clone()).collect();
+    let conflict = minimal_conflict(&only);
+    let describe = |i: usize| {
+        let c = &contacts[closed[i]];
+        format!("{} {}", pair(model, c, moving_plate(step, c)), c.kind.as_str())
+    };
+    let listed: Vec<String> = conflict.iter().map(|&i| describe(i)).collect();
+    let label = match listed.len() {
+        0 | 1 => format!("contact {} admits no direction", listed.join("")),
+        2 => format!("contacts {} and {} admit no common direction", listed[0], listed[1]),
+        _ => format!(
+            "contacts {} and {} admit no common direction",
+            listed[..listed.len() - 1].join(", "),
+            listed[listed.len() - 1]
+        ),
+    };
+    let mut d = Diagnostic::error(
+        code::INFEASIBLE_STEP,
+        step.span,
+        format!("step {} is infeasible: no direction inserts {who} into {group}", step.index),
+    )
+    .with_label(label);
+    for &i in &conflict {
+        let c = &contacts[closed[i]];
+        for (span, message) in sources(model, c, decl_of[closed[i]]) {
+            d = d.with_related(span, format!("{}: {message}", describe(i)));
+        }
+    }
+    // The way out: one contact discarded, or one written constraint relaxed
+    // back to its type's default.
+    let relax: std::collections::BTreeMap<usize, Insertion> = single_relaxations(&only).into_iter().collect();
+    for &i in &conflict {
+        let c = &contacts[closed[i]];
+        if groups[i].1 {
+            let mut with_default = only.clone();
+            with_default[i] = default_domain(c, moving_plate(step, c), plates);
+            let flat: Vec<Constraint> = with_default.iter().flatten().copied().collect();
+            if let Some(ins) = solve(&flat) {
+                d = d.with_note(format!(
+                    "replacing the insertion constraint of contact {} by its default makes the step feasible (margin {:.1}°)",
+                    pair(model, c, moving_plate(step, c)),
+                    ins.margin.to_degrees()
+                ));
+            }
+        }
+        if let Some(ins) = relax.get(&i) {
+            d = d.with_note(format!(
+                "discarding contact {} makes the step feasible (margin {:.1}°)",
+                pair(model, c, moving_plate(step, c)),
+                ins.margin.to_degrees()
+            ));
+        }
+    }
+    d
+}
