@@ -3,6 +3,7 @@
 
 pub mod diagnostics;
 pub mod geometry;
+pub mod assembly;
 pub mod syntax;
 pub mod import;
 pub mod model;

@@ -1,0 +1,189 @@
+//! Choosing among candidate insertion vectors: evaluate each candidate's
+//! true margins against every inequality constraint and keep the best, with
+//! a deterministic tie-break.
+
+use std::cmp::Ordering;
+use std::f64::consts::PI;
+
+use super::domain::Cap;
+use super::solver::{Insertion, TOLERANCE};
+use crate::geometry::Vector3;
+
+/// Margins closer than this (radians) count as equal. It only has to cover
+/// rounding noise, so it is far below [`TOLERANCE`]: a tie never costs more
+/// than 1e-12 rad of margin.
+pub(crate) const TIE: f64 = 1e-12;
+
+/// Keeps the best candidate seen so far.
+///
+/// Order of preference: larger margin (beyond [`TIE`]); then the larger
+/// sorted vector of all margins (leximin: the second-nearest boundary as far
+/// as possible, and so on), so that among equally good vectors the one
+/// deepest inside the insertion domain wins; then the most upward vector
+/// (largest z, then x, then y, rounded to 1e-9); then the exact bits.
+/// Identical inputs offer identical candidates in identical order, so the
+/// answer is bit-for-bit reproducible.
+pub(crate) struct Selector<'a> {
+    caps: &'a [Cap],
+    /// Evaluation order of `caps`: the cap that rejected the last candidate is
+    /// tried first. Only speed depends on it; the minimum does not.
+    order: Vec<usize>,
+    best: Option<Best>,
+}
+
+struct Best {
+    vector: Vector3,
+    margin: f64,
+    /// All margins, ascending; computed on the first tie.
+    sorted: Option<Vec<f64>>,
+}
+
+impl<'a> Selector<'a> {
+    /// A selector scoring candidates against `caps` (all the inequality
+    /// constraints of the step, duplicates included).
+    pub fn new(caps: &'a [Cap]) -> Selector<'a> {
+        Selector {
+            caps,
+            order: (0..caps.len()).collect(),
+            best: None,
+        }
+    }
+
+    /// The margin a candidate needs to matter: within [`TIE`] of the best so
+    /// far, and feasible within [`TOLERANCE`]. Candidate generators prune with
+    /// it.
+    pub fn threshold(&self) -> f64 {
+        match &self.best {
+            Some(b) => (b.margin - TIE).max(-TOLERANCE),
+            None => -TOLERANCE,
+        }
+    }
+
+    /// Scores unit `v` and keeps it if it beats the best so far. Ignores
+    /// non-finite vectors.
+    pub fn offer(&mut self, v: Vector3) {
+        if !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()) {
+            return;
+        }
+        let threshold = self.threshold();
+        // No inequality at all: nothing bounds v, and π is the largest
+        // angular distance on the sphere.
+        let mut margin = PI;
+        for pos in 0..self.order.len() {
+            let k = self.order[pos];
+            let m = self.caps[k].margin(&v);
+            if m < threshold {
+                self.order[..=pos].rotate_right(1);
+                return;
+            }
+            margin = margin.min(m);
+        }
+        let wins = match &mut self.best {
+            None => true,
+            Some(best) => {
+                if margin > best.margin + TIE {
+                    true
+                } else if margin < best.margin - TIE {
+                    false
+                } else {
+                    let caps = self.caps;
+                    let theirs = best.sorted.get_or_insert_with(|| sorted_margins(caps, &best.vector));
+                    let ours = sorted_margins(caps, &v);
+                    tie_break(&ours, &v, theirs, &best.vector) == Ordering::Greater
+                }
+            }
+        };
+        if wins {
+            self.best = Some(Best {
+                vector: v,
+                margin,
+                sorted: None,
+            });
+        }
+    }
+
+    /// The best candidate, if any was feasible. A margin within the tolerance
+    /// below zero is reported as 0: the domain only touches its boundary.
+    pub fn finish(self) -> Option<Insertion> {
+        self.best.map(|b| Insertion {
+            vector: b.vector,
+            margin: if b.margin <= 0.0 { 0.0 } else { b.margin },
+        })
+    }
+}
+
+fn sorted_margins(caps: &[Cap], v: &Vector3) -> Vec<f64> {
+    let mut m: Vec<f64> = caps.iter().map(|c| c.margin(v)).collect();
+    m.sort_by(f64::total_cmp);
+    m
+}
+
+/// Compares two tied candidates (see [`Selector`]).
+fn tie_break(ma: &[f64], a: &Vector3, mb: &[f64], b: &Vector3) -> Ordering {
+    for (x, y) in ma.iter().zip(mb) {
+        if x - y > TIE {
+            return Ordering::Greater;
+        }
+        if y - x > TIE {
+            return Ordering::Less;
+        }
+    }
+    let key = |v: &Vector3| [v.z, v.x, v.y];
+    let round = |x: f64| (x * 1e9).round();
+    for (x, y) in key(a).into_iter().zip(key(b)) {
+        match round(x).total_cmp(&round(y)) {
+            Ordering::Equal => {}
+            other => return other,
+        }
+    }
+    for (x, y) in key(a).into_iter().zip(key(b)) {
+        match x.total_cmp(&y) {
+            Ordering::Equal => {}
+            other => return other,
+        }
+    }
+    Ordering::Equal
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    #[test]
+    fn ties_prefer_the_deeper_then_the_upward_vector() {
+        let caps = [
+            Cap {
+                axis: Vector3::z(),
+                radius: FRAC_PI_2,
+            },
+            Cap {
+                axis: -Vector3::z(),
+                radius: FRAC_PI_2,
+            },
+            Cap {
+                axis: Vector3::x(),
+                radius: FRAC_PI_2,
+            },
+        ];
+        let mut s = Selector::new(&caps);
+        s.offer(Vector3::y());
+        s.offer(Vector3::x());
+        s.offer(-Vector3::y());
+        let best = s.finish().expect("the equator is feasible");
+        assert_eq!(best.vector, Vector3::x());
+        assert_eq!(best.margin, 0.0);
+    }
+
+    #[test]
+    fn infeasible_candidates_are_dropped() {
+        let caps = [Cap {
+            axis: Vector3::z(),
+            radius: 0.1,
+        }];
+        let mut s = Selector::new(&caps);
+        s.offer(Vector3::x());
+        s.offer(Vector3::new(f64::NAN, 0.0, 0.0));
+        assert!(s.finish().is_none());
+    }
+}
