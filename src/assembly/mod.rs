@@ -1,4 +1,26 @@
-//! Assembly (paper section 4): steps from the sequence, insertion domains
-//! per contact, and the insertion vector of each step.
+//! Assembly (paper sections 4.2–4.3): steps from the sequence, insertion
+//! domains per contact, and the exact insertion vector of each step.
+//!
+//! - [`steps`]: the steps of a sequence, in the paper's order;
+//! - [`domain`]: the insertion constraints a contact contributes;
+//! - [`solver`]: the exact insertion vector of a step, with its margin;
+//! - [`conflict`]: why a step has no insertion vector, as a minimal set of
+//!   conflicting contacts and the relaxations that would fix it.
+//!
+//! The solver, its constraints and the conflict search are pure math: they
+//! know nothing of plates, files or diagnostics.
 
+mod candidates;
+pub mod conflict;
+pub mod domain;
+mod select;
+pub mod solver;
+mod sphere;
 pub mod steps;
+
+#[cfg(test)]
+mod solver_props;
+
+pub use conflict::{minimal_conflict, single_relaxations};
+pub use domain::Constraint;
+pub use solver::{Insertion, TOLERANCE, solve};

@@ -1,0 +1,171 @@
+//! `report.md`: a review of the solved model for people — plates, contacts,
+//! steps and warnings — deterministic like every artefact.
+
+use std::fmt::Write;
+
+use crate::assembly::Assembly;
+use crate::diagnostics::Diagnostic;
+use crate::line_index::LineIndex;
+use crate::model::Model;
+use crate::output::model_json::written_contacts;
+use crate::topology::Contact;
+
+fn fixed(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    // No negative zero in a review.
+    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+        s.trim_start_matches('-').to_string()
+    } else {
+        s
+    }
+}
+
+fn vector(v: &crate::geometry::Vector3) -> String {
+    format!("({}, {}, {})", fixed(v.x, 3), fixed(v.y, 3), fixed(v.z, 3))
+}
+
+/// The markdown text. `diagnostics` are the solution's (only warnings can
+/// be there: reports are written from error-free solutions).
+pub fn report(
+    model: &Model,
+    source: &str,
+    text: &str,
+    contacts: &[Contact],
+    assembly: &Assembly,
+    diagnostics: &[Diagnostic],
+) -> String {
+    let mut out = String::new();
+    let index = written_contacts(contacts, Some(assembly));
+    let kept = index.iter().filter(|i| i.is_some()).count();
+    let _ = writeln!(out, "# `{source}` — model review\n");
+    let _ = writeln!(
+        out,
+        "{} plates, {} contacts ({} discarded), {} assembly steps, {} warnings.\n",
+        model.plates.len(),
+        kept,
+        contacts.len() - kept,
+        assembly.steps.len(),
+        diagnostics.len()
+    );
+
+    let mut step_of_plate = vec![None; model.plates.len()];
+    for s in &assembly.steps {
+        for &p in &s.step.moving {
+            step_of_plate[p].get_or_insert(s.step.index);
+        }
+    }
+    let mut contacts_of = vec![0usize; model.plates.len()];
+    for (i, c) in contacts.iter().enumerate() {
+        if index[i].is_some() {
+            contacts_of[c.a] += 1;
+            contacts_of[c.b] += 1;
+        }
+    }
+    let _ = writeln!(out, "## Plates\n");
+    let _ = writeln!(out, "| plate | thickness (mm) | area (m²) | holes | contacts | inserted at step |");
+    let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|");
+    for (p, plate) in model.plates.iter().enumerate() {
+        let Some(g) = &plate.geometry else { continue };
+        let step = step_of_plate[p].map_or("—".to_string(), |s| s.to_string());
+        let _ = writeln!(
+            out,
+            "| `{}` | {} | {} | {} | {} | {} |",
+            plate.name,
+            fixed(g.thickness, 1),
+            fixed(g.area / 1e6, 4),
+            g.holes.len(),
+            contacts_of[p],
+            step
+        );
+    }
+
+    let _ = writeln!(out, "\n## Contacts\n");
+    if kept == 0 {
+        let _ = writeln!(out, "No contacts.");
+    } else {
+        let _ = writeln!(out, "| # | a | b | type | zone area (mm²) | step | insertion |");
+        let _ = writeln!(out, "|---:|---|---|---|---:|---:|---|");
+        for (i, c) in contacts.iter().enumerate() {
+            let Some(k) = index[i] else { continue };
+            let step = assembly.contact_step[i].map(|s| &assembly.steps[s]);
+            let _ = writeln!(
+                out,
+                "| {k} | `{}` | `{}` | {} | {} | {} | {} |",
+                model.plates[c.a].name,
+                model.plates[c.b].name,
+                c.kind.as_str(),
+                fixed(c.area, 1),
+                step.map_or("—".to_string(), |s| s.step.index.to_string()),
+                step.and_then(|s| s.insertion.as_ref())
+                    .map_or("—".to_string(), |i| vector(&i.vector)),
+            );
+        }
+    }
+    let discarded: Vec<&Contact> = contacts
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| assembly.discarded[*i])
+        .map(|(_, c)| c)
+        .collect();
+    if !discarded.is_empty() {
+        let _ = writeln!(out, "\nDiscarded by `contact(A, B): none;`:\n");
+        for c in discarded {
+            let _ = writeln!(
+                out,
+                "- `{}` – `{}` ({})",
+                model.plates[c.a].name,
+                model.plates[c.b].name,
+                c.kind.as_str()
+            );
+        }
+    }
+
+    let _ = writeln!(out, "\n## Assembly steps\n");
+    if assembly.steps.is_empty() {
+        let _ = writeln!(out, "No steps.");
+    } else {
+        let _ = writeln!(out, "| step | module | moving | into | contacts | insertion | margin |");
+        let _ = writeln!(out, "|---:|---|---|---|---:|---|---:|");
+        let list = |ps: &[usize]| {
+            const SHOWN: usize = 8;
+            let mut names: Vec<String> = ps.iter().take(SHOWN).map(|p| format!("`{}`", model.plates[*p].name)).collect();
+            if ps.len() > SHOWN {
+                names.push(format!("… ({} plates)", ps.len()));
+            }
+            names.join(", ")
+        };
+        for s in &assembly.steps {
+            let _ = writeln!(
+                out,
+                "| {} | `{}` | {} | {} | {} | {} | {} |",
+                s.step.index,
+                s.module,
+                list(&s.step.moving),
+                list(&s.step.fixed),
+                s.contacts.iter().filter(|c| index[**c].is_some()).count(),
+                s.insertion.as_ref().map_or("—".to_string(), |i| vector(&i.vector)),
+                s.insertion
+                    .as_ref()
+                    .map_or("—".to_string(), |i| format!("{}°", fixed(i.margin.to_degrees(), 1))),
+            );
+        }
+    }
+
+    if !diagnostics.is_empty() {
+        let lines = LineIndex::new(text);
+        let _ = writeln!(out, "\n## Warnings\n");
+        for d in diagnostics {
+            let at = lines.line_col(text, d.span.start);
+            let _ = writeln!(
+                out,
+                "- `{source}:{}:{}` {}[{}]: {}",
+                at.line + 1,
+                at.col + 1,
+                d.severity.as_str(),
+                d.code,
+                d.message
+            );
+        }
+    }
+    out
+}
