@@ -1,6 +1,9 @@
 //! Geometry primitives in model space (millimetres): points, vectors, planes,
 //! frames and planar polygons. The only module that talks to geometry crates.
 
+pub mod boolean;
+pub mod bridge;
+pub mod decompose;
 pub mod intersect;
 pub mod polygon;
 
