@@ -6,6 +6,7 @@ pub mod geometry;
 pub mod import;
 pub mod model;
 pub mod syntax;
+pub mod topology;
 pub mod line_index;
 pub mod solve;
 pub mod output;

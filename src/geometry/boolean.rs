@@ -92,6 +92,16 @@ impl Intersector {
         self.clip.push(points);
     }
 
+    /// Adds a loop to the clip in the reverse order of `points`: for a face
+    /// whose loops run counter-clockwise about a normal opposite to the
+    /// plane's.
+    pub fn add_clip_reversed(&mut self, points: impl IntoIterator<Item = Point2>) {
+        self.clip.push(points);
+        if let Some(l) = self.clip.loops.get_mut(self.clip.used - 1) {
+            l.reverse();
+        }
+    }
+
     /// The subject's loops as added, for tests on the operands (such as
     /// whether an edge of the result lies on the subject's boundary).
     pub fn subject_loops(&self) -> impl Iterator<Item = impl Iterator<Item = Point2> + '_> + '_ {

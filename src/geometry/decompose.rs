@@ -132,6 +132,39 @@ impl Lookup {
     }
 }
 
+/// The convex hull of 2D points, counter-clockwise, without collinear
+/// points (Andrew's monotone chain); fewer than three points for degenerate
+/// input. Non-finite points are ignored.
+pub fn convex_hull(points: &[Point2]) -> Vec<Point2> {
+    let mut pts: Vec<Point2> = points
+        .iter()
+        .filter(|p| p.x.is_finite() && p.y.is_finite())
+        .copied()
+        .collect();
+    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let cross = |o: &Point2, a: &Point2, b: &Point2| (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+    let mut hull: Vec<Point2> = Vec::with_capacity(2 * pts.len());
+    for p in &pts {
+        while hull.len() >= 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
+            hull.pop();
+        }
+        hull.push(*p);
+    }
+    let lower = hull.len() + 1;
+    for p in pts.iter().rev().skip(1) {
+        while hull.len() >= lower && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
+            hull.pop();
+        }
+        hull.push(*p);
+    }
+    hull.pop();
+    hull
+}
+
 /// The distance from `p` to the nearest edge of `ring` (closed), infinite
 /// for an empty ring.
 pub fn distance_to_loop(ring: &[Point2], p: &Point2) -> f64 {
@@ -157,6 +190,13 @@ mod tests {
                 crate::geometry::polygon::signed_area(&l)
             })
             .sum()
+    }
+
+    #[test]
+    fn hull_of_a_square_with_inner_and_collinear_points() {
+        let h = convex_hull(&pts(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (2.0, 2.0), (1.0, 1.0), (0.0, 2.0)]));
+        assert_eq!(h, pts(&[(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)]));
+        assert!(convex_hull(&pts(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)])).len() < 3);
     }
 
     #[test]

@@ -1,0 +1,169 @@
+//! Contact detection (paper, section 4.1): which plates touch or cross, the
+//! contact zone of each pair, its contact type (Fig. 4, decided as in the
+//! tree of Fig. 9) and its contact frame (Fig. 10). A pure stage: validated
+//! plates and tolerances in, contacts out.
+//!
+//! The paper intersects every pair of plates with solid Booleans, O(n²)
+//! (section 6.4: 39 s for 140 plates). Here:
+//!
+//! 1. **Broad phase** ([`broad`]): a bounding-volume tree over the plates'
+//!    boxes grown by `tolerance.distance` yields the candidate pairs in about
+//!    n log n.
+//! 2. **Face pairs** ([`zone`]): for each candidate pair, every face of one
+//!    plate against every face of the other whose outward normals are
+//!    opposite within `tolerance.angle`; their polygons, projected into the
+//!    first face's plane, are intersected in 2D (holes respected). The pair
+//!    of faces with the largest overlap wins if the overlap exceeds
+//!    `tolerance.area` and the faces lie within `tolerance.distance` of each
+//!    other at the zone's centre. Faces that only share a line or a point
+//!    overlap with no area: no contact.
+//! 3. **Crossing** ([`crossing`]): non-parallel pairs without a face contact
+//!    whose volumes overlap by more than `tolerance.distance` are
+//!    `intersecting`.
+//! 4. **Types** ([`classify`]): top/bottom against top/bottom is
+//!    `face_to_face`; a side on a top/bottom is `side_to_face`, or `edgewise`
+//!    when the zone runs along the face plate's edge; side against side is
+//!    `side_to_side`.
+//!
+//! [`sweep::first_obstruction`] answers the assembly stage's question of
+//! which placed plate blocks an insertion path.
+
+mod broad;
+mod classify;
+mod crossing;
+mod faces;
+mod solid;
+pub mod sweep;
+#[cfg(test)]
+mod tests;
+mod zone;
+
+use crate::geometry::{Frame, Point3, Vector3};
+use crate::model::plate::PlateGeometry;
+use crate::model::{ContactType, PlateId, Tolerance};
+
+/// A face of a plate (paper, Fig. 3): the two largest faces are the top and
+/// the bottom, the others are sides.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum FaceRef {
+    /// The top face (outward normal along the plate's `normal`).
+    Top,
+    /// The bottom face (outward normal against the plate's `normal`).
+    Bottom,
+    /// Side `i` of the outline: the quad `top[i], top[i+1], bottom[i+1],
+    /// bottom[i]` (indices cyclic).
+    Side(usize),
+    /// Side `side` of hole `hole`, the quad of that hole's loops built the
+    /// same way.
+    HoleSide {
+        /// Which hole.
+        hole: usize,
+        /// Which side of it.
+        side: usize,
+    },
+}
+
+impl FaceRef {
+    /// Whether this is the top or the bottom (a "face" in the paper's
+    /// vocabulary, as opposed to a side).
+    pub fn is_face(self) -> bool {
+        matches!(self, FaceRef::Top | FaceRef::Bottom)
+    }
+}
+
+/// A contact between two plates (paper, Fig. 10: one link of the adjacency
+/// graph, with its contact type, contact zone and contact plane).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Contact {
+    /// The first plate: an index into the plates given to [`detect`], `a < b`.
+    pub a: PlateId,
+    /// The second plate.
+    pub b: PlateId,
+    /// The contact type (Fig. 4).
+    pub kind: ContactType,
+    /// For `side_to_face` and `edgewise`: the plate whose side lies on the
+    /// other's face (the tenon plate). `None` for the other types.
+    pub male: Option<PlateId>,
+    /// The face of `a` and the face of `b` in contact. For `intersecting`,
+    /// by convention `(Top, Top)`: the crossing is bounded by both faces of
+    /// each plate, and the tops are the faces their frames refer to.
+    pub faces: (FaceRef, FaceRef),
+    /// The contact zone, in model coordinates, counter-clockwise about
+    /// [`normal`](Self::normal). For face contacts it lies on `a`'s face. If
+    /// the overlap of the two faces falls into several disjoint pieces, the
+    /// zone is the largest piece (its outline; holes in it are counted in
+    /// `area` but not drawn). For `intersecting`: the section of the crossing
+    /// volume by the plane parallel to `a`'s faces halfway through the
+    /// crossing's extent along `a`'s normal (`a`'s mid-plane whenever `b`
+    /// crosses `a`'s whole thickness).
+    pub zone: Vec<Point3>,
+    /// The area of the contact, mm², over all pieces of the overlap, holes
+    /// subtracted.
+    pub area: f64,
+    /// The area centroid of the zone (the largest piece, holes subtracted).
+    pub center: Point3,
+    /// Unit normal of the zone. For face contacts, the outward normal of
+    /// `a`'s face in contact, pointing from `a` into `b`; for `intersecting`,
+    /// `a`'s plate normal.
+    pub normal: Vector3,
+    /// The contact frame (Fig. 10), the joint's reference: origin at
+    /// `center`, `z` along `normal`, `x` along the zone's longest edge (its
+    /// direction as the zone runs counter-clockwise).
+    pub frame: Frame,
+    /// `side_to_side`: unit direction of the line along which the two sides
+    /// meet (the direction of `a`'s side's top edge, in `a`'s loop order).
+    /// `edgewise`: the unit direction of the face plate's edge that the zone
+    /// lies on, as that plate's face loop runs (counter-clockwise about the
+    /// face's outward normal). `None` otherwise.
+    pub edge: Option<Vector3>,
+    /// `edgewise`: the unit vector in the face plate's plane, perpendicular
+    /// to `edge`, pointing into the face plate. `None` otherwise.
+    pub inward: Option<Vector3>,
+    /// `intersecting`: unit direction of the crossing line, the intersection
+    /// of the two plates' mid-planes, oriented as `a.normal × b.normal`.
+    pub line: Option<Vector3>,
+    /// `side_to_side`: whether the two plates are coplanar, their normals
+    /// parallel within `tolerance.angle` (the IBOIS wood library's type 12)
+    /// or not (type 11).
+    pub in_plane: Option<bool>,
+}
+
+/// f64 rounding of coordinates within kilometres of the origin, mm: added to
+/// distance tolerances so that a tolerance of zero still accepts faces that
+/// coincide exactly in the model but not in floating point.
+pub(crate) const NOISE: f64 = 1e-7;
+
+/// The contacts between `plates` (section 4.1), sorted by `(a, b)`, at most
+/// one per pair. `None` plates (those whose geometry was invalid) and plates
+/// with degenerate geometry are skipped.
+pub fn detect(plates: &[Option<&PlateGeometry>], tol: &Tolerance) -> Vec<Contact> {
+    let prepared: Vec<Option<faces::Prepared<'_>>> = plates
+        .iter()
+        .map(|p| p.and_then(faces::Prepared::new))
+        .collect();
+    let lim = zone::Limits::new(tol);
+    let pairs = broad::candidate_pairs(&prepared, lim.distance);
+    let mut ws = zone::Workspace::new();
+    let mut solids = solid::Cache::new(plates.len());
+    let mut out = Vec::new();
+    for (i, j) in pairs {
+        let (Some(a), Some(b)) = (&prepared[i], &prepared[j]) else {
+            continue;
+        };
+        // A face contact first: crossing is only asked of pairs whose faces
+        // do not touch (Fig. 9 tests surfaces before volumes).
+        let contact = match zone::best_face_contact(&mut ws, a, b, &lim) {
+            Some(found) => classify::face_contact(a, b, (i, j), &found, &lim),
+            None => crossing::intersecting(&mut ws, &mut solids, a, b, (i, j), &lim),
+        };
+        out.extend(contact);
+    }
+    out
+}
+
+/// The minimum distance between the solids of two plates, mm: 0 when they
+/// touch or cross. Infinite if either plate is degenerate. For the hint that
+/// two plates meant to touch are not in contact.
+pub fn plate_distance(a: &PlateGeometry, b: &PlateGeometry) -> f64 {
+    solid::distance(a, b)
+}

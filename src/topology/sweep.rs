@@ -1,0 +1,100 @@
+//! Insertion paths: which placed plate a moving plate or module would pass
+//! through on its way in (paper, Fig. 6: joints that are not compatible with
+//! the sequence lead to blocking situations).
+
+use super::solid::{self, Piece, Rings};
+use crate::geometry::Vector3;
+use crate::geometry::bridge::{self, Bounds, BoxTree, Convex};
+use crate::model::Tolerance;
+use crate::model::plate::PlateGeometry;
+
+/// The first placed plate that the moving element would pass through when it
+/// travels along `v` from far outside to its final place (so it occupies
+/// final − t·v for t > 0), other than by touching in its contact zones. Uses
+/// parry shape casting (translational). Returns the obstacle's index in
+/// `fixed`; "first" is in the order of travel (the obstacle met first when
+/// coming from far away), ties to the lower index.
+///
+/// Touching is told from passing through by shrinking the moving plates by
+/// `tolerance.distance` on every face and side (at most a quarter of their
+/// thickness) before casting them: a plate that slides along a face it will
+/// rest on keeps that clearance and meets nothing. Fixed plates that the
+/// element already crosses in its final place (`intersecting` contacts) are
+/// not obstacles: their passage is the contact's insertion constraint, a
+/// single direction along the crossing line, and the assembly stage's
+/// business. `None` for a zero or non-finite `v` and for no moving plate.
+pub fn first_obstruction(
+    moving: &[&PlateGeometry],
+    fixed: &[&PlateGeometry],
+    v: Vector3,
+    tol: &Tolerance,
+) -> Option<usize> {
+    let v = v.try_normalize(0.0).filter(|v| v.iter().all(|c| c.is_finite()))?;
+    let clearance = if tol.distance.is_finite() && tol.distance > 0.0 {
+        tol.distance
+    } else {
+        0.0
+    } + super::NOISE * 10.0;
+    let moving: Vec<Convex> = moving
+        .iter()
+        .flat_map(|g| {
+            let d = clearance.min(g.thickness / 4.0);
+            let rings = solid::shrunk(g, d).unwrap_or_else(|| Rings::of(g));
+            solid::convex(&solid::pieces(g, &rings))
+        })
+        .collect();
+    let fixed: Vec<(usize, Convex)> = fixed
+        .iter()
+        .enumerate()
+        .flat_map(|(k, g)| {
+            let pieces: Vec<Piece> = solid::pieces(g, &Rings::of(g));
+            solid::convex(&pieces).into_iter().map(move |c| (k, c))
+        })
+        .collect();
+    let scene = moving
+        .iter()
+        .map(|c| c.bounds)
+        .chain(fixed.iter().map(|(_, c)| c.bounds))
+        .reduce(|a, b| a.union(&b))?;
+    // Far enough that every moving piece starts clear of the whole scene.
+    let far = scene.diagonal() + 1.0;
+    if !far.is_finite() {
+        return None;
+    }
+    // Plates the element crosses where it ends up are not obstacles.
+    let crossed: Vec<bool> = {
+        let mut c = vec![false; fixed.iter().map(|(k, _)| k + 1).max().unwrap_or(0)];
+        for (k, f) in &fixed {
+            if moving.iter().any(|m| m.bounds.overlaps(&f.bounds) && bridge::overlap(m, f)) {
+                c[*k] = true;
+            }
+        }
+        c
+    };
+    let tree = BoxTree::new(&fixed.iter().map(|(_, c)| c.bounds).collect::<Vec<Bounds>>());
+    let start = -v * far;
+    let mut first: Option<(f64, usize)> = None;
+    for m in &moving {
+        let swept = m.bounds.union(&Bounds {
+            min: m.bounds.min + start,
+            max: m.bounds.max + start,
+        });
+        for leaf in tree.overlapping(&swept) {
+            let (k, f) = &fixed[leaf];
+            if crossed[*k] {
+                continue;
+            }
+            // Meeting it only at the very end is touching in place.
+            let Some(t) = bridge::cast(m, &start, &v, f, far) else {
+                continue;
+            };
+            if t < far - clearance / 2.0 {
+                let better = first.is_none_or(|(bt, bk)| t < bt || (t == bt && *k < bk));
+                if better {
+                    first = Some((t, *k));
+                }
+            }
+        }
+    }
+    first.map(|(_, k)| k)
+}
