@@ -24,10 +24,14 @@ pub fn grid_xml(n: usize) -> Vec<u8> {
             let (x, y) = (i as f64 * 100.0, j as f64 * 100.0);
             for z in [0.0, 10.0] {
                 s.push_str("<Polyline>");
-                for (px, py) in [(x, y), (x + 90.0, y), (x + 90.0, y + 90.0), (x, y + 90.0), (x, y)] {
-                    s.push_str(&format!(
-                        "<point><x>{px}</x><y>{py}</y><z>{z}</z></point>"
-                    ));
+                for (px, py) in [
+                    (x, y),
+                    (x + 90.0, y),
+                    (x + 90.0, y + 90.0),
+                    (x, y + 90.0),
+                    (x, y),
+                ] {
+                    s.push_str(&format!("<point><x>{px}</x><y>{py}</y><z>{z}</z></point>"));
                 }
                 s.push_str("</Polyline>");
             }

@@ -32,7 +32,8 @@ pub struct Source {
 /// Reads a source file; the error is a sentence for the user.
 pub fn read_source(path: &Path) -> Result<Source, String> {
     let display = path.display().to_string();
-    let meta = fs::metadata(path).map_err(|e| format!("cannot read `{display}`: {}", io_reason(&e)))?;
+    let meta =
+        fs::metadata(path).map_err(|e| format!("cannot read `{display}`: {}", io_reason(&e)))?;
     if meta.is_dir() {
         return Err(format!("`{display}` is a directory, not a `.plates` file"));
     }
@@ -43,7 +44,8 @@ pub fn read_source(path: &Path) -> Result<Source, String> {
             MAX_SOURCE_BYTES / (1024 * 1024)
         ));
     }
-    let bytes = fs::read(path).map_err(|e| format!("cannot read `{display}`: {}", io_reason(&e)))?;
+    let bytes =
+        fs::read(path).map_err(|e| format!("cannot read `{display}`: {}", io_reason(&e)))?;
     let text = String::from_utf8(bytes).map_err(|e| {
         format!(
             "`{display}` is not UTF-8 text (invalid byte at offset {})",

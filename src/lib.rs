@@ -2,13 +2,13 @@
 //! model and its fabrication artefacts, after Rogeau, Latteur & Weinand (2021).
 
 pub mod diagnostics;
+pub mod driver;
 pub mod geometry;
 pub mod import;
-pub mod model;
-pub mod syntax;
-pub mod topology;
 pub mod line_index;
-pub mod solve;
+pub mod model;
 pub mod output;
 pub mod render;
-pub mod driver;
+pub mod solve;
+pub mod syntax;
+pub mod topology;

@@ -97,7 +97,10 @@ impl LineIndex {
         let Some(&start) = self.starts.get(line as usize) else {
             return text.len();
         };
-        let end = self.starts.get(line as usize + 1).map_or(text.len(), |&e| e);
+        let end = self
+            .starts
+            .get(line as usize + 1)
+            .map_or(text.len(), |&e| e);
         let mut o = (start + col as usize).min(end);
         while !text.is_char_boundary(o) {
             o -= 1;

@@ -71,7 +71,11 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { EXIT_FAILURE } else { EXIT_OK });
+            return ExitCode::from(if e.use_stderr() {
+                EXIT_FAILURE
+            } else {
+                EXIT_OK
+            });
         }
     };
     let code = match cli.command {
@@ -113,7 +117,11 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
             }
             match format {
                 MessageFormat::Human => {
-                    let _ = write!(stderr.lock(), "{}", render::human(d, &source.display, &source.text));
+                    let _ = write!(
+                        stderr.lock(),
+                        "{}",
+                        render::human(d, &source.display, &source.text)
+                    );
                 }
                 MessageFormat::Json => {
                     let _ = writeln!(
@@ -148,7 +156,10 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
             let dir = driver::output_dir(path, solution.model.output.as_deref(), output.as_deref());
             match timings.time("write", || driver::write_artefacts(&solution, path, &dir)) {
                 Ok(written) => {
-                    let changed = written.iter().filter(|(_, o)| *o == WriteOutcome::Written).count();
+                    let changed = written
+                        .iter()
+                        .filter(|(_, o)| *o == WriteOutcome::Written)
+                        .count();
                     summary.push_str(&format!(
                         " → {} ({} written, {} unchanged)",
                         dir.display(),

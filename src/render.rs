@@ -103,11 +103,18 @@ mod tests {
     fn human_shows_line_caret_and_notes() {
         let src = "units mm;\nsequence [a, bb];\n";
         let start = src.find("bb").unwrap();
-        let d = Diagnostic::error(code::UNKNOWN_NAME, Span::new(start, start + 2), "no plate is called `bb`")
-            .with_label("not found")
-            .with_note("did you mean `b`?");
+        let d = Diagnostic::error(
+            code::UNKNOWN_NAME,
+            Span::new(start, start + 2),
+            "no plate is called `bb`",
+        )
+        .with_label("not found")
+        .with_note("did you mean `b`?");
         let out = human(&d, "x.plates", src);
-        assert!(out.contains("error[P0201]: no plate is called `bb`"), "{out}");
+        assert!(
+            out.contains("error[P0201]: no plate is called `bb`"),
+            "{out}"
+        );
         assert!(out.contains("x.plates:2:14"), "{out}");
         assert!(out.contains("^^ not found"), "{out}");
         assert!(out.contains("= help: did you mean `b`?"), "{out}");

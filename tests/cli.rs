@@ -30,8 +30,11 @@ fn usage_errors_exit_2() {
     p.platesd(&["frobnicate"]).code(2);
     p.platesd(&["check", "missing.plates"])
         .code(2)
-        .stderr(predicate::str::contains("cannot read `missing.plates`: no such file"));
-    p.platesd(&["check", "x.plates", "--message-format", "xml"]).code(2);
+        .stderr(predicate::str::contains(
+            "cannot read `missing.plates`: no such file",
+        ));
+    p.platesd(&["check", "x.plates", "--message-format", "xml"])
+        .code(2);
 }
 
 #[test]
@@ -43,7 +46,8 @@ fn check_writes_nothing_and_build_writes_model_json() {
         .success()
         .stderr(predicate::str::contains("1 written"));
     let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(p.path("m.out/model.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(p.path("m.out/model.json")).unwrap())
+            .unwrap();
     assert_eq!(json["format"], "platesd-model");
     assert_eq!(json["version"], 1);
     assert_eq!(json["source"], "m.plates");
@@ -61,9 +65,9 @@ fn check_writes_nothing_and_build_writes_model_json() {
 fn build_with_errors_writes_nothing_and_exits_1() {
     let bad = GOOD.replace("sequence [a, b];", "sequence [a, c];");
     let p = Project::new(&[("m.plates", &bad)]);
-    p.platesd(&["build", "m.plates"])
-        .code(1)
-        .stderr(predicate::str::contains("error[P0201]").and(predicate::str::contains("nothing written")));
+    p.platesd(&["build", "m.plates"]).code(1).stderr(
+        predicate::str::contains("error[P0201]").and(predicate::str::contains("nothing written")),
+    );
     assert!(!p.path("m.out").exists());
 }
 
@@ -73,21 +77,25 @@ fn output_directory_from_file_and_flag() {
     let p = Project::new(&[("sub/m.plates", &with_output)]);
     p.platesd(&["build", "sub/m.plates"]).success();
     assert!(p.path("sub/artefacts/model.json").exists());
-    p.platesd(&["build", "sub/m.plates", "--output", "elsewhere"]).success();
+    p.platesd(&["build", "sub/m.plates", "--output", "elsewhere"])
+        .success();
     assert!(p.path("elsewhere/model.json").exists());
 }
 
 #[test]
 fn unwritable_output_exits_2() {
     let p = Project::new(&[("m.plates", GOOD), ("blocker", "a file, not a directory")]);
-    p.platesd(&["build", "m.plates", "--output", "blocker/out"]).code(2);
+    p.platesd(&["build", "m.plates", "--output", "blocker/out"])
+        .code(2);
 }
 
 #[test]
 fn build_is_deterministic() {
     let p = Project::new(&[("m.plates", GOOD)]);
-    p.platesd(&["build", "m.plates", "--output", "one"]).success();
-    p.platesd(&["build", "m.plates", "--output", "two"]).success();
+    p.platesd(&["build", "m.plates", "--output", "one"])
+        .success();
+    p.platesd(&["build", "m.plates", "--output", "two"])
+        .success();
     assert_eq!(
         std::fs::read(p.path("one/model.json")).unwrap(),
         std::fs::read(p.path("two/model.json")).unwrap()
@@ -109,11 +117,15 @@ fn warnings_do_not_fail_and_quiet_hides_them() {
 #[test]
 fn timings_print_one_line_per_stage() {
     let p = Project::new(&[("m.plates", GOOD)]);
-    let out = p.platesd(&["build", "m.plates", "--timings", "--quiet"]).success();
+    let out = p
+        .platesd(&["build", "m.plates", "--timings", "--quiet"])
+        .success();
     let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
     for stage in ["read", "parse", "model", "write"] {
         assert!(
-            stderr.lines().any(|l| l.starts_with(&format!("timing: {stage} ")) && l.ends_with(" ms")),
+            stderr
+                .lines()
+                .any(|l| l.starts_with(&format!("timing: {stage} ")) && l.ends_with(" ms")),
             "{stage} missing in:\n{stderr}"
         );
     }
@@ -143,7 +155,18 @@ fn json_diagnostics_have_the_documented_fields() {
     let d = p.diagnostics("m.plates");
     assert_eq!(d.len(), 1, "{d:?}");
     let d = &d[0];
-    for key in ["severity", "code", "message", "file", "line", "column", "end_line", "end_column", "related", "notes"] {
+    for key in [
+        "severity",
+        "code",
+        "message",
+        "file",
+        "line",
+        "column",
+        "end_line",
+        "end_column",
+        "related",
+        "notes",
+    ] {
         assert!(d.get(key).is_some(), "{key} missing in {d}");
     }
     assert_eq!(d["line"], 4);
@@ -158,7 +181,12 @@ fn every_example_builds() {
         let file = examples().join(name).join(format!("{name}.plates"));
         assert_cmd::Command::cargo_bin("platesd")
             .unwrap()
-            .args(["build", file.to_str().unwrap(), "--output", dir.path().to_str().unwrap()])
+            .args([
+                "build",
+                file.to_str().unwrap(),
+                "--output",
+                dir.path().to_str().unwrap(),
+            ])
             .assert()
             .success();
         assert!(dir.path().join("model.json").exists(), "{name}");
@@ -176,25 +204,45 @@ fn every_shared_dataset_imports_with_its_plate_count() {
         ("type_plates_name_cross_vda_hexshell.xml", 143),
         ("type_plates_name_side_to_side_edge_outofplane_box.xml", 6),
         ("type_plates_name_side_to_side_edge_outofplane_tetra.xml", 4),
-        ("type_plates_name_side_to_side_edge_outofplane_icosahedron.xml", 20),
-        ("type_plates_name_side_to_side_edge_inplane_hilti_9_quads.xml", 9),
-        ("type_plates_name_side_to_side_edge_inplane_hexshell.xml", 23),
-        ("type_plates_name_top_to_side_and_side_to_side_outofplane_annen_box.xml", 4),
+        (
+            "type_plates_name_side_to_side_edge_outofplane_icosahedron.xml",
+            20,
+        ),
+        (
+            "type_plates_name_side_to_side_edge_inplane_hilti_9_quads.xml",
+            9,
+        ),
+        (
+            "type_plates_name_side_to_side_edge_inplane_hexshell.xml",
+            23,
+        ),
+        (
+            "type_plates_name_top_to_side_and_side_to_side_outofplane_annen_box.xml",
+            4,
+        ),
         ("type_plates_name_hexbox_and_corner.xml", 11),
-        ("type_plates_name_joint_linking_vidychapel_one_layer.xml", 42),
+        (
+            "type_plates_name_joint_linking_vidychapel_one_layer.xml",
+            42,
+        ),
     ];
     let listed: Vec<String> = std::fs::read_dir(datasets())
         .unwrap()
         .filter_map(|e| e.ok()?.file_name().into_string().ok())
         .filter(|n| n.ends_with(".xml"))
         .collect();
-    assert_eq!(listed.len(), expected.len(), "a dataset is not covered: {listed:?}");
+    assert_eq!(
+        listed.len(),
+        expected.len(),
+        "a dataset is not covered: {listed:?}"
+    );
     for (file, count) in expected {
         let src = format!("import \"{}\" as d;\n", datasets().join(file).display());
         let p = Project::new(&[("d.plates", &src)]);
         p.platesd(&["build", "d.plates"]).success();
         let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(p.path("d.out/model.json")).unwrap()).unwrap();
+            serde_json::from_str(&std::fs::read_to_string(p.path("d.out/model.json")).unwrap())
+                .unwrap();
         assert_eq!(json["plates"].as_array().unwrap().len(), count, "{file}");
     }
 }

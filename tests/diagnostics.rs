@@ -28,7 +28,14 @@ fn position(src: &str, needle: &str, nth: usize) -> (u64, u64) {
 
 /// Asserts that checking `src` (with `files` beside it) reports `code` at the
 /// `nth` occurrence of `needle`, with the given severity.
-fn expect_at(src: &str, files: &[(&str, &str)], code: &str, needle: &str, nth: usize, severity: &str) {
+fn expect_at(
+    src: &str,
+    files: &[(&str, &str)],
+    code: &str,
+    needle: &str,
+    nth: usize,
+    severity: &str,
+) {
     let mut all = vec![("main.plates", src)];
     all.extend_from_slice(files);
     let p = Project::new(&all);
@@ -40,7 +47,11 @@ fn expect_at(src: &str, files: &[(&str, &str)], code: &str, needle: &str, nth: u
     assert!(
         found,
         "expected {severity} {code} at {line}:{col} (`{needle}`), got:\n{}",
-        diags.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n")
+        diags
+            .iter()
+            .map(|d| d.to_string())
+            .collect::<Vec<_>>()
+            .join("\n")
     );
     for d in &diags {
         assert_eq!(d["file"], "main.plates");
@@ -61,12 +72,16 @@ fn p0201_unknown_name_with_suggestion() {
     error_at(&src, "P0201", "cc];");
     let p = Project::new(&[("main.plates", &src)]);
     let d = p.diagnostics("main.plates");
-    assert!(d.iter().any(|d| d["notes"][0] == "did you mean `c`?"), "{d:?}");
+    assert!(
+        d.iter().any(|d| d["notes"][0] == "did you mean `c`?"),
+        "{d:?}"
+    );
 }
 
 #[test]
 fn p0202_duplicate_name() {
-    let src = with_plates("plate a = extrude(outline: [(0,0,50), (1,0,50), (1,1,50)], thickness: 1);\n");
+    let src =
+        with_plates("plate a = extrude(outline: [(0,0,50), (1,0,50), (1,1,50)], thickness: 1);\n");
     expect_at(&src, &[], "P0202", "a = extrude", 1, "error");
 }
 
@@ -99,65 +114,140 @@ fn p0207_units_after_lengths() {
 
 #[test]
 fn p0208_unknown_tolerance() {
-    error_at(&with_plates("tolerance(distanse: 0.2);\n"), "P0208", "distanse");
+    error_at(
+        &with_plates("tolerance(distanse: 0.2);\n"),
+        "P0208",
+        "distanse",
+    );
 }
 
 #[test]
 fn p0209_unknown_joint() {
-    error_at(&with_plates("contact(a, b): dowl(count: 2);\n"), "P0209", "dowl");
+    error_at(
+        &with_plates("contact(a, b): dowl(count: 2);\n"),
+        "P0209",
+        "dowl",
+    );
 }
 
 #[test]
 fn p0210_unknown_parameter() {
-    error_at(&with_plates("contact(a, b): dowel(cont: 2);\n"), "P0210", "cont");
+    error_at(
+        &with_plates("contact(a, b): dowel(cont: 2);\n"),
+        "P0210",
+        "cont",
+    );
 }
 
 #[test]
 fn p0211_wrong_kind_or_unit() {
-    error_at(&with_plates("contact(a, b): tenon(width: 30deg);\n"), "P0211", "30deg");
-    error_at(&with_plates("contact(a, b): dovetail(spread: 30mm);\n"), "P0211", "30mm");
-    error_at(&with_plates("contact(a, b): dowel(count: 2.5);\n"), "P0211", "2.5");
+    error_at(
+        &with_plates("contact(a, b): tenon(width: 30deg);\n"),
+        "P0211",
+        "30deg",
+    );
+    error_at(
+        &with_plates("contact(a, b): dovetail(spread: 30mm);\n"),
+        "P0211",
+        "30mm",
+    );
+    error_at(
+        &with_plates("contact(a, b): dowel(count: 2.5);\n"),
+        "P0211",
+        "2.5",
+    );
 }
 
 #[test]
 fn p0212_out_of_range() {
-    error_at(&with_plates("contact(a, b): dowel(count: 65);\n"), "P0212", "65");
-    error_at(&with_plates("contact(a, b): dowel(count: 0);\n"), "P0212", "0);");
-    error_at(&with_plates("contact(a, b): tenon(width: -5);\n"), "P0212", "-5");
-    error_at(&with_plates("contact(a, b): dowel(radius: 0);\n"), "P0212", "0);");
-    error_at(&with_plates("contact(a, b): halflap(depth: 1.5);\n"), "P0212", "1.5");
-    error_at(&with_plates("machine m(post: heidenhain);\n"), "P0212", "heidenhain");
+    error_at(
+        &with_plates("contact(a, b): dowel(count: 65);\n"),
+        "P0212",
+        "65",
+    );
+    error_at(
+        &with_plates("contact(a, b): dowel(count: 0);\n"),
+        "P0212",
+        "0);",
+    );
+    error_at(
+        &with_plates("contact(a, b): tenon(width: -5);\n"),
+        "P0212",
+        "-5",
+    );
+    error_at(
+        &with_plates("contact(a, b): dowel(radius: 0);\n"),
+        "P0212",
+        "0);",
+    );
+    error_at(
+        &with_plates("contact(a, b): halflap(depth: 1.5);\n"),
+        "P0212",
+        "1.5",
+    );
+    error_at(
+        &with_plates("machine m(post: heidenhain);\n"),
+        "P0212",
+        "heidenhain",
+    );
 }
 
 #[test]
 fn p0213_missing_argument() {
-    error_at("plate a = extrude(outline: [(0,0,0), (1,0,0), (1,1,0)]);\n", "P0213", "extrude");
+    error_at(
+        "plate a = extrude(outline: [(0,0,0), (1,0,0), (1,1,0)]);\n",
+        "P0213",
+        "extrude",
+    );
 }
 
 #[test]
 fn p0214_duplicate_argument() {
-    expect_at(&with_plates("contact(a, b): dowel(count: 1, count: 2);\n"), &[], "P0214", "count", 1, "error");
+    expect_at(
+        &with_plates("contact(a, b): dowel(count: 1, count: 2);\n"),
+        &[],
+        "P0214",
+        "count",
+        1,
+        "error",
+    );
 }
 
 #[test]
 fn p0215_joint_does_not_fit_the_contact_type() {
-    error_at(&with_plates("joints { edgewise: finger(count: 2); }\n"), "P0215", "finger");
+    error_at(
+        &with_plates("joints { edgewise: finger(count: 2); }\n"),
+        "P0215",
+        "finger",
+    );
 }
 
 #[test]
 fn p0216_unknown_contact_type() {
-    error_at(&with_plates("joints { edgwise: dovetail; }\n"), "P0216", "edgwise");
+    error_at(
+        &with_plates("joints { edgwise: dovetail; }\n"),
+        "P0216",
+        "edgwise",
+    );
 }
 
 #[test]
 fn p0217_duplicate_statement() {
-    error_at(&with_plates("sequence [a, b, c];\nsequence [c, b, a];\n"), "P0217", "sequence [c");
+    error_at(
+        &with_plates("sequence [a, b, c];\nsequence [c, b, a];\n"),
+        "P0217",
+        "sequence [c",
+    );
 }
 
 #[test]
 fn p0218_duplicate_contact_or_same_plate() {
     error_at(&with_plates("contact(a, a): none;\n"), "P0218", "a, a)");
-    error_at(&with_plates("contact(a, b): none;\ncontact(b, a): dowel;\n"), "P0218", "contact(b, a)");
+    error_at(
+        &with_plates("contact(a, b): none;\ncontact(b, a): dowel;\n"),
+        "P0218",
+        "contact(b, a)",
+    );
 }
 
 #[test]
@@ -178,8 +268,16 @@ fn p0221_unsupported_format() {
 
 #[test]
 fn p0222_bad_constraint() {
-    error_at(&with_plates("contact(a, b): default insertion cone((0, 0, 0), 30deg);\n"), "P0222", "(0, 0, 0)");
-    error_at(&with_plates("contact(a, b): default insertion cylinder((0, 0, 1));\n"), "P0222", "cylinder");
+    error_at(
+        &with_plates("contact(a, b): default insertion cone((0, 0, 0), 30deg);\n"),
+        "P0222",
+        "(0, 0, 0)",
+    );
+    error_at(
+        &with_plates("contact(a, b): default insertion cylinder((0, 0, 1));\n"),
+        "P0222",
+        "cylinder",
+    );
 }
 
 #[test]
@@ -196,11 +294,32 @@ fn p0401_geometry_unreadable() {
 #[test]
 fn p0402_geometry_malformed() {
     let truncated = &BOX_XML[..BOX_XML.len() / 2];
-    expect_at("import \"t.xml\" as t;\n", &[("t.xml", truncated)], "P0402", "\"t.xml\"", 0, "error");
+    expect_at(
+        "import \"t.xml\" as t;\n",
+        &[("t.xml", truncated)],
+        "P0402",
+        "\"t.xml\"",
+        0,
+        "error",
+    );
     let bad_number = BOX_XML.replacen("<x>500</x>", "<x>5O0</x>", 1);
-    expect_at("import \"n.xml\" as n;\n", &[("n.xml", &bad_number)], "P0402", "\"n.xml\"", 0, "error");
+    expect_at(
+        "import \"n.xml\" as n;\n",
+        &[("n.xml", &bad_number)],
+        "P0402",
+        "\"n.xml\"",
+        0,
+        "error",
+    );
     let bad_json = "{\"plates\": [{\"top\": [[0, 0]]}]}";
-    expect_at("import \"j.json\" as j;\n", &[("j.json", bad_json)], "P0402", "\"j.json\"", 0, "error");
+    expect_at(
+        "import \"j.json\" as j;\n",
+        &[("j.json", bad_json)],
+        "P0402",
+        "\"j.json\"",
+        0,
+        "error",
+    );
 }
 
 #[test]
@@ -225,12 +344,23 @@ fn p0405_vertex_correspondence() {
 fn p0406_not_closed() {
     // A box without its top face.
     let obj = "o open\nv 0 0 0\nv 100 0 0\nv 100 100 0\nv 0 100 0\nv 0 0 10\nv 100 0 10\nv 100 100 10\nv 0 100 10\nf 4 3 2 1\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
-    expect_at("import \"open.obj\" as o;\n", &[("open.obj", obj)], "P0406", "\"open.obj\"", 0, "error");
+    expect_at(
+        "import \"open.obj\" as o;\n",
+        &[("open.obj", obj)],
+        "P0406",
+        "\"open.obj\"",
+        0,
+        "error",
+    );
 }
 
 #[test]
 fn p0407_degenerate_plate() {
-    error_at("plate d = extrude(outline: [(0,0,0), (1,0,0), (2,0,0)], thickness: 10);\n", "P0407", "extrude(");
+    error_at(
+        "plate d = extrude(outline: [(0,0,0), (1,0,0), (2,0,0)], thickness: 10);\n",
+        "P0407",
+        "extrude(",
+    );
 }
 
 #[test]
@@ -242,5 +372,12 @@ fn p0408_bad_hole() {
 #[test]
 fn p0409_empty_geometry() {
     let empty = "<?xml version=\"1.0\"?><input_polylines></input_polylines>";
-    expect_at("import \"e.xml\" as e;\n", &[("e.xml", empty)], "P0409", "\"e.xml\"", 0, "error");
+    expect_at(
+        "import \"e.xml\" as e;\n",
+        &[("e.xml", empty)],
+        "P0409",
+        "\"e.xml\"",
+        0,
+        "error",
+    );
 }

@@ -31,7 +31,10 @@ fn diagnostics_doc_lists_every_code() {
         std::fs::write(path, &want).unwrap();
     }
     let have = std::fs::read_to_string(path).unwrap_or_default();
-    assert_eq!(have, want, "docs/diagnostics.md is stale: run with PLATESD_BLESS=1");
+    assert_eq!(
+        have, want,
+        "docs/diagnostics.md is stale: run with PLATESD_BLESS=1"
+    );
 }
 
 #[test]

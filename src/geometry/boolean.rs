@@ -143,7 +143,11 @@ impl Intersector {
             .into_iter()
             .filter_map(|shape| {
                 let mut loops = shape.into_iter();
-                let outline: Vec<Point2> = loops.next()?.iter().map(|p| Point2::new(p[0], p[1])).collect();
+                let outline: Vec<Point2> = loops
+                    .next()?
+                    .iter()
+                    .map(|p| Point2::new(p[0], p[1]))
+                    .collect();
                 let (mut area, mut moment) = moments(&outline);
                 let mut holes = 0;
                 for hole in loops {
@@ -207,7 +211,11 @@ mod tests {
         x.add_clip(rect(1.0, 0.0, 2.0, 1.0));
         assert!(x.intersect().is_empty());
         x.clear();
-        x.add_subject([Point2::new(f64::NAN, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0)]);
+        x.add_subject([
+            Point2::new(f64::NAN, 0.0),
+            Point2::new(1.0, 0.0),
+            Point2::new(0.0, 1.0),
+        ]);
         x.add_clip(rect(0.0, 0.0, 1.0, 1.0));
         assert!(x.intersect().is_empty());
     }

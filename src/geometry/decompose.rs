@@ -110,7 +110,10 @@ impl Lookup {
             .collect();
         sorted.sort_by(|a, b| a.0.x.total_cmp(&b.0.x).then(a.1.cmp(&b.1)));
         let (lo, hi) = sorted.iter().fold(
-            (Point2::new(f64::MAX, f64::MAX), Point2::new(f64::MIN, f64::MIN)),
+            (
+                Point2::new(f64::MAX, f64::MAX),
+                Point2::new(f64::MIN, f64::MIN),
+            ),
             |(lo, hi), (p, _)| (lo.inf(p), hi.sup(p)),
         );
         let extent = (hi - lo).norm();
@@ -146,7 +149,8 @@ pub fn convex_hull(points: &[Point2]) -> Vec<Point2> {
     if pts.len() < 3 {
         return pts;
     }
-    let cross = |o: &Point2, a: &Point2, b: &Point2| (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+    let cross =
+        |o: &Point2, a: &Point2, b: &Point2| (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
     let mut hull: Vec<Point2> = Vec::with_capacity(2 * pts.len());
     for p in &pts {
         while hull.len() >= 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
@@ -194,7 +198,14 @@ mod tests {
 
     #[test]
     fn hull_of_a_square_with_inner_and_collinear_points() {
-        let h = convex_hull(&pts(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (2.0, 2.0), (1.0, 1.0), (0.0, 2.0)]));
+        let h = convex_hull(&pts(&[
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (2.0, 0.0),
+            (2.0, 2.0),
+            (1.0, 1.0),
+            (0.0, 2.0),
+        ]));
         assert_eq!(h, pts(&[(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)]));
         assert!(convex_hull(&pts(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)])).len() < 3);
     }
@@ -210,7 +221,14 @@ mod tests {
 
     #[test]
     fn l_shape_and_hole_are_covered_by_convex_pieces() {
-        let l = pts(&[(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 1.0), (1.0, 2.0), (0.0, 2.0)]);
+        let l = pts(&[
+            (0.0, 0.0),
+            (2.0, 0.0),
+            (2.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 2.0),
+            (0.0, 2.0),
+        ]);
         assert!(!is_convex_ccw(&l));
         let p = convex_pieces(&[&l]);
         assert!((area(&[&l], &p) - 3.0).abs() < 1e-9);

@@ -154,7 +154,14 @@ pub fn lower(file: &ast::File, geometry: &GeometryBytes) -> (Model, Vec<Diagnost
                     // A duplicate name: the import is still loaded so that its
                     // own errors show, but it cannot be referred to.
                 }
-                let broken = lw.import(path, name, args.as_ref(), &geometry_tolerance, &mut plates, &mut imports);
+                let broken = lw.import(
+                    path,
+                    name,
+                    args.as_ref(),
+                    &geometry_tolerance,
+                    &mut plates,
+                    &mut imports,
+                );
                 scope.broken_imports.push(broken);
             }
             Statement::Plate {
@@ -244,10 +251,14 @@ pub fn lower(file: &ast::File, geometry: &GeometryBytes) -> (Model, Vec<Diagnost
             match sequence_stmt {
                 None => sequence_stmt = Some((items, *span)),
                 Some((_, first)) => lw.diagnostics.push(
-                    Diagnostic::error(code::DUPLICATE_STATEMENT, *span, "`sequence` is given twice")
-                        .with_label("second sequence")
-                        .with_related(first, "first given here")
-                        .with_note("the model has one assembly sequence; merge the two"),
+                    Diagnostic::error(
+                        code::DUPLICATE_STATEMENT,
+                        *span,
+                        "`sequence` is given twice",
+                    )
+                    .with_label("second sequence")
+                    .with_related(first, "first given here")
+                    .with_note("the model has one assembly sequence; merge the two"),
                 ),
             }
         }
@@ -269,7 +280,14 @@ pub fn lower(file: &ast::File, geometry: &GeometryBytes) -> (Model, Vec<Diagnost
         _ => None,
     });
     let machine = machine.map(|(name, args, _)| {
-        let c = params::check(args, settings::MACHINE, 0, "machine", &lw.units, &mut lw.diagnostics);
+        let c = params::check(
+            args,
+            settings::MACHINE,
+            0,
+            "machine",
+            &lw.units,
+            &mut lw.diagnostics,
+        );
         Machine::from_checked(name.name.clone(), &c)
     });
     let robot = lw.once_any(statements, "robot", |s| match s {
@@ -277,7 +295,14 @@ pub fn lower(file: &ast::File, geometry: &GeometryBytes) -> (Model, Vec<Diagnost
         _ => None,
     });
     let robot = robot.map(|(name, args, _)| {
-        let c = params::check(args, settings::ROBOT, 0, "robot", &lw.units, &mut lw.diagnostics);
+        let c = params::check(
+            args,
+            settings::ROBOT,
+            0,
+            "robot",
+            &lw.units,
+            &mut lw.diagnostics,
+        );
         Robot::from_checked(name.name.clone(), &c)
     });
     let output = lw
@@ -360,7 +385,14 @@ impl Lowering<'_> {
             return tol;
         };
         let mut diags = Vec::new();
-        let c = params::check(args, settings::TOLERANCE, 0, "tolerance", &self.units, &mut diags);
+        let c = params::check(
+            args,
+            settings::TOLERANCE,
+            0,
+            "tolerance",
+            &self.units,
+            &mut diags,
+        );
         for d in &mut diags {
             if d.code == code::UNKNOWN_PARAMETER {
                 d.code = code::UNKNOWN_TOLERANCE;
@@ -391,8 +423,12 @@ impl Lowering<'_> {
         if let Some(args) = args {
             for a in &args.positional {
                 self.diagnostics.push(
-                    Diagnostic::error(code::UNKNOWN_PARAMETER, a.span(), "unexpected value without a name")
-                        .with_label("`import` takes `units: mm|cm|m`"),
+                    Diagnostic::error(
+                        code::UNKNOWN_PARAMETER,
+                        a.span(),
+                        "unexpected value without a name",
+                    )
+                    .with_label("`import` takes `units: mm|cm|m`"),
                 );
             }
             for a in &args.named {
@@ -409,7 +445,10 @@ impl Lowering<'_> {
                     self.diagnostics.push(d);
                     continue;
                 }
-                match self.units.choice(&a.value, &["mm", "cm", "m"], "length unit") {
+                match self
+                    .units
+                    .choice(&a.value, &["mm", "cm", "m"], "length unit")
+                {
                     Ok(u) => scale = LengthUnit::from_name(u).map_or(1.0, LengthUnit::to_mm),
                     Err(d) => self.diagnostics.push(d),
                 }
@@ -470,8 +509,12 @@ impl Lowering<'_> {
                     _ => String::new(),
                 };
                 self.diagnostics.push(
-                    Diagnostic::error(e.code, path.span, format!("`{}`: {}{at}", path.value, e.message))
-                        .with_label("imported here"),
+                    Diagnostic::error(
+                        e.code,
+                        path.span,
+                        format!("`{}`: {}{at}", path.value, e.message),
+                    )
+                    .with_label("imported here"),
                 );
                 return true;
             }
@@ -482,7 +525,10 @@ impl Lowering<'_> {
                 Some(id) => format!("{}.{id}", name.name),
                 None => format!("{}.{i}", name.name),
             };
-            let geometry = match r.loops.and_then(|l| PlateGeometry::new(&plate_name, l, tol)) {
+            let geometry = match r
+                .loops
+                .and_then(|l| PlateGeometry::new(&plate_name, l, tol))
+            {
                 Ok(g) => Some(g),
                 Err(e) => {
                     invalid += 1;
@@ -490,7 +536,10 @@ impl Lowering<'_> {
                         let mut d = Diagnostic::error(e.code, path.span, e.message)
                             .with_label(format!("plate `{plate_name}` comes from here"));
                         if let Some(line) = r.line {
-                            d = d.with_note(format!("the plate starts at line {line} of `{}`", path.value));
+                            d = d.with_note(format!(
+                                "the plate starts at line {line} of `{}`",
+                                path.value
+                            ));
                         }
                         self.diagnostics.push(d);
                     }
@@ -529,7 +578,12 @@ impl Lowering<'_> {
         false
     }
 
-    fn inline_plate(&mut self, name: &str, call: &Call, tol: &GeometryTolerance) -> Option<PlateGeometry> {
+    fn inline_plate(
+        &mut self,
+        name: &str,
+        call: &Call,
+        tol: &GeometryTolerance,
+    ) -> Option<PlateGeometry> {
         let form = call.name.name.as_str();
         let (schema, required): (&[params::Param], &[&str]) = match form {
             "extrude" => (EXTRUDE, &["outline", "thickness"]),
@@ -552,7 +606,9 @@ impl Lowering<'_> {
         let args = call.args.as_ref().unwrap_or(&empty);
         let before = self.diagnostics.len();
         let c = params::check(args, schema, 0, form, &self.units, &mut self.diagnostics);
-        if !require(&c, required, form, call.span, &mut self.diagnostics) || self.diagnostics.len() > before {
+        if !require(&c, required, form, call.span, &mut self.diagnostics)
+            || self.diagnostics.len() > before
+        {
             return None;
         }
         let loops: Result<Loops, _> = match form {
@@ -596,7 +652,14 @@ impl Lowering<'_> {
         };
         let empty = Args::default();
         let args = call.args.as_ref().unwrap_or(&empty);
-        let c = params::check(args, kind.schema(), 0, kind.as_str(), &self.units, &mut self.diagnostics);
+        let c = params::check(
+            args,
+            kind.schema(),
+            0,
+            kind.as_str(),
+            &self.units,
+            &mut self.diagnostics,
+        );
         Some(Joint { kind, args: c })
     }
 
@@ -629,10 +692,22 @@ impl Lowering<'_> {
                         Diagnostic::error(
                             code::JOINT_TYPE_MISMATCH,
                             e.joint.name.span,
-                            format!("a `{}` joint cannot join a `{}` contact", joint.kind.as_str(), t.as_str()),
+                            format!(
+                                "a `{}` joint cannot join a `{}` contact",
+                                joint.kind.as_str(),
+                                t.as_str()
+                            ),
                         )
-                        .with_label(format!("`{}` is made for `{}` contacts", joint.kind.as_str(), joint.kind.contact_type().as_str()))
-                        .with_note(format!("the joint for `{}` is `{}`", t.as_str(), t.default_joint().as_str())),
+                        .with_label(format!(
+                            "`{}` is made for `{}` contacts",
+                            joint.kind.as_str(),
+                            joint.kind.contact_type().as_str()
+                        ))
+                        .with_note(format!(
+                            "the joint for `{}` is `{}`",
+                            t.as_str(),
+                            t.default_joint().as_str()
+                        )),
                     );
                     continue;
                 }
@@ -648,7 +723,13 @@ impl Lowering<'_> {
                     );
                     continue;
                 }
-                out.insert(t, JointDefault { joint, span: e.span });
+                out.insert(
+                    t,
+                    JointDefault {
+                        joint,
+                        span: e.span,
+                    },
+                );
             }
         }
         out
@@ -676,8 +757,17 @@ impl Lowering<'_> {
                 return None;
             }
         };
-        let c = params::check(args, schema, positional, form, &self.units, &mut self.diagnostics);
-        if !require(&c, required, form, call.span, &mut self.diagnostics) || self.diagnostics.len() > before {
+        let c = params::check(
+            args,
+            schema,
+            positional,
+            form,
+            &self.units,
+            &mut self.diagnostics,
+        );
+        if !require(&c, required, form, call.span, &mut self.diagnostics)
+            || self.diagnostics.len() > before
+        {
             return None;
         }
         let key = if form == "cone" { "axis" } else { "vector" };
@@ -685,8 +775,12 @@ impl Lowering<'_> {
         let norm = v.norm();
         if !(norm > 1e-12) || !norm.is_finite() {
             self.diagnostics.push(
-                Diagnostic::error(code::BAD_CONSTRAINT, c.span(key).unwrap_or(call.span), "the zero vector has no direction")
-                    .with_label("expected a non-zero vector"),
+                Diagnostic::error(
+                    code::BAD_CONSTRAINT,
+                    c.span(key).unwrap_or(call.span),
+                    "the zero vector has no direction",
+                )
+                .with_label("expected a non-zero vector"),
             );
             return None;
         }
@@ -713,7 +807,9 @@ impl Lowering<'_> {
             let Statement::Contact { a, b, spec, span } = s else {
                 continue;
             };
-            let resolve = |r: &ast::PlateRef, this: &mut Self| match scope.resolve(r, imports, plates, false, false) {
+            let resolve = |r: &ast::PlateRef, this: &mut Self| match scope
+                .resolve(r, imports, plates, false, false)
+            {
                 Ok(Target::Plates(ps)) if ps.len() == 1 => Some(ps[0]),
                 Ok(_) => None,
                 Err(Some(d)) => {
@@ -733,7 +829,10 @@ impl Lowering<'_> {
                     };
                     let ins = insertion.as_ref().map(|c| (self.constraint(c), c.span));
                     match (j, ins) {
-                        (Ok(joint), None) => Some(ContactAction::Keep { joint, insertion: None }),
+                        (Ok(joint), None) => Some(ContactAction::Keep {
+                            joint,
+                            insertion: None,
+                        }),
                         (Ok(joint), Some((Some(c), sp))) => Some(ContactAction::Keep {
                             joint,
                             insertion: Some((c, sp)),
@@ -750,7 +849,10 @@ impl Lowering<'_> {
                     Diagnostic::error(
                         code::DUPLICATE_CONTACT,
                         a.span().to(b.span()),
-                        format!("a contact joins two plates, here `{}` twice", plates[pa].name),
+                        format!(
+                            "a contact joins two plates, here `{}` twice",
+                            plates[pa].name
+                        ),
                     )
                     .with_label("the same plate"),
                 );
@@ -790,8 +892,12 @@ impl Lowering<'_> {
         let p = path.value.trim();
         if p.is_empty() {
             self.diagnostics.push(
-                Diagnostic::error(code::OUT_OF_RANGE, path.span, "the output directory is empty")
-                    .with_label("expected a directory, e.g. `\"build\"`"),
+                Diagnostic::error(
+                    code::OUT_OF_RANGE,
+                    path.span,
+                    "the output directory is empty",
+                )
+                .with_label("expected a directory, e.g. `\"build\"`"),
             );
             return None;
         }
@@ -799,7 +905,11 @@ impl Lowering<'_> {
     }
 }
 
-const fn geo(name: &'static str, kind: crate::model::units::Kind, meaning: &'static str) -> params::Param {
+const fn geo(
+    name: &'static str,
+    kind: crate::model::units::Kind,
+    meaning: &'static str,
+) -> params::Param {
     params::Param {
         name,
         kind,
@@ -812,7 +922,11 @@ const fn geo(name: &'static str, kind: crate::model::units::Kind, meaning: &'sta
 }
 
 const EXTRUDE: &[params::Param] = &[
-    geo("outline", crate::model::units::Kind::Points, "the bottom face's outline, a planar loop"),
+    geo(
+        "outline",
+        crate::model::units::Kind::Points,
+        "the bottom face's outline, a planar loop",
+    ),
     params::Param {
         name: "thickness",
         kind: crate::model::units::Kind::Length,
@@ -824,11 +938,23 @@ const EXTRUDE: &[params::Param] = &[
     },
     params::Param {
         default_text: "[]",
-        ..geo("holes", crate::model::units::Kind::Loops, "through holes, each a planar loop in the outline's plane")
+        ..geo(
+            "holes",
+            crate::model::units::Kind::Loops,
+            "through holes, each a planar loop in the outline's plane",
+        )
     },
 ];
 
 const LOFT: &[params::Param] = &[
-    geo("top", crate::model::units::Kind::Points, "the top face's outline"),
-    geo("bottom", crate::model::units::Kind::Points, "the bottom face's outline; `top[i]` joins `bottom[i]`"),
+    geo(
+        "top",
+        crate::model::units::Kind::Points,
+        "the top face's outline",
+    ),
+    geo(
+        "bottom",
+        crate::model::units::Kind::Points,
+        "the bottom face's outline; `top[i]` joins `bottom[i]`",
+    ),
 ];

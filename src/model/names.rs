@@ -14,7 +14,10 @@ pub fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
         }
         let d = strsim::damerau_levenshtein(name, c);
         // Replacing every character is not a typo: `a` does not suggest `m`.
-        if d < name.chars().count().max(c.chars().count()) && d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+        if d < name.chars().count().max(c.chars().count())
+            && d <= limit
+            && best.is_none_or(|(bd, _)| d < bd)
+        {
             best = Some((d, c));
         }
     }

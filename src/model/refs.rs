@@ -73,9 +73,11 @@ impl Scope {
                 .with_label("expected the name of an import")
                 .with_related(*decl, "declared here"),
             )),
-            None => Err(Some(self.unknown(ident, "import", |s| {
-                matches!(s, Symbol::Import(_))
-            }))),
+            None => {
+                Err(Some(self.unknown(ident, "import", |s| {
+                    matches!(s, Symbol::Import(_))
+                })))
+            }
         }
     }
 
@@ -132,7 +134,8 @@ impl Scope {
                         "plate"
                     };
                     Err(Some(self.unknown(ident, wanted, |s| {
-                        matches!(s, Symbol::Plate(_)) || (allow_module && matches!(s, Symbol::Module(_)))
+                        matches!(s, Symbol::Plate(_))
+                            || (allow_module && matches!(s, Symbol::Module(_)))
                     })))
                 }
             },
@@ -163,7 +166,10 @@ impl Scope {
                 }
             }
             PlateRef::Id {
-                import, id, id_span, ..
+                import,
+                id,
+                id_span,
+                ..
             } => {
                 let (_, imp) = self.import(import, imports)?;
                 let found = imp.plates.iter().copied().find(|p| {

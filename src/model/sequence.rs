@@ -126,10 +126,7 @@ impl Builder<'_> {
                     });
                 }
                 Item::Ref(r) => {
-                    match self
-                        .scope
-                        .resolve(r, self.imports, self.plates, true, true)
-                    {
+                    match self.scope.resolve(r, self.imports, self.plates, true, true) {
                         Ok(Target::Plates(ps)) => {
                             elements.extend(ps.into_iter().map(|p| Element {
                                 kind: ElementKind::Plate(p),

@@ -27,10 +27,43 @@ const fn p(
 /// `tolerance(…)` keys. `area` is in the square of the file unit and is
 /// converted separately; `planarity` is an addition to the contract.
 pub const TOLERANCE: &[Param] = &[
-    p("distance", Kind::Length, Range::NonNegative, Some(0.1), "0.1mm", "largest gap between two faces still in contact"),
-    p("angle", Kind::Angle, Range::Between { min: 0.0, min_inclusive: true, max: std::f64::consts::FRAC_PI_2, max_inclusive: false }, Some(0.5f64 * std::f64::consts::PI / 180.0), "0.5deg", "largest angle between two normals still parallel"),
-    p("area", Kind::Number, Range::NonNegative, Some(1.0), "1", "smallest overlap area of a contact, in the square of the file unit"),
-    p("planarity", Kind::Length, Range::NonNegative, Some(DEFAULT_PLANARITY), "0.1mm", "largest distance of a vertex from its face's plane"),
+    p(
+        "distance",
+        Kind::Length,
+        Range::NonNegative,
+        Some(0.1),
+        "0.1mm",
+        "largest gap between two faces still in contact",
+    ),
+    p(
+        "angle",
+        Kind::Angle,
+        Range::Between {
+            min: 0.0,
+            min_inclusive: true,
+            max: std::f64::consts::FRAC_PI_2,
+            max_inclusive: false,
+        },
+        Some(0.5f64 * std::f64::consts::PI / 180.0),
+        "0.5deg",
+        "largest angle between two normals still parallel",
+    ),
+    p(
+        "area",
+        Kind::Number,
+        Range::NonNegative,
+        Some(1.0),
+        "1",
+        "smallest overlap area of a contact, in the square of the file unit",
+    ),
+    p(
+        "planarity",
+        Kind::Length,
+        Range::NonNegative,
+        Some(DEFAULT_PLANARITY),
+        "0.1mm",
+        "largest distance of a vertex from its face's plane",
+    ),
 ];
 
 /// Default planarity tolerance of plate faces, mm.
@@ -69,36 +102,184 @@ pub const ROBOT_MODELS: &[&str] = &["abb_irb6400"];
 
 /// `machine NAME(…)` keys.
 pub const MACHINE: &[Param] = &[
-    p("post", Kind::Choice(POSTS), Range::Any, None, "linuxcnc", "G-code dialect"),
-    p("axes", Kind::Count, Range::Between { min: 3.0, min_inclusive: true, max: 5.0, max_inclusive: true }, Some(5.0), "5", "number of axes, 3 or 5"),
-    p("tool", Kind::Length, Range::Positive, Some(12.0), "12mm", "tool diameter"),
-    p("flutes", Kind::Count, Range::Between { min: 1.0, min_inclusive: true, max: 16.0, max_inclusive: true }, Some(2.0), "2", "number of flutes of the tool"),
-    p("spindle", Kind::Number, Range::Positive, Some(18000.0), "18000", "spindle speed, rpm"),
-    p("feed", Kind::Number, Range::Positive, Some(6000.0), "6000", "feed rate, mm/min"),
-    p("plunge", Kind::Number, Range::Positive, Some(2000.0), "2000", "plunge rate, mm/min"),
-    p("stepdown", Kind::Length, Range::Positive, Some(10.0), "10mm", "depth of one pass"),
-    p("safe_height", Kind::Length, Range::Positive, Some(30.0), "30mm", "height of rapid moves above the plate"),
-    p("notch", Kind::Choice(NOTCHES), Range::Any, None, "dogbone", "corner notch of inner corners"),
+    p(
+        "post",
+        Kind::Choice(POSTS),
+        Range::Any,
+        None,
+        "linuxcnc",
+        "G-code dialect",
+    ),
+    p(
+        "axes",
+        Kind::Count,
+        Range::Between {
+            min: 3.0,
+            min_inclusive: true,
+            max: 5.0,
+            max_inclusive: true,
+        },
+        Some(5.0),
+        "5",
+        "number of axes, 3 or 5",
+    ),
+    p(
+        "tool",
+        Kind::Length,
+        Range::Positive,
+        Some(12.0),
+        "12mm",
+        "tool diameter",
+    ),
+    p(
+        "flutes",
+        Kind::Count,
+        Range::Between {
+            min: 1.0,
+            min_inclusive: true,
+            max: 16.0,
+            max_inclusive: true,
+        },
+        Some(2.0),
+        "2",
+        "number of flutes of the tool",
+    ),
+    p(
+        "spindle",
+        Kind::Number,
+        Range::Positive,
+        Some(18000.0),
+        "18000",
+        "spindle speed, rpm",
+    ),
+    p(
+        "feed",
+        Kind::Number,
+        Range::Positive,
+        Some(6000.0),
+        "6000",
+        "feed rate, mm/min",
+    ),
+    p(
+        "plunge",
+        Kind::Number,
+        Range::Positive,
+        Some(2000.0),
+        "2000",
+        "plunge rate, mm/min",
+    ),
+    p(
+        "stepdown",
+        Kind::Length,
+        Range::Positive,
+        Some(10.0),
+        "10mm",
+        "depth of one pass",
+    ),
+    p(
+        "safe_height",
+        Kind::Length,
+        Range::Positive,
+        Some(30.0),
+        "30mm",
+        "height of rapid moves above the plate",
+    ),
+    p(
+        "notch",
+        Kind::Choice(NOTCHES),
+        Range::Any,
+        None,
+        "dogbone",
+        "corner notch of inner corners",
+    ),
 ];
 
 /// `robot NAME(…)` keys.
 pub const ROBOT: &[Param] = &[
-    p("model", Kind::Choice(ROBOT_MODELS), Range::Any, None, "abb_irb6400", "robot model"),
-    p("base", Kind::Point, Range::Any, None, "(0, 0, 0)", "position of the robot base"),
-    p("stack", Kind::Point, Range::Any, None, "none", "point where plates are picked"),
-    p("approach", Kind::Length, Range::NonNegative, Some(100.0), "100mm", "distance of the approach along the insertion vector"),
-    p("retreat", Kind::Length, Range::NonNegative, Some(10.0), "10mm", "distance of the retreat after release"),
-    p("speed", Kind::Number, Range::Positive, Some(250.0), "250", "travel speed, mm/s"),
+    p(
+        "model",
+        Kind::Choice(ROBOT_MODELS),
+        Range::Any,
+        None,
+        "abb_irb6400",
+        "robot model",
+    ),
+    p(
+        "base",
+        Kind::Point,
+        Range::Any,
+        None,
+        "(0, 0, 0)",
+        "position of the robot base",
+    ),
+    p(
+        "stack",
+        Kind::Point,
+        Range::Any,
+        None,
+        "none",
+        "point where plates are picked",
+    ),
+    p(
+        "approach",
+        Kind::Length,
+        Range::NonNegative,
+        Some(100.0),
+        "100mm",
+        "distance of the approach along the insertion vector",
+    ),
+    p(
+        "retreat",
+        Kind::Length,
+        Range::NonNegative,
+        Some(10.0),
+        "10mm",
+        "distance of the retreat after release",
+    ),
+    p(
+        "speed",
+        Kind::Number,
+        Range::Positive,
+        Some(250.0),
+        "250",
+        "travel speed, mm/s",
+    ),
 ];
 
 /// `cone(AXIS, HALF_ANGLE)`: positional or `axis:` / `angle:`.
 pub const CONE: &[Param] = &[
-    p("axis", Kind::Vector, Range::Any, None, "required", "axis of the cone"),
-    p("angle", Kind::Angle, Range::Between { min: 0.0, min_inclusive: false, max: std::f64::consts::PI, max_inclusive: true }, None, "required", "half angle of the cone"),
+    p(
+        "axis",
+        Kind::Vector,
+        Range::Any,
+        None,
+        "required",
+        "axis of the cone",
+    ),
+    p(
+        "angle",
+        Kind::Angle,
+        Range::Between {
+            min: 0.0,
+            min_inclusive: false,
+            max: std::f64::consts::PI,
+            max_inclusive: true,
+        },
+        None,
+        "required",
+        "half angle of the cone",
+    ),
 ];
 
 /// `direction(V)`: positional or `vector:`.
-pub const DIRECTION: &[Param] = &[p("vector", Kind::Vector, Range::Any, None, "required", "the only allowed direction")];
+pub const DIRECTION: &[Param] = &[p(
+    "vector",
+    Kind::Vector,
+    Range::Any,
+    None,
+    "required",
+    "the only allowed direction",
+)];
 
 /// The CNC machine (used from the fabrication stage on).
 #[derive(Clone, Debug, PartialEq)]

@@ -141,7 +141,9 @@ impl Units {
                 Some(UnitSuffix::Mm) => Ok(*v),
                 Some(UnitSuffix::Cm) => Ok(v * 10.0),
                 Some(UnitSuffix::M) => Ok(v * 1000.0),
-                Some(UnitSuffix::Deg | UnitSuffix::Rad) => Err(wrong_kind(value, Kind::Length, what)),
+                Some(UnitSuffix::Deg | UnitSuffix::Rad) => {
+                    Err(wrong_kind(value, Kind::Length, what))
+                }
             },
             _ => Err(wrong_kind(value, Kind::Length, what)),
         }
@@ -296,9 +298,14 @@ mod tests {
             length: LengthUnit::M,
         };
         assert_eq!(u.length(&num(2.0, None), "x").unwrap(), 2000.0);
-        assert_eq!(u.length(&num(2.0, Some(UnitSuffix::Cm)), "x").unwrap(), 20.0);
+        assert_eq!(
+            u.length(&num(2.0, Some(UnitSuffix::Cm)), "x").unwrap(),
+            20.0
+        );
         assert_eq!(u.length(&num(2.0, Some(UnitSuffix::Mm)), "x").unwrap(), 2.0);
-        let e = u.length(&num(30.0, Some(UnitSuffix::Deg)), "width").unwrap_err();
+        let e = u
+            .length(&num(30.0, Some(UnitSuffix::Deg)), "width")
+            .unwrap_err();
         assert_eq!(e.code, code::WRONG_KIND);
     }
 

@@ -111,7 +111,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let w = ArtefactWriter::new(dir.path().join("out")).unwrap();
         assert_eq!(w.write("model.json", b"a").unwrap(), WriteOutcome::Written);
-        assert_eq!(w.write("model.json", b"a").unwrap(), WriteOutcome::Unchanged);
+        assert_eq!(
+            w.write("model.json", b"a").unwrap(),
+            WriteOutcome::Unchanged
+        );
         assert_eq!(w.write("model.json", b"b").unwrap(), WriteOutcome::Written);
         assert_eq!(w.write("mesh/p.stl", b"x").unwrap(), WriteOutcome::Written);
         let names: Vec<_> = fs::read_dir(w.root())

@@ -5,11 +5,14 @@
 //! (section 6.4).
 
 use super::faces::Prepared;
-use crate::geometry::bridge::{BoxTree, Bounds};
+use crate::geometry::bridge::{Bounds, BoxTree};
 
 /// Candidate pairs `(i, j)`, `i < j`, sorted, over the plates that were
 /// prepared (degenerate ones are not in the tree).
-pub(super) fn candidate_pairs(plates: &[Option<Prepared<'_>>], distance: f64) -> Vec<(usize, usize)> {
+pub(super) fn candidate_pairs(
+    plates: &[Option<Prepared<'_>>],
+    distance: f64,
+) -> Vec<(usize, usize)> {
     // Grown by the whole tolerance on each side: a superset of the pairs
     // within `distance`, and robust to a negative or NaN tolerance (no growth).
     let grow = if distance.is_finite() && distance > 0.0 {

@@ -14,6 +14,32 @@ use crate::geometry::intersect::point_segment_distance;
 use crate::geometry::{Frame, Point2, Point3, Vector3};
 use crate::model::{ContactType, PlateId};
 
+/// Two plates meeting side to side at a dihedral angle of at least this
+/// (radians, 150°) are "in plane" (the wood library's type 12), below it
+/// "out of plane" (type 11). The joinery meaning, not exact coplanarity:
+/// shells of nearly coplanar plates (the IBOIS `inplane` datasets kink by
+/// 6.6° to 25° between neighbours) take in-plane joints, box corners and
+/// polyhedra (90°, the icosahedron's 138°) out-of-plane ones. 150° is wood's
+/// default (`FACE_TO_FACE_SIDE_TO_SIDE_JOINTS_DIHEDRAL_ANGLE`), and falls
+/// in the gap between the two families in every dataset (below 155° none
+/// is in plane, above 138° none is out of plane).
+pub const IN_PLANE_DIHEDRAL: f64 = 150.0 * std::f64::consts::PI / 180.0;
+
+/// The dihedral angle between two plates meeting side to side: the angle
+/// between the directions, each in its plate's plane and perpendicular to the
+/// shared edge, from the edge into each plate (π for coplanar neighbours,
+/// π/2 at a box corner). `normal_*` are the plate normals, `side_*` the
+/// outward normals of the sides in contact.
+fn dihedral(normal_a: Vector3, side_a: Vector3, normal_b: Vector3, side_b: Vector3) -> f64 {
+    let into = |n: Vector3, s: Vector3| (n * n.dot(&s) - s).try_normalize(0.0);
+    match (into(normal_a, side_a), into(normal_b, side_b)) {
+        (Some(u), Some(v)) => u.dot(&v).clamp(-1.0, 1.0).acos(),
+        // A side in its own plate's plane cannot happen for a valid plate;
+        // call it a corner rather than guess coplanarity.
+        _ => std::f64::consts::FRAC_PI_2,
+    }
+}
+
 /// The contact of a face overlap between plates `a` (index `i`) and `b`
 /// (index `j`).
 pub(super) fn face_contact(
@@ -25,7 +51,11 @@ pub(super) fn face_contact(
 ) -> Option<Contact> {
     let (f, g) = (&a.faces[found.fi], &b.faces[found.gi]);
     let piece = found.regions.first()?;
-    let zone: Vec<Point3> = piece.outline.iter().map(|q| found.frame.from_plane(q)).collect();
+    let zone: Vec<Point3> = piece
+        .outline
+        .iter()
+        .map(|q| found.frame.from_plane(q))
+        .collect();
     let center = found.frame.from_plane(&piece.centroid);
     let normal = f.normal;
     let mut contact = Contact {
@@ -49,7 +79,8 @@ pub(super) fn face_contact(
         (false, false) => {
             contact.kind = ContactType::SideToSide;
             contact.edge = Some(side_edge(a, f.which, &normal));
-            contact.in_plane = Some(a.plate.normal.cross(&b.plate.normal).norm() <= lim.sin_angle);
+            let dihedral = dihedral(a.plate.normal, f.normal, b.plate.normal, g.normal);
+            contact.in_plane = Some(dihedral >= IN_PLANE_DIHEDRAL);
         }
         (false, true) => side_on_face(&mut contact, found, i, a, b, found.gi, lim),
         (true, false) => side_on_face(&mut contact, found, j, b, a, found.fi, lim),
@@ -154,14 +185,19 @@ fn side_edge(a: &Prepared<'_>, side: FaceRef, side_normal: &Vector3) -> Vector3 
     let along = match side {
         FaceRef::Side(i) => g.top.get((i + 1) % g.top.len().max(1)).zip(g.top.get(i)),
         FaceRef::HoleSide { hole, side } => g.holes.get(hole).and_then(|h| {
-            h.top.get((side + 1) % h.top.len().max(1)).zip(h.top.get(side))
+            h.top
+                .get((side + 1) % h.top.len().max(1))
+                .zip(h.top.get(side))
         }),
         _ => None,
     }
     .map(|(q, p)| q - p)
     .unwrap_or_else(Vector3::zeros);
     let e = g.normal.cross(side_normal);
-    let e = e.try_normalize(0.0).or_else(|| along.try_normalize(0.0)).unwrap_or_else(Vector3::x);
+    let e = e
+        .try_normalize(0.0)
+        .or_else(|| along.try_normalize(0.0))
+        .unwrap_or_else(Vector3::x);
     if e.dot(&along) < 0.0 { -e } else { e }
 }
 
@@ -171,6 +207,8 @@ pub(super) fn contact_frame(center: Point3, normal: Vector3, zone: &[Point3]) ->
     let n = zone.len();
     let longest = (0..n)
         .map(|k| zone[(k + 1) % n] - zone[k])
-        .fold(Vector3::zeros(), |best, d| if d.norm() > best.norm() { d } else { best });
+        .fold(Vector3::zeros(), |best, d| {
+            if d.norm() > best.norm() { d } else { best }
+        });
     Frame::from_z_x(center, normal, longest).or_else(|| Frame::from_z(center, normal))
 }

@@ -8,9 +8,9 @@
 //! the edges of each cross the other's planes.
 
 use super::classify::contact_frame;
+use super::faces::Prepared;
 use super::solid::{Cache, Piece};
 use super::zone::{Limits, Workspace};
-use super::faces::Prepared;
 use super::{Contact, FaceRef};
 use crate::geometry::decompose::convex_hull;
 use crate::geometry::{Frame, Point2, Point3, Vector3};
@@ -138,10 +138,12 @@ fn width(p: &Piece, q: &Piece, points: &[Point3]) -> f64 {
         .chain(&q.planes)
         .filter(|(_, _, real)| *real)
         .map(|(n, _, _)| {
-            let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                let s = n.dot(&x.coords);
-                (lo.min(s), hi.max(s))
-            });
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                    let s = n.dot(&x.coords);
+                    (lo.min(s), hi.max(s))
+                });
             hi - lo
         })
         .fold(f64::INFINITY, f64::min)
@@ -167,7 +169,8 @@ fn section_of_plate(a: &Prepared<'_>, h: f64, frame: &Frame, ws: &mut Workspace)
     } else {
         0.0
     };
-    let rings = std::iter::once((&g.top, &g.bottom)).chain(g.holes.iter().map(|x| (&x.top, &x.bottom)));
+    let rings =
+        std::iter::once((&g.top, &g.bottom)).chain(g.holes.iter().map(|x| (&x.top, &x.bottom)));
     for (top, bottom) in rings {
         ws.x.add_subject(
             top.iter()

@@ -53,7 +53,12 @@ impl<'a> Prepared<'a> {
             return None;
         }
         let bounds = Bounds::of(plate.top.iter().chain(&plate.bottom))?;
-        if bounds.min.iter().chain(bounds.max.iter()).any(|c| c.abs() > FAR) {
+        if bounds
+            .min
+            .iter()
+            .chain(bounds.max.iter())
+            .any(|c| c.abs() > FAR)
+        {
             return None;
         }
         let mut faces = Vec::with_capacity(2 + plate.top.len());

@@ -34,6 +34,8 @@ mod crossing;
 mod faces;
 mod solid;
 pub mod sweep;
+
+pub use classify::IN_PLANE_DIHEDRAL;
 #[cfg(test)]
 mod tests;
 mod zone;
@@ -122,9 +124,9 @@ pub struct Contact {
     /// `intersecting`: unit direction of the crossing line, the intersection
     /// of the two plates' mid-planes, oriented as `a.normal × b.normal`.
     pub line: Option<Vector3>,
-    /// `side_to_side`: whether the two plates are coplanar, their normals
-    /// parallel within `tolerance.angle` (the IBOIS wood library's type 12)
-    /// or not (type 11).
+    /// `side_to_side`: whether the two plates are in plane, meeting at a
+    /// dihedral angle of at least [`IN_PLANE_DIHEDRAL`] (150°; the IBOIS wood
+    /// library's type 12), or out of plane (type 11), as at a box corner.
     pub in_plane: Option<bool>,
 }
 

@@ -74,7 +74,9 @@ impl Piece {
 
     /// Whether `p` lies inside or on it, within `eps`.
     pub fn contains(&self, p: &Point3, eps: f64) -> bool {
-        self.planes.iter().all(|(n, d, _)| n.dot(&p.coords) - d <= eps)
+        self.planes
+            .iter()
+            .all(|(n, d, _)| n.dot(&p.coords) - d <= eps)
     }
 }
 
@@ -94,7 +96,12 @@ pub(super) fn pieces(g: &PlateGeometry, rings: &Rings) -> Vec<Piece> {
         .collect()
 }
 
-fn piece(g: &PlateGeometry, rings: &Rings, verts: &[LoopVertex], ring_len: &[usize]) -> Option<Piece> {
+fn piece(
+    g: &PlateGeometry,
+    rings: &Rings,
+    verts: &[LoopVertex],
+    ring_len: &[usize],
+) -> Option<Piece> {
     let k = verts.len();
     let mut top = Vec::with_capacity(k);
     let mut bottom = Vec::with_capacity(k);
@@ -140,7 +147,11 @@ impl Cache {
     }
 
     /// The pieces of plates `i` and `j`, whose geometries are `gi` and `gj`.
-    pub fn pair(&mut self, (i, gi): (usize, &PlateGeometry), (j, gj): (usize, &PlateGeometry)) -> (&[Piece], &[Piece]) {
+    pub fn pair(
+        &mut self,
+        (i, gi): (usize, &PlateGeometry),
+        (j, gj): (usize, &PlateGeometry),
+    ) -> (&[Piece], &[Piece]) {
         let n = i.max(j) + 1;
         if n > self.pieces.len() {
             self.pieces.resize_with(n, || None);
@@ -170,7 +181,9 @@ pub(super) fn shrunk(g: &PlateGeometry, d: f64) -> Option<Rings> {
         let sides: Vec<(Vector3, f64)> = (0..n)
             .map(|i| {
                 let q = side_quad(t, b, i);
-                let m = newell_normal(&q).try_normalize(0.0).unwrap_or_else(Vector3::zeros);
+                let m = newell_normal(&q)
+                    .try_normalize(0.0)
+                    .unwrap_or_else(Vector3::zeros);
                 (m, m.dot(&q[0].coords) - d)
             })
             .collect();
@@ -186,7 +199,13 @@ pub(super) fn shrunk(g: &PlateGeometry, d: f64) -> Option<Rings> {
 /// The point on three planes `(n, offset)`, or `v` moved by `d` inwards
 /// along the first plane's normal and the mean side normal when the planes
 /// do not meet in one point.
-fn corner(f: (Vector3, f64), s1: (Vector3, f64), s2: (Vector3, f64), v: Point3, d: f64) -> Option<Point3> {
+fn corner(
+    f: (Vector3, f64),
+    s1: (Vector3, f64),
+    s2: (Vector3, f64),
+    v: Point3,
+    d: f64,
+) -> Option<Point3> {
     let m = Matrix3::from_rows(&[f.0.transpose(), s1.0.transpose(), s2.0.transpose()]);
     let rhs = Vector3::new(f.1, s1.1, s2.1);
     // Sides meeting at less than about a degree: the solve would move the
@@ -197,7 +216,9 @@ fn corner(f: (Vector3, f64), s1: (Vector3, f64), s2: (Vector3, f64), v: Point3, 
         None
     };
     let p = p.unwrap_or_else(|| {
-        let side = (s1.0 + s2.0).try_normalize(0.0).unwrap_or_else(Vector3::zeros);
+        let side = (s1.0 + s2.0)
+            .try_normalize(0.0)
+            .unwrap_or_else(Vector3::zeros);
         v - f.0 * d - side * d
     });
     p.coords.iter().all(|c| c.is_finite()).then_some(p)
@@ -205,7 +226,10 @@ fn corner(f: (Vector3, f64), s1: (Vector3, f64), s2: (Vector3, f64), v: Point3, 
 
 /// The convex pieces of a solid as parry polyhedra.
 pub(super) fn convex(pieces: &[Piece]) -> Vec<Convex> {
-    pieces.iter().filter_map(|p| Convex::hull(&p.points)).collect()
+    pieces
+        .iter()
+        .filter_map(|p| Convex::hull(&p.points))
+        .collect()
 }
 
 /// The minimum distance between two plates' solids (see

@@ -29,7 +29,9 @@ pub fn first_obstruction(
     v: Vector3,
     tol: &Tolerance,
 ) -> Option<usize> {
-    let v = v.try_normalize(0.0).filter(|v| v.iter().all(|c| c.is_finite()))?;
+    let v = v
+        .try_normalize(0.0)
+        .filter(|v| v.iter().all(|c| c.is_finite()))?;
     let clearance = if tol.distance.is_finite() && tol.distance > 0.0 {
         tol.distance
     } else {
@@ -65,7 +67,10 @@ pub fn first_obstruction(
     let crossed: Vec<bool> = {
         let mut c = vec![false; fixed.iter().map(|(k, _)| k + 1).max().unwrap_or(0)];
         for (k, f) in &fixed {
-            if moving.iter().any(|m| m.bounds.overlaps(&f.bounds) && bridge::overlap(m, f)) {
+            if moving
+                .iter()
+                .any(|m| m.bounds.overlaps(&f.bounds) && bridge::overlap(m, f))
+            {
                 c[*k] = true;
             }
         }

@@ -140,12 +140,32 @@ fn neighbours_in_one_plane_are_side_to_side_in_plane() {
 fn mitre() -> (PlateGeometry, PlateGeometry) {
     let p = Point3::new;
     let floor = loft(
-        vec![p(10.0, 0.0, 10.0), p(100.0, 0.0, 10.0), p(100.0, 50.0, 10.0), p(10.0, 50.0, 10.0)],
-        vec![p(0.0, 0.0, 0.0), p(100.0, 0.0, 0.0), p(100.0, 50.0, 0.0), p(0.0, 50.0, 0.0)],
+        vec![
+            p(10.0, 0.0, 10.0),
+            p(100.0, 0.0, 10.0),
+            p(100.0, 50.0, 10.0),
+            p(10.0, 50.0, 10.0),
+        ],
+        vec![
+            p(0.0, 0.0, 0.0),
+            p(100.0, 0.0, 0.0),
+            p(100.0, 50.0, 0.0),
+            p(0.0, 50.0, 0.0),
+        ],
     );
     let wall = loft(
-        vec![p(10.0, 0.0, 10.0), p(10.0, 50.0, 10.0), p(10.0, 50.0, 100.0), p(10.0, 0.0, 100.0)],
-        vec![p(0.0, 0.0, 0.0), p(0.0, 50.0, 0.0), p(0.0, 50.0, 100.0), p(0.0, 0.0, 100.0)],
+        vec![
+            p(10.0, 0.0, 10.0),
+            p(10.0, 50.0, 10.0),
+            p(10.0, 50.0, 100.0),
+            p(10.0, 0.0, 100.0),
+        ],
+        vec![
+            p(0.0, 0.0, 0.0),
+            p(0.0, 50.0, 0.0),
+            p(0.0, 50.0, 100.0),
+            p(0.0, 0.0, 100.0),
+        ],
     );
     let t = GeometryTolerance::default();
     (
@@ -163,7 +183,10 @@ fn a_mitred_corner_is_side_to_side_out_of_plane() {
     assert!(close(c.area, 50.0 * 10.0 * 2f64.sqrt()), "{}", c.area);
     let e = c.edge.unwrap();
     assert!(close(e.y.abs(), 1.0), "{e:?}");
-    assert!(close_v(&c.normal, &Vector3::new(-1.0, 0.0, 1.0).normalize()));
+    assert!(close_v(
+        &c.normal,
+        &Vector3::new(-1.0, 0.0, 1.0).normalize()
+    ));
 }
 
 #[test]
@@ -212,21 +235,41 @@ fn a_tilt_within_the_angle_tolerance_is_a_contact() {
     // A slab turned by `deg` about the line y = 50, z = 10 it rests on.
     let tilted = |deg: f64| {
         let (sin, cos) = deg.to_radians().sin_cos();
-        let turn = |x: f64, y: f64| Point3::new(x, 50.0 + (y - 50.0) * cos, 10.0 + (y - 50.0) * sin);
-        let bottom = vec![turn(0.0, 25.0), turn(100.0, 25.0), turn(100.0, 75.0), turn(0.0, 75.0)];
+        let turn =
+            |x: f64, y: f64| Point3::new(x, 50.0 + (y - 50.0) * cos, 10.0 + (y - 50.0) * sin);
+        let bottom = vec![
+            turn(0.0, 25.0),
+            turn(100.0, 25.0),
+            turn(100.0, 75.0),
+            turn(0.0, 75.0),
+        ];
         let up = Vector3::new(0.0, -sin, cos) * 10.0;
         let top = bottom.iter().map(|q| q + up).collect();
         PlateGeometry::new("t", loft(top, bottom), &GeometryTolerance::default()).unwrap()
     };
     assert_eq!(only(&[&a, &tilted(0.3)]).kind, ContactType::FaceToFace);
-    assert!(run(&[&a, &tilted(1.0)]).iter().all(|c| c.kind != ContactType::FaceToFace));
+    assert!(
+        run(&[&a, &tilted(1.0)])
+            .iter()
+            .all(|c| c.kind != ContactType::FaceToFace)
+    );
 }
 
 #[test]
 fn holes_are_respected_in_the_zone_area() {
     let p = Point3::new;
-    let outline = [p(0.0, 0.0, 0.0), p(100.0, 0.0, 0.0), p(100.0, 100.0, 0.0), p(0.0, 100.0, 0.0)];
-    let hole = vec![p(40.0, 40.0, 0.0), p(40.0, 60.0, 0.0), p(60.0, 60.0, 0.0), p(60.0, 40.0, 0.0)];
+    let outline = [
+        p(0.0, 0.0, 0.0),
+        p(100.0, 0.0, 0.0),
+        p(100.0, 100.0, 0.0),
+        p(0.0, 100.0, 0.0),
+    ];
+    let hole = vec![
+        p(40.0, 40.0, 0.0),
+        p(40.0, 60.0, 0.0),
+        p(60.0, 60.0, 0.0),
+        p(60.0, 40.0, 0.0),
+    ];
     let loops = extrude(&outline, 10.0, &[hole]).unwrap();
     let a = PlateGeometry::new("a", loops, &GeometryTolerance::default()).unwrap();
     let b = slab([20.0, 80.0], [20.0, 80.0], [10.0, 20.0]);
@@ -244,7 +287,10 @@ fn two_plates_crossing_a_third_along_different_lines_are_intersecting() {
     let q = cuboid([20.0, 145.0, -50.0], [180.0, 155.0, 70.0], 1);
     let c = run(&[&shelf, &p, &q]);
     assert_eq!(c.len(), 2, "{c:#?}");
-    assert!(c.iter().all(|c| c.kind == ContactType::Intersecting && c.a == 0));
+    assert!(
+        c.iter()
+            .all(|c| c.kind == ContactType::Intersecting && c.a == 0)
+    );
     assert_eq!((c[0].b, c[1].b), (1, 2));
     assert!(close(c[0].area, 10.0 * 80.0), "{}", c[0].area);
     assert!(close(c[1].area, 10.0 * 160.0), "{}", c[1].area);

@@ -12,13 +12,25 @@ fn a_plate_lowered_onto_a_table_under_a_cover_is_blocked_by_the_cover() {
     let plate = slab([20.0, 80.0], [20.0, 80.0], [10.0, 20.0]);
     let t = Tolerance::default();
     // Travelling down (v = -z) it comes from above, through the cover.
-    assert_eq!(first_obstruction(&[&plate], &[&table, &cover], -Vector3::z(), &t), Some(1));
+    assert_eq!(
+        first_obstruction(&[&plate], &[&table, &cover], -Vector3::z(), &t),
+        Some(1)
+    );
     // From below, through the table.
-    assert_eq!(first_obstruction(&[&plate], &[&table, &cover], Vector3::z(), &t), Some(0));
+    assert_eq!(
+        first_obstruction(&[&plate], &[&table, &cover], Vector3::z(), &t),
+        Some(0)
+    );
     // Slid in sideways, resting on the table all the way: free.
-    assert_eq!(first_obstruction(&[&plate], &[&table, &cover], Vector3::x(), &t), None);
+    assert_eq!(
+        first_obstruction(&[&plate], &[&table, &cover], Vector3::x(), &t),
+        None
+    );
     // Without the cover, lowering is free.
-    assert_eq!(first_obstruction(&[&plate], &[&table], -Vector3::z(), &t), None);
+    assert_eq!(
+        first_obstruction(&[&plate], &[&table], -Vector3::z(), &t),
+        None
+    );
 }
 
 #[test]
@@ -30,9 +42,18 @@ fn a_plate_between_two_walls_enters_from_above_or_along_them_only() {
     let shelf = slab([10.0, 90.0], [0.0, 100.0], [10.0, 20.0]);
     let t = Tolerance::default();
     let fixed = [&floor, &left, &right];
-    assert_eq!(first_obstruction(&[&shelf], &fixed, Vector3::x(), &t), Some(1));
-    assert_eq!(first_obstruction(&[&shelf], &fixed, -Vector3::x(), &t), Some(2));
-    assert_eq!(first_obstruction(&[&shelf], &fixed, -Vector3::z(), &t), None);
+    assert_eq!(
+        first_obstruction(&[&shelf], &fixed, Vector3::x(), &t),
+        Some(1)
+    );
+    assert_eq!(
+        first_obstruction(&[&shelf], &fixed, -Vector3::x(), &t),
+        Some(2)
+    );
+    assert_eq!(
+        first_obstruction(&[&shelf], &fixed, -Vector3::z(), &t),
+        None
+    );
     assert_eq!(first_obstruction(&[&shelf], &fixed, Vector3::y(), &t), None);
     // Coming down at 45° from the left, its lower left corner runs into the
     // left wall below the wall's top.
@@ -41,8 +62,14 @@ fn a_plate_between_two_walls_enters_from_above_or_along_them_only() {
     // A module of two plates moves as one: the second one is blocked.
     let block = cuboid([40.0, 40.0, 20.0], [50.0, 60.0, 80.0], 0);
     let lid = slab([0.0, 100.0], [0.0, 100.0], [70.0, 80.0]);
-    assert_eq!(first_obstruction(&[&shelf], &[&floor, &lid], -Vector3::z(), &t), Some(1));
-    assert_eq!(first_obstruction(&[&shelf, &block], &[&floor], -Vector3::z(), &t), None);
+    assert_eq!(
+        first_obstruction(&[&shelf], &[&floor, &lid], -Vector3::z(), &t),
+        Some(1)
+    );
+    assert_eq!(
+        first_obstruction(&[&shelf, &block], &[&floor], -Vector3::z(), &t),
+        None
+    );
 }
 
 #[test]
@@ -50,8 +77,14 @@ fn crossing_plates_and_degenerate_directions_are_not_obstacles() {
     let shelf = slab([0.0, 200.0], [0.0, 200.0], [0.0, 20.0]);
     let key = cuboid([45.0, 20.0, -50.0], [55.0, 100.0, 70.0], 0);
     let t = Tolerance::default();
-    assert_eq!(first_obstruction(&[&key], &[&shelf], Vector3::y(), &t), None);
-    assert_eq!(first_obstruction(&[&key], &[&shelf], Vector3::zeros(), &t), None);
+    assert_eq!(
+        first_obstruction(&[&key], &[&shelf], Vector3::y(), &t),
+        None
+    );
+    assert_eq!(
+        first_obstruction(&[&key], &[&shelf], Vector3::zeros(), &t),
+        None
+    );
     assert_eq!(first_obstruction(&[], &[&shelf], Vector3::z(), &t), None);
     assert_eq!(first_obstruction(&[&key], &[], Vector3::z(), &t), None);
 }
