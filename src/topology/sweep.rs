@@ -45,24 +45,33 @@ pub fn first_obstruction(
             solid::convex(&solid::pieces(g, &rings))
         })
         .collect();
-    let fixed: Vec<(usize, Convex)> = fixed
+    let element = moving.iter().map(|c| c.bounds).reduce(|a, b| a.union(&b))?;
+    let boxes: Vec<Option<Bounds>> = fixed
         .iter()
-        .enumerate()
-        .flat_map(|(k, g)| {
-            let pieces: Vec<Piece> = solid::pieces(g, &Rings::of(g));
-            solid::convex(&pieces).into_iter().map(move |c| (k, c))
-        })
+        .map(|g| Bounds::of(g.top.iter().chain(&g.bottom)))
         .collect();
-    let scene = moving
-        .iter()
-        .map(|c| c.bounds)
-        .chain(fixed.iter().map(|(_, c)| c.bounds))
-        .reduce(|a, b| a.union(&b))?;
+    let scene = boxes.iter().flatten().fold(element, |a, b| a.union(b));
     // Far enough that every moving piece starts clear of the whole scene.
     let far = scene.diagonal() + 1.0;
     if !far.is_finite() {
         return None;
     }
+    let start = -v * far;
+    let path = element.union(&Bounds {
+        min: element.min + start,
+        max: element.max + start,
+    });
+    // Only the plates near the path are cut into convex pieces: the others
+    // cannot be met, and building hulls is the costly part.
+    let fixed: Vec<(usize, Convex)> = fixed
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| boxes[*k].is_some_and(|b| b.overlaps(&path)))
+        .flat_map(|(k, g)| {
+            let pieces: Vec<Piece> = solid::pieces(g, &Rings::of(g));
+            solid::convex(&pieces).into_iter().map(move |c| (k, c))
+        })
+        .collect();
     // Plates the element crosses where it ends up are not obstacles.
     let crossed: Vec<bool> = {
         let mut c = vec![false; fixed.iter().map(|(k, _)| k + 1).max().unwrap_or(0)];
@@ -77,7 +86,6 @@ pub fn first_obstruction(
         c
     };
     let tree = BoxTree::new(&fixed.iter().map(|(_, c)| c.bounds).collect::<Vec<Bounds>>());
-    let start = -v * far;
     let mut first: Option<(f64, usize)> = None;
     for m in &moving {
         let swept = m.bounds.union(&Bounds {

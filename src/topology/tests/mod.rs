@@ -339,3 +339,46 @@ fn output_is_sorted_and_skips_missing_and_degenerate_plates() {
     };
     assert_eq!(detect(&plates, &nan).len(), 2);
 }
+
+mod never_panics {
+    use super::*;
+    use crate::topology::sweep::first_obstruction;
+    use proptest::prelude::*;
+
+    fn plate() -> impl Strategy<Value = PlateGeometry> {
+        (
+            prop::array::uniform3(-3i32..3),
+            prop::array::uniform3(1i32..4),
+            0usize..3,
+        )
+            .prop_map(|(o, s, axis)| {
+                // Coordinates on a 50 mm grid: touching, crossing and
+                // coincident faces are common, which is the point.
+                let min = o.map(|c| c as f64 * 50.0);
+                let mut max = min;
+                for k in 0..3 {
+                    max[k] += s[k] as f64 * if k == axis { 10.0 } else { 50.0 };
+                }
+                cuboid(min, max, axis)
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn contacts_are_well_formed(plates in prop::collection::vec(plate(), 0..6)) {
+            let refs: Vec<&PlateGeometry> = plates.iter().collect();
+            let found = run(&refs);
+            prop_assert!(found.windows(2).all(|w| (w[0].a, w[0].b) < (w[1].a, w[1].b)));
+            for c in &found {
+                prop_assert!(c.a < c.b && c.b < plates.len());
+                prop_assert!(c.area > tol().area && c.zone.len() >= 3);
+                prop_assert!((c.normal.norm() - 1.0).abs() < 1e-9);
+                prop_assert!(c.male.is_none_or(|m| m == c.a || m == c.b));
+            }
+            if let Some((m, rest)) = refs.split_first() {
+                let _ = first_obstruction(&[m], rest, Vector3::new(0.3, -0.2, 1.0), &tol());
+            }
+        }
+    }
+}
