@@ -75,6 +75,11 @@ fn hexshell_contacts(bencher: divan::Bencher) {
 #[divan::bench(args = [22, 71, 224], sample_count = 3, sample_size = 1)]
 fn grid_contacts(bencher: divan::Bencher, k: usize) {
     let plates = grid(k);
+    // Side to side in each layer, and each upper plate on up to four lower.
+    assert_eq!(
+        contacts(&plates),
+        4 * k * (k - 1) + (2 * k - 1) * (2 * k - 1)
+    );
     bencher.bench(|| contacts(&plates));
 }
 

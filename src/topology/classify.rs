@@ -21,8 +21,8 @@ use crate::model::{ContactType, PlateId};
 /// 6.6° to 25° between neighbours) take in-plane joints, box corners and
 /// polyhedra (90°, the icosahedron's 138°) out-of-plane ones. 150° is wood's
 /// default (`FACE_TO_FACE_SIDE_TO_SIDE_JOINTS_DIHEDRAL_ANGLE`), and falls
-/// in the gap between the two families in every dataset (below 155° none
-/// is in plane, above 138° none is out of plane).
+/// in the gap between the two families in every dataset (the in-plane pairs
+/// meet at 154.8° or more, the out-of-plane ones at 138.2° or less).
 pub const IN_PLANE_DIHEDRAL: f64 = 150.0 * std::f64::consts::PI / 180.0;
 
 /// The dihedral angle between two plates meeting side to side: the angle

@@ -105,6 +105,12 @@ impl<'a> Prepared<'a> {
     }
 }
 
+/// Whether a plate is sound enough for the solid tests (the checks of
+/// [`Prepared::new`]).
+pub(super) fn is_sound(plate: &PlateGeometry) -> bool {
+    Prepared::new(plate).is_some()
+}
+
 /// Side `i` of a ring as a loop counter-clockwise about its outward normal:
 /// `top[i], bottom[i], bottom[i+1], top[i+1]` (the reverse of the order
 /// [`FaceRef::Side`] names the corners in). Outlines run counter-clockwise

@@ -12,7 +12,7 @@
 
 use nalgebra::Matrix3;
 
-use super::faces::side_quad;
+use super::faces::{is_sound, side_quad};
 use crate::geometry::bridge::{self, Bounds, Convex};
 use crate::geometry::decompose::{LoopVertex, convex_pieces};
 use crate::geometry::polygon::newell_normal;
@@ -235,6 +235,9 @@ pub(super) fn convex(pieces: &[Piece]) -> Vec<Convex> {
 /// The minimum distance between two plates' solids (see
 /// [`super::plate_distance`]).
 pub(super) fn distance(a: &PlateGeometry, b: &PlateGeometry) -> f64 {
+    if !is_sound(a) || !is_sound(b) {
+        return f64::INFINITY;
+    }
     let pa = convex(&pieces(a, &Rings::of(a)));
     let pb = convex(&pieces(b, &Rings::of(b)));
     if pa.is_empty() || pb.is_empty() {

@@ -2,6 +2,7 @@
 //! through on its way in (paper, Fig. 6: joints that are not compatible with
 //! the sequence lead to blocking situations).
 
+use super::faces::is_sound;
 use super::solid::{self, Piece, Rings};
 use crate::geometry::Vector3;
 use crate::geometry::bridge::{self, Bounds, BoxTree, Convex};
@@ -37,8 +38,10 @@ pub fn first_obstruction(
     } else {
         0.0
     } + super::NOISE * 10.0;
+    // Degenerate plates (see `detect`) are skipped, as there.
     let moving: Vec<Convex> = moving
         .iter()
+        .filter(|g| is_sound(g))
         .flat_map(|g| {
             let d = clearance.min(g.thickness / 4.0);
             let rings = solid::shrunk(g, d).unwrap_or_else(|| Rings::of(g));
@@ -66,7 +69,7 @@ pub fn first_obstruction(
     let fixed: Vec<(usize, Convex)> = fixed
         .iter()
         .enumerate()
-        .filter(|(k, _)| boxes[*k].is_some_and(|b| b.overlaps(&path)))
+        .filter(|(k, g)| boxes[*k].is_some_and(|b| b.overlaps(&path)) && is_sound(g))
         .flat_map(|(k, g)| {
             let pieces: Vec<Piece> = solid::pieces(g, &Rings::of(g));
             solid::convex(&pieces).into_iter().map(move |c| (k, c))

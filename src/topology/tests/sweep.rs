@@ -87,4 +87,16 @@ fn crossing_plates_and_degenerate_directions_are_not_obstacles() {
     );
     assert_eq!(first_obstruction(&[], &[&shelf], Vector3::z(), &t), None);
     assert_eq!(first_obstruction(&[&key], &[], Vector3::z(), &t), None);
+    // Degenerate plates are skipped, not crashed on.
+    let mut broken = key.clone();
+    broken.bottom.truncate(2);
+    assert_eq!(
+        first_obstruction(&[&broken], &[&shelf], Vector3::z(), &t),
+        None
+    );
+    assert_eq!(
+        first_obstruction(&[&shelf], &[&broken], Vector3::x(), &t),
+        None
+    );
+    assert!(crate::topology::plate_distance(&broken, &shelf).is_infinite());
 }
