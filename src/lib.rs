@@ -16,3 +16,4 @@ pub mod output;
 pub mod render;
 pub mod solve;
 pub mod syntax;
+pub mod topology;

@@ -27,7 +27,9 @@ syntax region platesString start=/"/ skip=/\\\\\|\\"/ end=/"/ end=/$/ oneline co
 
 " Keywords (reserved) and the names that declarations introduce.
 syntax keyword platesKeyword     tolerance sequence joints contact insertion output
-syntax keyword platesKeyword     units nextgroup=platesUnitName skipwhite
+" `units` is a match, not a keyword, so that the key pattern below (defined
+" later, so it wins) takes `units:` in `import "a.obj" as a(units: m);`.
+syntax match   platesKeyword     /\%([A-Za-z0-9_-]\)\@<!units\%([A-Za-z0-9_-]\)\@!/ nextgroup=platesUnitName skipwhite
 syntax keyword platesInclude     import
 syntax keyword platesInclude     as nextgroup=platesDeclName skipwhite
 syntax keyword platesDeclaration plate module machine robot nextgroup=platesDeclName skipwhite
