@@ -134,11 +134,32 @@ pub fn output_dir(source: &Path, declared: Option<&str>, overridden: Option<&Pat
 
 /// The artefacts of an error-free solution, as (relative path, bytes),
 /// sorted by path. Pure: the same solution gives the same bytes.
-pub fn artefacts(solution: &Solution, source_name: &str) -> Vec<(String, Vec<u8>)> {
+pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(String, Vec<u8>)> {
+    let contacts = solution.contacts.as_deref();
     let mut files = vec![(
         "model.json".to_string(),
-        output::model_json(&solution.model, source_name).into_bytes(),
+        output::model_json(
+            &solution.model,
+            source_name,
+            contacts,
+            solution.assembly.as_ref(),
+        )
+        .into_bytes(),
     )];
+    if let (Some(contacts), Some(assembly)) = (contacts, &solution.assembly) {
+        files.push((
+            "report.md".to_string(),
+            output::report::report(
+                &solution.model,
+                source_name,
+                text,
+                contacts,
+                assembly,
+                &solution.diagnostics,
+            )
+            .into_bytes(),
+        ));
+    }
     files.sort_by(|a, b| a.0.cmp(&b.0));
     files
 }
@@ -148,7 +169,7 @@ pub fn artefacts(solution: &Solution, source_name: &str) -> Vec<(String, Vec<u8>
 /// artefact can never look current.
 pub fn write_artefacts(
     solution: &Solution,
-    source: &Path,
+    source: &Source,
     dir: &Path,
 ) -> io::Result<Vec<(String, WriteOutcome)>> {
     if solution.has_errors() {
@@ -158,10 +179,11 @@ pub fn write_artefacts(
         ));
     }
     let name = source
+        .path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let files = artefacts(solution, &name);
+    let files = artefacts(solution, &name, &source.text);
     let writer = ArtefactWriter::new(dir)?;
     files
         .iter()

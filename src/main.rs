@@ -159,7 +159,9 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
             }
         } else if build {
             let dir = driver::output_dir(path, solution.model.output.as_deref(), output.as_deref());
-            match timings.time("write", || driver::write_artefacts(&solution, path, &dir)) {
+            match timings.time("write", || {
+                driver::write_artefacts(&solution, &source, &dir)
+            }) {
                 Ok(written) => {
                     let changed = written
                         .iter()

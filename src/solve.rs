@@ -4,9 +4,11 @@
 
 use std::time::Instant;
 
+use crate::assembly::{Assembly, assemble};
 use crate::diagnostics::{self, Diagnostic};
 use crate::model::{self, GeometryBytes, Model};
 use crate::syntax::{self, ast};
+use crate::topology::{self, Contact};
 
 /// Wall-clock time spent in each stage, in order, for `--timings`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -56,6 +58,13 @@ pub struct Solution {
     pub file: ast::File,
     /// The lowered model (as complete as the errors allow).
     pub model: Model,
+    /// The contacts between plates (topology stage), when every plate has
+    /// a valid geometry; sorted by (a, b).
+    pub contacts: Option<Vec<Contact>>,
+    /// The steps and their insertion vectors (assembly stage), when the
+    /// stages before it reported no error: assembling a model with broken
+    /// names or values would only report consequences of those errors.
+    pub assembly: Option<Assembly>,
     /// Every diagnostic, sorted by position.
     pub diagnostics: Vec<Diagnostic>,
 }
@@ -72,10 +81,25 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
     let (model, lower_diagnostics) = timings.time("model", || model::lower(&parsed.file, geometry));
     let mut diagnostics = parsed.diagnostics;
     diagnostics.extend(lower_diagnostics);
+    let contacts = model.geometry_complete().then(|| {
+        let plates: Vec<Option<&crate::model::PlateGeometry>> =
+            model.plates.iter().map(|p| p.geometry.as_ref()).collect();
+        timings.time("topology", || topology::detect(&plates, &model.tolerance))
+    });
+    let assembly = match &contacts {
+        Some(contacts) if !diagnostics.iter().any(Diagnostic::is_error) => {
+            let (assembly, found) = timings.time("assembly", || assemble(&model, contacts));
+            diagnostics.extend(found);
+            Some(assembly)
+        }
+        _ => None,
+    };
     diagnostics::sort(&mut diagnostics);
     Solution {
         file: parsed.file,
         model,
+        contacts,
+        assembly,
         diagnostics,
     }
 }

@@ -20,7 +20,10 @@ fn solve(src: &str) -> (Vec<serde_json::Value>, Option<serde_json::Value>) {
     let diagnostics = p.diagnostics("m.plates");
     let out = p.platesd(&["build", "m.plates", "--quiet"]);
     let model = if out.get_output().status.success() {
-        Some(serde_json::from_str(&std::fs::read_to_string(p.path("m.out/model.json")).unwrap()).unwrap())
+        Some(
+            serde_json::from_str(&std::fs::read_to_string(p.path("m.out/model.json")).unwrap())
+                .unwrap(),
+        )
     } else {
         None
     };
@@ -28,7 +31,9 @@ fn solve(src: &str) -> (Vec<serde_json::Value>, Option<serde_json::Value>) {
 }
 
 fn at(src: &str, needle: &str) -> (u64, u64) {
-    let offset = src.rfind(needle).unwrap_or_else(|| panic!("{needle} not in source"));
+    let offset = src
+        .rfind(needle)
+        .unwrap_or_else(|| panic!("{needle} not in source"));
     let before = &src[..offset];
     (
         before.matches('\n').count() as u64 + 1,
@@ -44,7 +49,12 @@ fn find<'a>(d: &'a [serde_json::Value], code: &str) -> &'a serde_json::Value {
 
 #[test]
 fn three_stacked_plates_go_straight_down_with_a_margin_of_90_degrees() {
-    let src = format!("{}{}{}sequence [a, b, c];\n", slab("a", 0.0, 0.0), slab("b", 0.0, 10.0), slab("c", 0.0, 20.0));
+    let src = format!(
+        "{}{}{}sequence [a, b, c];\n",
+        slab("a", 0.0, 0.0),
+        slab("b", 0.0, 10.0),
+        slab("c", 0.0, 20.0)
+    );
     let (d, model) = solve(&src);
     assert!(d.is_empty(), "{d:#?}");
     let model = model.unwrap();
@@ -81,18 +91,37 @@ fn the_papers_blocking_situation_is_an_error_at_the_moving_plate() {
     let (d, model) = solve(&src);
     assert!(model.is_none());
     let e = find(&d, "P0301");
-    assert_eq!((e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()), at(&src, "shelf]"));
+    assert_eq!(
+        (e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()),
+        at(&src, "shelf]")
+    );
     let message = e["message"].as_str().unwrap();
-    assert!(message.contains("`shelf`") && message.contains("[floor, west, east, south, north]"), "{message}");
+    assert!(
+        message.contains("`shelf`") && message.contains("[floor, west, east, south, north]"),
+        "{message}"
+    );
     let label = e["label"].as_str().unwrap();
     for wall in ["west", "east", "south", "north"] {
-        assert!(label.contains(&format!("(shelf, {wall}) side_to_face")), "{label}");
+        assert!(
+            label.contains(&format!("(shelf, {wall}) side_to_face")),
+            "{label}"
+        );
     }
     // Each contact of the conflict points at its source: here the plates'
     // declarations, since the domains are the defaults.
     assert!(e["related"].as_array().unwrap().len() >= 4, "{e}");
-    let notes: Vec<&str> = e["notes"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
-    assert!(notes.iter().any(|n| n.starts_with("discarding contact (shelf, ")), "{notes:?}");
+    let notes: Vec<&str> = e["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap())
+        .collect();
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.starts_with("discarding contact (shelf, ")),
+        "{notes:?}"
+    );
 }
 
 /// A plate `c` bridging `a` and `b`, with a forced direction on each of its
@@ -113,17 +142,29 @@ fn two_forced_directions_that_disagree_conflict() {
     let src = bridge("contact(c, b): default insertion direction((1, 0, -1));\n");
     let (d, _) = solve(&src);
     let e = find(&d, "P0301");
-    assert_eq!((e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()), at(&src, "c];"));
+    assert_eq!(
+        (e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()),
+        at(&src, "c];")
+    );
     let related: Vec<(u64, u64)> = e["related"]
         .as_array()
         .unwrap()
         .iter()
         .map(|r| (r["line"].as_u64().unwrap(), r["column"].as_u64().unwrap()))
         .collect();
-    assert!(related.contains(&at(&src, "direction((0, 0, -1))")), "{related:?}");
-    assert!(related.contains(&at(&src, "direction((1, 0, -1))")), "{related:?}");
+    assert!(
+        related.contains(&at(&src, "direction((0, 0, -1))")),
+        "{related:?}"
+    );
+    assert!(
+        related.contains(&at(&src, "direction((1, 0, -1))")),
+        "{related:?}"
+    );
     let notes = e["notes"].to_string();
-    assert!(notes.contains("discarding contact (c, b) makes the step feasible"), "{notes}");
+    assert!(
+        notes.contains("discarding contact (c, b) makes the step feasible"),
+        "{notes}"
+    );
 }
 
 #[test]
@@ -148,19 +189,34 @@ fn a_custom_cone_steers_the_insertion() {
     let (d, model) = solve(&src);
     assert!(d.is_empty(), "{d:#?}");
     let step = &model.unwrap()["steps"][0];
-    let v: Vec<f64> = step["insertion"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let v: Vec<f64> = step["insertion"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
     let h = std::f64::consts::FRAC_1_SQRT_2;
-    assert!((v[0]).abs() < 1e-6 && (v[1] - h).abs() < 1e-6 && (v[2] + h).abs() < 1e-6, "{v:?}");
+    assert!(
+        (v[0]).abs() < 1e-6 && (v[1] - h).abs() < 1e-6 && (v[2] + h).abs() < 1e-6,
+        "{v:?}"
+    );
     assert!((step["margin_deg"].as_f64().unwrap() - 10.0).abs() < 1e-6);
 }
 
 #[test]
 fn a_step_touching_nothing_needs_a_temporary_support() {
-    let src = format!("{}{}sequence [a, b];\n", slab("a", 0.0, 0.0), slab("b", 500.0, 0.0));
+    let src = format!(
+        "{}{}sequence [a, b];\n",
+        slab("a", 0.0, 0.0),
+        slab("b", 500.0, 0.0)
+    );
     let (d, model) = solve(&src);
     let w = find(&d, "P0302");
     assert_eq!(w["severity"], "warning");
-    assert_eq!((w["line"].as_u64().unwrap(), w["column"].as_u64().unwrap()), at(&src, "b];"));
+    assert_eq!(
+        (w["line"].as_u64().unwrap(), w["column"].as_u64().unwrap()),
+        at(&src, "b];")
+    );
     let model = model.expect("a warning does not fail the build");
     assert_eq!(model["steps"][0]["insertion"], serde_json::Value::Null);
 }
@@ -182,34 +238,66 @@ fn a_margin_under_one_degree_is_a_warning() {
 fn a_placed_plate_in_the_way_blocks_the_insertion() {
     // `lid` floats above the table and is placed first; `top` then lands on
     // the table straight down, through the lid.
-    let src = format!("{}{}{}sequence [table, lid, top];\n", slab("table", 0.0, 0.0), slab("lid", 0.0, 100.0), slab("top", 0.0, 10.0));
+    let src = format!(
+        "{}{}{}sequence [table, lid, top];\n",
+        slab("table", 0.0, 0.0),
+        slab("lid", 0.0, 100.0),
+        slab("top", 0.0, 10.0)
+    );
     let (d, _) = solve(&src);
     let e = find(&d, "P0304");
-    assert_eq!((e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()), at(&src, "top];"));
-    assert!(e["message"].as_str().unwrap().contains("`lid` is in the way"), "{e}");
+    assert_eq!(
+        (e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()),
+        at(&src, "top];")
+    );
+    assert!(
+        e["message"]
+            .as_str()
+            .unwrap()
+            .contains("`lid` is in the way"),
+        "{e}"
+    );
 }
 
 #[test]
 fn a_contact_statement_for_plates_apart_gives_their_distance() {
-    let src = format!("{}{}sequence [a, b];\ncontact(a, b): none;\n", slab("a", 0.0, 0.0), slab("b", 150.0, 0.0));
+    let src = format!(
+        "{}{}sequence [a, b];\ncontact(a, b): none;\n",
+        slab("a", 0.0, 0.0),
+        slab("b", 150.0, 0.0)
+    );
     let (d, _) = solve(&src);
     let e = find(&d, "P0501");
-    assert_eq!((e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()), at(&src, "contact(a, b)"));
+    assert_eq!(
+        (e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()),
+        at(&src, "contact(a, b)")
+    );
     let notes = e["notes"].to_string();
     assert!(notes.contains("50.00 mm apart"), "{notes}");
 }
 
 #[test]
 fn a_joint_that_does_not_fit_the_detected_contact_type_is_an_error() {
-    let src = format!("{}{}sequence [a, b];\ncontact(a, b): tenon(count: 2);\n", slab("a", 0.0, 0.0), slab("b", 0.0, 10.0));
+    let src = format!(
+        "{}{}sequence [a, b];\ncontact(a, b): tenon(count: 2);\n",
+        slab("a", 0.0, 0.0),
+        slab("b", 0.0, 10.0)
+    );
     let (d, _) = solve(&src);
     let e = find(&d, "P0215");
-    assert_eq!((e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()), at(&src, "tenon(count"));
+    assert_eq!(
+        (e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()),
+        at(&src, "tenon(count")
+    );
 }
 
 #[test]
 fn report_md_lists_contacts_and_steps() {
-    let src = format!("{}{}sequence [a, b];\n", slab("a", 0.0, 0.0), slab("b", 0.0, 10.0));
+    let src = format!(
+        "{}{}sequence [a, b];\n",
+        slab("a", 0.0, 0.0),
+        slab("b", 0.0, 10.0)
+    );
     let p = Project::new(&[("m.plates", &src)]);
     p.platesd(&["build", "m.plates"]).success();
     let report = std::fs::read_to_string(p.path("m.out/report.md")).unwrap();

@@ -68,7 +68,10 @@ const NEAR_ANTIPODAL: f64 = 1e-6;
 fn distinct(caps: &[Cap]) -> Vec<Cap> {
     let mut out: Vec<Cap> = Vec::with_capacity(caps.len());
     for cap in caps {
-        match out.iter_mut().find(|c| angle(&c.axis, &cap.axis) <= SAME_AXIS) {
+        match out
+            .iter_mut()
+            .find(|c| angle(&c.axis, &cap.axis) <= SAME_AXIS)
+        {
             Some(c) => c.radius = c.radius.min(cap.radius),
             None => out.push(*cap),
         }
@@ -80,7 +83,12 @@ fn distinct(caps: &[Cap]) -> Vec<Cap> {
 /// the axes.
 fn pair_bound(ci: &Cap, cj: &Cap) -> (f64, f64) {
     let d = angle(&ci.axis, &cj.axis);
-    (ci.radius.min(cj.radius).min(0.5 * (ci.radius + cj.radius - d)), d)
+    (
+        ci.radius
+            .min(cj.radius)
+            .min(0.5 * (ci.radius + cj.radius - d)),
+        d,
+    )
 }
 
 /// Offers the candidates of the whole sphere (no equality constraint).

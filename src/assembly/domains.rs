@@ -10,8 +10,8 @@
 
 use crate::assembly::domain::Constraint;
 use crate::geometry::Vector3;
-use crate::model::{ContactType, PlateGeometry, PlateId};
 use crate::model::settings::Constraint as Written;
+use crate::model::{ContactType, PlateGeometry, PlateId};
 use crate::topology::Contact;
 
 /// The contact normal pointing from the fixed plate into the moving one.
@@ -96,7 +96,11 @@ fn crossing_direction(
     line: Vector3,
     plates: &[Option<&PlateGeometry>],
 ) -> Vector3 {
-    let fixed = if moving == contact.a { contact.b } else { contact.a };
+    let fixed = if moving == contact.a {
+        contact.b
+    } else {
+        contact.a
+    };
     let centroid = |p: PlateId| plates.get(p).copied().flatten().map(|g| g.centroid);
     if let (Some(m), Some(f)) = (centroid(moving), centroid(fixed)) {
         let s = (f - m).dot(&line);

@@ -70,7 +70,11 @@ fn moving_name(model: &Model, step: &Step) -> String {
 
 /// `(a, b)` with the moving plate first.
 fn pair(model: &Model, c: &Contact, moving_first: PlateId) -> String {
-    let (x, y) = if c.a == moving_first { (c.a, c.b) } else { (c.b, c.a) };
+    let (x, y) = if c.a == moving_first {
+        (c.a, c.b)
+    } else {
+        (c.b, c.a)
+    };
     format!("({}, {})", model.plates[x].name, model.plates[y].name)
 }
 
@@ -104,7 +108,8 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
                     model.tolerance.distance
                 ));
             }
-            diagnostics.push(diag.with_note("delete the statement, or move the plates into contact"));
+            diagnostics
+                .push(diag.with_note("delete the statement, or move the plates into contact"));
             continue;
         };
         decl_of[c] = Some(d);
@@ -174,7 +179,15 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
         for &c in &closed {
             contact_step[c] = Some(k);
         }
-        let insertion = solve_step(model, contacts, &plates, &step, &closed, &decl_of, &mut diagnostics);
+        let insertion = solve_step(
+            model,
+            contacts,
+            &plates,
+            &step,
+            &closed,
+            &decl_of,
+            &mut diagnostics,
+        );
         solved.push(SolvedStep {
             module: module_label(&model.sequence, step.module),
             step,
@@ -216,7 +229,10 @@ fn domain(
     });
     match written {
         Some(w) => (written_domain(w), true),
-        None => (default_domain(&contacts[c], moving_plate(step, &contacts[c]), plates), false),
+        None => (
+            default_domain(&contacts[c], moving_plate(step, &contacts[c]), plates),
+            false,
+        ),
     }
 }
 
@@ -234,16 +250,23 @@ fn sources(model: &Model, c: &Contact, decl: Option<usize>) -> Vec<(Span, String
         };
         return vec![(span, "its insertion constraint is given here".into())];
     }
-    [c.a, c.b]
-        .iter()
-        .map(|&p| {
-            let plate = &model.plates[p];
-            (
-                plate.alias_span.unwrap_or(plate.span),
-                format!("`{}` is declared here (default `{}` domain)", plate.name, c.kind.as_str()),
-            )
-        })
-        .collect()
+    let (pa, pb) = (&model.plates[c.a], &model.plates[c.b]);
+    let (sa, sb) = (
+        pa.alias_span.unwrap_or(pa.span),
+        pb.alias_span.unwrap_or(pb.span),
+    );
+    let domain = format!("the default `{}` domain", c.kind.as_str());
+    if sa == sb {
+        // Both plates come from one import statement.
+        return vec![(
+            sa,
+            format!("{domain}; `{}` and `{}` come from here", pa.name, pb.name),
+        )];
+    }
+    vec![
+        (sa, format!("{domain}; `{}` is declared here", pa.name)),
+        (sb, format!("{domain}; `{}` is declared here", pb.name)),
+    ]
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -276,7 +299,9 @@ fn solve_step(
         .collect();
     let all: Vec<Constraint> = groups.iter().flat_map(|(g, _)| g.iter().copied()).collect();
     let Some(insertion) = solve(&all) else {
-        diagnostics.push(infeasible(model, contacts, plates, step, closed, decl_of, &groups, &who, &group));
+        diagnostics.push(infeasible(
+            model, contacts, plates, step, closed, decl_of, &groups, &who, &group,
+        ));
         return None;
     };
     let margin_deg = insertion.margin.to_degrees();
@@ -293,7 +318,12 @@ fn solve_step(
     }
     // Beyond the paper: the path in must be clear of the plates in place.
     let moving: Vec<&PlateGeometry> = step.moving.iter().filter_map(|&p| plates[p]).collect();
-    let fixed_ids: Vec<PlateId> = step.fixed.iter().copied().filter(|&p| plates[p].is_some()).collect();
+    let fixed_ids: Vec<PlateId> = step
+        .fixed
+        .iter()
+        .copied()
+        .filter(|&p| plates[p].is_some())
+        .collect();
     let fixed: Vec<&PlateGeometry> = fixed_ids.iter().filter_map(|&p| plates[p]).collect();
     if let Some(hit) = first_obstruction(&moving, &fixed, insertion.vector, &model.tolerance) {
         let blocker = &model.plates[fixed_ids[hit]];
@@ -337,12 +367,19 @@ fn infeasible(
     let conflict = minimal_conflict(&only);
     let describe = |i: usize| {
         let c = &contacts[closed[i]];
-        format!("{} {}", pair(model, c, moving_plate(step, c)), c.kind.as_str())
+        format!(
+            "{} {}",
+            pair(model, c, moving_plate(step, c)),
+            c.kind.as_str()
+        )
     };
     let listed: Vec<String> = conflict.iter().map(|&i| describe(i)).collect();
     let label = match listed.len() {
         0 | 1 => format!("contact {} admits no direction", listed.join("")),
-        2 => format!("contacts {} and {} admit no common direction", listed[0], listed[1]),
+        2 => format!(
+            "contacts {} and {} admit no common direction",
+            listed[0], listed[1]
+        ),
         _ => format!(
             "contacts {} and {} admit no common direction",
             listed[..listed.len() - 1].join(", "),
@@ -352,7 +389,10 @@ fn infeasible(
     let mut d = Diagnostic::error(
         code::INFEASIBLE_STEP,
         step.span,
-        format!("step {} is infeasible: no direction inserts {who} into {group}", step.index),
+        format!(
+            "step {} is infeasible: no direction inserts {who} into {group}",
+            step.index
+        ),
     )
     .with_label(label);
     for &i in &conflict {
@@ -363,7 +403,8 @@ fn infeasible(
     }
     // The way out: one contact discarded, or one written constraint relaxed
     // back to its type's default.
-    let relax: std::collections::BTreeMap<usize, Insertion> = single_relaxations(&only).into_iter().collect();
+    let relax: std::collections::BTreeMap<usize, Insertion> =
+        single_relaxations(&only).into_iter().collect();
     for &i in &conflict {
         let c = &contacts[closed[i]];
         if groups[i].1 {

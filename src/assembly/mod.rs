@@ -2,10 +2,12 @@
 //! domains per contact, and the exact insertion vector of each step.
 //!
 //! - [`steps`]: the steps of a sequence, in the paper's order;
-//! - [`domain`]: the insertion constraints a contact contributes;
+//! - [`domains`]: the default insertion domain of each contact type;
+//! - [`domain`]: the insertion constraints a domain is made of;
 //! - [`solver`]: the exact insertion vector of a step, with its margin;
 //! - [`conflict`]: why a step has no insertion vector, as a minimal set of
-//!   conflicting contacts and the relaxations that would fix it.
+//!   conflicting contacts and the relaxations that would fix it;
+//! - [`insertion`]: the stage itself, and its diagnostics.
 //!
 //! The solver, its constraints and the conflict search are pure math: they
 //! know nothing of plates, files or diagnostics.
@@ -13,6 +15,8 @@
 mod candidates;
 pub mod conflict;
 pub mod domain;
+pub mod domains;
+pub mod insertion;
 mod select;
 pub mod solver;
 mod sphere;
@@ -23,4 +27,5 @@ mod solver_props;
 
 pub use conflict::{minimal_conflict, single_relaxations};
 pub use domain::Constraint;
+pub use insertion::{Assembly, SolvedStep, assemble};
 pub use solver::{Insertion, TOLERANCE, solve};

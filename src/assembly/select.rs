@@ -87,7 +87,9 @@ impl<'a> Selector<'a> {
                     false
                 } else {
                     let caps = self.caps;
-                    let theirs = best.sorted.get_or_insert_with(|| sorted_margins(caps, &best.vector));
+                    let theirs = best
+                        .sorted
+                        .get_or_insert_with(|| sorted_margins(caps, &best.vector));
                     let ours = sorted_margins(caps, &v);
                     tie_break(&ours, &v, theirs, &best.vector) == Ordering::Greater
                 }

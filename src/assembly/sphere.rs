@@ -148,7 +148,10 @@ pub(crate) fn equal_margin_points(rows: &[Row; 3], emit: &mut impl FnMut(Vector3
     let c = (hi / (hi - lo)).sqrt();
     let s = (-lo / (hi - lo)).sqrt();
     for sign in [1.0, -1.0] {
-        let z = [e_lo[0] * c + sign * e_hi[0] * s, e_lo[1] * c + sign * e_hi[1] * s];
+        let z = [
+            e_lo[0] * c + sign * e_hi[0] * s,
+            e_lo[1] * c + sign * e_hi[1] * s,
+        ];
         let p = v1 * z[0] + v2 * z[1];
         // |p|² is 1/2 at a true solution; a much shorter p is rounding noise.
         if p.norm_squared() > 1e-3 {
@@ -241,7 +244,10 @@ mod tests {
         let mut found = Vec::new();
         equal_margin_points(&rows, &mut |v| found.push(v));
         let centre = Vector3::new(1.0, 1.0, 1.0).normalize();
-        assert!(found.iter().any(|v| (v - centre).norm() < 1e-14), "{found:?}");
+        assert!(
+            found.iter().any(|v| (v - centre).norm() < 1e-14),
+            "{found:?}"
+        );
         for v in &found {
             let m: Vec<f64> = axes.iter().map(|a| margin(v, a, FRAC_PI_2)).collect();
             assert!((m[0] - m[1]).abs() < 1e-12 && (m[1] - m[2]).abs() < 1e-12);
@@ -276,12 +282,16 @@ mod tests {
     #[test]
     fn circles_cross() {
         let mut found = Vec::new();
-        circle_crossings(&Vector3::z(), 0.0, &Vector3::x(), 0.0, &mut |v| found.push(v));
+        circle_crossings(&Vector3::z(), 0.0, &Vector3::x(), 0.0, &mut |v| {
+            found.push(v)
+        });
         assert_eq!(found.len(), 2);
         assert!(found.iter().all(|v| v.x.abs() < 1e-15 && v.z.abs() < 1e-15));
         // Tangent circles keep their touching point.
         let mut tangent = Vec::new();
-        circle_crossings(&Vector3::z(), 0.0, &Vector3::x(), 1.0, &mut |v| tangent.push(v));
+        circle_crossings(&Vector3::z(), 0.0, &Vector3::x(), 1.0, &mut |v| {
+            tangent.push(v)
+        });
         assert_eq!(tangent.len(), 1);
         assert!((tangent[0] - Vector3::x()).norm() < 1e-12);
     }

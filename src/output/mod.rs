@@ -4,6 +4,7 @@
 pub mod files;
 pub mod json;
 pub mod model_json;
+pub mod report;
 
 pub use files::{ArtefactWriter, WriteOutcome, sanitize_file_name};
 pub use model_json::model_json;

@@ -1,7 +1,9 @@
 //! `model.json` (INTERFACE.md): the solved model, deterministic.
 
+use crate::assembly::Assembly;
 use crate::model::Model;
 use crate::output::json::{self, Json, xyz};
+use crate::topology::Contact;
 
 /// The format tag of `model.json`.
 pub const FORMAT: &str = "platesd-model";
@@ -12,11 +14,37 @@ fn points(ps: &[crate::geometry::Point3]) -> Json {
     Json::Array(ps.iter().map(|p| xyz(p.x, p.y, p.z)).collect())
 }
 
+fn vector(v: &crate::geometry::Vector3) -> Json {
+    xyz(v.x, v.y, v.z)
+}
+
+/// For each contact, its index in `model.json`'s `contacts` (discarded
+/// contacts are not written).
+pub fn written_contacts(contacts: &[Contact], assembly: Option<&Assembly>) -> Vec<Option<usize>> {
+    let mut next = 0;
+    (0..contacts.len())
+        .map(|i| {
+            if assembly.is_some_and(|a| a.discarded[i]) {
+                None
+            } else {
+                next += 1;
+                Some(next - 1)
+            }
+        })
+        .collect()
+}
+
 /// The document for `model`, whose source file is called `source` (a file
 /// name, never an absolute path, so that the output is the same anywhere).
-/// Plates without a valid geometry are never written: `build` writes only
-/// from error-free models.
-pub fn model_json(model: &Model, source: &str) -> String {
+/// `contacts` and `steps` are written once their stages have run; a key of
+/// a stage that has not run is absent, never faked. Built only from
+/// error-free solutions, where every plate has its geometry.
+pub fn model_json(
+    model: &Model,
+    source: &str,
+    contacts: Option<&[Contact]>,
+    assembly: Option<&Assembly>,
+) -> String {
     let plates = model
         .plates
         .iter()
@@ -25,7 +53,7 @@ pub fn model_json(model: &Model, source: &str) -> String {
             Some(Json::Object(vec![
                 ("name", Json::String(p.name.clone())),
                 ("thickness", Json::Number(g.thickness)),
-                ("normal", xyz(g.normal.x, g.normal.y, g.normal.z)),
+                ("normal", vector(&g.normal)),
                 ("top", points(&g.top)),
                 ("bottom", points(&g.bottom)),
                 ("holes", Json::Int(g.holes.len() as i64)),
@@ -33,12 +61,84 @@ pub fn model_json(model: &Model, source: &str) -> String {
             ]))
         })
         .collect();
-    let doc = Json::Object(vec![
+    let mut doc = vec![
         ("format", Json::String(FORMAT.into())),
         ("version", Json::Int(VERSION)),
         ("source", Json::String(source.into())),
         ("units", Json::String("mm".into())),
         ("plates", Json::Array(plates)),
-    ]);
-    json::to_string(&doc)
+    ];
+    if let Some(contacts) = contacts {
+        let index = written_contacts(contacts, assembly);
+        let mut out = Vec::new();
+        for (i, c) in contacts.iter().enumerate() {
+            if index[i].is_none() {
+                continue;
+            }
+            let mut fields = vec![
+                ("a", Json::String(model.plates[c.a].name.clone())),
+                ("b", Json::String(model.plates[c.b].name.clone())),
+                ("type", Json::String(c.kind.as_str().into())),
+                ("zone", points(&c.zone)),
+                ("center", xyz(c.center.x, c.center.y, c.center.z)),
+                ("normal", vector(&c.normal)),
+            ];
+            if let Some(a) = assembly {
+                if let Some(s) = a.contact_step[i] {
+                    let step = &a.steps[s];
+                    fields.push(("step", Json::Int(step.step.index as i64)));
+                    if let Some(ins) = &step.insertion {
+                        fields.push(("insertion", vector(&ins.vector)));
+                    }
+                }
+            }
+            out.push(Json::Object(fields));
+        }
+        doc.push(("contacts", Json::Array(out)));
+        if let Some(a) = assembly {
+            let names = |ps: &[usize]| {
+                Json::Array(
+                    ps.iter()
+                        .map(|p| Json::String(model.plates[*p].name.clone()))
+                        .collect(),
+                )
+            };
+            let steps = a
+                .steps
+                .iter()
+                .map(|s| {
+                    Json::Object(vec![
+                        ("index", Json::Int(s.step.index as i64)),
+                        ("module", Json::String(s.module.clone())),
+                        ("moving", names(&s.step.moving)),
+                        ("fixed", names(&s.step.fixed)),
+                        (
+                            "contacts",
+                            Json::Array(
+                                s.contacts
+                                    .iter()
+                                    .filter_map(|c| index[*c])
+                                    .map(|c| Json::Int(c as i64))
+                                    .collect(),
+                            ),
+                        ),
+                        (
+                            "insertion",
+                            s.insertion
+                                .as_ref()
+                                .map_or(Json::Null, |i| vector(&i.vector)),
+                        ),
+                        (
+                            "margin_deg",
+                            s.insertion
+                                .as_ref()
+                                .map_or(Json::Null, |i| Json::Number(i.margin.to_degrees())),
+                        ),
+                    ])
+                })
+                .collect();
+            doc.push(("steps", Json::Array(steps)));
+        }
+    }
+    json::to_string(&Json::Object(doc))
 }

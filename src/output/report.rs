@@ -13,7 +13,10 @@ use crate::topology::Contact;
 fn fixed(v: f64, decimals: usize) -> String {
     let s = format!("{v:.decimals$}");
     // No negative zero in a review.
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         s.trim_start_matches('-').to_string()
     } else {
         s
@@ -62,7 +65,10 @@ pub fn report(
         }
     }
     let _ = writeln!(out, "## Plates\n");
-    let _ = writeln!(out, "| plate | thickness (mm) | area (m²) | holes | contacts | inserted at step |");
+    let _ = writeln!(
+        out,
+        "| plate | thickness (mm) | area (m²) | holes | contacts | inserted at step |"
+    );
     let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|");
     for (p, plate) in model.plates.iter().enumerate() {
         let Some(g) = &plate.geometry else { continue };
@@ -83,7 +89,10 @@ pub fn report(
     if kept == 0 {
         let _ = writeln!(out, "No contacts.");
     } else {
-        let _ = writeln!(out, "| # | a | b | type | zone area (mm²) | step | insertion |");
+        let _ = writeln!(
+            out,
+            "| # | a | b | type | zone area (mm²) | step | insertion |"
+        );
         let _ = writeln!(out, "|---:|---|---|---|---:|---:|---|");
         for (i, c) in contacts.iter().enumerate() {
             let Some(k) = index[i] else { continue };
@@ -124,11 +133,18 @@ pub fn report(
     if assembly.steps.is_empty() {
         let _ = writeln!(out, "No steps.");
     } else {
-        let _ = writeln!(out, "| step | module | moving | into | contacts | insertion | margin |");
+        let _ = writeln!(
+            out,
+            "| step | module | moving | into | contacts | insertion | margin |"
+        );
         let _ = writeln!(out, "|---:|---|---|---|---:|---|---:|");
         let list = |ps: &[usize]| {
             const SHOWN: usize = 8;
-            let mut names: Vec<String> = ps.iter().take(SHOWN).map(|p| format!("`{}`", model.plates[*p].name)).collect();
+            let mut names: Vec<String> = ps
+                .iter()
+                .take(SHOWN)
+                .map(|p| format!("`{}`", model.plates[*p].name))
+                .collect();
             if ps.len() > SHOWN {
                 names.push(format!("… ({} plates)", ps.len()));
             }
@@ -143,10 +159,13 @@ pub fn report(
                 list(&s.step.moving),
                 list(&s.step.fixed),
                 s.contacts.iter().filter(|c| index[**c].is_some()).count(),
-                s.insertion.as_ref().map_or("—".to_string(), |i| vector(&i.vector)),
                 s.insertion
                     .as_ref()
-                    .map_or("—".to_string(), |i| format!("{}°", fixed(i.margin.to_degrees(), 1))),
+                    .map_or("—".to_string(), |i| vector(&i.vector)),
+                s.insertion.as_ref().map_or("—".to_string(), |i| format!(
+                    "{}°",
+                    fixed(i.margin.to_degrees(), 1)
+                )),
             );
         }
     }
