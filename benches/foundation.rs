@@ -1,6 +1,6 @@
 //! Foundation stages: parse + import + validate.
 //!
-//! - the 143-plate IBOIS hexshell (`examples/hexshell`), target < 20 ms;
+//! - the 143-plate IBOIS hexshell (`benches/data/hexshell.xml`), target < 20 ms;
 //! - a generated 10,000-plate model (a 100 × 100 grid of plates in one
 //!   polyline-pair file), target < 1 s.
 //!
@@ -14,7 +14,7 @@ fn main() {
 }
 
 const HEXSHELL_SOURCE: &str = "import \"hexshell.xml\" as shell;\n";
-const HEXSHELL_XML: &[u8] = include_bytes!("../examples/hexshell/hexshell.xml");
+const HEXSHELL_XML: &[u8] = include_bytes!("data/hexshell.xml");
 
 /// A polyline-pair file of `n × n` plates, 90 × 90 × 10 mm, 100 mm apart.
 pub fn grid_xml(n: usize) -> Vec<u8> {

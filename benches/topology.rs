@@ -1,6 +1,6 @@
 //! Contact detection (the topology stage) alone, plates already validated:
 //!
-//! - the 143-plate IBOIS hexshell (`examples/hexshell`), target well under
+//! - the 143-plate IBOIS hexshell (`benches/data/hexshell.xml`), target well under
 //!   10 ms;
 //! - generated two-layer grids of square plates, each layer's plates side to
 //!   side, the upper layer offset by half a plate so that every upper plate
@@ -23,7 +23,7 @@ fn main() {
     divan::main();
 }
 
-const HEXSHELL_XML: &[u8] = include_bytes!("../examples/hexshell/hexshell.xml");
+const HEXSHELL_XML: &[u8] = include_bytes!("data/hexshell.xml");
 
 fn hexshell() -> Vec<PlateGeometry> {
     let tol = GeometryTolerance::default();

@@ -178,7 +178,7 @@ fn json_diagnostics_have_the_documented_fields() {
 
 #[test]
 fn every_example_builds() {
-    for name in ["box", "beam", "pavilion", "hexshell"] {
+    for name in ["box", "beam", "pavilion", "hilti"] {
         let dir = tempfile::tempdir().unwrap();
         let file = examples().join(name).join(format!("{name}.plates"));
         assert_cmd::Command::cargo_bin("platesd")

@@ -124,3 +124,142 @@ pub fn written_domain(written: &Written) -> Vec<Constraint> {
         Written::Direction(v) => vec![Constraint::Direction(v)],
     }
 }
+
+/// Makes the equality constraints of a step consistent within the angle
+/// tolerance. Planes and directions come from measured geometry (shared
+/// edges, plate normals, crossing lines), so three planes that meet in one
+/// line in theory (the three edges of a closing triangle) miss each other by
+/// rounding, and the solver, exact to 1e-9, would call the step infeasible.
+///
+/// - planes whose normals all lie within `angle` of one plane meet in one
+///   line: they are replaced by two exact planes through that line;
+/// - planes whose normals are all within `angle` of each other are one plane;
+/// - directions within `angle` of each other are one direction;
+/// - a plane that a direction lies in, within `angle`, is implied by it.
+///
+/// Equalities that disagree by more than `angle` are left as they are, so
+/// the step stays infeasible and the conflict is reported.
+pub fn reconcile_equalities(constraints: &[Constraint], angle: f64) -> Vec<Constraint> {
+    let sin_tol = angle.sin().max(1e-9);
+    let mut out: Vec<Constraint> = constraints
+        .iter()
+        .filter(|c| !matches!(c, Constraint::Plane { .. } | Constraint::Direction(_)))
+        .copied()
+        .collect();
+
+    // Directions: merge those within the tolerance of the first of a group.
+    let mut directions: Vec<Vector3> = Vec::new();
+    for c in constraints {
+        if let Constraint::Direction(d) = c {
+            let d = d.normalize();
+            if !directions.iter().any(|e| e.dot(&d) >= angle.cos()) {
+                directions.push(d);
+            }
+        }
+    }
+
+    let normals: Vec<Vector3> = constraints
+        .iter()
+        .filter_map(|c| match c {
+            Constraint::Plane { normal } => Some(normal.normalize()),
+            _ => None,
+        })
+        .filter(|n| n.iter().all(|x| x.is_finite()))
+        // A plane that a direction lies in adds nothing.
+        .filter(|n| !directions.iter().any(|d| d.dot(n).abs() <= sin_tol))
+        .collect();
+    out.extend(directions.iter().map(|d| Constraint::Direction(*d)));
+    if normals.len() <= 1 {
+        out.extend(
+            normals
+                .into_iter()
+                .map(|normal| Constraint::Plane { normal }),
+        );
+        return out;
+    }
+    // The spread of the normals: eigenvalues of Σ n nᵀ. A small smallest
+    // eigenvalue means the normals are nearly coplanar (the planes share a
+    // line); two small ones, nearly parallel (one plane).
+    let m = normals
+        .iter()
+        .fold(nalgebra::Matrix3::zeros(), |m, n| m + n * n.transpose());
+    let eig = m.symmetric_eigen();
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let k = normals.len() as f64;
+    // σ² of the deviation, per plane, against sin² of the tolerance.
+    let small = |i: usize| eig.eigenvalues[order[i]].max(0.0) / k <= sin_tol * sin_tol;
+    let axis = |i: usize| eig.eigenvectors.column(order[i]).into_owned();
+    if small(0) && small(1) {
+        out.push(Constraint::Plane { normal: axis(2) });
+    } else if small(0) {
+        out.push(Constraint::Plane { normal: axis(1) });
+        out.push(Constraint::Plane { normal: axis(2) });
+    } else {
+        out.extend(
+            normals
+                .into_iter()
+                .map(|normal| Constraint::Plane { normal }),
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::assembly::solve;
+
+    #[test]
+    fn three_planes_that_nearly_share_a_line_meet_in_it() {
+        // The three edges of a triangle in the plane z = 0, one of them off
+        // by 1e-6 rad: in theory the planes share the z axis.
+        let e = [
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(-0.5, 0.866_025_403_784, 1e-6),
+            Vector3::new(-0.5, -0.866_025_403_784, 0.0),
+        ];
+        let c: Vec<Constraint> = e
+            .iter()
+            .map(|n| Constraint::Plane { normal: *n })
+            .chain([Constraint::HalfSpace {
+                normal: -Vector3::z(),
+            }])
+            .collect();
+        assert!(solve(&c).is_none(), "exactly, the planes miss each other");
+        let r = reconcile_equalities(&c, 0.5f64.to_radians());
+        let s = solve(&r).expect("within the tolerance they share the z axis");
+        assert!((s.vector + Vector3::z()).norm() < 1e-5, "{:?}", s.vector);
+    }
+
+    #[test]
+    fn equalities_that_truly_disagree_stay_infeasible() {
+        let c = [
+            Constraint::Direction(Vector3::z()),
+            Constraint::Direction(Vector3::new(0.0, 1.0, 1.0)),
+        ];
+        assert!(solve(&reconcile_equalities(&c, 0.5f64.to_radians())).is_none());
+        let planes = [
+            Constraint::Plane {
+                normal: Vector3::x(),
+            },
+            Constraint::Plane {
+                normal: Vector3::y(),
+            },
+            Constraint::Plane {
+                normal: Vector3::z(),
+            },
+        ];
+        assert!(solve(&reconcile_equalities(&planes, 0.5f64.to_radians())).is_none());
+    }
+
+    #[test]
+    fn near_equal_directions_merge() {
+        let c = [
+            Constraint::Direction(Vector3::z()),
+            Constraint::Direction(Vector3::new(1e-5, 0.0, 1.0)),
+        ];
+        let s = solve(&reconcile_equalities(&c, 0.5f64.to_radians())).unwrap();
+        assert_eq!(s.vector, Vector3::z());
+    }
+}

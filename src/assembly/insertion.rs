@@ -3,9 +3,8 @@
 //! largest margin, and the diagnostics that explain a step that cannot be
 //! made.
 
-use crate::assembly::conflict::{minimal_conflict, single_relaxations};
 use crate::assembly::domain::Constraint;
-use crate::assembly::domains::{default_domain, written_domain};
+use crate::assembly::domains::{default_domain, reconcile_equalities, written_domain};
 use crate::assembly::solver::{Insertion, solve};
 use crate::assembly::steps::{Step, module_label, steps};
 use crate::diagnostics::{Diagnostic, Span, code};
@@ -298,6 +297,7 @@ fn solve_step(
         .map(|&c| domain(model, contacts, plates, step, c, decl_of))
         .collect();
     let all: Vec<Constraint> = groups.iter().flat_map(|(g, _)| g.iter().copied()).collect();
+    let all = reconcile_equalities(&all, model.tolerance.angle);
     let Some(insertion) = solve(&all) else {
         diagnostics.push(infeasible(
             model, contacts, plates, step, closed, decl_of, &groups, &who, &group,
@@ -345,6 +345,42 @@ fn solve_step(
     Some(insertion)
 }
 
+/// The step's insertion with the constraint groups `groups`, leaving out
+/// group `skip`, equalities reconciled as for the step itself.
+fn feasible(groups: &[Vec<Constraint>], skip: Option<usize>, angle: f64) -> Option<Insertion> {
+    let flat: Vec<Constraint> = groups
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| Some(*i) != skip)
+        .flat_map(|(_, g)| g.iter().copied())
+        .collect();
+    solve(&reconcile_equalities(&flat, angle))
+}
+
+/// A minimal set of groups whose intersection is empty (the deletion
+/// filter): each group is dropped in turn, and kept out when the rest stays
+/// infeasible. Deterministic, `O(n)` solves. Feasibility is that of the
+/// step itself (equalities reconciled), which is why this does not use the
+/// solver's own `minimal_conflict`.
+fn deletion_filter(groups: &[Vec<Constraint>], angle: f64) -> Vec<usize> {
+    let mut keep: Vec<usize> = (0..groups.len()).collect();
+    let mut i = 0;
+    while i < keep.len() {
+        let trial: Vec<Vec<Constraint>> = keep
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != i)
+            .map(|(_, &g)| groups[g].clone())
+            .collect();
+        if feasible(&trial, None, angle).is_none() {
+            keep.remove(i);
+        } else {
+            i += 1;
+        }
+    }
+    keep
+}
+
 fn has_inequality(constraints: &[Constraint]) -> bool {
     constraints
         .iter()
@@ -364,7 +400,8 @@ fn infeasible(
     group: &str,
 ) -> Diagnostic {
     let only: Vec<Vec<Constraint>> = groups.iter().map(|(g, _)| g.clone()).collect();
-    let conflict = minimal_conflict(&only);
+    let angle = model.tolerance.angle;
+    let conflict = deletion_filter(&only, angle);
     let describe = |i: usize| {
         let c = &contacts[closed[i]];
         format!(
@@ -403,15 +440,12 @@ fn infeasible(
     }
     // The way out: one contact discarded, or one written constraint relaxed
     // back to its type's default.
-    let relax: std::collections::BTreeMap<usize, Insertion> =
-        single_relaxations(&only).into_iter().collect();
     for &i in &conflict {
         let c = &contacts[closed[i]];
         if groups[i].1 {
             let mut with_default = only.clone();
             with_default[i] = default_domain(c, moving_plate(step, c), plates);
-            let flat: Vec<Constraint> = with_default.iter().flatten().copied().collect();
-            if let Some(ins) = solve(&flat) {
+            if let Some(ins) = feasible(&with_default, None, angle) {
                 d = d.with_note(format!(
                     "replacing the insertion constraint of contact {} by its default makes the step feasible (margin {:.1}°)",
                     pair(model, c, moving_plate(step, c)),
@@ -419,7 +453,7 @@ fn infeasible(
                 ));
             }
         }
-        if let Some(ins) = relax.get(&i) {
+        if let Some(ins) = feasible(&only, Some(i), angle) {
             d = d.with_note(format!(
                 "discarding contact {} makes the step feasible (margin {:.1}°)",
                 pair(model, c, moving_plate(step, c)),
