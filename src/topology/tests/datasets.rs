@@ -184,3 +184,43 @@ fn dump_dataset_pairs() {
         );
     }
 }
+
+/// The example box (`examples/box/box.xml`): a floor and four walls standing
+/// on its edges, the end walls between the side walls. Every corner is a box
+/// corner: eight `edgewise` contacts, none in the IBOIS files.
+#[test]
+fn the_example_box_has_edgewise_corners() {
+    let bytes = std::fs::read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/box/box.xml"),
+    )
+    .unwrap();
+    let tol = GeometryTolerance::default();
+    let plates: Vec<PlateGeometry> = import(Format::Xml, &bytes, 1.0)
+        .unwrap()
+        .into_iter()
+        .map(|p| PlateGeometry::new("box", p.loops.unwrap(), &tol).unwrap())
+        .collect();
+    let found = contacts(&plates);
+    let summary: Vec<(usize, usize, &str, Option<usize>)> = found
+        .iter()
+        .map(|c| (c.a, c.b, c.kind.as_str(), c.male))
+        .collect();
+    assert_eq!(
+        summary,
+        vec![
+            (0, 1, "edgewise", Some(1)),
+            (0, 2, "edgewise", Some(2)),
+            (0, 3, "edgewise", Some(3)),
+            (0, 4, "edgewise", Some(4)),
+            (1, 2, "edgewise", Some(2)),
+            (1, 4, "edgewise", Some(4)),
+            (2, 3, "edgewise", Some(2)),
+            (3, 4, "edgewise", Some(4)),
+        ],
+        "{found:#?}"
+    );
+    for c in &found {
+        let (edge, inward) = (c.edge.unwrap(), c.inward.unwrap());
+        assert!(edge.dot(&inward).abs() < 1e-9 && (inward.norm() - 1.0).abs() < 1e-9);
+    }
+}

@@ -26,6 +26,13 @@ fn a_plate_lowered_onto_a_table_under_a_cover_is_blocked_by_the_cover() {
         first_obstruction(&[&plate], &[&table, &cover], Vector3::x(), &t),
         None
     );
+    // Under two covers, the higher one is met first on the way down.
+    let high = slab([0.0, 100.0], [0.0, 100.0], [100.0, 110.0]);
+    let fixed = [&table, &cover, &high];
+    assert_eq!(
+        first_obstruction(&[&plate], &fixed, -Vector3::z(), &t),
+        Some(2)
+    );
     // Without the cover, lowering is free.
     assert_eq!(
         first_obstruction(&[&plate], &[&table], -Vector3::z(), &t),
