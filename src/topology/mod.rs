@@ -6,10 +6,10 @@
 //! The paper intersects every pair of plates with solid Booleans, O(n²)
 //! (section 6.4: 39 s for 140 plates). Here:
 //!
-//! 1. **Broad phase** ([`broad`]): a bounding-volume tree over the plates'
+//! 1. **Broad phase** (`broad.rs`): a bounding-volume tree over the plates'
 //!    boxes grown by `tolerance.distance` yields the candidate pairs in about
 //!    n log n.
-//! 2. **Face pairs** ([`zone`]): for each candidate pair, every face of one
+//! 2. **Face pairs** (`zone.rs`): for each candidate pair, every face of one
 //!    plate against every face of the other whose outward normals are
 //!    opposite within `tolerance.angle`; their polygons, projected into the
 //!    first face's plane, are intersected in 2D (holes respected). The pair
@@ -17,10 +17,10 @@
 //!    `tolerance.area` and the faces lie within `tolerance.distance` of each
 //!    other at the zone's centre. Faces that only share a line or a point
 //!    overlap with no area: no contact.
-//! 3. **Crossing** ([`crossing`]): non-parallel pairs without a face contact
+//! 3. **Crossing** (`crossing.rs`): non-parallel pairs without a face contact
 //!    whose volumes overlap by more than `tolerance.distance` are
 //!    `intersecting`.
-//! 4. **Types** ([`classify`]): top/bottom against top/bottom is
+//! 4. **Types** (`classify.rs`): top/bottom against top/bottom is
 //!    `face_to_face`; a side on a top/bottom is `side_to_face`, or `edgewise`
 //!    when the zone runs along the face plate's edge; side against side is
 //!    `side_to_side`.
