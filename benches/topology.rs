@@ -109,7 +109,16 @@ fn dataset(name: &str) -> Vec<PlateGeometry> {
     let Ok(bytes) = std::fs::read(&path) else {
         return Vec::new();
     };
-    let tol = GeometryTolerance::default();
+    // The Vidy chapel's plate 36 is warped by 2.18 mm: read it as a user
+    // would, with `tolerance(planarity: 2.5mm, angle: 1.5deg)`.
+    let tol = if name.contains("vidychapel") {
+        GeometryTolerance {
+            planarity: 2.5,
+            angle: 1.5f64.to_radians(),
+        }
+    } else {
+        GeometryTolerance::default()
+    };
     import(Format::Xml, &bytes, 1.0)
         .map(|plates| {
             plates

@@ -80,14 +80,22 @@ const WOOD: &[(&str, usize, usize, &str)] = &[
     ),
 ];
 
-/// The plates of a dataset, validated with the plate module's defaults
-/// (2.5 mm planarity: `vidychapel` has a plate warped by 2.18 mm).
+/// The plates of a dataset, validated with the default tolerances, except
+/// `vidychapel`, whose plate 36 is warped by 2.18 mm (a real defect the
+/// defaults report): it is read with `planarity: 2.5mm, angle: 1.5deg`.
 pub(crate) fn plates(file: &str) -> Vec<PlateGeometry> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/datasets/ibois")
         .join(file);
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let tol = GeometryTolerance::default();
+    let tol = if file.contains("vidychapel") {
+        GeometryTolerance {
+            planarity: 2.5,
+            angle: 1.5f64.to_radians(),
+        }
+    } else {
+        GeometryTolerance::default()
+    };
     import(Format::Xml, &bytes, 1.0)
         .unwrap()
         .into_iter()
