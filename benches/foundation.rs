@@ -47,12 +47,17 @@ fn files(file: &str, bytes: &[u8]) -> GeometryBytes {
     geometry
 }
 
+/// Parse, then lower (names, units, import, plate validation): the stages
+/// before topology.
 fn run(source: &str, geometry: &GeometryBytes) -> usize {
     let mut timings = Timings::default();
     let parsed = solve::parse(source, &mut timings);
-    let solution = solve::solve(parsed, geometry, &mut timings);
-    assert!(!solution.has_errors(), "{:?}", solution.diagnostics);
-    solution.model.plates.len()
+    let (model, diagnostics) = platesd::model::lower(&parsed.file, geometry);
+    assert!(
+        parsed.diagnostics.is_empty() && diagnostics.is_empty(),
+        "{diagnostics:?}"
+    );
+    model.plates.len()
 }
 
 #[divan::bench]

@@ -8,7 +8,8 @@ use crate::assembly::domains::{default_domain, reconcile_equalities, written_dom
 use crate::assembly::solver::{Insertion, solve};
 use crate::assembly::steps::{Step, module_label, steps};
 use crate::diagnostics::{Diagnostic, Span, code};
-use crate::model::{ContactAction, ElementKind, Model, PlateGeometry, PlateId};
+use crate::geometry::Vector3;
+use crate::model::{ContactAction, ContactType, ElementKind, Model, PlateGeometry, PlateId};
 use crate::topology::{Contact, plate_distance, sweep::first_obstruction};
 
 /// Below this margin a step is feasible but fragile: a joint cut a little
@@ -296,11 +297,16 @@ fn solve_step(
         .iter()
         .map(|&c| domain(model, contacts, plates, step, c, decl_of))
         .collect();
-    let all: Vec<Constraint> = groups.iter().flat_map(|(g, _)| g.iter().copied()).collect();
-    let all = reconcile_equalities(&all, model.tolerance.angle);
+    let only: Vec<Vec<Constraint>> = groups.iter().map(|(g, _)| g.clone()).collect();
+    let slidable: Vec<bool> = closed
+        .iter()
+        .zip(&groups)
+        .map(|(&c, (_, written))| !written && contacts[c].kind != ContactType::SideToFace)
+        .collect();
+    let all = prepared(&only, &slidable, None, model.tolerance.angle);
     let Some(insertion) = solve(&all) else {
         diagnostics.push(infeasible(
-            model, contacts, plates, step, closed, decl_of, &groups, &who, &group,
+            model, contacts, plates, step, closed, decl_of, &groups, &slidable, &who, &group,
         ));
         return None;
     };
@@ -345,16 +351,71 @@ fn solve_step(
     Some(insertion)
 }
 
-/// The step's insertion with the constraint groups `groups`, leaving out
-/// group `skip`, equalities reconciled as for the step itself.
-fn feasible(groups: &[Vec<Constraint>], skip: Option<usize>, angle: f64) -> Option<Insertion> {
-    let flat: Vec<Constraint> = groups
+/// The constraints of a step from its contacts' groups, leaving out group
+/// `skip`: opposite half-spaces of contacts that may slide along their zone
+/// become one plane, and measured equalities are reconciled.
+///
+/// Two such contacts facing each other (a wall slid between two parallel
+/// walls, a plate between two others) leave an arc of directions, the
+/// paper's "bidimensional" locus (section 3.3): the step is then solved on
+/// that arc, and its margin measured along it, rather than reported as a
+/// margin of 0 on a sphere. A through-tenon (`side_to_face`) cannot slide
+/// along its mortise, so its approach half-space stays strict; so does any
+/// constraint written in the file.
+fn prepared(
+    groups: &[Vec<Constraint>],
+    slidable: &[bool],
+    skip: Option<usize>,
+    angle: f64,
+) -> Vec<Constraint> {
+    let included = |i: usize| Some(i) != skip;
+    // Every half-space of a slidable contact, as (group, index, normal).
+    let halves: Vec<(usize, usize, Vector3)> = groups
         .iter()
         .enumerate()
-        .filter(|(i, _)| Some(*i) != skip)
-        .flat_map(|(_, g)| g.iter().copied())
+        .filter(|(i, _)| included(*i) && slidable[*i])
+        .flat_map(|(i, g)| {
+            g.iter().enumerate().filter_map(move |(k, c)| match c {
+                Constraint::HalfSpace { normal } => Some((i, k, normal.normalize())),
+                _ => None,
+            })
+        })
         .collect();
-    solve(&reconcile_equalities(&flat, angle))
+    let opposed = |i: usize, k: usize, n: &Vector3| {
+        halves
+            .iter()
+            .any(|(j, _, m)| *j != i && n.dot(m) <= -angle.cos())
+            .then_some((i, k))
+    };
+    let merged: Vec<(usize, usize)> = halves
+        .iter()
+        .filter_map(|(i, k, n)| opposed(*i, *k, n))
+        .collect();
+    let mut flat: Vec<Constraint> = Vec::new();
+    for (i, g) in groups.iter().enumerate() {
+        if !included(i) {
+            continue;
+        }
+        for (k, c) in g.iter().enumerate() {
+            match c {
+                Constraint::HalfSpace { normal } if merged.contains(&(i, k)) => {
+                    flat.push(Constraint::Plane { normal: *normal })
+                }
+                _ => flat.push(*c),
+            }
+        }
+    }
+    reconcile_equalities(&flat, angle)
+}
+
+/// The step's insertion from its groups, leaving out group `skip`.
+fn feasible(
+    groups: &[Vec<Constraint>],
+    slidable: &[bool],
+    skip: Option<usize>,
+    angle: f64,
+) -> Option<Insertion> {
+    solve(&prepared(groups, slidable, skip, angle))
 }
 
 /// A minimal set of groups whose intersection is empty (the deletion
@@ -362,17 +423,19 @@ fn feasible(groups: &[Vec<Constraint>], skip: Option<usize>, angle: f64) -> Opti
 /// infeasible. Deterministic, `O(n)` solves. Feasibility is that of the
 /// step itself (equalities reconciled), which is why this does not use the
 /// solver's own `minimal_conflict`.
-fn deletion_filter(groups: &[Vec<Constraint>], angle: f64) -> Vec<usize> {
+fn deletion_filter(groups: &[Vec<Constraint>], slidable: &[bool], angle: f64) -> Vec<usize> {
     let mut keep: Vec<usize> = (0..groups.len()).collect();
     let mut i = 0;
     while i < keep.len() {
-        let trial: Vec<Vec<Constraint>> = keep
+        let rest: Vec<usize> = keep
             .iter()
             .enumerate()
             .filter(|(j, _)| *j != i)
-            .map(|(_, &g)| groups[g].clone())
+            .map(|(_, &g)| g)
             .collect();
-        if feasible(&trial, None, angle).is_none() {
+        let trial: Vec<Vec<Constraint>> = rest.iter().map(|&g| groups[g].clone()).collect();
+        let flags: Vec<bool> = rest.iter().map(|&g| slidable[g]).collect();
+        if feasible(&trial, &flags, None, angle).is_none() {
             keep.remove(i);
         } else {
             i += 1;
@@ -396,12 +459,13 @@ fn infeasible(
     closed: &[usize],
     decl_of: &[Option<usize>],
     groups: &[(Vec<Constraint>, bool)],
+    slidable: &[bool],
     who: &str,
     group: &str,
 ) -> Diagnostic {
     let only: Vec<Vec<Constraint>> = groups.iter().map(|(g, _)| g.clone()).collect();
     let angle = model.tolerance.angle;
-    let conflict = deletion_filter(&only, angle);
+    let conflict = deletion_filter(&only, slidable, angle);
     let describe = |i: usize| {
         let c = &contacts[closed[i]];
         format!(
@@ -445,7 +509,9 @@ fn infeasible(
         if groups[i].1 {
             let mut with_default = only.clone();
             with_default[i] = default_domain(c, moving_plate(step, c), plates);
-            if let Some(ins) = feasible(&with_default, None, angle) {
+            let mut flags = slidable.to_vec();
+            flags[i] = c.kind != ContactType::SideToFace;
+            if let Some(ins) = feasible(&with_default, &flags, None, angle) {
                 d = d.with_note(format!(
                     "replacing the insertion constraint of contact {} by its default makes the step feasible (margin {:.1}°)",
                     pair(model, c, moving_plate(step, c)),
@@ -453,7 +519,7 @@ fn infeasible(
                 ));
             }
         }
-        if let Some(ins) = feasible(&only, Some(i), angle) {
+        if let Some(ins) = feasible(&only, slidable, Some(i), angle) {
             d = d.with_note(format!(
                 "discarding contact {} makes the step feasible (margin {:.1}°)",
                 pair(model, c, moving_plate(step, c)),
