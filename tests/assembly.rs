@@ -303,3 +303,33 @@ fn report_md_lists_contacts_and_steps() {
     let report = std::fs::read_to_string(p.path("m.out/report.md")).unwrap();
     insta::assert_snapshot!(report);
 }
+
+#[test]
+fn a_plate_crossing_two_placed_plates_along_different_lines_cannot_be_slotted() {
+    let src = "
+plate a = extrude(outline: [(20, -5, 0), (20, -5, 100), (60, -5, 100), (60, -5, 0)], thickness: 10);
+plate b = extrude(outline: [(150, -30, 0), (150, 30, 0), (150, 30, 100), (150, -30, 100)], thickness: 10);
+plate c = extrude(outline: [(0, -50, 40), (200, -50, 40), (200, 50, 40), (0, 50, 40)], thickness: 20);
+sequence [a, b, c];
+";
+    let (d, _) = solve(src);
+    let e = find(&d, "P0301");
+    assert_eq!(
+        (e["line"].as_u64().unwrap(), e["column"].as_u64().unwrap()),
+        at(src, "c];")
+    );
+    let label = e["label"].as_str().unwrap();
+    assert!(
+        label.contains("(c, a) intersecting") && label.contains("(c, b) intersecting"),
+        "{label}"
+    );
+    // Crossing only one of them, it slides in along that crossing line.
+    let (d, model) = solve(&src.replace("sequence [a, b, c];", "sequence [a, c, b];"));
+    assert!(d.iter().all(|d| d["severity"] != "error"), "{d:#?}");
+    let steps = model.expect("it builds")["steps"].clone();
+    assert_eq!(steps[0]["moving"], serde_json::json!(["c"]));
+    assert_eq!(
+        steps[0]["margin_deg"], 180.0,
+        "a forced direction: no inequality bounds it"
+    );
+}
