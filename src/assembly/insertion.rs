@@ -237,8 +237,9 @@ fn domain(
 }
 
 /// Where a contact's constraint comes from: its `contact` statement's
-/// constraint (or statement), else the two plates' declarations.
-fn sources(model: &Model, c: &Contact, decl: Option<usize>) -> Vec<(Span, String)> {
+/// constraint (or statement); for a default domain, the declaration of the
+/// contact's fixed plate (the moving one is the diagnostic's own place).
+fn sources(model: &Model, step: &Step, c: &Contact, decl: Option<usize>) -> Vec<(Span, String)> {
     if let Some(d) = decl {
         let decl = &model.contacts[d];
         let span = match &decl.action {
@@ -250,23 +251,20 @@ fn sources(model: &Model, c: &Contact, decl: Option<usize>) -> Vec<(Span, String
         };
         return vec![(span, "its insertion constraint is given here".into())];
     }
-    let (pa, pb) = (&model.plates[c.a], &model.plates[c.b]);
-    let (sa, sb) = (
-        pa.alias_span.unwrap_or(pa.span),
-        pb.alias_span.unwrap_or(pb.span),
-    );
-    let domain = format!("the default `{}` domain", c.kind.as_str());
-    if sa == sb {
-        // Both plates come from one import statement.
-        return vec![(
-            sa,
-            format!("{domain}; `{}` and `{}` come from here", pa.name, pb.name),
-        )];
-    }
-    vec![
-        (sa, format!("{domain}; `{}` is declared here", pa.name)),
-        (sb, format!("{domain}; `{}` is declared here", pb.name)),
-    ]
+    let fixed = if moving_plate(step, c) == c.a {
+        c.b
+    } else {
+        c.a
+    };
+    let plate = &model.plates[fixed];
+    vec![(
+        plate.alias_span.unwrap_or(plate.span),
+        format!(
+            "the default `{}` domain; `{}` is declared here",
+            c.kind.as_str(),
+            plate.name
+        ),
+    )]
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -498,7 +496,7 @@ fn infeasible(
     .with_label(label);
     for &i in &conflict {
         let c = &contacts[closed[i]];
-        for (span, message) in sources(model, c, decl_of[closed[i]]) {
+        for (span, message) in sources(model, step, c, decl_of[closed[i]]) {
             d = d.with_related(span, format!("{}: {message}", describe(i)));
         }
     }
