@@ -238,10 +238,11 @@ pub(crate) fn build(
     // Parents, and cycles among named modules (a module reachable from itself).
     for m in 0..modules.len() {
         for e in modules[m].elements.clone() {
-            if let ElementKind::Module(c) = e.kind {
-                if modules[c].parent.is_none() && c != root {
-                    modules[c].parent = Some(m);
-                }
+            if let ElementKind::Module(c) = e.kind
+                && modules[c].parent.is_none()
+                && c != root
+            {
+                modules[c].parent = Some(m);
             }
         }
     }

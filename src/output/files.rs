@@ -68,10 +68,10 @@ impl ArtefactWriter {
             ));
         }
         let target = self.root.join(rel);
-        if let Ok(existing) = fs::read(&target) {
-            if existing == bytes {
-                return Ok(WriteOutcome::Unchanged);
-            }
+        if let Ok(existing) = fs::read(&target)
+            && existing == bytes
+        {
+            return Ok(WriteOutcome::Unchanged);
         }
         let dir = target.parent().unwrap_or(&self.root);
         fs::create_dir_all(dir)?;

@@ -83,13 +83,13 @@ pub fn model_json(
                 ("center", xyz(c.center.x, c.center.y, c.center.z)),
                 ("normal", vector(&c.normal)),
             ];
-            if let Some(a) = assembly {
-                if let Some(s) = a.contact_step[i] {
-                    let step = &a.steps[s];
-                    fields.push(("step", Json::Int(step.step.index as i64)));
-                    if let Some(ins) = &step.insertion {
-                        fields.push(("insertion", vector(&ins.vector)));
-                    }
+            if let Some(a) = assembly
+                && let Some(s) = a.contact_step[i]
+            {
+                let step = &a.steps[s];
+                fields.push(("step", Json::Int(step.step.index as i64)));
+                if let Some(ins) = &step.insertion {
+                    fields.push(("insertion", vector(&ins.vector)));
                 }
             }
             out.push(Json::Object(fields));

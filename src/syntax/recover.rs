@@ -86,11 +86,13 @@ pub(crate) fn split(source: &str) -> Vec<Chunk> {
             break;
         }
         let text = &source[tok.span.start..tok.span.end];
-        if open.is_some() && tok.line_start && starts_statement(text, tok.kind, &lexer) {
-            if let Some(o) = open.take() {
-                last_was_joints = o.joints;
-                chunks.push(o.chunk);
-            }
+        if open.is_some()
+            && tok.line_start
+            && starts_statement(text, tok.kind, &lexer)
+            && let Some(o) = open.take()
+        {
+            last_was_joints = o.joints;
+            chunks.push(o.chunk);
         }
         let o = open.get_or_insert_with(|| {
             let follows_joints = std::mem::take(&mut last_was_joints);
@@ -139,11 +141,9 @@ pub(crate) fn split(source: &str) -> Vec<Chunk> {
             }
             _ => {}
         }
-        if done {
-            if let Some(o) = open.take() {
-                last_was_joints = o.joints;
-                chunks.push(o.chunk);
-            }
+        if done && let Some(o) = open.take() {
+            last_was_joints = o.joints;
+            chunks.push(o.chunk);
         }
     }
     if let Some(o) = open {
