@@ -40,19 +40,26 @@
 //! **Pruning.** Over any point, `min(fᵢ, fⱼ)` is at most
 //! `min(rᵢ, rⱼ, (rᵢ + rⱼ − D)/2)` (triangle inequality `dᵢ + dⱼ ≥ D`), so a
 //! pair or triple containing a pair below the current threshold cannot beat
-//! the best candidate and is skipped. Caps with the same axis keep only the
-//! smallest (the others are never active alone).
+//! the best candidate and is skipped. Triples (on a circle: pairs) are only
+//! formed from caps that can be the smallest margin together somewhere near
+//! a possible optimum, found by branch and bound over cells (`cells`). Caps
+//! with the same axis keep only the smallest (the others are never active
+//! alone).
 //!
 //! **Complexity.** `O(n)` singles and `O(n²)` pairs, each scored in `O(n)`
-//! with early exit; `O(n³)` triples in the worst case (all caps mutually
-//! tight), typically far fewer after pruning. On a great circle `O(n²)`.
+//! (one dot product per cap to reject); triples are `O(n³)` only when all
+//! caps are tied at one point; typically a handful per leaf cell of the
+//! branch and bound, which visits `O(log(1/ε))` levels of `O(n)` work near
+//! each near-optimal point. On a great circle the same with pairs.
 
+use std::collections::HashSet;
 use std::f64::consts::PI;
 
+use super::cells::{Space, for_each_combination, for_each_leaf};
 use super::domain::Cap;
 use super::select::Selector;
 use super::sphere::{
-    angle, cap_row, circle_crossings, equal_margin_points, plane_row, toward, unit,
+    angle, cap_row, circle_crossings, coords, dot3, equal_margin_points, plane_row, toward, unit,
     upward_perpendicular,
 };
 use crate::geometry::Vector3;
@@ -76,13 +83,6 @@ fn distinct(caps: &[Cap]) -> Vec<Cap> {
     out
 }
 
-/// Upper bound of `min(fᵢ, fⱼ)` anywhere on the sphere, and the angle between
-/// the axes.
-fn pair_bound(ci: &Cap, cj: &Cap) -> (f64, f64) {
-    let d = angle(&ci.axis, &cj.axis);
-    (ci.radius.min(cj.radius).min(0.5 * (ci.radius + cj.radius - d)), d)
-}
-
 /// Offers the candidates of the whole sphere (no equality constraint).
 pub(crate) fn on_sphere(caps: &[Cap], sel: &mut Selector) {
     let caps = distinct(caps);
@@ -93,40 +93,44 @@ pub(crate) fn on_sphere(caps: &[Cap], sel: &mut Selector) {
         sel.offer(c.axis);
         sel.offer(-c.axis);
     }
-    let mut bound = vec![0.0; n * n];
+    // Antipodal pairs need every other cap (see above), so they are found
+    // here rather than in the cells.
+    let antipodal = -NEAR_ANTIPODAL.cos();
     for i in 0..n {
         for j in i + 1..n {
-            let (b, d) = pair_bound(&caps[i], &caps[j]);
-            bound[i * n + j] = b;
-            if b < sel.threshold() {
-                continue;
+            if dot3(&coords(&caps[i].axis), &coords(&caps[j].axis)) <= antipodal
+                && caps[i].pair_can_reach(&caps[j], sel.threshold())
+            {
+                antipodal_candidates(&caps, i, j, sel);
             }
-            pair_candidates(&caps, i, j, d, sel);
         }
     }
-    for i in 0..n {
-        for j in i + 1..n {
-            if bound[i * n + j] < sel.threshold() {
-                continue;
+    let mut pairs = HashSet::new();
+    let mut triples = HashSet::new();
+    for_each_leaf(&Space::Sphere, &caps, 3, sel, |relevant, sel| {
+        for_each_combination(relevant, 2, &mut |p| {
+            if pairs.insert([p[0], p[1]]) && caps[p[0]].pair_can_reach(&caps[p[1]], sel.threshold()) {
+                pair_candidates(&caps[p[0]], &caps[p[1]], sel);
             }
-            for k in j + 1..n {
-                let t = sel.threshold();
-                if bound[i * n + k] < t || bound[j * n + k] < t {
-                    continue;
-                }
-                let rows = [i, j, k].map(|x| cap_row(&caps[x].axis, caps[x].radius));
+        });
+        for_each_combination(relevant, 3, &mut |t| {
+            if !triples.insert([t[0], t[1], t[2]]) {
+                return;
+            }
+            let th = sel.threshold();
+            let (a, b, c) = (&caps[t[0]], &caps[t[1]], &caps[t[2]]);
+            if a.pair_can_reach(b, th) && a.pair_can_reach(c, th) && b.pair_can_reach(c, th) {
+                let rows = [a, b, c].map(|x| cap_row(&x.axis, x.radius));
                 equal_margin_points(&rows, &mut |v| sel.offer(v));
             }
-        }
-    }
+        });
+    });
 }
 
-/// The points of the pair `(i, j)` with opposite gradients and equal margins.
-fn pair_candidates(caps: &[Cap], i: usize, j: usize, d: f64, sel: &mut Selector) {
-    let (ci, cj) = (&caps[i], &caps[j]);
-    if d >= PI - NEAR_ANTIPODAL {
-        antipodal_candidates(caps, i, j, sel);
-    }
+/// The points of a pair of caps, not antipodal, with opposite gradients and
+/// equal margins.
+fn pair_candidates(ci: &Cap, cj: &Cap, sel: &mut Selector) {
+    let d = angle(&ci.axis, &cj.axis);
     if d >= PI - SAME_AXIS {
         return;
     }
@@ -201,22 +205,25 @@ pub(crate) fn on_circle(caps: &[Cap], normal: &Vector3, sel: &mut Selector) {
         }
     }
     let plane = plane_row(normal);
-    for i in 0..caps.len() {
-        for j in i + 1..caps.len() {
+    let e1 = upward_perpendicular(normal);
+    let space = Space::Circle {
+        e1: coords(&e1),
+        e2: coords(&normal.cross(&e1)),
+    };
+    let mut pairs = HashSet::new();
+    for_each_leaf(&space, &caps, 2, sel, |relevant, sel| {
+        for_each_combination(relevant, 2, &mut |p| {
+            let (a, b) = (&caps[p[0]], &caps[p[1]]);
             // The sphere's pair bound also bounds the circle, a subset.
-            if pair_bound(&caps[i], &caps[j]).0 < sel.threshold() {
-                continue;
+            if !pairs.insert([p[0], p[1]]) || !a.pair_can_reach(b, sel.threshold()) {
+                return;
             }
-            let rows = [
-                cap_row(&caps[i].axis, caps[i].radius),
-                cap_row(&caps[j].axis, caps[j].radius),
-                plane,
-            ];
+            let rows = [cap_row(&a.axis, a.radius), cap_row(&b.axis, b.radius), plane];
             equal_margin_points(&rows, &mut |v| {
                 if let Some(p) = project(&v) {
                     sel.offer(p);
                 }
             });
-        }
-    }
+        });
+    });
 }

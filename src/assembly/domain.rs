@@ -10,7 +10,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use super::sphere::{angle, unit};
+use super::sphere::{angle3, coords, dot3, unit};
 use crate::geometry::Vector3;
 
 /// One constraint on a unit insertion vector `v`. A contact's insertion
@@ -63,7 +63,17 @@ impl Cap {
     pub fn margin(&self, v: &Vector3) -> f64 {
         // π/2 − angle(v, n) rather than asin(v · n): atan2 keeps full
         // precision near the pole, where asin loses half the digits.
-        self.radius - angle(v, &self.axis)
+        self.radius - angle3(&coords(v), &coords(&self.axis))
+    }
+
+    /// Whether `min(margin of self, margin of other)` can reach `t` anywhere:
+    /// the triangle inequality gives the bound
+    /// `min(r₁, r₂, (r₁ + r₂ − angle(a₁, a₂))/2)`.
+    pub fn pair_can_reach(&self, other: &Cap, t: f64) -> bool {
+        let spread = self.radius + other.radius - 2.0 * t;
+        self.radius.min(other.radius) >= t
+            && (spread >= PI
+                || (spread >= 0.0 && dot3(&coords(&self.axis), &coords(&other.axis)) >= spread.cos()))
     }
 }
 

@@ -9,6 +9,7 @@
 //! Pure math: nothing here knows plates, files or diagnostics.
 
 mod candidates;
+mod cells;
 pub mod conflict;
 pub mod domain;
 mod select;

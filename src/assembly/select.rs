@@ -7,6 +7,7 @@ use std::f64::consts::PI;
 
 use super::domain::Cap;
 use super::solver::{Insertion, TOLERANCE};
+use super::sphere::{coords, dot3};
 use crate::geometry::Vector3;
 
 /// Margins closer than this (radians) count as equal. It only has to cover
@@ -25,9 +26,15 @@ pub(crate) const TIE: f64 = 1e-12;
 /// answer is bit-for-bit reproducible.
 pub(crate) struct Selector<'a> {
     caps: &'a [Cap],
+    axes: Vec<[f64; 3]>,
     /// Evaluation order of `caps`: the cap that rejected the last candidate is
     /// tried first. Only speed depends on it; the minimum does not.
     order: Vec<usize>,
+    /// `cos(radius − threshold)` per cap, for `limits_for`: a candidate with
+    /// a smaller cosine to the axis is below the threshold, found with one
+    /// dot product instead of an atan2.
+    limits: Vec<f64>,
+    limits_for: f64,
     best: Option<Best>,
 }
 
@@ -44,7 +51,10 @@ impl<'a> Selector<'a> {
     pub fn new(caps: &'a [Cap]) -> Selector<'a> {
         Selector {
             caps,
+            axes: caps.iter().map(|c| coords(&c.axis)).collect(),
             order: (0..caps.len()).collect(),
+            limits: vec![0.0; caps.len()],
+            limits_for: f64::NAN,
             best: None,
         }
     }
@@ -66,17 +76,33 @@ impl<'a> Selector<'a> {
             return;
         }
         let threshold = self.threshold();
-        // No inequality at all: nothing bounds v, and π is the largest
-        // angular distance on the sphere.
-        let mut margin = PI;
+        if threshold.to_bits() != self.limits_for.to_bits() {
+            for (limit, cap) in self.limits.iter_mut().zip(self.caps) {
+                let room = cap.radius - threshold;
+                *limit = if room >= PI {
+                    -2.0
+                } else if room < 0.0 {
+                    2.0
+                } else {
+                    room.cos()
+                };
+            }
+            self.limits_for = threshold;
+        }
+        let c = coords(&v);
         for pos in 0..self.order.len() {
             let k = self.order[pos];
-            let m = self.caps[k].margin(&v);
-            if m < threshold {
+            if dot3(&c, &self.axes[k]) < self.limits[k] {
                 self.order[..=pos].rotate_right(1);
                 return;
             }
-            margin = margin.min(m);
+        }
+        // No inequality at all: nothing bounds v, and π is the largest
+        // angular distance on the sphere.
+        let margin = self.caps.iter().map(|cap| cap.margin(&v)).fold(PI, f64::min);
+        // The cosine test may pass a candidate a rounding error below.
+        if margin < threshold {
+            return;
         }
         let wins = match &mut self.best {
             None => true,

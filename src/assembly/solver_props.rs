@@ -44,10 +44,25 @@ fn coarse_constraint() -> impl Strategy<Value = Constraint> {
     ]
 }
 
+/// Many constraints around a common direction, so that large steps are often
+/// feasible and the solver's branch and bound (used above 8 distinct axes)
+/// is exercised.
+fn clustered_constraint(centre: Vector3) -> impl Strategy<Value = Constraint> {
+    let near = move |v: Vector3| (centre + v * 0.9).normalize();
+    prop_oneof![
+        4 => unit_vector().prop_map(move |v| Constraint::HalfSpace { normal: near(v) }),
+        4 => (unit_vector(), 0.8..2.8).prop_map(move |(v, half_angle)| Constraint::Cone { axis: near(v), half_angle }),
+        1 => unit_vector().prop_map(move |v| Constraint::Plane { normal: centre.cross(&v) }),
+    ]
+}
+
 fn constraints() -> impl Strategy<Value = Vec<Constraint>> {
     prop_oneof![
-        prop::collection::vec(constraint(), 0..7),
-        prop::collection::vec(coarse_constraint(), 0..7),
+        3 => prop::collection::vec(constraint(), 0..7),
+        3 => prop::collection::vec(coarse_constraint(), 0..7),
+        1 => prop::collection::vec(coarse_constraint(), 9..24),
+        2 => unit_vector().prop_flat_map(|c| prop::collection::vec(clustered_constraint(c), 9..30)),
+        1 => prop::collection::vec(constraint(), 9..20),
     ]
 }
 
@@ -188,8 +203,7 @@ fn check_answer(cs: &[Constraint], ans: &Insertion) -> Result<(), TestCaseError>
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(400))]
-
+    // 256 cases each by default; PROPTEST_CASES=20000 for a long soak.
     #[test]
     fn answer_satisfies_and_is_optimal(cs in constraints(), seed in any::<u64>()) {
         let ans = solve(&cs);
@@ -211,7 +225,10 @@ proptest! {
 
     #[test]
     fn rotation_rotates_the_answer(
-        cs in prop::collection::vec(constraint(), 1..7),
+        cs in prop_oneof![
+            prop::collection::vec(constraint(), 1..7),
+            unit_vector().prop_flat_map(|c| prop::collection::vec(clustered_constraint(c), 9..30)),
+        ],
         axis in unit_vector(),
         angle in 0.0..PI,
     ) {
@@ -276,7 +293,7 @@ proptest! {
 fn timings() {
     use std::time::Instant;
     let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
-    let mut random_unit = |rng: &mut XorShift| {
+    let random_unit = |rng: &mut XorShift| {
         let z = 2.0 * rng.next() - 1.0;
         let phi = 2.0 * PI * rng.next();
         let r = (1.0 - z * z).sqrt();

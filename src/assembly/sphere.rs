@@ -24,10 +24,32 @@ pub(crate) fn unit(v: &Vector3) -> Option<Vector3> {
     Some((v / m).normalize())
 }
 
-/// Geodesic angle between unit vectors, in [0, π]. atan2 of sine and cosine
-/// is accurate everywhere, unlike acos near 0 and π.
+/// The coordinates of `v`. The solver's inner loops work on plain arrays:
+/// in debug builds nalgebra's generic operations cost many calls each.
+pub(crate) fn coords(v: &Vector3) -> [f64; 3] {
+    v.data.0[0]
+}
+
+/// Dot product of coordinate arrays.
+pub(crate) fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Geodesic angle between unit vectors given as coordinates, in [0, π].
+pub(crate) fn angle3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    let c = [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ];
+    // atan2 of sine and cosine is accurate everywhere, unlike acos near 0
+    // and π.
+    dot3(&c, &c).sqrt().atan2(dot3(a, b))
+}
+
+/// Geodesic angle between unit vectors, in [0, π].
 pub(crate) fn angle(u: &Vector3, v: &Vector3) -> f64 {
-    u.cross(v).norm().atan2(u.dot(v))
+    angle3(&coords(u), &coords(v))
 }
 
 /// The point at angle `s` from unit `a` along the great circle towards unit
