@@ -40,9 +40,10 @@
 //! **Pruning.** Over any point, `min(fᵢ, fⱼ)` is at most
 //! `min(rᵢ, rⱼ, (rᵢ + rⱼ − D)/2)` (triangle inequality `dᵢ + dⱼ ≥ D`), so a
 //! pair or triple containing a pair below the current threshold cannot beat
-//! the best candidate and is skipped. Triples (on a circle: pairs) are only
-//! formed from caps that can be the smallest margin together somewhere near
-//! a possible optimum, found by branch and bound over cells (`cells`). Caps
+//! the best candidate and is skipped. Non-antipodal pairs and triples (on a
+//! circle: pairs) are only formed from caps that can be the smallest margin
+//! together somewhere near a possible optimum, found by branch and bound over
+//! cells (`cells`); antipodal pairs are few and tested directly. Caps
 //! with the same axis keep only the smallest (the others are never active
 //! alone).
 //!
@@ -75,7 +76,10 @@ const NEAR_ANTIPODAL: f64 = 1e-6;
 fn distinct(caps: &[Cap]) -> Vec<Cap> {
     let mut out: Vec<Cap> = Vec::with_capacity(caps.len());
     for cap in caps {
-        match out.iter_mut().find(|c| angle(&c.axis, &cap.axis) <= SAME_AXIS) {
+        match out
+            .iter_mut()
+            .find(|c| angle(&c.axis, &cap.axis) <= SAME_AXIS)
+        {
             Some(c) => c.radius = c.radius.min(cap.radius),
             None => out.push(*cap),
         }
@@ -109,7 +113,8 @@ pub(crate) fn on_sphere(caps: &[Cap], sel: &mut Selector) {
     let mut triples = HashSet::new();
     for_each_leaf(&Space::Sphere, &caps, 3, sel, |relevant, sel| {
         for_each_combination(relevant, 2, &mut |p| {
-            if pairs.insert([p[0], p[1]]) && caps[p[0]].pair_can_reach(&caps[p[1]], sel.threshold()) {
+            if pairs.insert([p[0], p[1]]) && caps[p[0]].pair_can_reach(&caps[p[1]], sel.threshold())
+            {
                 pair_candidates(&caps[p[0]], &caps[p[1]], sel);
             }
         });
@@ -218,7 +223,11 @@ pub(crate) fn on_circle(caps: &[Cap], normal: &Vector3, sel: &mut Selector) {
             if !pairs.insert([p[0], p[1]]) || !a.pair_can_reach(b, sel.threshold()) {
                 return;
             }
-            let rows = [cap_row(&a.axis, a.radius), cap_row(&b.axis, b.radius), plane];
+            let rows = [
+                cap_row(&a.axis, a.radius),
+                cap_row(&b.axis, b.radius),
+                plane,
+            ];
             equal_margin_points(&rows, &mut |v| {
                 if let Some(p) = project(&v) {
                     sel.offer(p);

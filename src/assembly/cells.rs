@@ -54,7 +54,14 @@ pub(crate) enum Space {
 const FACES: [[[f64; 3]; 3]; 6] = {
     let (x, y, z) = ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
     let (nx, ny, nz) = ([-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]);
-    [[z, x, y], [nz, x, y], [x, y, z], [nx, y, z], [y, z, x], [ny, z, x]]
+    [
+        [z, x, y],
+        [nz, x, y],
+        [x, y, z],
+        [nx, y, z],
+        [y, z, x],
+        [ny, z, x],
+    ]
 };
 
 /// The unit vector towards face point `(s, t)`, `s, t ∈ [−1, 1]`.
@@ -134,6 +141,23 @@ impl Space {
     }
 }
 
+#[cfg(test)]
+thread_local! {
+    /// Tests switch the branch and bound off to compare it with trying every
+    /// combination.
+    pub(crate) static EXHAUSTIVE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+#[cfg(test)]
+fn exhaustive() -> bool {
+    EXHAUSTIVE.with(|e| e.get())
+}
+
+#[cfg(not(test))]
+fn exhaustive() -> bool {
+    false
+}
+
 /// A cell that survived, with its relevant caps and its bound.
 struct Assessed {
     cell: Cell,
@@ -188,7 +212,7 @@ pub(crate) fn for_each_leaf(
     let all: Vec<usize> = (0..caps.len()).collect();
     // So few caps that bounding cells would cost more than trying every
     // combination of them.
-    if caps.len() <= DIRECT {
+    if caps.len() <= DIRECT || exhaustive() {
         leaf(&all, sel);
         return;
     }
@@ -227,7 +251,13 @@ pub(crate) fn for_each_leaf(
 
 /// Calls `f` with every `size`-element sub-list of `items`, in order.
 pub(crate) fn for_each_combination(items: &[usize], size: usize, f: &mut impl FnMut(&[usize])) {
-    fn go(items: &[usize], size: usize, start: usize, acc: &mut Vec<usize>, f: &mut impl FnMut(&[usize])) {
+    fn go(
+        items: &[usize],
+        size: usize,
+        start: usize,
+        acc: &mut Vec<usize>,
+        f: &mut impl FnMut(&[usize]),
+    ) {
         if acc.len() == size {
             f(acc);
             return;
@@ -249,7 +279,10 @@ mod tests {
     fn combinations_in_order() {
         let mut out = Vec::new();
         for_each_combination(&[1, 4, 6, 9], 3, &mut |c| out.push(c.to_vec()));
-        assert_eq!(out, vec![vec![1, 4, 6], vec![1, 4, 9], vec![1, 6, 9], vec![4, 6, 9]]);
+        assert_eq!(
+            out,
+            vec![vec![1, 4, 6], vec![1, 4, 9], vec![1, 6, 9], vec![4, 6, 9]]
+        );
     }
 
     #[test]

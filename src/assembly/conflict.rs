@@ -131,8 +131,11 @@ mod tests {
         let conflict = minimal_conflict(&groups);
         assert_eq!(conflict, vec![0, 2, 3]);
         for skip in &conflict {
-            let rest: Vec<Vec<Constraint>> =
-                conflict.iter().filter(|g| *g != skip).map(|&g| groups[g].clone()).collect();
+            let rest: Vec<Vec<Constraint>> = conflict
+                .iter()
+                .filter(|g| *g != skip)
+                .map(|&g| groups[g].clone())
+                .collect();
             assert!(minimal_conflict(&rest).is_empty());
         }
     }

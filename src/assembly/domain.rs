@@ -73,7 +73,8 @@ impl Cap {
         let spread = self.radius + other.radius - 2.0 * t;
         self.radius.min(other.radius) >= t
             && (spread >= PI
-                || (spread >= 0.0 && dot3(&coords(&self.axis), &coords(&other.axis)) >= spread.cos()))
+                || (spread >= 0.0
+                    && dot3(&coords(&self.axis), &coords(&other.axis)) >= spread.cos()))
     }
 }
 

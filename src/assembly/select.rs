@@ -99,7 +99,11 @@ impl<'a> Selector<'a> {
         }
         // No inequality at all: nothing bounds v, and π is the largest
         // angular distance on the sphere.
-        let margin = self.caps.iter().map(|cap| cap.margin(&v)).fold(PI, f64::min);
+        let margin = self
+            .caps
+            .iter()
+            .map(|cap| cap.margin(&v))
+            .fold(PI, f64::min);
         // The cosine test may pass a candidate a rounding error below.
         if margin < threshold {
             return;
@@ -113,7 +117,9 @@ impl<'a> Selector<'a> {
                     false
                 } else {
                     let caps = self.caps;
-                    let theirs = best.sorted.get_or_insert_with(|| sorted_margins(caps, &best.vector));
+                    let theirs = best
+                        .sorted
+                        .get_or_insert_with(|| sorted_margins(caps, &best.vector));
                     let ours = sorted_margins(caps, &v);
                     tie_break(&ours, &v, theirs, &best.vector) == Ordering::Greater
                 }

@@ -45,15 +45,20 @@ pub struct Insertion {
 /// - other ties go to the vector deepest inside the domain, then the most
 ///   upward one (see `select`), so identical inputs give identical bits.
 ///
-/// Complexity: `O(n³)` in the worst case for `n` distinct inequality axes
-/// without equalities, `O(n²)` on a plane, `O(n)` with a direction; pruning
-/// makes typical steps far cheaper.
+/// Complexity, for `n` distinct inequality axes: `O(n)` with a forced
+/// direction; otherwise `O(n²)` cheap tests (antipodal pairs) plus a branch
+/// and bound whose leaves hold a few caps each, so that only the pairs and
+/// triples that can meet near an optimum are solved. The worst case is
+/// `O(n³)` (every cap tied at one point); a step of 60 constraints takes
+/// well under a millisecond in a debug build (see the `timings` test).
 pub fn solve(constraints: &[Constraint]) -> Option<Insertion> {
     solve_domain(&Domain::new(constraints)?)
 }
 
 /// [`solve`] for constraints drawn from several contacts without copying them.
-pub(crate) fn solve_all<'a>(constraints: impl IntoIterator<Item = &'a Constraint>) -> Option<Insertion> {
+pub(crate) fn solve_all<'a>(
+    constraints: impl IntoIterator<Item = &'a Constraint>,
+) -> Option<Insertion> {
     solve_domain(&Domain::new(constraints)?)
 }
 
@@ -89,7 +94,11 @@ fn equality_set(domain: &Domain) -> Option<EqualitySet> {
     };
     // A second, non-parallel plane leaves the line of the two, both ways.
     // Nearly parallel planes (within the tolerance) hold the same circle.
-    match domain.planes.iter().find(|m| m.cross(&n).norm() > TOLERANCE) {
+    match domain
+        .planes
+        .iter()
+        .find(|m| m.cross(&n).norm() > TOLERANCE)
+    {
         None => Some(EqualitySet::Circle(n)),
         Some(m) => {
             let line = n.cross(m).normalize();
@@ -139,7 +148,10 @@ mod tests {
     #[test]
     fn two_hemispheres_quarter_sphere() {
         let r = solve(&[half(0.0, 0.0, 1.0), half(1.0, 0.0, 0.0)]).expect("feasible");
-        assert!(close(&r.vector, &(Vector3::new(1.0, 0.0, 1.0) / 2f64.sqrt())));
+        assert!(close(
+            &r.vector,
+            &(Vector3::new(1.0, 0.0, 1.0) / 2f64.sqrt())
+        ));
         assert!((r.margin - FRAC_PI_4).abs() < 1e-15);
     }
 
@@ -175,7 +187,14 @@ mod tests {
         assert_eq!((r.vector, r.margin), (Vector3::z(), PI));
         let r = solve(&[plane(1.0, 0.0, 0.0), plane(0.0, 1.0, 0.0)]).expect("a line");
         assert_eq!(r.vector, Vector3::z());
-        assert!(solve(&[plane(1.0, 0.0, 0.0), plane(0.0, 1.0, 0.0), plane(0.0, 0.0, 1.0)]).is_none());
+        assert!(
+            solve(&[
+                plane(1.0, 0.0, 0.0),
+                plane(0.0, 1.0, 0.0),
+                plane(0.0, 0.0, 1.0)
+            ])
+            .is_none()
+        );
     }
 
     #[test]
@@ -184,7 +203,12 @@ mod tests {
         assert_eq!(r.margin, 0.0);
         assert!(r.vector.z.abs() < 1e-12);
         // A third hemisphere picks the middle of its half of the equator.
-        let r = solve(&[half(0.0, 0.0, 1.0), half(0.0, 0.0, -1.0), half(0.0, 1.0, 0.0)]).expect("feasible");
+        let r = solve(&[
+            half(0.0, 0.0, 1.0),
+            half(0.0, 0.0, -1.0),
+            half(0.0, 1.0, 0.0),
+        ])
+        .expect("feasible");
         assert!(close(&r.vector, &Vector3::y()), "{r:?}");
         assert_eq!(r.margin, 0.0);
     }

@@ -35,7 +35,15 @@ fn coarse_constraint() -> impl Strategy<Value = Constraint> {
     let axis = (-1i8..=1, -1i8..=1, -1i8..=1)
         .prop_filter("non-zero", |&(x, y, z)| (x, y, z) != (0, 0, 0))
         .prop_map(|(x, y, z)| Vector3::new(x.into(), y.into(), z.into()));
-    let angle = prop::sample::select(vec![PI / 6.0, PI / 4.0, PI / 3.0, PI / 2.0, 2.0 * PI / 3.0, 3.0 * PI / 4.0, PI]);
+    let angle = prop::sample::select(vec![
+        PI / 6.0,
+        PI / 4.0,
+        PI / 3.0,
+        PI / 2.0,
+        2.0 * PI / 3.0,
+        3.0 * PI / 4.0,
+        PI,
+    ]);
     prop_oneof![
         4 => axis.clone().prop_map(|normal| Constraint::HalfSpace { normal }),
         4 => (axis.clone(), angle).prop_map(|(axis, half_angle)| Constraint::Cone { axis, half_angle }),
@@ -136,10 +144,12 @@ fn oracle_points(cs: &[Constraint], seed: u64) -> Vec<Vector3> {
             let n = planes[0];
             let e1 = n.cross(&Vector3::new(0.3, -0.5, 0.8)).normalize();
             let e2 = n.cross(&e1);
-            (0..4000).map(|_| {
-                let t = 2.0 * PI * rng.next();
-                e1 * t.cos() + e2 * t.sin()
-            }).collect()
+            (0..4000)
+                .map(|_| {
+                    let t = 2.0 * PI * rng.next();
+                    e1 * t.cos() + e2 * t.sin()
+                })
+                .collect()
         }
         None => (0..4000)
             .map(|_| {
@@ -178,7 +188,14 @@ fn oracle_best(cs: &[Constraint], seed: u64) -> Option<f64> {
     while step > 1e-12 && points.len() > 2 && moves < 20_000 {
         moves += 1;
         let mut improved = false;
-        for d in [Vector3::x(), -Vector3::x(), Vector3::y(), -Vector3::y(), Vector3::z(), -Vector3::z()] {
+        for d in [
+            Vector3::x(),
+            -Vector3::x(),
+            Vector3::y(),
+            -Vector3::y(),
+            Vector3::z(),
+            -Vector3::z(),
+        ] {
             let v = retract(best + d * step);
             if score(&v) > score(&best) {
                 best = v;
@@ -198,7 +215,11 @@ fn check_answer(cs: &[Constraint], ans: &Insertion) -> Result<(), TestCaseError>
     let (margin, on) = evaluate(cs, &v);
     prop_assert!(on, "equalities violated by {v:?}");
     prop_assert!(margin >= -SLACK, "inequality violated: {margin}");
-    prop_assert!((ans.margin - margin.max(0.0)).abs() < 1e-12, "{} vs {margin}", ans.margin);
+    prop_assert!(
+        (ans.margin - margin.max(0.0)).abs() < 1e-12,
+        "{} vs {margin}",
+        ans.margin
+    );
     Ok(())
 }
 
@@ -250,6 +271,23 @@ proptest! {
             // Feasibility may only flip for a domain touching its boundary.
             (Some(x), None) | (None, Some(x)) => prop_assert!(x.margin < 1e-6),
             (None, None) => {}
+        }
+    }
+
+    #[test]
+    fn branch_and_bound_loses_nothing(
+        cs in prop_oneof![
+            unit_vector().prop_flat_map(|c| prop::collection::vec(clustered_constraint(c), 9..30)),
+            prop::collection::vec(coarse_constraint(), 9..24),
+        ]
+    ) {
+        let pruned = solve(&cs);
+        super::cells::EXHAUSTIVE.with(|e| e.set(true));
+        let all = solve(&cs);
+        super::cells::EXHAUSTIVE.with(|e| e.set(false));
+        match (pruned, all) {
+            (Some(p), Some(a)) => prop_assert!((p.margin - a.margin).abs() < 1e-12, "{p:?} vs {a:?}"),
+            (p, a) => prop_assert_eq!(p.is_some(), a.is_some()),
         }
     }
 
@@ -311,7 +349,9 @@ fn timings() {
             .collect();
         // A typical step: a few plate orientations, each used by several
         // contacts, with face-to-face hemispheres and a few quarter spheres.
-        let orientations: Vec<Vector3> = (0..4).map(|_| Vector3::z() + random_unit(&mut rng) * 0.7).collect();
+        let orientations: Vec<Vector3> = (0..4)
+            .map(|_| Vector3::z() + random_unit(&mut rng) * 0.7)
+            .collect();
         let typical: Vec<Constraint> = (0..n)
             .map(|i| Constraint::HalfSpace {
                 normal: orientations[i % orientations.len()],
@@ -325,8 +365,15 @@ fn timings() {
             })
             .collect();
         let mut planar = clustered.clone();
-        planar.push(Constraint::Plane { normal: Vector3::x() });
-        for (name, cs) in [("clustered", &clustered), ("typical", &typical), ("random", &random), ("on a plane", &planar)] {
+        planar.push(Constraint::Plane {
+            normal: Vector3::x(),
+        });
+        for (name, cs) in [
+            ("clustered", &clustered),
+            ("typical", &typical),
+            ("random", &random),
+            ("on a plane", &planar),
+        ] {
             let runs = if n == 60 { 5 } else { 50 };
             let start = Instant::now();
             let mut found = None;
@@ -334,7 +381,11 @@ fn timings() {
                 found = solve(cs);
             }
             let per = start.elapsed().as_secs_f64() / runs as f64;
-            println!("n = {n:2} {name:10}: {:9.1} µs  ({:?})", per * 1e6, found.map(|f| f.margin));
+            println!(
+                "n = {n:2} {name:10}: {:9.1} µs  ({:?})",
+                per * 1e6,
+                found.map(|f| f.margin)
+            );
         }
     }
 }

@@ -58,7 +58,7 @@ pub(crate) fn toward(a: &Vector3, b: &Vector3, s: f64) -> Option<Vector3> {
     // m × a is b − (a·b)a, computed without the cancellation of the dot form.
     let w = a.cross(b).cross(a);
     let n = w.norm();
-    if !(n > f64::MIN_POSITIVE) {
+    if n.is_nan() || n <= f64::MIN_POSITIVE {
         return None;
     }
     unit(&(a * s.cos() + w * (s.sin() / n)))
@@ -91,7 +91,7 @@ pub(crate) fn circle_crossings(
 ) {
     let m = a.cross(b);
     let s2 = m.norm_squared();
-    if !(s2 > 1e-24) {
+    if s2.is_nan() || s2 <= 1e-24 {
         return;
     }
     let g = a.dot(b);
@@ -101,7 +101,7 @@ pub(crate) fn circle_crossings(
     let h = 1.0 - p.norm_squared();
     // Tangent circles give h ≈ 0 with either sign; the small slack keeps the
     // touching point instead of losing it to rounding.
-    if !(h > -1e-12) {
+    if h.is_nan() || h <= -1e-12 {
         return;
     }
     let z = (h.max(0.0) / s2).sqrt();
@@ -170,7 +170,10 @@ pub(crate) fn equal_margin_points(rows: &[Row; 3], emit: &mut impl FnMut(Vector3
     let c = (hi / (hi - lo)).sqrt();
     let s = (-lo / (hi - lo)).sqrt();
     for sign in [1.0, -1.0] {
-        let z = [e_lo[0] * c + sign * e_hi[0] * s, e_lo[1] * c + sign * e_hi[1] * s];
+        let z = [
+            e_lo[0] * c + sign * e_hi[0] * s,
+            e_lo[1] * c + sign * e_hi[1] * s,
+        ];
         let p = v1 * z[0] + v2 * z[1];
         // |p|² is 1/2 at a true solution; a much shorter p is rounding noise.
         if p.norm_squared() > 1e-3 {
@@ -200,8 +203,8 @@ fn null_space(rows: &[Row; 3]) -> Option<[Row; 2]> {
             }
         }
         // Rows have norm at most √2; a pivot this small means rank < 3 up to
-        // rounding. Also rejects NaN.
-        if !(best > 1e-14) {
+        // rounding (NaN entries never become pivots).
+        if best.is_nan() || best <= 1e-14 {
             return None;
         }
         m.swap(r, bi);
@@ -263,7 +266,10 @@ mod tests {
         let mut found = Vec::new();
         equal_margin_points(&rows, &mut |v| found.push(v));
         let centre = Vector3::new(1.0, 1.0, 1.0).normalize();
-        assert!(found.iter().any(|v| (v - centre).norm() < 1e-14), "{found:?}");
+        assert!(
+            found.iter().any(|v| (v - centre).norm() < 1e-14),
+            "{found:?}"
+        );
         for v in &found {
             let m: Vec<f64> = axes.iter().map(|a| margin(v, a, FRAC_PI_2)).collect();
             assert!((m[0] - m[1]).abs() < 1e-12 && (m[1] - m[2]).abs() < 1e-12);
@@ -298,12 +304,16 @@ mod tests {
     #[test]
     fn circles_cross() {
         let mut found = Vec::new();
-        circle_crossings(&Vector3::z(), 0.0, &Vector3::x(), 0.0, &mut |v| found.push(v));
+        circle_crossings(&Vector3::z(), 0.0, &Vector3::x(), 0.0, &mut |v| {
+            found.push(v)
+        });
         assert_eq!(found.len(), 2);
         assert!(found.iter().all(|v| v.x.abs() < 1e-15 && v.z.abs() < 1e-15));
         // Tangent circles keep their touching point.
         let mut tangent = Vec::new();
-        circle_crossings(&Vector3::z(), 0.0, &Vector3::x(), 1.0, &mut |v| tangent.push(v));
+        circle_crossings(&Vector3::z(), 0.0, &Vector3::x(), 1.0, &mut |v| {
+            tangent.push(v)
+        });
         assert_eq!(tangent.len(), 1);
         assert!((tangent[0] - Vector3::x()).norm() < 1e-12);
     }
