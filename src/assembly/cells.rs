@@ -26,6 +26,9 @@ const MIN_RADIUS: f64 = 1e-6;
 /// Up to this many caps, every combination is tried directly (28 pairs, 56
 /// triples).
 const DIRECT: usize = 8;
+/// Cells examined before giving up on pruning (see `for_each_leaf`); typical
+/// steps need a few hundred.
+const CELL_BUDGET: usize = 20_000;
 /// Rounding slack added to every cell's radius.
 const RADIUS_SLACK: f64 = 1e-12;
 
@@ -229,7 +232,16 @@ pub(crate) fn for_each_leaf(
         .filter_map(|c| assess(space, c, caps, &axes, &all, sel.threshold()))
         .collect();
     push_sorted(&mut stack, roots);
+    let mut budget = CELL_BUDGET;
     while let Some(a) = stack.pop() {
+        if budget == 0 {
+            // A pathological input (caps tied along a whole curve) would split
+            // cells down to MIN_RADIUS all along it. Trying every
+            // combination instead stays exact and bounded.
+            leaf(&all, sel);
+            return;
+        }
+        budget -= 1;
         // Fewer than two relevant caps: only single candidates, offered
         // elsewhere.
         if a.bound < sel.threshold() || a.relevant.len() < 2 {

@@ -10,6 +10,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
+use super::select::{COS_SLACK, TIE};
 use super::sphere::{angle3, coords, dot3, unit};
 use crate::geometry::Vector3;
 
@@ -69,12 +70,16 @@ impl Cap {
     /// Whether `min(margin of self, margin of other)` can reach `t` anywhere:
     /// the triangle inequality gives the bound
     /// `min(r₁, r₂, (r₁ + r₂ − angle(a₁, a₂))/2)`.
+    /// Errs on the side of `true` by rounding allowances; callers only use it
+    /// to skip work.
     pub fn pair_can_reach(&self, other: &Cap, t: f64) -> bool {
+        // The largest angle between the axes for which the bound reaches t.
         let spread = self.radius + other.radius - 2.0 * t;
         self.radius.min(other.radius) >= t
             && (spread >= PI
-                || (spread >= 0.0
-                    && dot3(&coords(&self.axis), &coords(&other.axis)) >= spread.cos()))
+                || (spread >= -TIE
+                    && dot3(&coords(&self.axis), &coords(&other.axis))
+                        >= spread.max(0.0).cos() - COS_SLACK))
     }
 }
 

@@ -15,6 +15,10 @@ use crate::geometry::Vector3;
 /// than 1e-12 rad of margin.
 pub(crate) const TIE: f64 = 1e-12;
 
+/// Rounding allowance of a cosine test (dot products of unit vectors are
+/// good to a few 1e-16); candidates it lets through are checked exactly.
+pub(crate) const COS_SLACK: f64 = 1e-14;
+
 /// Keeps the best candidate seen so far.
 ///
 /// Order of preference: larger margin (beyond [`TIE`]); then the larger
@@ -79,12 +83,15 @@ impl<'a> Selector<'a> {
         if threshold.to_bits() != self.limits_for.to_bits() {
             for (limit, cap) in self.limits.iter_mut().zip(self.caps) {
                 let room = cap.radius - threshold;
+                // The slack keeps the test conservative: near room = 0 the
+                // cosine is flat, and a dot product's rounding error would
+                // otherwise reject a cap's own centre.
                 *limit = if room >= PI {
                     -2.0
                 } else if room < 0.0 {
                     2.0
                 } else {
-                    room.cos()
+                    room.cos() - COS_SLACK
                 };
             }
             self.limits_for = threshold;
@@ -205,6 +212,23 @@ mod tests {
         let best = s.finish().expect("the equator is feasible");
         assert_eq!(best.vector, Vector3::x());
         assert_eq!(best.margin, 0.0);
+    }
+
+    #[test]
+    fn a_cap_centre_is_not_rejected_by_rounding() {
+        // |a|² rounds below 1 for this axis, so a bare cosine test would
+        // reject a itself once the threshold is just below its radius.
+        let a = Vector3::new(1.0, 1.0, 7.0).normalize();
+        assert!(dot3(&coords(&a), &coords(&a)) < 1.0);
+        let caps = [Cap {
+            axis: a,
+            radius: 0.5,
+        }];
+        let mut s = Selector::new(&caps);
+        let near = (a + Vector3::new(1e-9, 0.0, 0.0)).normalize();
+        s.offer(near);
+        s.offer(a);
+        assert_eq!(s.finish().map(|b| b.vector), Some(a));
     }
 
     #[test]

@@ -246,6 +246,28 @@ mod tests {
     }
 
     #[test]
+    fn nested_caps_tangent_at_one_point() {
+        // Twelve cones in the xz-plane, all through +x and tangent there: all
+        // margins are equal along the arc from +x to the smallest centre, and
+        // all meet again at that centre, the optimum.
+        let cones: Vec<Constraint> = (1..=12)
+            .map(|k| {
+                let phi = 0.1 * k as f64;
+                Constraint::Cone {
+                    axis: Vector3::new(phi.cos(), 0.0, phi.sin()),
+                    half_angle: phi,
+                }
+            })
+            .collect();
+        let r = solve(&cones).expect("feasible");
+        assert!((r.margin - 0.1).abs() < 1e-12, "{r:?}");
+        assert!(close(
+            &r.vector,
+            &Vector3::new(0.1f64.cos(), 0.0, 0.1f64.sin())
+        ));
+    }
+
+    #[test]
     fn touching_domains_are_feasible() {
         // Quarter circle meeting a cap only at its edge point +x.
         let cone = Constraint::Cone {
