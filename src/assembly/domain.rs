@@ -10,7 +10,8 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use super::sphere::{angle, unit};
+use super::select::{COS_SLACK, TIE};
+use super::sphere::{angle3, coords, dot3, unit};
 use crate::geometry::Vector3;
 
 /// One constraint on a unit insertion vector `v`. A contact's insertion
@@ -63,7 +64,22 @@ impl Cap {
     pub fn margin(&self, v: &Vector3) -> f64 {
         // π/2 − angle(v, n) rather than asin(v · n): atan2 keeps full
         // precision near the pole, where asin loses half the digits.
-        self.radius - angle(v, &self.axis)
+        self.radius - angle3(&coords(v), &coords(&self.axis))
+    }
+
+    /// Whether `min(margin of self, margin of other)` can reach `t` anywhere:
+    /// the triangle inequality gives the bound
+    /// `min(r₁, r₂, (r₁ + r₂ − angle(a₁, a₂))/2)`.
+    /// Errs on the side of `true` by rounding allowances; callers only use it
+    /// to skip work.
+    pub fn pair_can_reach(&self, other: &Cap, t: f64) -> bool {
+        // The largest angle between the axes for which the bound reaches t.
+        let spread = self.radius + other.radius - 2.0 * t;
+        self.radius.min(other.radius) >= t
+            && (spread >= PI
+                || (spread >= -TIE
+                    && dot3(&coords(&self.axis), &coords(&other.axis))
+                        >= spread.max(0.0).cos() - COS_SLACK))
     }
 }
 

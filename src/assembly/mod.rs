@@ -13,6 +13,7 @@
 //! know nothing of plates, files or diagnostics.
 
 mod candidates;
+mod cells;
 pub mod conflict;
 pub mod domain;
 pub mod domains;

@@ -7,12 +7,17 @@ use std::f64::consts::PI;
 
 use super::domain::Cap;
 use super::solver::{Insertion, TOLERANCE};
+use super::sphere::{coords, dot3};
 use crate::geometry::Vector3;
 
 /// Margins closer than this (radians) count as equal. It only has to cover
 /// rounding noise, so it is far below [`TOLERANCE`]: a tie never costs more
 /// than 1e-12 rad of margin.
 pub(crate) const TIE: f64 = 1e-12;
+
+/// Rounding allowance of a cosine test (dot products of unit vectors are
+/// good to a few 1e-16); candidates it lets through are checked exactly.
+pub(crate) const COS_SLACK: f64 = 1e-14;
 
 /// Keeps the best candidate seen so far.
 ///
@@ -25,9 +30,15 @@ pub(crate) const TIE: f64 = 1e-12;
 /// answer is bit-for-bit reproducible.
 pub(crate) struct Selector<'a> {
     caps: &'a [Cap],
+    axes: Vec<[f64; 3]>,
     /// Evaluation order of `caps`: the cap that rejected the last candidate is
     /// tried first. Only speed depends on it; the minimum does not.
     order: Vec<usize>,
+    /// `cos(radius − threshold)` per cap, for `limits_for`: a candidate with
+    /// a smaller cosine to the axis is below the threshold, found with one
+    /// dot product instead of an atan2.
+    limits: Vec<f64>,
+    limits_for: f64,
     best: Option<Best>,
 }
 
@@ -44,7 +55,10 @@ impl<'a> Selector<'a> {
     pub fn new(caps: &'a [Cap]) -> Selector<'a> {
         Selector {
             caps,
+            axes: caps.iter().map(|c| coords(&c.axis)).collect(),
             order: (0..caps.len()).collect(),
+            limits: vec![0.0; caps.len()],
+            limits_for: f64::NAN,
             best: None,
         }
     }
@@ -66,17 +80,40 @@ impl<'a> Selector<'a> {
             return;
         }
         let threshold = self.threshold();
-        // No inequality at all: nothing bounds v, and π is the largest
-        // angular distance on the sphere.
-        let mut margin = PI;
+        if threshold.to_bits() != self.limits_for.to_bits() {
+            for (limit, cap) in self.limits.iter_mut().zip(self.caps) {
+                let room = cap.radius - threshold;
+                // The slack keeps the test conservative: near room = 0 the
+                // cosine is flat, and a dot product's rounding error would
+                // otherwise reject a cap's own centre.
+                *limit = if room >= PI {
+                    -2.0
+                } else if room < 0.0 {
+                    2.0
+                } else {
+                    room.cos() - COS_SLACK
+                };
+            }
+            self.limits_for = threshold;
+        }
+        let c = coords(&v);
         for pos in 0..self.order.len() {
             let k = self.order[pos];
-            let m = self.caps[k].margin(&v);
-            if m < threshold {
+            if dot3(&c, &self.axes[k]) < self.limits[k] {
                 self.order[..=pos].rotate_right(1);
                 return;
             }
-            margin = margin.min(m);
+        }
+        // No inequality at all: nothing bounds v, and π is the largest
+        // angular distance on the sphere.
+        let margin = self
+            .caps
+            .iter()
+            .map(|cap| cap.margin(&v))
+            .fold(PI, f64::min);
+        // The cosine test may pass a candidate a rounding error below.
+        if margin < threshold {
+            return;
         }
         let wins = match &mut self.best {
             None => true,
@@ -175,6 +212,23 @@ mod tests {
         let best = s.finish().expect("the equator is feasible");
         assert_eq!(best.vector, Vector3::x());
         assert_eq!(best.margin, 0.0);
+    }
+
+    #[test]
+    fn a_cap_centre_is_not_rejected_by_rounding() {
+        // |a|² rounds below 1 for this axis, so a bare cosine test would
+        // reject a itself once the threshold is just below its radius.
+        let a = Vector3::new(1.0, 1.0, 7.0).normalize();
+        assert!(dot3(&coords(&a), &coords(&a)) < 1.0);
+        let caps = [Cap {
+            axis: a,
+            radius: 0.5,
+        }];
+        let mut s = Selector::new(&caps);
+        let near = (a + Vector3::new(1e-9, 0.0, 0.0)).normalize();
+        s.offer(near);
+        s.offer(a);
+        assert_eq!(s.finish().map(|b| b.vector), Some(a));
     }
 
     #[test]
