@@ -150,18 +150,18 @@ fn pair_candidates(ci: &Cap, cj: &Cap, sel: &mut Selector) {
     }
     // Between the axes: dᵢ = s, dⱼ = D − s, rᵢ − s = rⱼ − D + s.
     let s = 0.5 * (d + ci.radius - cj.radius);
-    if (0.0..=d).contains(&s) {
-        if let Some(v) = toward(&ci.axis, &cj.axis, s) {
-            sel.offer(v);
-        }
+    if (0.0..=d).contains(&s)
+        && let Some(v) = toward(&ci.axis, &cj.axis, s)
+    {
+        sel.offer(v);
     }
     // Between the antipodes: v = −w with w at s′ from aᵢ towards aⱼ, so that
     // dᵢ = π − s′ and dⱼ = π − D + s′.
     let s = 0.5 * (d - ci.radius + cj.radius);
-    if (0.0..=d).contains(&s) {
-        if let Some(v) = toward(&ci.axis, &cj.axis, s) {
-            sel.offer(-v);
-        }
+    if (0.0..=d).contains(&s)
+        && let Some(v) = toward(&ci.axis, &cj.axis, s)
+    {
+        sel.offer(-v);
     }
 }
 
@@ -181,10 +181,10 @@ fn antipodal_candidates(caps: &[Cap], i: usize, j: usize, sel: &mut Selector) {
             continue;
         }
         // The point of the circle nearest aₖ, where fₖ peaks on it.
-        if let Some(u) = unit(&(ck.axis - a * ck.axis.dot(&a))) {
-            if let Some(v) = on_circle(&u) {
-                sel.offer(v);
-            }
+        if let Some(u) = unit(&(ck.axis - a * ck.axis.dot(&a)))
+            && let Some(v) = on_circle(&u)
+        {
+            sel.offer(v);
         }
         // Where fₖ crosses t on the circle: the ends of its arc.
         let rk = ck.radius - t;

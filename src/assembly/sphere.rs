@@ -176,11 +176,11 @@ pub(crate) fn equal_margin_points(rows: &[Row; 3], emit: &mut impl FnMut(Vector3
         ];
         let p = v1 * z[0] + v2 * z[1];
         // |p|² is 1/2 at a true solution; a much shorter p is rounding noise.
-        if p.norm_squared() > 1e-3 {
-            if let Some(p) = unit(&p) {
-                emit(p);
-                emit(-p);
-            }
+        if p.norm_squared() > 1e-3
+            && let Some(p) = unit(&p)
+        {
+            emit(p);
+            emit(-p);
         }
         if s == 0.0 {
             break;
