@@ -121,7 +121,7 @@ fn timings_print_one_line_per_stage() {
         .platesd(&["build", "m.plates", "--timings", "--quiet"])
         .success();
     let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
-    for stage in ["read", "parse", "model", "write"] {
+    for stage in ["read", "parse", "model", "topology", "assembly", "write"] {
         assert!(
             stderr
                 .lines()
