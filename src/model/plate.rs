@@ -161,6 +161,22 @@ impl PlateGeometry {
         let faces = check::validate(name, &loops, tol)?;
         Ok(solid::build(loops, faces))
     }
+
+    /// The side face with the largest area, as (side index, area in mm²);
+    /// side `i` joins `top[i]`, `top[i+1]`, `bottom[i+1]`, `bottom[i]`.
+    /// A plate's top and bottom are its two largest faces (section 3.1):
+    /// the lowering warns when a side is larger than the top, since the
+    /// element is then more likely a beam or a wrongly oriented loop.
+    pub fn largest_side(&self) -> Option<(usize, f64)> {
+        let n = self.top.len();
+        (0..n)
+            .map(|i| {
+                let j = (i + 1) % n;
+                let quad = [self.top[i], self.top[j], self.bottom[j], self.bottom[i]];
+                (i, crate::geometry::polygon::newell_normal(&quad).norm() / 2.0)
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
+    }
 }
 
 /// `extrude(outline, thickness, holes)`: the bottom is `outline`, the top is
