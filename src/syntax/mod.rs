@@ -16,7 +16,7 @@
 #[allow(clippy::large_enum_variant)]
 pub mod ast;
 mod errors;
-mod lexical;
+pub(crate) mod lexical;
 mod parser;
 mod recover;
 
