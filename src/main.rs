@@ -1,7 +1,8 @@
 //! The `platesd` command line: argument parsing and exit codes only.
 
-use std::io::Write;
-use std::path::PathBuf;
+use std::fs;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -42,6 +43,20 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         output: Option<PathBuf>,
     },
+    /// Rewrite files in the canonical layout (comments kept; files with
+    /// syntax errors are left alone).
+    Fmt(FmtArgs),
+}
+
+#[derive(Args)]
+struct FmtArgs {
+    /// The `.plates` files.
+    #[arg(required = true, value_name = "FILE")]
+    files: Vec<PathBuf>,
+    /// Write nothing: print the files that are not formatted, and exit with
+    /// 1 if there is any.
+    #[arg(long)]
+    check: bool,
 }
 
 #[derive(Args)]
@@ -81,6 +96,7 @@ fn main() -> ExitCode {
     let code = match cli.command {
         Command::Check(args) => run(&args, None, false),
         Command::Build { args, output } => run(&args, output, true),
+        Command::Fmt(args) => fmt(&args),
     };
     ExitCode::from(code)
 }
@@ -196,4 +212,81 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
         }
     }
     exit
+}
+
+/// `platesd fmt`: each file formatted in place, or only checked.
+fn fmt(args: &FmtArgs) -> u8 {
+    let mut exit = EXIT_OK;
+    let stderr = std::io::stderr();
+    for path in &args.files {
+        let source = match driver::read_source(path) {
+            Ok(s) => s,
+            Err(message) => {
+                let _ = writeln!(stderr.lock(), "error: {message}");
+                exit = exit.max(EXIT_FAILURE);
+                continue;
+            }
+        };
+        let formatted = match platesd::format::format(&source.text) {
+            Ok(text) => text,
+            Err(diagnostics) => {
+                let mut err = stderr.lock();
+                for d in &diagnostics {
+                    let _ = write!(err, "{}", render::human(d, &source.display, &source.text));
+                }
+                let errors = diagnostics.iter().filter(|d| d.is_error()).count();
+                let _ = writeln!(
+                    err,
+                    "`{}` has {} syntax {}: not formatted",
+                    source.display,
+                    errors,
+                    if errors == 1 { "error" } else { "errors" }
+                );
+                exit = exit.max(EXIT_MODEL_ERRORS);
+                continue;
+            }
+        };
+        if formatted == source.text {
+            continue;
+        }
+        if args.check {
+            let _ = writeln!(std::io::stdout().lock(), "{}", source.display);
+            exit = exit.max(EXIT_MODEL_ERRORS);
+        } else if let Err(e) = replace_file(path, &formatted) {
+            let _ = writeln!(
+                stderr.lock(),
+                "error: cannot write `{}`: {}",
+                source.display,
+                driver::io_reason(&e)
+            );
+            exit = exit.max(EXIT_FAILURE);
+        }
+    }
+    exit
+}
+
+/// Replaces a file's content as a whole: the text goes to a temporary file
+/// beside it, which is renamed over it, so that an interrupted run leaves
+/// the old file or the new one, never half of each. The file keeps its
+/// permissions; a symbolic link is followed, so that it stays a link.
+fn replace_file(path: &Path, text: &str) -> io::Result<()> {
+    let target = fs::canonicalize(path)?;
+    let permissions = fs::metadata(&target)?.permissions();
+    let dir = target.parent().unwrap_or(Path::new("."));
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temp = dir.join(format!(".{name}.fmt-{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = fs::File::create(&temp)?;
+        f.write_all(text.as_bytes())?;
+        f.set_permissions(permissions)?;
+        f.sync_all()?;
+        fs::rename(&temp, &target)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&temp);
+    }
+    result
 }
