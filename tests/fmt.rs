@@ -6,9 +6,9 @@ mod common;
 use common::{Project, examples};
 use predicates::prelude::*;
 
-const MESSY: &str = "units   mm ;// the unit\nsequence[a,[b,c,],];\n\n\n\njoints{edgewise:dovetail(count:3);}";
-const TIDY: &str =
-    "units mm; // the unit\nsequence [a, [b, c]];\n\njoints {\n    edgewise: dovetail(count: 3);\n}\n";
+const MESSY: &str =
+    "units   mm ;// the unit\nsequence[a,[b,c,],];\n\n\n\njoints{edgewise:dovetail(count:3);}";
+const TIDY: &str = "units mm; // the unit\nsequence [a, [b, c]];\n\njoints {\n    edgewise: dovetail(count: 3);\n}\n";
 
 fn read(p: &Project, name: &str) -> String {
     std::fs::read_to_string(p.path(name)).unwrap()
@@ -43,7 +43,10 @@ fn writes_only_changed_files_and_keeps_permissions() {
     // A rename gives the rewritten file a new inode; the tidy one is untouched.
     assert_ne!(inode("a.plates"), a);
     assert_eq!(inode("b.plates"), b);
-    let mode = std::fs::metadata(p.path("a.plates")).unwrap().permissions().mode();
+    let mode = std::fs::metadata(p.path("a.plates"))
+        .unwrap()
+        .permissions()
+        .mode();
     assert_eq!(mode & 0o777, 0o640);
 }
 
@@ -53,7 +56,12 @@ fn follows_a_symbolic_link() {
     let p = Project::new(&[("real.plates", MESSY)]);
     std::os::unix::fs::symlink(p.path("real.plates"), p.path("link.plates")).unwrap();
     p.platesd(&["fmt", "link.plates"]).success();
-    assert!(std::fs::symlink_metadata(p.path("link.plates")).unwrap().file_type().is_symlink());
+    assert!(
+        std::fs::symlink_metadata(p.path("link.plates"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
     assert_eq!(read(&p, "real.plates"), TIDY);
 }
 
@@ -64,7 +72,9 @@ fn check_lists_unformatted_files_and_writes_nothing() {
         .code(1)
         .stdout("a.plates\n");
     assert_eq!(read(&p, "a.plates"), MESSY);
-    p.platesd(&["fmt", "--check", "b.plates"]).success().stdout("");
+    p.platesd(&["fmt", "--check", "b.plates"])
+        .success()
+        .stdout("");
 }
 
 #[test]
@@ -76,7 +86,9 @@ fn a_file_with_syntax_errors_is_reported_and_left_alone() {
         .stderr(
             predicate::str::contains("error[P0101]")
                 .and(predicate::str::contains("--> bad.plates:2:"))
-                .and(predicate::str::contains("`bad.plates` has 2 syntax errors: not formatted")),
+                .and(predicate::str::contains(
+                    "`bad.plates` has 2 syntax errors: not formatted",
+                )),
         );
     assert_eq!(read(&p, "bad.plates"), broken);
     // The other file is still formatted.
@@ -92,7 +104,9 @@ fn unreadable_files_exit_2() {
     let p = Project::new(&[("a.plates", MESSY)]);
     p.platesd(&["fmt", "missing.plates", "a.plates"])
         .code(2)
-        .stderr(predicate::str::contains("cannot read `missing.plates`: no such file"));
+        .stderr(predicate::str::contains(
+            "cannot read `missing.plates`: no such file",
+        ));
     assert_eq!(read(&p, "a.plates"), TIDY);
     p.platesd(&["fmt", "--check", "missing.plates"]).code(2);
     std::fs::create_dir(p.path("dir.plates")).unwrap();
@@ -104,7 +118,12 @@ fn unreadable_files_exit_2() {
 
 #[test]
 fn formatting_the_examples_is_stable() {
-    for name in ["box/box.plates", "beam/beam.plates", "pavilion/pavilion.plates", "hilti/hilti.plates"] {
+    for name in [
+        "box/box.plates",
+        "beam/beam.plates",
+        "pavilion/pavilion.plates",
+        "hilti/hilti.plates",
+    ] {
         let text = std::fs::read_to_string(examples().join(name)).unwrap();
         let p = Project::new(&[("m.plates", &text)]);
         p.platesd(&["fmt", "m.plates"]).success();

@@ -62,7 +62,13 @@ impl<'a> Builder<'_, 'a> {
     /// The tokens `range` at one bracket level: statement parts, an item of
     /// a list, a `joints` entry. `moved` are comments from a separator
     /// before the first token (they are printed before it).
-    fn seq(&self, range: Range<usize>, blank: Blank, moved: Option<Range<usize>>, out: &mut Vec<Doc<'a>>) {
+    fn seq(
+        &self,
+        range: Range<usize>,
+        blank: Blank,
+        moved: Option<Range<usize>>,
+        out: &mut Vec<Doc<'a>>,
+    ) {
         let mut prev: Option<usize> = None;
         let mut i = range.start;
         while i < range.end {
@@ -86,7 +92,8 @@ impl<'a> Builder<'_, 'a> {
                 if t.is(b'{') {
                     self.block(i, close, out);
                 } else {
-                    let args = t.is(b'(') && prev.is_some_and(|p| self.tok(p).kind == TokenKind::Word);
+                    let args =
+                        t.is(b'(') && prev.is_some_and(|p| self.tok(p).kind == TokenKind::Word);
                     self.group(i, close, args, out);
                 }
                 prev = Some(close);
@@ -175,7 +182,8 @@ impl<'a> Builder<'_, 'a> {
         }
         let t = self.tok(open);
         let c = self.tok(close);
-        let closing = self.s.comments[c.leading.clone()].len() + moved.as_ref().map_or(0, |m| m.len());
+        let closing =
+            self.s.comments[c.leading.clone()].len() + moved.as_ref().map_or(0, |m| m.len());
         if count == 0 && closing == 0 {
             out.push(Doc::text(t.text));
             self.trailing(open, out);
@@ -183,7 +191,14 @@ impl<'a> Builder<'_, 'a> {
             self.trailing(close, out);
             return;
         }
-        self.comments(c.leading.clone(), moved, Blank::Drop, None, count > 0, &mut inner);
+        self.comments(
+            c.leading.clone(),
+            moved,
+            Blank::Drop,
+            None,
+            count > 0,
+            &mut inner,
+        );
         let mut docs = vec![Doc::text(t.text)];
         self.trailing(open, &mut docs);
         docs.push(Doc::Indent(inner));
@@ -191,7 +206,10 @@ impl<'a> Builder<'_, 'a> {
         docs.push(Doc::text(c.text));
         // A point stays on one line however long; a point holding lists is
         // not a point, and breaks like a list.
-        out.push(Doc::Group(Group::new(docs, args || self.tok(open).is(b'[') || nested)));
+        out.push(Doc::Group(Group::new(
+            docs,
+            args || self.tok(open).is(b'[') || nested,
+        )));
         self.trailing(close, out);
     }
 
@@ -249,10 +267,19 @@ impl<'a> Builder<'_, 'a> {
             return;
         }
         let mut inner = Vec::new();
-        let keep = if entries.is_empty() { Blank::Drop } else { Blank::Keep };
+        let keep = if entries.is_empty() {
+            Blank::Drop
+        } else {
+            Blank::Keep
+        };
         for (k, entry) in entries.into_iter().enumerate() {
             inner.push(Doc::Newline);
-            self.seq(entry, if k == 0 { Blank::Drop } else { Blank::Keep }, None, &mut inner);
+            self.seq(
+                entry,
+                if k == 0 { Blank::Drop } else { Blank::Keep },
+                None,
+                &mut inner,
+            );
         }
         self.comments(c.leading.clone(), None, keep, None, true, &mut inner);
         out.push(Doc::Indent(inner));
@@ -260,7 +287,6 @@ impl<'a> Builder<'_, 'a> {
         out.push(Doc::text(c.text));
         self.trailing(close, out);
     }
-
 }
 
 fn is_open(t: &Tok<'_>) -> bool {
@@ -269,7 +295,10 @@ fn is_open(t: &Tok<'_>) -> bool {
 
 /// Whether `t` closes something or separates: no space before it.
 fn closes(t: &Tok<'_>) -> bool {
-    matches!(t.kind, TokenKind::Punct(b',' | b';' | b':' | b')' | b']' | b'}'))
+    matches!(
+        t.kind,
+        TokenKind::Punct(b',' | b';' | b':' | b')' | b']' | b'}')
+    )
 }
 
 /// Whether a space separates `p` and the token `n` after it.

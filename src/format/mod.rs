@@ -23,8 +23,8 @@ mod proptests;
 #[cfg(test)]
 mod tests;
 
-use crate::diagnostics::Diagnostic;
-use crate::syntax;
+use crate::diagnostics::{Diagnostic, Span, code};
+use crate::syntax::{self, Parsed};
 
 /// The widest line the formatter aims for, in characters. A line is longer
 /// only when nothing in it may break: a long point, string or comment.
@@ -37,21 +37,30 @@ pub const MAX_WIDTH: usize = 100;
 /// the same syntax tree (spans aside), keeps every comment, and formatting it
 /// again changes nothing. Pure and never panics.
 pub fn format(source: &str) -> Result<String, Vec<Diagnostic>> {
-    let parsed = syntax::parse(source);
+    format_parsed(source, &syntax::parse(source))
+}
+
+/// [`format`] for a source already parsed (`parsed` must be
+/// `syntax::parse(source)`): a caller that holds the parse, such as the
+/// language server, saves parsing twice, which is most of the time spent.
+pub fn format_parsed(source: &str, parsed: &Parsed) -> Result<String, Vec<Diagnostic>> {
     if parsed.diagnostics.iter().any(Diagnostic::is_error) {
-        return Err(parsed.diagnostics);
+        return Err(parsed.diagnostics.clone());
     }
     let stream = trivia::Stream::new(source);
     match build::file(&stream, &parsed.file.statements) {
         Some(docs) => Ok(doc::print(&docs, MAX_WIDTH)),
-        // Unreachable for a source that parsed: every token belongs to a
-        // statement. Answer with an error rather than lose text.
-        None => Err(vec![Diagnostic::error(
-            crate::diagnostics::code::SYNTAX,
-            crate::diagnostics::Span::new(0, 0),
-            "the formatter could not place every token of this file in a statement",
-        )
-        .with_label("not formatted")
-        .with_note("this is a bug in platesd: please report it with the file")]),
+        // Unreachable for a source that parsed (every token belongs to a
+        // statement), or for a `parsed` of another source. Answer with an
+        // error rather than lose text.
+        None => Err(vec![
+            Diagnostic::error(
+                code::SYNTAX,
+                Span::new(0, 0),
+                "the formatter could not place every token of this file in a statement",
+            )
+            .with_label("not formatted")
+            .with_note("this is a bug in platesd: please report it with the file"),
+        ]),
     }
 }

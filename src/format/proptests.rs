@@ -17,7 +17,9 @@ fn pick(options: &'static [&'static str]) -> impl Strategy<Value = String> + Clo
 }
 
 fn name() -> impl Strategy<Value = String> + Clone {
-    pick(&["a", "b", "wall_1", "x-2", "lid", "box", "_p", "dowel", "cone"])
+    pick(&[
+        "a", "b", "wall_1", "x-2", "lid", "box", "_p", "dowel", "cone",
+    ])
 }
 
 fn number() -> impl Strategy<Value = String> + Clone {
@@ -28,12 +30,20 @@ fn number() -> impl Strategy<Value = String> + Clone {
 
 fn string() -> impl Strategy<Value = String> + Clone {
     // Strings holding comment markers and escapes, which must stay strings.
-    pick(&["\"box.xml\"", "\"a\\\"b\\\\\"", "\"é ∎\"", "\"\"", "\"/* not */ // either\""])
+    pick(&[
+        "\"box.xml\"",
+        "\"a\\\"b\\\\\"",
+        "\"é ∎\"",
+        "\"\"",
+        "\"/* not */ // either\"",
+    ])
 }
 
 /// Keys may be keywords (`units: m`).
 fn key() -> impl Strategy<Value = String> + Clone {
-    pick(&["count", "width", "units", "outline", "plate", "none", "stack"])
+    pick(&[
+        "count", "width", "units", "outline", "plate", "none", "stack",
+    ])
 }
 
 fn point() -> impl Strategy<Value = Toks> + Clone {
@@ -102,23 +112,27 @@ fn args(value: BoxedStrategy<Toks>) -> impl Strategy<Value = Toks> + Clone {
 fn plate_ref() -> impl Strategy<Value = Toks> + Clone {
     prop_oneof![
         name().prop_map(|n| vec![n]),
-        (name(), pick(&["0", "12", "plate", "top", "\"an id\"", "*"]))
-            .prop_map(|(n, tail)| vec![n, ".".into(), tail]),
+        (name(), pick(&["0", "12", "plate", "top", "\"an id\"", "*"])).prop_map(|(n, tail)| vec![
+            n,
+            ".".into(),
+            tail
+        ]),
     ]
 }
 
 fn item_list() -> impl Strategy<Value = Toks> + Clone {
-    plate_ref().prop_recursive(3, 24, 6, |inner| {
-        (prop::collection::vec(inner, 0..6), any::<bool>())
-            .prop_map(|(items, t)| bracketed("[", "]", items, t))
-    })
-    .prop_map(|item| {
-        if item.first().is_some_and(|t| t == "[") {
-            item
-        } else {
-            bracketed("[", "]", vec![item], false)
-        }
-    })
+    plate_ref()
+        .prop_recursive(3, 24, 6, |inner| {
+            (prop::collection::vec(inner, 0..6), any::<bool>())
+                .prop_map(|(items, t)| bracketed("[", "]", items, t))
+        })
+        .prop_map(|item| {
+            if item.first().is_some_and(|t| t == "[") {
+                item
+            } else {
+                bracketed("[", "]", vec![item], false)
+            }
+        })
 }
 
 /// A joint or constraint: a name and optional arguments.
@@ -141,7 +155,13 @@ fn statement() -> impl Strategy<Value = Toks> {
         (string(), name(), prop::option::of(args(value()))).prop_map(move |(s, n, a)| {
             end([toks(&["import", &s, "as", &n]), a.unwrap_or_default()].concat())
         }),
-        (name(), prop_oneof![(name(), args(value())).prop_map(|(n, a)| [vec![n], a].concat()), plate_ref()])
+        (
+            name(),
+            prop_oneof![
+                (name(), args(value())).prop_map(|(n, a)| [vec![n], a].concat()),
+                plate_ref()
+            ]
+        )
             .prop_map(move |(n, v)| end([toks(&["plate", &n, "="]), v].concat())),
         (name(), item_list()).prop_map(move |(n, l)| end([toks(&["module", &n, "="]), l].concat())),
         item_list().prop_map(move |l| end([vec!["sequence".into()], l].concat())),
@@ -155,14 +175,19 @@ fn statement() -> impl Strategy<Value = Toks> {
             out.push("}".into());
             out
         }),
-        (plate_ref(), plate_ref(), any::<bool>(), contact_spec()).prop_map(move |(a, b, t, spec)| {
-            let mut out = bracketed("(", ")", vec![a, b], t);
-            out.insert(0, "contact".into());
-            out.push(":".into());
-            end([out, spec].concat())
-        }),
-        (pick(&["machine", "robot"]), name(), args(value()))
-            .prop_map(move |(kw, n, a)| end([vec![kw, n], a].concat())),
+        (plate_ref(), plate_ref(), any::<bool>(), contact_spec()).prop_map(
+            move |(a, b, t, spec)| {
+                let mut out = bracketed("(", ")", vec![a, b], t);
+                out.insert(0, "contact".into());
+                out.push(":".into());
+                end([out, spec].concat())
+            }
+        ),
+        (pick(&["machine", "robot"]), name(), args(value())).prop_map(move |(kw, n, a)| end([
+            vec![kw, n],
+            a
+        ]
+        .concat())),
         string().prop_map(move |s| end(toks(&["output", &s]))),
     ]
 }
@@ -170,20 +195,34 @@ fn statement() -> impl Strategy<Value = Toks> {
 fn contact_spec() -> impl Strategy<Value = Toks> {
     prop_oneof![
         Just(vec!["none".to_string()]),
-        (prop_oneof![Just(vec!["default".to_string()]), call()], prop::option::of(call())).prop_map(
-            |(joint, insertion)| match insertion {
+        (
+            prop_oneof![Just(vec!["default".to_string()]), call()],
+            prop::option::of(call())
+        )
+            .prop_map(|(joint, insertion)| match insertion {
                 Some(c) => [joint, vec!["insertion".into()], c].concat(),
                 None => joint,
-            }
-        ),
+            }),
     ]
 }
 
 /// What may separate two tokens. The empty separator is used only next to
 /// punctuation, where tokens cannot run together.
 const TRIVIA: &[&str] = &[
-    " ", "", "\n", "\n\n\n", "  \t", " /* c */ ", "/*c*/", " // t\n", "\n// own\n",
-    "\n\n// own\n\n", "\r\n", "/* multi\n   line  */", "\n/* own */ ", " // a\n// b\n",
+    " ",
+    "",
+    "\n",
+    "\n\n\n",
+    "  \t",
+    " /* c */ ",
+    "/*c*/",
+    " // t\n",
+    "\n// own\n",
+    "\n\n// own\n\n",
+    "\r\n",
+    "/* multi\n   line  */",
+    "\n/* own */ ",
+    " // a\n// b\n",
 ];
 
 fn is_punct(t: &str) -> bool {

@@ -99,7 +99,10 @@ fn fmt(src: &str) -> String {
 #[test]
 fn spaces_tokens_canonically() {
     assert_eq!(fmt("units   mm ;"), "units mm;\n");
-    assert_eq!(fmt("plate a=box . 1;plate b = box .* ;"), "plate a = box.1;\nplate b = box.*;\n");
+    assert_eq!(
+        fmt("plate a=box . 1;plate b = box .* ;"),
+        "plate a = box.1;\nplate b = box.*;\n"
+    );
     assert_eq!(fmt("plate c=box.\"my id\";"), "plate c = box.\"my id\";\n");
     assert_eq!(fmt("contact ( a ,b , ) :none;"), "contact(a, b): none;\n");
     assert_eq!(
@@ -107,13 +110,20 @@ fn spaces_tokens_canonically() {
         "contact(a, b): default insertion cone((0, 0, -1), 30deg);\n"
     );
     assert_eq!(fmt("sequence[a,[b,c,],];"), "sequence [a, [b, c]];\n");
-    assert_eq!(fmt("import\"x.obj\"as x ( units:m );"), "import \"x.obj\" as x(units: m);\n");
-    assert_eq!(fmt("machine m();output\"o\";"), "machine m();\noutput \"o\";\n");
+    assert_eq!(
+        fmt("import\"x.obj\"as x ( units:m );"),
+        "import \"x.obj\" as x(units: m);\n"
+    );
+    assert_eq!(
+        fmt("machine m();output\"o\";"),
+        "machine m();\noutput \"o\";\n"
+    );
 }
 
 #[test]
 fn keeps_numbers_strings_and_names_as_written() {
-    let src = "tolerance(distance: 0.10mm, angle: 2.5E-2rad, area: 1e3);\noutput \"a\\\"b\\\\ é\";\n";
+    let src =
+        "tolerance(distance: 0.10mm, angle: 2.5E-2rad, area: 1e3);\noutput \"a\\\"b\\\\ é\";\n";
     assert_eq!(fmt(src), src);
 }
 
@@ -121,13 +131,19 @@ fn keeps_numbers_strings_and_names_as_written() {
 fn empty_and_comment_only_files() {
     assert_eq!(fmt(""), "");
     assert_eq!(fmt(" \n\n\t\n"), "");
-    assert_eq!(fmt("\n\n// only   \n\n\n/* me */\n\n"), "// only\n\n/* me */\n");
+    assert_eq!(
+        fmt("\n\n// only   \n\n\n/* me */\n\n"),
+        "// only\n\n/* me */\n"
+    );
     assert_eq!(fmt("// no newline"), "// no newline\n");
 }
 
 #[test]
 fn normalises_line_endings_and_drops_a_byte_order_mark() {
-    assert_eq!(fmt("\u{FEFF}units mm;\r\n\r\n\r\nsequence [a];\r\n"), "units mm;\n\nsequence [a];\n");
+    assert_eq!(
+        fmt("\u{FEFF}units mm;\r\n\r\n\r\nsequence [a];\r\n"),
+        "units mm;\n\nsequence [a];\n"
+    );
 }
 
 #[test]
@@ -160,7 +176,10 @@ fn breaks_the_outer_list_first_and_keeps_points_whole() {
     // A point longer than the line stays whole.
     let long = format!("robot r(base: ({0}, {0}, {0}));", "1".repeat(40));
     let out = fmt(&long);
-    assert!(out.contains(&format!("base: ({0}, {0}, {0}),", "1".repeat(40))), "{out}");
+    assert!(
+        out.contains(&format!("base: ({0}, {0}, {0}),", "1".repeat(40))),
+        "{out}"
+    );
 }
 
 #[test]
@@ -192,7 +211,10 @@ fn keeps_comments_where_they_are() {
         fmt("sequence [\n// own\na, b /* inline */, c\n// last\n];"),
         "sequence [\n    // own\n    a,\n    b,\n    /* inline */ c,\n    // last\n];\n"
     );
-    assert_eq!(fmt("units /* c */ mm /* d */;"), "units /* c */ mm /* d */;\n");
+    assert_eq!(
+        fmt("units /* c */ mm /* d */;"),
+        "units /* c */ mm /* d */;\n"
+    );
     assert_eq!(fmt("sequence [a /* c */];"), "sequence [a /* c */];\n");
 }
 
@@ -206,11 +228,27 @@ fn keeps_one_blank_line_between_statements() {
 
 #[test]
 fn refuses_a_file_with_syntax_errors() {
-    for broken in ["units mm", "plate = box.1;", "output \"x;", "/* open", "sequence [a,,b];"] {
+    for broken in [
+        "units mm",
+        "plate = box.1;",
+        "output \"x;",
+        "/* open",
+        "sequence [a,,b];",
+    ] {
         let parsed = parse(broken);
         assert!(!parsed.diagnostics.is_empty());
         assert_eq!(format(broken), Err(parsed.diagnostics), "{broken}");
     }
+}
+
+#[test]
+fn format_parsed_is_format_with_the_parse_given() {
+    for src in [MESSY, "units mm", ""] {
+        assert_eq!(super::format_parsed(src, &parse(src)), format(src));
+    }
+    // The parse of another source: an error, never a panic or lost text.
+    let other = parse("units mm; sequence [a];");
+    assert!(super::format_parsed("units mm;", &other).is_err());
 }
 
 #[test]
@@ -228,7 +266,11 @@ fn the_examples_are_stable() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
     let mut seen = 0;
     for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        for file in std::fs::read_dir(entry.path()).into_iter().flatten().flatten() {
+        for file in std::fs::read_dir(entry.path())
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
             let path = file.path();
             if path.extension().is_some_and(|e| e == "plates") {
                 let src = std::fs::read_to_string(&path).unwrap_or_default();
@@ -279,5 +321,15 @@ fn speed() {
         std::hint::black_box(parse(std::hint::black_box(&src)));
     }
     let parse_only = start.elapsed() / runs;
-    println!("{} bytes, 1001 statements: format {per:?} (of which parse {parse_only:?})", src.len());
+    let parsed = parse(&src);
+    let start = std::time::Instant::now();
+    for _ in 0..runs {
+        std::hint::black_box(super::format_parsed(&src, std::hint::black_box(&parsed)).is_ok());
+    }
+    let without_parse = start.elapsed() / runs;
+    println!(
+        "{} bytes, 1001 statements: format {per:?}, parse alone {parse_only:?}, \
+         format_parsed {without_parse:?}",
+        src.len()
+    );
 }

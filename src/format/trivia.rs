@@ -244,12 +244,12 @@ fn partners(toks: &[Tok<'_>]) -> Vec<usize> {
             }
             _ => continue,
         };
-        if let Some(&o) = open.last() {
-            if toks[o].is(opener) {
-                open.pop();
-                partner[o] = i;
-                partner[i] = o;
-            }
+        if let Some(&o) = open.last()
+            && toks[o].is(opener)
+        {
+            open.pop();
+            partner[o] = i;
+            partner[i] = o;
         }
     }
     partner
