@@ -261,6 +261,17 @@ proptest! {
     }
 
     #[test]
+    fn generated_files_without_comments(
+        statements in prop::collection::vec(statement(), 0..12),
+        trivia in prop::collection::vec(prop::sample::select(&[0usize, 1, 2, 4][..]), 1..8),
+    ) {
+        // Only spaces and line breaks: the layout alone, with long lines.
+        let src = layout(&statements, &trivia);
+        prop_assert!(parse(&src).diagnostics.is_empty(), "generator bug:\n{src}");
+        check(&src);
+    }
+
+    #[test]
     fn broken_files_are_refused(
         statements in prop::collection::vec(statement(), 1..5),
         trivia in prop::collection::vec(0..TRIVIA.len(), 1..16),
