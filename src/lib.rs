@@ -11,6 +11,7 @@ pub mod driver;
 pub mod geometry;
 pub mod import;
 pub mod line_index;
+pub mod lsp;
 pub mod model;
 pub mod output;
 pub mod render;

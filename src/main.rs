@@ -42,6 +42,8 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         output: Option<PathBuf>,
     },
+    /// Run the language server on stdin/stdout.
+    Lsp,
 }
 
 #[derive(Args)]
@@ -81,6 +83,9 @@ fn main() -> ExitCode {
     let code = match cli.command {
         Command::Check(args) => run(&args, None, false),
         Command::Build { args, output } => run(&args, output, true),
+        // 0 after `shutdown` then `exit`, 1 for an `exit` without
+        // `shutdown` (the protocol's rule), 2 if it cannot start.
+        Command::Lsp => platesd::lsp::run_stdio(),
     };
     ExitCode::from(code)
 }

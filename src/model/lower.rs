@@ -941,7 +941,8 @@ const fn geo(
     }
 }
 
-const EXTRUDE: &[params::Param] = &[
+/// `extrude(…)` keys.
+pub const EXTRUDE: &[params::Param] = &[
     geo(
         "outline",
         crate::model::units::Kind::Points,
@@ -966,7 +967,8 @@ const EXTRUDE: &[params::Param] = &[
     },
 ];
 
-const LOFT: &[params::Param] = &[
+/// `loft(…)` keys.
+pub const LOFT: &[params::Param] = &[
     geo(
         "top",
         crate::model::units::Kind::Points,

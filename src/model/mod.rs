@@ -22,7 +22,7 @@ use std::collections::BTreeMap;
 
 use crate::diagnostics::Span;
 pub use joints::{ContactType, Joint, JointKind};
-pub use lower::{GeometryBytes, imports, lower};
+pub use lower::{EXTRUDE, GeometryBytes, LOFT, imports, lower};
 pub use plate::PlateGeometry;
 pub use sequence::{Element, ElementKind, Module, Sequence};
 pub use settings::{Constraint, Machine, Robot, Tolerance};

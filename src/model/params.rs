@@ -156,7 +156,9 @@ impl Checked {
     }
 }
 
-fn range_text(range: Range, kind: Kind) -> String {
+/// The allowed values of a parameter in words: "1..=64", "in [0°, 90°)",
+/// "greater than 0".
+pub fn range_text(range: Range, kind: Kind) -> String {
     let show = |v: f64| match kind {
         Kind::Angle => format!("{}°", trim(v.to_degrees())),
         Kind::Length => format!("{} mm", trim(v)),

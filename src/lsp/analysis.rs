@@ -1,0 +1,139 @@
+//! What a read-only request is answered from: an [`Analysis`], a snapshot of
+//! one document that the actor hands out and that the handler may read on
+//! any thread, however long, while edits go on.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use tower_lsp_server::ls_types::{Location, Position, Range, Uri};
+
+use crate::diagnostics::{Code, Span};
+use crate::lsp::convert::{Encoding, Positions, Rebase, SourceText};
+use crate::lsp::solver::Snapshot;
+use crate::solve::Solution;
+
+/// One accepted solve of a document.
+#[derive(Debug)]
+pub struct Solved {
+    /// The server's revision of the document's inputs it was made from.
+    pub revision: u64,
+    /// The editor's version of the text it was made from.
+    pub version: i32,
+    /// That text.
+    pub source: Arc<SourceText>,
+    /// What the solver found.
+    pub snapshot: Snapshot,
+}
+
+impl Solved {
+    /// The solution.
+    pub fn solution(&self) -> &Solution {
+        &self.snapshot.solution
+    }
+
+    /// Whether the text had a syntax error (codes `P01xx`): then its model
+    /// misses the statements that did not parse, and the previous model is
+    /// the better guide for hover and navigation.
+    pub fn has_syntax_errors(&self) -> bool {
+        self.solution()
+            .diagnostics
+            .iter()
+            .any(|d| d.is_error() && is_syntax(d.code))
+    }
+}
+
+/// Codes `P01xx` are the parser's (`P0108`, the error limit, included).
+fn is_syntax(c: Code) -> bool {
+    c.0.starts_with("P01")
+}
+
+/// A solve seen from the editor's current text.
+#[derive(Debug)]
+pub struct View {
+    /// The solve.
+    pub solved: Arc<Solved>,
+    /// Its text → the current text.
+    pub rebase: Rebase,
+}
+
+impl View {
+    fn new(solved: Arc<Solved>, current: &str) -> View {
+        let rebase = Rebase::new(&solved.source.text, current);
+        View { solved, rebase }
+    }
+
+    /// The solution.
+    pub fn solution(&self) -> &Solution {
+        self.solved.solution()
+    }
+
+    /// The solve's text.
+    pub fn text(&self) -> &str {
+        &self.solved.source.text
+    }
+}
+
+/// A document as a read-only request sees it.
+#[derive(Debug)]
+pub struct Analysis {
+    /// The document.
+    pub uri: Uri,
+    /// Its file (for untitled documents, a stand-in name in the working
+    /// directory).
+    pub path: PathBuf,
+    /// The editor's text now.
+    pub current: Arc<SourceText>,
+    /// How the client counts columns.
+    pub encoding: Encoding,
+    /// The model to answer from: the last solve without syntax errors, or
+    /// the latest one if there was none.
+    pub model: View,
+    /// The latest solve (its diagnostics are the ones the editor shows).
+    pub latest: View,
+}
+
+impl Analysis {
+    /// Builds the snapshot; `good` is the last solve without syntax errors.
+    pub fn new(
+        uri: Uri,
+        path: PathBuf,
+        current: Arc<SourceText>,
+        encoding: Encoding,
+        latest: Arc<Solved>,
+        good: Option<Arc<Solved>>,
+    ) -> Analysis {
+        let model = View::new(good.unwrap_or_else(|| latest.clone()), &current.text);
+        let latest = View::new(latest, &current.text);
+        Analysis {
+            uri,
+            path,
+            current,
+            encoding,
+            model,
+            latest,
+        }
+    }
+
+    /// Positions in the current text.
+    pub fn positions(&self) -> Positions<'_> {
+        self.current.positions(self.encoding)
+    }
+
+    /// The byte offset of a position of the current text in `view`'s text,
+    /// or `None` if the edits since that solve touch it.
+    pub fn offset_in(&self, view: &View, position: Position) -> Option<usize> {
+        view.rebase.to_old(self.positions().offset(position))
+    }
+
+    /// The range in the current text of a span of `view`'s text, or `None`
+    /// if it was edited since.
+    pub fn range_of(&self, view: &View, span: Span) -> Option<Range> {
+        view.rebase.to_new(span).map(|s| self.positions().range(s))
+    }
+
+    /// A location in this document of a span of `view`'s text.
+    pub fn location(&self, view: &View, span: Span) -> Option<Location> {
+        self.range_of(view, span)
+            .map(|range| Location::new(self.uri.clone(), range))
+    }
+}

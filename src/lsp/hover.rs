@@ -1,0 +1,480 @@
+//! `textDocument/hover`: what the plate, module, import, contact, joint or
+//! parameter under the cursor is, from the model (the last one without
+//! syntax errors while the text has one).
+
+use std::fmt::Write;
+
+use tower_lsp_server::ls_types::{Hover, HoverContents, MarkupContent, MarkupKind, Position};
+
+use crate::assembly::SolvedStep;
+use crate::geometry::Vector3;
+use crate::lsp::analysis::Analysis;
+use crate::lsp::resolve::{self, Entity, Hit};
+use crate::model::params::{self, Param, ParamValue, Range};
+use crate::model::units::Kind;
+use crate::model::{
+    Constraint, ContactAction, ContactType, ElementKind, Joint, JointKind, PlateId, PlateOrigin,
+};
+use crate::solve::Solution;
+
+/// The hover at `position`, if there is something to say.
+pub fn hover(a: &Analysis, position: Position) -> Option<Hover> {
+    let view = &a.model;
+    let offset = a.offset_in(view, position)?;
+    let s = view.solution();
+    let (text, span) = match resolve::hit(&s.file, &s.model, offset)? {
+        Hit::Name(o) => {
+            let text = match &o.entity {
+                Entity::Plate(p) => plate(s, *p),
+                Entity::Module(name) => module(s, name),
+                Entity::Import(i) => import(s, *i),
+            };
+            (text, o.span)
+        }
+        Hit::ImportPath { import: i, span } => (import(s, i), span),
+        Hit::Param { form, param, span } => (parameter(&form, param), span),
+        Hit::Joint { kind, span } => (joint(kind), span),
+        Hit::Contact { decl, span } => (contact(s, decl), span),
+    };
+    Some(Hover {
+        contents: HoverContents::Markup(MarkupContent {
+            kind: MarkupKind::Markdown,
+            value: text,
+        }),
+        range: a.range_of(view, span),
+    })
+}
+
+/// A vector with two decimals, `-0.00` written `0.00`.
+pub fn vector(v: &Vector3) -> String {
+    let r = |x: f64| (x * 100.0).round() / 100.0 + 0.0;
+    format!("({:.2}, {:.2}, {:.2})", r(v.x), r(v.y), r(v.z))
+}
+
+/// An angle in degrees, radians given: `90°`, `42.5°`.
+pub fn degrees(radians: f64) -> String {
+    format!(
+        "{}°",
+        params::trim((radians.to_degrees() * 10.0).round() / 10.0)
+    )
+}
+
+fn area(mm2: f64) -> String {
+    format!("{} mm²", params::trim(mm2.round()))
+}
+
+/// What a step does, in a few words.
+pub fn step_summary(s: &SolvedStep) -> String {
+    match &s.insertion {
+        Some(i) => format!(
+            "step {} of `{}`: inserted along {}, margin {}",
+            s.step.index,
+            s.module,
+            vector(&i.vector),
+            degrees(i.margin)
+        ),
+        None if s.contacts.is_empty() => format!(
+            "step {} of `{}`: touches nothing placed (needs a support)",
+            s.step.index, s.module
+        ),
+        None => format!(
+            "step {} of `{}`: infeasible, no insertion vector",
+            s.step.index, s.module
+        ),
+    }
+}
+
+/// The step in which element `element` of module `module` is inserted.
+fn step_of(s: &Solution, module: usize, element: usize) -> Option<&SolvedStep> {
+    s.assembly
+        .as_ref()?
+        .steps
+        .iter()
+        .find(|st| st.step.module == module && st.step.element == element)
+}
+
+fn plate(s: &Solution, p: PlateId) -> String {
+    let model = &s.model;
+    let plate = &model.plates[p];
+    let mut out = format!("**plate `{}`**", plate.name);
+    match &plate.origin {
+        PlateOrigin::Inline => out.push_str(" · inline"),
+        PlateOrigin::Import {
+            import,
+            index,
+            line,
+            ..
+        } => {
+            let _ = write!(out, " · `{}` plate {index}", model.imports[*import].path);
+            if let Some(line) = line {
+                let _ = write!(out, ", line {line}");
+            }
+        }
+    }
+    out.push_str("\n\n");
+    match &plate.geometry {
+        Some(g) => {
+            let _ = write!(
+                out,
+                "thickness {} mm · area {}",
+                params::trim(g.thickness),
+                area(g.area)
+            );
+            if !g.holes.is_empty() {
+                let _ = write!(out, " · {} holes", g.holes.len());
+            }
+        }
+        None => out.push_str("invalid geometry (see the error)"),
+    }
+    out.push_str("\n\n");
+    match &s.contacts {
+        None => out.push_str("contacts: not found while a plate's geometry is invalid\n"),
+        Some(contacts) => {
+            let mine: Vec<(usize, &crate::topology::Contact)> = contacts
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.a == p || c.b == p)
+                .collect();
+            if mine.is_empty() {
+                out.push_str("no contacts\n");
+            } else {
+                out.push_str("contacts:\n");
+            }
+            for (i, c) in mine {
+                let other = if c.a == p { c.b } else { c.a };
+                let _ = write!(
+                    out,
+                    "- `{}` {}, zone {}",
+                    model.plates[other].name,
+                    c.kind.as_str(),
+                    area(c.area)
+                );
+                if let Some(a) = &s.assembly {
+                    if a.discarded[i] {
+                        out.push_str(", discarded");
+                    } else if let Some(k) = a.contact_step[i] {
+                        let _ = write!(out, ", step {}", a.steps[k].step.index);
+                    }
+                }
+                out.push('\n');
+            }
+        }
+    }
+    out.push('\n');
+    out.push_str(&placement(s, p));
+    out
+}
+
+/// Where a plate is in the sequence and how it gets there.
+fn placement(s: &Solution, p: PlateId) -> String {
+    let seq = &s.model.sequence;
+    let found = seq.modules.iter().enumerate().find_map(|(m, module)| {
+        module
+            .elements
+            .iter()
+            .position(|e| e.kind == ElementKind::Plate(p))
+            .map(|e| (m, e))
+    });
+    let Some((m, e)) = found else {
+        return "not in the sequence: no assembly step".into();
+    };
+    if s.assembly.is_none() {
+        return "assembly: not solved while the model has errors".into();
+    }
+    let label = crate::assembly::steps::module_label(seq, m);
+    let mut lines = Vec::new();
+    if e == 0 {
+        lines.push(format!("first element of `{label}`: placed, not inserted"));
+    } else if let Some(st) = step_of(s, m, e) {
+        lines.push(step_summary(st));
+    }
+    // The modules it belongs to move as a whole in later steps.
+    let mut child = m;
+    let mut guard = 0;
+    while let Some(parent) = seq.modules[child].parent {
+        guard += 1;
+        if guard > seq.modules.len() {
+            break;
+        }
+        if let Some(at) = seq.modules[parent]
+            .elements
+            .iter()
+            .position(|el| el.kind == ElementKind::Module(child))
+        {
+            if let Some(st) = step_of(s, parent, at).filter(|_| at > 0) {
+                lines.push(format!(
+                    "with `{}`, {}",
+                    crate::assembly::steps::module_label(seq, child),
+                    step_summary(st)
+                ));
+            }
+        }
+        child = parent;
+    }
+    lines.join("\n\n")
+}
+
+fn module(s: &Solution, name: &str) -> String {
+    let seq = &s.model.sequence;
+    let mut out = format!("**module `{name}`**\n\n");
+    let Some(m) = seq
+        .modules
+        .iter()
+        .position(|md| md.name.as_deref() == Some(name))
+    else {
+        out.push_str("not built (see the errors)");
+        return out;
+    };
+    let plates: Vec<&str> = seq
+        .plates_of(m)
+        .into_iter()
+        .map(|p| s.model.plates[p].name.as_str())
+        .collect();
+    let _ = write!(
+        out,
+        "{} elements, {} plates: {}\n\n",
+        seq.modules[m].elements.len(),
+        plates.len(),
+        shorten(&plates)
+    );
+    if let Some(a) = &s.assembly {
+        for st in a.steps.iter().filter(|st| st.step.module == m) {
+            let _ = writeln!(out, "- {}", step_summary(st));
+        }
+        if let Some(parent) = seq.modules[m].parent {
+            let at = seq.modules[parent]
+                .elements
+                .iter()
+                .position(|el| el.kind == ElementKind::Module(m));
+            if let Some(st) = at
+                .filter(|&at| at > 0)
+                .and_then(|at| step_of(s, parent, at))
+            {
+                let _ = write!(out, "\nas a whole, {}", step_summary(st));
+            }
+        }
+    }
+    out
+}
+
+fn shorten(names: &[&str]) -> String {
+    const SHOWN: usize = 8;
+    let mut parts: Vec<String> = names.iter().take(SHOWN).map(|n| format!("`{n}`")).collect();
+    if names.len() > SHOWN {
+        parts.push(format!("… ({} more)", names.len() - SHOWN));
+    }
+    parts.join(", ")
+}
+
+fn import(s: &Solution, i: usize) -> String {
+    let import = &s.model.imports[i];
+    let names: Vec<&str> = import
+        .plates
+        .iter()
+        .map(|&p| s.model.plates[p].name.as_str())
+        .collect();
+    let invalid = import
+        .plates
+        .iter()
+        .filter(|&&p| s.model.plates[p].geometry.is_none())
+        .count();
+    let mut out = format!(
+        "**import `{}`** from `{}`\n\n{} plates: {}",
+        import.name,
+        import.path,
+        names.len(),
+        shorten(&names)
+    );
+    if invalid > 0 {
+        let _ = write!(out, "\n\n{invalid} with invalid geometry");
+    }
+    out
+}
+
+fn contact(s: &Solution, decl: usize) -> String {
+    let model = &s.model;
+    let d = &model.contacts[decl];
+    let (na, nb) = (&model.plates[d.a].name, &model.plates[d.b].name);
+    let mut out = format!("**contact `({na}, {nb})`**");
+    let found = s.contacts.as_ref().and_then(|cs| {
+        let key = (d.a.min(d.b), d.a.max(d.b));
+        cs.binary_search_by(|c| (c.a, c.b).cmp(&key))
+            .ok()
+            .map(|i| (i, &cs[i]))
+    });
+    let Some((i, c)) = found else {
+        out.push_str(match &s.contacts {
+            Some(_) => "\n\nthe plates are not in contact",
+            None => "\n\ncontacts not found while a plate's geometry is invalid",
+        });
+        return out;
+    };
+    let _ = write!(out, " · {} · zone {}\n\n", c.kind.as_str(), area(c.area));
+    match &d.action {
+        ContactAction::Discard => {
+            out.push_str("discarded (`none`): no joint, no insertion constraint");
+            return out;
+        }
+        ContactAction::Keep { joint, insertion } => {
+            match joint {
+                Some(j) => {
+                    let _ = write!(out, "joint: {}", joint_values(j));
+                }
+                None => {
+                    let _ = write!(out, "joint: {}", default_joint(s, c.kind));
+                }
+            }
+            if let Some((constraint, _)) = insertion {
+                let _ = write!(
+                    out,
+                    "\n\ninsertion constraint: {}",
+                    constraint_text(constraint)
+                );
+            }
+        }
+    }
+    if let Some(a) = &s.assembly {
+        if let Some(k) = a.contact_step[i] {
+            let _ = write!(out, "\n\n{}", step_summary(&a.steps[k]));
+        } else {
+            out.push_str("\n\nno step: a plate of it is not in the sequence");
+        }
+    }
+    out
+}
+
+fn default_joint(s: &Solution, t: ContactType) -> String {
+    match s.model.joint_defaults.get(&t) {
+        Some(j) => format!("{} (from `joints {{ … }}`)", joint_values(&j.joint)),
+        None => format!(
+            "`{}` (the default for `{}`)",
+            t.default_joint().as_str(),
+            t.as_str()
+        ),
+    }
+}
+
+fn joint_values(j: &Joint) -> String {
+    let given: Vec<String> = j
+        .kind
+        .schema()
+        .iter()
+        .filter_map(|p| match j.args.values.get(p.name) {
+            Some((ParamValue::Number(v), _)) => Some(format!("{}: {}", p.name, number(*v, p.kind))),
+            Some((ParamValue::Choice(c), _)) => Some(format!("{}: {c}", p.name)),
+            _ => None,
+        })
+        .collect();
+    if given.is_empty() {
+        format!("`{}`", j.kind.as_str())
+    } else {
+        format!("`{}({})`", j.kind.as_str(), given.join(", "))
+    }
+}
+
+/// A value in internal units, shown in the unit users read.
+fn number(v: f64, kind: Kind) -> String {
+    match kind {
+        Kind::Length => format!("{}mm", params::trim(v)),
+        Kind::Angle => format!("{}deg", params::trim(v.to_degrees())),
+        _ => params::trim(v),
+    }
+}
+
+fn constraint_text(c: &Constraint) -> String {
+    match c {
+        Constraint::Cone { axis, half_angle } => {
+            format!("`cone({}, {})`", vector(axis), degrees(*half_angle))
+        }
+        Constraint::Direction(v) => format!("`direction({})`", vector(v)),
+    }
+}
+
+/// How a value kind is described in hovers and completion details.
+pub fn kind_text(kind: Kind) -> String {
+    match kind {
+        Kind::Length => "length (in the file's `units` unless a unit is written)".into(),
+        Kind::Angle => "angle (degrees unless a unit is written)".into(),
+        Kind::Count => "whole number".into(),
+        Kind::Number => "number".into(),
+        Kind::Fraction => "fraction between 0 and 1".into(),
+        Kind::Point => "point `(x, y, z)`".into(),
+        Kind::Vector => "vector `(x, y, z)`".into(),
+        Kind::Choice(names) => format!(
+            "one of {}",
+            names
+                .iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        Kind::Points => "list of points `[(x, y, z), …]`".into(),
+        Kind::Loops => "list of loops `[[(x, y, z), …], …]`".into(),
+    }
+}
+
+/// The documentation of one parameter, from its schema.
+pub fn parameter(form: &str, p: &Param) -> String {
+    let mut out = format!("**`{}`**", p.name);
+    if !p.symbol.is_empty() {
+        let _ = write!(out, " ({})", p.symbol);
+    }
+    let _ = write!(out, " of `{form}`: {}\n\n{}", p.meaning, kind_text(p.kind));
+    if p.range != Range::Any {
+        let _ = write!(out, ", {}", params::range_text(p.range, p.kind));
+    }
+    let _ = write!(out, " · default: {}", p.default_text);
+    out
+}
+
+fn appendix(kind: JointKind) -> &'static str {
+    match kind {
+        JointKind::Dowel => "appendix A",
+        JointKind::Tenon => "appendix B",
+        JointKind::Dovetail => "appendix C",
+        JointKind::Finger => "appendix D",
+        JointKind::Halflap => "Fig. 15",
+    }
+}
+
+fn joint(kind: JointKind) -> String {
+    let mut out = format!(
+        "**joint `{}`** ({}), for `{}` contacts\n\n",
+        kind.as_str(),
+        appendix(kind),
+        kind.contact_type().as_str()
+    );
+    for p in kind.schema() {
+        let _ = write!(out, "- `{}`", p.name);
+        if !p.symbol.is_empty() {
+            let _ = write!(out, " ({})", p.symbol);
+        }
+        let _ = writeln!(out, ": {} (default {})", p.meaning, p.default_text);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vectors_and_angles_read_well() {
+        assert_eq!(
+            vector(&Vector3::new(0.0, -0.0001, -1.0)),
+            "(0.00, 0.00, -1.00)"
+        );
+        assert_eq!(degrees(std::f64::consts::FRAC_PI_2), "90°");
+        assert_eq!(degrees(0.5f64.to_radians()), "0.5°");
+    }
+
+    #[test]
+    fn a_parameter_shows_its_schema() {
+        let count = &JointKind::Dowel.schema()[0];
+        let text = parameter("dowel", count);
+        assert!(text.contains("(n_d)"), "{text}");
+        assert!(text.contains("number of dowels"), "{text}");
+        assert!(text.contains("1..=64"), "{text}");
+        assert!(text.contains("default: 1"), "{text}");
+    }
+}

@@ -1,0 +1,97 @@
+//! The language server, `platesd lsp`: the pipeline's diagnostics, hovers,
+//! navigation, completion, inlay hints, quick fixes and artefacts, over LSP.
+//!
+//! # Layout
+//!
+//! - [`server`]: the protocol's entry points, thin;
+//! - [`state`]: the session, an actor that owns every open document
+//!   ([`document`]), the settings ([`settings`]) and the solver
+//!   ([`solver`], the seam where the incremental engine goes);
+//! - [`convert`]: byte spans ↔ LSP positions, paths ↔ URIs, nowhere else;
+//! - one file per request family, each a pure function of an
+//!   [`analysis::Analysis`]: [`hover`], [`navigation`] (definition,
+//!   references, symbols), [`completion`] (with [`context`]), [`inlay`],
+//!   [`actions`]; [`diagnostics`] and [`artefacts`] serve the session.
+//!
+//! # Which kind of handler to write when
+//!
+//! - **It changes what the server knows** (a notification: text, settings,
+//!   files on disk): add a [`state::Message`] variant, handle it in the
+//!   session, and make the entry point in [`server`] only send it. The
+//!   entry point must send synchronously, without awaiting first, so that
+//!   notifications keep their order; the session applies them one at a
+//!   time and owns all follow-up work (debounce, solve, publish).
+//! - **It reads** (a request about a document: hover, definition,
+//!   completion, …): write `fn(&Analysis, …) -> Option<Answer>` in the
+//!   family's file, and call it from [`server`] through `Server::read`,
+//!   which gets a snapshot from the session and runs the function on the
+//!   blocking pool. It sees an immutable snapshot, may take its time, and
+//!   a panic in it becomes an error answer. Positions go through the
+//!   snapshot's `offset_in` / `range_of`, which map between the editor's
+//!   current text and the text the model was solved from.
+//! - **It acts on the session's state and answers** (`platesd.build`): a
+//!   [`state::Message`] carrying a oneshot sender for the answer; slow work
+//!   (I/O, solving) goes to the blocking pool from the session, which
+//!   never blocks.
+//!
+//! Formatting is not offered: there is no formatter in the crate yet.
+
+pub mod actions;
+pub mod analysis;
+pub mod artefacts;
+pub mod completion;
+pub mod context;
+pub mod convert;
+pub mod diagnostics;
+pub mod document;
+pub mod files;
+pub mod hover;
+pub mod inlay;
+pub mod navigation;
+pub mod resolve;
+pub mod server;
+pub mod settings;
+pub mod solver;
+pub mod state;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use tokio::io::{AsyncRead, AsyncWrite};
+use tower_lsp_server::{LspService, Server};
+
+/// Serves one client over `input`/`output` until it sends `exit` (or closes
+/// `input`). Returns whether the exit was clean, i.e. came after `shutdown`
+/// (the protocol's exit code: 0 if so, 1 otherwise).
+pub async fn serve<I, O>(input: I, output: O) -> bool
+where
+    I: AsyncRead + Unpin,
+    O: AsyncWrite,
+{
+    let shut_down = Arc::new(AtomicBool::new(false));
+    let flag = shut_down.clone();
+    let (service, socket) = LspService::new(move |client| server::Server::new(client, flag));
+    Server::new(input, output, socket).serve(service).await;
+    shut_down.load(Ordering::SeqCst)
+}
+
+/// Runs the server on stdin/stdout; the process's exit code.
+pub fn run_stdio() -> u8 {
+    // One thread for the protocol and the session; solves and writes go to
+    // tokio's blocking pool.
+    let runtime = match tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+    {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: cannot start the language server: {e}");
+            return 2;
+        }
+    };
+    let clean = runtime.block_on(serve(tokio::io::stdin(), tokio::io::stdout()));
+    // A solve still running on the blocking pool is not waited for: the
+    // client asked us to exit, and nothing it computes would be sent.
+    runtime.shutdown_background();
+    if clean { 0 } else { 1 }
+}

@@ -1,0 +1,392 @@
+//! What the names of a syntax tree refer to in its model, and what lies at
+//! an offset: the shared ground of hover, navigation and code actions.
+//!
+//! Everything here works on one solve's tree and model, in that solve's
+//! byte offsets; the handlers map offsets to and from the editor's text.
+
+use crate::diagnostics::Span;
+use crate::model::params::Param;
+use crate::model::{self, JointKind, Model, PlateId, PlateOrigin, settings};
+use crate::syntax::ast::{
+    self, Args, Call, ContactSpec, Ident, Item, ItemList, JointSpec, PlateExpr, PlateRef, Statement,
+};
+
+/// A thing a name can refer to.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Entity {
+    /// A plate of the model.
+    Plate(PlateId),
+    /// A named module (by name: modules are the sequence's, not the
+    /// tree's, and a module that failed to build still has its name).
+    Module(String),
+    /// An import (index into `Model::imports`).
+    Import(usize),
+}
+
+/// One place where a name is written.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Occurrence {
+    /// What it names.
+    pub entity: Entity,
+    /// Where.
+    pub span: Span,
+    /// Whether this is the declaration.
+    pub decl: bool,
+    /// Whether the plate is written through its import (`box.3`,
+    /// `box.id`): its definition is then in the geometry file.
+    pub through_import: bool,
+}
+
+/// Every name in `file`, resolved in `model`, in source order.
+pub fn occurrences(file: &ast::File, model: &Model) -> Vec<Occurrence> {
+    let mut out = Vec::new();
+    let modules = module_names(file);
+    let mut push = |entity, span, decl, through_import| {
+        out.push(Occurrence {
+            entity,
+            span,
+            decl,
+            through_import,
+        })
+    };
+    for s in &file.statements {
+        match s {
+            Statement::Import { name, .. } => {
+                if let Some(i) = import_by_name(model, &name.name) {
+                    push(Entity::Import(i), name.span, true, false);
+                }
+            }
+            Statement::Plate { name, value, .. } => {
+                if let Some(p) = model.plate_by_name(&name.name) {
+                    push(Entity::Plate(p), name.span, true, false);
+                }
+                if let PlateExpr::Ref(r) = value {
+                    reference(model, &modules, r, &mut push);
+                }
+            }
+            Statement::Module { name, items, .. } => {
+                push(Entity::Module(name.name.clone()), name.span, true, false);
+                list(model, &modules, items, &mut push);
+            }
+            Statement::Sequence { items, .. } => list(model, &modules, items, &mut push),
+            Statement::Contact { a, b, .. } => {
+                reference(model, &modules, a, &mut push);
+                reference(model, &modules, b, &mut push);
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The names of the `module` statements.
+pub fn module_names(file: &ast::File) -> Vec<&Ident> {
+    file.statements
+        .iter()
+        .filter_map(|s| match s {
+            Statement::Module { name, .. } => Some(name),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The import called `name`.
+pub fn import_by_name(model: &Model, name: &str) -> Option<usize> {
+    model.imports.iter().position(|i| i.name == name)
+}
+
+fn list(
+    model: &Model,
+    modules: &[&Ident],
+    items: &ItemList,
+    push: &mut impl FnMut(Entity, Span, bool, bool),
+) {
+    for item in &items.items {
+        match item {
+            Item::Ref(r) => reference(model, modules, r, push),
+            Item::List(inner) => list(model, modules, inner, push),
+        }
+    }
+}
+
+fn reference(
+    model: &Model,
+    modules: &[&Ident],
+    r: &PlateRef,
+    push: &mut impl FnMut(Entity, Span, bool, bool),
+) {
+    match r {
+        PlateRef::Name(n) => {
+            if let Some(p) = model.plate_by_name(&n.name) {
+                push(Entity::Plate(p), n.span, false, false);
+            } else if modules.iter().any(|m| m.name == n.name) {
+                push(Entity::Module(n.name.clone()), n.span, false, false);
+            }
+        }
+        PlateRef::Index { import, span, .. }
+        | PlateRef::Id { import, span, .. }
+        | PlateRef::All { import, span } => {
+            let Some(i) = import_by_name(model, &import.name) else {
+                return;
+            };
+            push(Entity::Import(i), import.span, false, false);
+            if let Some(p) = plate_of_ref(model, r) {
+                push(Entity::Plate(p), *span, false, true);
+            }
+        }
+    }
+}
+
+/// The plate a reference names, if it names exactly one.
+pub fn plate_of_ref(model: &Model, r: &PlateRef) -> Option<PlateId> {
+    match r {
+        PlateRef::Name(n) => model.plate_by_name(&n.name),
+        PlateRef::Index { import, index, .. } => {
+            let i = import_by_name(model, &import.name)?;
+            let index = usize::try_from(*index).ok()?;
+            model.imports[i].plates.get(index).copied()
+        }
+        PlateRef::Id { import, id, .. } => {
+            let i = import_by_name(model, &import.name)?;
+            model.imports[i].plates.iter().copied().find(|&p| {
+                matches!(&model.plates[p].origin, PlateOrigin::Import { id: Some(x), .. } if x == id)
+            })
+        }
+        PlateRef::All { .. } => None,
+    }
+}
+
+/// The parameter schema of a form (`dowel`, `machine`, `cone`, …).
+pub fn schema_of(form: &str) -> Option<&'static [Param]> {
+    if let Some(kind) = JointKind::from_name(form) {
+        return Some(kind.schema());
+    }
+    Some(match form {
+        "machine" => settings::MACHINE,
+        "robot" => settings::ROBOT,
+        "tolerance" => settings::TOLERANCE,
+        "extrude" => model::EXTRUDE,
+        "loft" => model::LOFT,
+        "cone" => settings::CONE,
+        "direction" => settings::DIRECTION,
+        _ => return None,
+    })
+}
+
+/// What lies at an offset, besides names.
+#[derive(Clone, Debug)]
+pub enum Hit {
+    /// A name (the innermost one at the offset).
+    Name(Occurrence),
+    /// The path string of an import.
+    ImportPath {
+        /// The import (index into `Model::imports`).
+        import: usize,
+        /// The string literal.
+        span: Span,
+    },
+    /// A parameter key of a form.
+    Param {
+        /// The form (`dowel`, `machine`, …).
+        form: String,
+        /// The parameter.
+        param: &'static Param,
+        /// The key.
+        span: Span,
+    },
+    /// The name of a joint (`tenon` in `tenon(count: 2)`).
+    Joint {
+        /// Which joint.
+        kind: JointKind,
+        /// The name.
+        span: Span,
+    },
+    /// Anywhere else in a `contact` statement.
+    Contact {
+        /// Index into `Model::contacts`.
+        decl: usize,
+        /// The statement.
+        span: Span,
+    },
+}
+
+fn on(span: Span, offset: usize) -> bool {
+    span.start <= offset && offset <= span.end
+}
+
+/// What is at `offset` of the solve's text. A name wins over the statement
+/// around it; of two names (`box` in `box.3`), the shorter.
+pub fn hit(file: &ast::File, model: &Model, offset: usize) -> Option<Hit> {
+    let name = occurrences(file, model)
+        .into_iter()
+        .filter(|o| on(o.span, offset))
+        .min_by_key(|o| o.span.len());
+    if let Some(o) = name {
+        return Some(Hit::Name(o));
+    }
+    let statement = file.statements.iter().find(|s| on(s.span(), offset))?;
+    match statement {
+        Statement::Import { path, name, .. } => {
+            let import = import_by_name(model, &name.name)?;
+            on(path.span, offset).then_some(Hit::ImportPath {
+                import,
+                span: path.span,
+            })
+        }
+        Statement::Plate {
+            value: PlateExpr::Call(c),
+            ..
+        } => call_hit(c, offset),
+        Statement::Tolerance { args, .. } => args_hit("tolerance", args, offset),
+        Statement::Machine { args, .. } => args_hit("machine", args, offset),
+        Statement::Robot { args, .. } => args_hit("robot", args, offset),
+        Statement::Joints { entries, .. } => entries
+            .iter()
+            .find(|e| on(e.span, offset))
+            .and_then(|e| call_hit(&e.joint, offset)),
+        Statement::Contact { spec, span, .. } => {
+            let inner = match spec {
+                ContactSpec::Joint { joint, insertion } => {
+                    let joint = match joint {
+                        JointSpec::Joint(c) => call_hit(c, offset),
+                        JointSpec::Default(_) => None,
+                    };
+                    joint.or_else(|| insertion.as_ref().and_then(|c| call_hit(c, offset)))
+                }
+                ContactSpec::None(_) => None,
+            };
+            inner.or_else(|| {
+                let decl = model.contacts.iter().position(|d| d.span == *span)?;
+                Some(Hit::Contact { decl, span: *span })
+            })
+        }
+        _ => None,
+    }
+}
+
+fn call_hit(call: &Call, offset: usize) -> Option<Hit> {
+    if on(call.name.span, offset) {
+        return JointKind::from_name(&call.name.name).map(|kind| Hit::Joint {
+            kind,
+            span: call.name.span,
+        });
+    }
+    args_hit(&call.name.name, call.args.as_ref()?, offset)
+}
+
+fn args_hit(form: &str, args: &Args, offset: usize) -> Option<Hit> {
+    let schema = schema_of(form)?;
+    let arg = args.named.iter().find(|a| on(a.key.span, offset))?;
+    let param = schema.iter().find(|p| p.name == arg.key.name)?;
+    Some(Hit::Param {
+        form: form.to_string(),
+        param,
+        span: arg.key.span,
+    })
+}
+
+/// The `contact` statement that speaks of plates `a` and `b`, if any.
+pub fn contact_decl(model: &Model, a: PlateId, b: PlateId) -> Option<usize> {
+    model
+        .contacts
+        .iter()
+        .position(|d| (d.a, d.b) == (a, b) || (d.a, d.b) == (b, a))
+}
+
+/// How to write a reference to plate `p` in the source: its name where that
+/// is an identifier or `IMPORT.INDEX`, else `IMPORT."ID"`.
+pub fn plate_ref_text(model: &Model, p: PlateId) -> String {
+    let plate = &model.plates[p];
+    match &plate.origin {
+        PlateOrigin::Import {
+            import,
+            id: Some(id),
+            ..
+        } if plate.alias_span.is_none() && !is_identifier(id) => {
+            let escaped = id.replace('\\', "\\\\").replace('"', "\\\"");
+            format!("{}.\"{escaped}\"", model.imports[*import].name)
+        }
+        _ => plate.name.clone(),
+    }
+}
+
+/// Whether `s` is an identifier of the language (and not a keyword).
+pub fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        && !ast::KEYWORDS.contains(&s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::{self, Timings};
+
+    fn solve(text: &str) -> crate::solve::Solution {
+        let mut t = Timings::default();
+        let parsed = solve::parse(text, &mut t);
+        solve::solve(parsed, &Default::default(), &mut t)
+    }
+
+    const SRC: &str =
+        "plate a = extrude(outline: [(0,0,0), (100,0,0), (100,100,0), (0,100,0)], thickness: 10);
+plate b = extrude(outline: [(0,0,10), (100,0,10), (100,100,10), (0,100,10)], thickness: 10);
+module m = [a, b];
+sequence [m];
+contact(a, b): dowel(count: 2);
+";
+
+    #[test]
+    fn names_resolve_to_their_declarations() {
+        let s = solve(SRC);
+        let occ = occurrences(&s.file, &s.model);
+        let a: Vec<&Occurrence> = occ
+            .iter()
+            .filter(|o| o.entity == Entity::Plate(0))
+            .collect();
+        assert_eq!(a.len(), 3);
+        assert!(a[0].decl && !a[1].decl);
+        assert_eq!(
+            occ.iter()
+                .filter(|o| o.entity == Entity::Module("m".into()))
+                .count(),
+            2
+        );
+    }
+
+    #[test]
+    fn hits_find_parameters_joints_and_contacts() {
+        let s = solve(SRC);
+        let at = |needle: &str| SRC.rfind(needle).unwrap() + 1;
+        assert!(matches!(
+            hit(&s.file, &s.model, at("count")),
+            Some(Hit::Param { param, .. }) if param.name == "count" && param.symbol == "n_d"
+        ));
+        assert!(matches!(
+            hit(&s.file, &s.model, at("dowel")),
+            Some(Hit::Joint {
+                kind: JointKind::Dowel,
+                ..
+            })
+        ));
+        assert!(matches!(
+            hit(&s.file, &s.model, at("contact")),
+            Some(Hit::Contact { decl: 0, .. })
+        ));
+        assert!(matches!(
+            hit(&s.file, &s.model, at("thickness")),
+            Some(Hit::Param { form, .. }) if form == "extrude"
+        ));
+    }
+
+    #[test]
+    fn references_are_written_as_the_language_reads_them() {
+        assert!(is_identifier("wall_1"));
+        assert!(!is_identifier("1wall"));
+        assert!(!is_identifier("plate"));
+        assert!(!is_identifier("a b"));
+    }
+}

@@ -1,0 +1,335 @@
+//! The protocol's entry points: thin. Notifications become [`Message`]s for
+//! the session; read-only requests get an [`Analysis`] from it and run their
+//! handler on the blocking pool (see the module doc of `lsp`).
+
+use std::future::Future;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use serde_json::Value;
+use tower_lsp_server::jsonrpc::{Error, ErrorCode, Result};
+use tower_lsp_server::ls_types::*;
+use tower_lsp_server::{Client, LanguageServer};
+
+use crate::lsp::analysis::Analysis;
+use crate::lsp::convert::{Encoding, uri_to_path};
+use crate::lsp::settings;
+use crate::lsp::state::{self, Handle, Message};
+use crate::lsp::{actions, completion, hover, inlay, navigation};
+
+/// The command that builds a document's artefacts.
+pub const BUILD_COMMAND: &str = "platesd.build";
+
+/// The files whose changes matter: sources and the geometry formats.
+const WATCHED: &str = "**/*.{xml,obj,json,plates}";
+
+/// The language server.
+#[derive(Debug)]
+pub struct Server {
+    client: Client,
+    session: Handle,
+    /// Whether the client lets us register file watchers.
+    dynamic_watch: AtomicBool,
+    /// Set by `shutdown`: an `exit` after it is a clean exit.
+    shut_down: Arc<AtomicBool>,
+}
+
+impl Server {
+    /// A server that talks to `client`; `shut_down` is set when the client
+    /// asks it to shut down.
+    pub fn new(client: Client, shut_down: Arc<AtomicBool>) -> Server {
+        let session = state::spawn(client.clone());
+        Server {
+            client,
+            session,
+            dynamic_watch: AtomicBool::new(false),
+            shut_down,
+        }
+    }
+
+    /// Runs `f` on a snapshot of `uri`, on the blocking pool: reading a
+    /// large model must not hold up the protocol, and a panic in a handler
+    /// becomes an error answer instead of a dead server.
+    async fn read<T, F>(&self, uri: Uri, what: &'static str, f: F) -> Result<Option<T>>
+    where
+        T: Send + 'static,
+        F: FnOnce(Analysis) -> Option<T> + Send + 'static,
+    {
+        let Some(analysis) = self.session.analysis(uri).await else {
+            return Ok(None);
+        };
+        match tokio::task::spawn_blocking(move || f(analysis)).await {
+            Ok(answer) => Ok(answer),
+            Err(e) => {
+                let message = format!("{what} failed: {e}");
+                eprintln!("platesd lsp: {message}");
+                self.client.log_message(MessageType::ERROR, &message).await;
+                Err(Error {
+                    code: ErrorCode::InternalError,
+                    message: message.into(),
+                    data: None,
+                })
+            }
+        }
+    }
+
+    fn send(&self, message: Message) -> impl Future<Output = ()> + Send + use<> {
+        // Sent synchronously, on the handler's first poll: the transport
+        // polls new handlers in the order their messages arrived, so the
+        // session sees the client's notifications in order (an edit never
+        // overtakes the one before it).
+        self.session.send(message);
+        std::future::ready(())
+    }
+}
+
+fn capabilities(encoding: Encoding) -> ServerCapabilities {
+    ServerCapabilities {
+        position_encoding: Some(encoding.kind()),
+        text_document_sync: Some(TextDocumentSyncCapability::Options(
+            TextDocumentSyncOptions {
+                open_close: Some(true),
+                change: Some(TextDocumentSyncKind::INCREMENTAL),
+                save: Some(TextDocumentSyncSaveOptions::SaveOptions(SaveOptions {
+                    include_text: Some(false),
+                })),
+                ..TextDocumentSyncOptions::default()
+            },
+        )),
+        hover_provider: Some(HoverProviderCapability::Simple(true)),
+        definition_provider: Some(OneOf::Left(true)),
+        references_provider: Some(OneOf::Left(true)),
+        document_symbol_provider: Some(OneOf::Left(true)),
+        completion_provider: Some(CompletionOptions {
+            trigger_characters: Some(["(", ",", "[", ".", ":"].map(String::from).to_vec()),
+            ..CompletionOptions::default()
+        }),
+        inlay_hint_provider: Some(OneOf::Left(true)),
+        code_action_provider: Some(CodeActionProviderCapability::Options(CodeActionOptions {
+            code_action_kinds: Some(vec![CodeActionKind::QUICKFIX]),
+            ..CodeActionOptions::default()
+        })),
+        execute_command_provider: Some(ExecuteCommandOptions {
+            commands: vec![BUILD_COMMAND.to_string()],
+            ..ExecuteCommandOptions::default()
+        }),
+        ..ServerCapabilities::default()
+    }
+}
+
+impl LanguageServer for Server {
+    async fn initialize(&self, params: InitializeParams) -> Result<InitializeResult> {
+        let caps = &params.capabilities;
+        let encoding = Encoding::negotiate(
+            caps.general
+                .as_ref()
+                .and_then(|g| g.position_encodings.as_deref()),
+        );
+        let workspace = caps.workspace.as_ref();
+        let dynamic_watch = workspace
+            .and_then(|w| w.did_change_watched_files.as_ref())
+            .and_then(|w| w.dynamic_registration)
+            .unwrap_or(false);
+        self.dynamic_watch.store(dynamic_watch, Ordering::Relaxed);
+        let inlay_refresh = workspace
+            .and_then(|w| w.inlay_hint.as_ref())
+            .and_then(|i| i.refresh_support)
+            .unwrap_or(false);
+        let artefacts = match settings::from_initialization(params.initialization_options.as_ref())
+        {
+            Ok(mode) => mode.unwrap_or_default(),
+            Err(message) => {
+                return Err(Error {
+                    code: ErrorCode::InvalidParams,
+                    message: message.into(),
+                    data: None,
+                });
+            }
+        };
+        self.session.send(Message::Initialize {
+            encoding,
+            artefacts,
+            inlay_refresh,
+        });
+        Ok(InitializeResult {
+            capabilities: capabilities(encoding),
+            server_info: Some(ServerInfo {
+                name: "platesd".into(),
+                version: Some(env!("CARGO_PKG_VERSION").into()),
+            }),
+            offset_encoding: None,
+        })
+    }
+
+    async fn initialized(&self, _: InitializedParams) {
+        if !self.dynamic_watch.load(Ordering::Relaxed) {
+            return;
+        }
+        let options = DidChangeWatchedFilesRegistrationOptions {
+            watchers: vec![FileSystemWatcher {
+                glob_pattern: GlobPattern::String(WATCHED.into()),
+                kind: None,
+            }],
+        };
+        let registration = Registration {
+            id: "platesd-watched-files".into(),
+            method: "workspace/didChangeWatchedFiles".into(),
+            register_options: serde_json::to_value(options).ok(),
+        };
+        if let Err(e) = self.client.register_capability(vec![registration]).await {
+            self.client
+                .log_message(
+                    MessageType::WARNING,
+                    format!("cannot watch geometry files ({e}): changes on disk are seen on the next edit"),
+                )
+                .await;
+        }
+    }
+
+    async fn shutdown(&self) -> Result<()> {
+        self.shut_down.store(true, Ordering::SeqCst);
+        Ok(())
+    }
+
+    fn did_open(&self, p: DidOpenTextDocumentParams) -> impl Future<Output = ()> + Send {
+        self.send(Message::Open {
+            uri: p.text_document.uri,
+            version: p.text_document.version,
+            text: p.text_document.text,
+        })
+    }
+
+    fn did_change(&self, p: DidChangeTextDocumentParams) -> impl Future<Output = ()> + Send {
+        self.send(Message::Change {
+            uri: p.text_document.uri,
+            version: p.text_document.version,
+            changes: p.content_changes,
+        })
+    }
+
+    fn did_save(&self, p: DidSaveTextDocumentParams) -> impl Future<Output = ()> + Send {
+        self.send(Message::Save {
+            uri: p.text_document.uri,
+        })
+    }
+
+    fn did_close(&self, p: DidCloseTextDocumentParams) -> impl Future<Output = ()> + Send {
+        self.send(Message::Close {
+            uri: p.text_document.uri,
+        })
+    }
+
+    async fn did_change_configuration(&self, p: DidChangeConfigurationParams) {
+        // Clients send the `settings` of the notification, which holds the
+        // `platesd` section; some wrap it once more.
+        let wrapped = serde_json::json!({ "settings": p.settings });
+        let found = settings::from_configuration(&wrapped)
+            .or_else(|_| settings::from_configuration(&p.settings));
+        match found {
+            Ok(Some(mode)) => self.session.send(Message::Artefacts(mode)),
+            Ok(None) => {}
+            Err(message) => {
+                self.client
+                    .show_message(
+                        MessageType::WARNING,
+                        format!("platesd: {message}; the setting is unchanged"),
+                    )
+                    .await;
+            }
+        }
+    }
+
+    fn did_change_watched_files(
+        &self,
+        p: DidChangeWatchedFilesParams,
+    ) -> impl Future<Output = ()> + Send {
+        let paths = p
+            .changes
+            .iter()
+            .filter_map(|c| uri_to_path(&c.uri))
+            .collect();
+        self.send(Message::FilesChanged(paths))
+    }
+
+    async fn execute_command(&self, p: ExecuteCommandParams) -> Result<Option<LSPAny>> {
+        if p.command != BUILD_COMMAND {
+            return Err(Error::invalid_params(format!(
+                "unknown command `{}`",
+                p.command
+            )));
+        }
+        let uri = p
+            .arguments
+            .first()
+            .and_then(Value::as_str)
+            .and_then(|s| s.parse::<Uri>().ok());
+        let Some(uri) = uri else {
+            return Err(Error::invalid_params(format!(
+                "`{BUILD_COMMAND}` takes the document's URI as its argument"
+            )));
+        };
+        Ok(Some(self.session.build(uri).await))
+    }
+
+    async fn hover(&self, p: HoverParams) -> Result<Option<Hover>> {
+        let at = p.text_document_position_params;
+        self.read(at.text_document.uri, "hover", move |a| {
+            hover::hover(&a, at.position)
+        })
+        .await
+    }
+
+    async fn goto_definition(
+        &self,
+        p: GotoDefinitionParams,
+    ) -> Result<Option<GotoDefinitionResponse>> {
+        let at = p.text_document_position_params;
+        self.read(at.text_document.uri, "definition", move |a| {
+            navigation::definition(&a, at.position).map(GotoDefinitionResponse::Scalar)
+        })
+        .await
+    }
+
+    async fn references(&self, p: ReferenceParams) -> Result<Option<Vec<Location>>> {
+        let at = p.text_document_position;
+        let include = p.context.include_declaration;
+        self.read(at.text_document.uri, "references", move |a| {
+            navigation::references(&a, at.position, include)
+        })
+        .await
+    }
+
+    async fn document_symbol(
+        &self,
+        p: DocumentSymbolParams,
+    ) -> Result<Option<DocumentSymbolResponse>> {
+        self.read(p.text_document.uri, "document symbols", |a| {
+            Some(DocumentSymbolResponse::Nested(navigation::symbols(&a)))
+        })
+        .await
+    }
+
+    async fn completion(&self, p: CompletionParams) -> Result<Option<CompletionResponse>> {
+        let at = p.text_document_position;
+        self.read(at.text_document.uri, "completion", move |a| {
+            completion::completion(&a, at.position)
+        })
+        .await
+    }
+
+    async fn inlay_hint(&self, p: InlayHintParams) -> Result<Option<Vec<InlayHint>>> {
+        let range = p.range;
+        self.read(p.text_document.uri, "inlay hints", move |a| {
+            Some(inlay::inlay_hints(&a, range))
+        })
+        .await
+    }
+
+    async fn code_action(&self, p: CodeActionParams) -> Result<Option<CodeActionResponse>> {
+        let range = p.range;
+        self.read(p.text_document.uri, "code actions", move |a| {
+            Some(actions::code_actions(&a, range))
+        })
+        .await
+    }
+}
