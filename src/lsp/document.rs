@@ -27,6 +27,9 @@ pub struct Document {
     pub path: PathBuf,
     /// Whether it is a file on disk (`file:` URI): only those get artefacts.
     pub on_disk: bool,
+    /// Whether it is a `.plates` source (solved and diagnosed); other open
+    /// documents (geometry files) are only read by the solves of others.
+    pub source_file: bool,
     /// The editor's version of `source`.
     pub version: i32,
     /// The text now.
@@ -66,6 +69,7 @@ impl Document {
         Document {
             path,
             on_disk,
+            source_file: true,
             version,
             source: Arc::new(SourceText::new(text)),
             revision,

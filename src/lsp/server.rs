@@ -194,6 +194,7 @@ impl LanguageServer for Server {
     fn did_open(&self, p: DidOpenTextDocumentParams) -> impl Future<Output = ()> + Send {
         self.send(Message::Open {
             uri: p.text_document.uri,
+            language: p.text_document.language_id,
             version: p.text_document.version,
             text: p.text_document.text,
         })

@@ -57,6 +57,8 @@ pub enum Message {
     Open {
         /// The document.
         uri: Uri,
+        /// The client's language id (`plates` for sources).
+        language: String,
         /// The editor's version.
         version: i32,
         /// The text.
@@ -208,7 +210,12 @@ impl Session {
                 self.artefacts = artefacts;
                 self.inlay_refresh = inlay_refresh;
             }
-            Message::Open { uri, version, text } => {
+            Message::Open {
+                uri,
+                language,
+                version,
+                text,
+            } => {
                 let (path, on_disk) = match uri_to_path(&uri) {
                     Some(p) => (p, true),
                     // An untitled buffer: imports resolve against the
@@ -216,7 +223,11 @@ impl Session {
                     None => (PathBuf::from("untitled.plates"), false),
                 };
                 let revision = self.next_revision();
-                let doc = Document::new(path.clone(), on_disk, version, text, revision);
+                let mut doc = Document::new(path.clone(), on_disk, version, text, revision);
+                // A geometry file open in the editor is read by the solves
+                // of the sources that import it, but is not a source.
+                doc.source_file =
+                    language == "plates" || path.extension().is_some_and(|e| e == "plates");
                 self.docs.insert(uri.clone(), doc);
                 self.start(&uri);
                 self.invalidate_dependents(&path, Some(&uri));
@@ -263,6 +274,9 @@ impl Session {
             Message::Analyze { uri, reply } => {
                 let encoding = self.encoding;
                 match self.docs.get_mut(&uri) {
+                    Some(doc) if !doc.source_file => {
+                        let _ = reply.send(None);
+                    }
                     None => {
                         let _ = reply.send(None);
                     }
@@ -275,6 +289,11 @@ impl Session {
                 }
             }
             Message::Build { uri, reply } => match self.docs.get_mut(&uri) {
+                Some(doc) if !doc.source_file => {
+                    let _ = reply.send(
+                        json!({"message": "only `.plates` files have artefacts", "ok": false}),
+                    );
+                }
                 Some(doc) if doc.is_fresh() => {
                     if let Some(solved) = doc.latest.clone() {
                         let on_disk = doc.on_disk;
@@ -321,7 +340,7 @@ impl Session {
         let Some(doc) = self.docs.get_mut(uri) else {
             return;
         };
-        if !doc.due || doc.in_flight.is_some() {
+        if !doc.source_file || !doc.due || doc.in_flight.is_some() {
             return;
         }
         doc.due = false;
@@ -370,7 +389,7 @@ impl Session {
         let stale: Vec<Uri> = self
             .docs
             .iter()
-            .filter(|(u, d)| Some(*u) != except && d.latest.is_some() && d.depends_on(path))
+            .filter(|(u, d)| Some(*u) != except && d.source_file && d.depends_on(path))
             .map(|(u, _)| u.clone())
             .collect();
         for uri in stale {
@@ -397,7 +416,7 @@ impl Session {
         let stale: Vec<Uri> = self
             .docs
             .iter()
-            .filter(|(_, d)| changed.iter().any(|p| d.depends_on(p)))
+            .filter(|(_, d)| d.source_file && changed.iter().any(|p| d.depends_on(p)))
             .map(|(u, _)| u.clone())
             .collect();
         for uri in stale {

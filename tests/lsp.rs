@@ -1,0 +1,786 @@
+//! The language server end to end: the real server, driven as an editor
+//! drives it, through an in-memory connection (and once over the stdio of
+//! the binary). Every test accounts for every message the server sends.
+
+mod common;
+#[path = "common/lsp_client.rs"]
+mod lsp_client;
+
+use std::time::Duration;
+
+use common::Project;
+use lsp_client::{LspClient, position, position_at, uri};
+use serde_json::{Value, json};
+
+/// Paper Fig. 6 (as in tests/assembly.rs): a shelf inserted last into a box
+/// of four walls, with through-tenons into all four, cannot go in.
+const BOX_SHELF: &str = "
+plate floor = extrude(outline: [(0, 0, 0), (300, 0, 0), (300, 100, 0), (0, 100, 0)], thickness: 20);
+plate west = extrude(outline: [(0, 0, 20), (0, 100, 20), (0, 100, 300), (0, 0, 300)], thickness: 20);
+plate east = extrude(outline: [(300, 0, 20), (300, 0, 300), (300, 100, 300), (300, 100, 20)], thickness: 20);
+plate south = extrude(outline: [(20, 0, 20), (20, 0, 300), (280, 0, 300), (280, 0, 20)], thickness: 20);
+plate north = extrude(outline: [(20, 100, 20), (280, 100, 20), (280, 100, 300), (20, 100, 300)], thickness: 20);
+plate shelf = extrude(outline: [(20, 20, 150), (280, 20, 150), (280, 80, 150), (20, 80, 150)], thickness: 20);
+";
+
+/// The sequence line, after a comment that UTF-8 and UTF-16 count
+/// differently (`é` 2 bytes / 1 unit, `𝄞` 4 bytes / 2 units).
+const INFEASIBLE: &str = "sequence /* é𝄞 */ [floor, west, east, south, north, shelf];\n";
+/// A feasible order once the shelf's tenon into the west wall is discarded.
+const FEASIBLE: &str = "sequence /* é𝄞 */ [floor, west, south, shelf, east, north];\n";
+
+/// Three stacked 100 × 100 × 10 plates.
+fn stack() -> String {
+    let slab = |name: &str, z: u32| {
+        format!(
+            "plate {name} = extrude(outline: [(0, 0, {z}), (100, 0, {z}), (100, 100, {z}), (0, 100, {z})], thickness: 10);\n"
+        )
+    };
+    format!(
+        "{}{}{}sequence [a, b, c];\n",
+        slab("a", 0),
+        slab("b", 10),
+        slab("c", 20)
+    )
+}
+
+fn capabilities(encodings: &[&str]) -> Value {
+    json!({
+        "general": {"positionEncodings": encodings},
+        "workspace": {"didChangeWatchedFiles": {"dynamicRegistration": true}},
+    })
+}
+
+async fn open(client: &mut LspClient, uri: &str, text: &str) {
+    client
+        .notify(
+            "textDocument/didOpen",
+            json!({"textDocument": {"uri": uri, "languageId": "plates", "version": 1, "text": text}}),
+        )
+        .await;
+}
+
+/// A full-range change, as an editor sends for a paste over everything.
+async fn replace(client: &mut LspClient, uri: &str, version: i64, text: &str) {
+    client
+        .notify(
+            "textDocument/didChange",
+            json!({"textDocument": {"uri": uri, "version": version}, "contentChanges": [{"text": text}]}),
+        )
+        .await;
+}
+
+/// The markdown of the hover at `at`.
+async fn hover(client: &mut LspClient, uri: &str, at: Value) -> String {
+    let h = client
+        .request(
+            "textDocument/hover",
+            json!({"textDocument": {"uri": uri}, "position": at}),
+        )
+        .await;
+    h["contents"]["value"]
+        .as_str()
+        .unwrap_or_default()
+        .to_string()
+}
+
+fn codes(diagnostics: &Value) -> Vec<String> {
+    diagnostics
+        .as_array()
+        .expect("a list of diagnostics")
+        .iter()
+        .map(|d| d["code"].as_str().unwrap_or_default().to_string())
+        .collect()
+}
+
+fn errors(diagnostics: &Value) -> Vec<&Value> {
+    diagnostics
+        .as_array()
+        .expect("a list of diagnostics")
+        .iter()
+        .filter(|d| d["severity"] == 1)
+        .collect()
+}
+
+fn range(text: &str, needle: &str, encoding: &str) -> Value {
+    let at = text.rfind(needle).expect("needle in text");
+    json!({"start": position_at(text, at, encoding), "end": position_at(text, at + needle.len(), encoding)})
+}
+
+/// The infeasible step in both encodings: where the diagnostic is, what it
+/// relates to, and that an edit which makes the step feasible clears it.
+async fn infeasible_step_then_fixed(encoding: &str) {
+    let text = format!("{BOX_SHELF}{INFEASIBLE}");
+    let p = Project::new(&[("m.plates", &text)]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    let offered: &[&str] = if encoding == "utf-8" {
+        &["utf-8", "utf-16"]
+    } else {
+        &["utf-16"]
+    };
+    let init = client.initialize(capabilities(offered), Value::Null).await;
+    assert_eq!(init["capabilities"]["positionEncoding"], encoding);
+    open(&mut client, &uri, &text).await;
+
+    let published = client.diagnostics(&uri).await;
+    assert_eq!(published["version"], 1);
+    let diagnostics = &published["diagnostics"];
+    let e = errors(diagnostics);
+    assert_eq!(e.len(), 1, "{diagnostics:#}");
+    let e = e[0];
+    assert_eq!(e["code"], "P0301");
+    assert_eq!(e["source"], "platesd");
+    // At the `shelf` item of the sequence, counted in the encoding.
+    assert_eq!(e["range"], range(&text, "shelf", encoding));
+    let message = e["message"].as_str().unwrap();
+    assert!(
+        message.contains("no direction inserts `shelf`"),
+        "{message}"
+    );
+    assert!(message.contains("(shelf, west) side_to_face"), "{message}");
+    assert!(
+        message.contains("note: discarding contact (shelf, "),
+        "{message}"
+    );
+    // Each contact of the conflict points at the wall it goes into.
+    let related = e["relatedInformation"]
+        .as_array()
+        .expect("related information");
+    assert_eq!(related.len(), 4, "{related:#?}");
+    for (r, wall) in related.iter().zip(["west", "east", "south", "north"]) {
+        assert_eq!(r["location"]["uri"], uri.as_str());
+        let name = text.find(&format!("plate {wall} =")).unwrap() + "plate ".len();
+        assert_eq!(
+            r["location"]["range"]["start"],
+            position_at(&text, name, encoding)
+        );
+        assert!(
+            r["message"]
+                .as_str()
+                .unwrap()
+                .starts_with(&format!("(shelf, {wall})"))
+        );
+    }
+
+    // The quick fixes: discard one of the four contacts.
+    let actions = client
+        .request(
+            "textDocument/codeAction",
+            json!({"textDocument": {"uri": uri}, "range": e["range"], "context": {"diagnostics": [e]}}),
+        )
+        .await;
+    let titles: Vec<&str> = actions
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["title"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        titles,
+        [
+            "Discard contact (shelf, west)",
+            "Discard contact (shelf, east)",
+            "Discard contact (shelf, south)",
+            "Discard contact (shelf, north)"
+        ]
+    );
+    let discard_west = &actions[0];
+    assert_eq!(discard_west["kind"], "quickfix");
+    let edit = &discard_west["edit"]["changes"][uri.as_str()][0];
+    assert_eq!(edit["newText"], "contact(shelf, west): none;\n");
+    assert_eq!(
+        edit["range"]["start"],
+        position_at(&text, text.len(), encoding)
+    );
+
+    // Apply it and reorder the sequence, in one didChange of two
+    // incremental changes (the second in the text left by the first).
+    let sequence = range(&text, INFEASIBLE.trim_end(), encoding);
+    client
+        .notify(
+            "textDocument/didChange",
+            json!({"textDocument": {"uri": uri, "version": 2}, "contentChanges": [
+                {"range": edit["range"], "text": edit["newText"]},
+                {"range": sequence, "text": FEASIBLE.trim_end()},
+            ]}),
+        )
+        .await;
+    let fixed = client.diagnostics(&uri).await;
+    assert_eq!(fixed["version"], 2);
+    assert!(
+        errors(&fixed["diagnostics"]).is_empty(),
+        "{:#}",
+        fixed["diagnostics"]
+    );
+
+    // Hover and definition at positions counted in the encoding.
+    let new_text = format!("{BOX_SHELF}{FEASIBLE}contact(shelf, west): none;\n");
+    let at_shelf = position(&new_text, "shelf, east", encoding);
+    let hover = client
+        .request(
+            "textDocument/hover",
+            json!({"textDocument": {"uri": uri}, "position": at_shelf}),
+        )
+        .await;
+    let value = hover["contents"]["value"].as_str().unwrap();
+    assert!(value.contains("**plate `shelf`**"), "{value}");
+    assert!(value.contains("thickness 20 mm"), "{value}");
+    assert_eq!(hover["range"]["start"], at_shelf);
+    let definition = client
+        .request(
+            "textDocument/definition",
+            json!({"textDocument": {"uri": uri}, "position": at_shelf}),
+        )
+        .await;
+    assert_eq!(definition["uri"], uri.as_str());
+    let decl = new_text.find("shelf =").unwrap();
+    assert_eq!(
+        definition["range"],
+        json!({"start": position_at(&new_text, decl, encoding), "end": position_at(&new_text, decl + 5, encoding)})
+    );
+
+    assert!(client.shutdown().await);
+}
+
+#[tokio::test]
+async fn an_infeasible_step_is_diagnosed_and_an_edit_clears_it_utf8() {
+    infeasible_step_then_fixed("utf-8").await;
+}
+
+#[tokio::test]
+async fn an_infeasible_step_is_diagnosed_and_an_edit_clears_it_utf16() {
+    infeasible_step_then_fixed("utf-16").await;
+}
+
+#[tokio::test]
+async fn hover_completion_inlay_hints_and_the_last_good_model() {
+    let text = format!(
+        "{}joints {{ face_to_face: dowel(count: 3); }}\ncontact(a, b): dowel(count: 2, radius: 8);\n",
+        stack()
+    );
+    let p = Project::new(&[("m.plates", &text)]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-8"]), Value::Null)
+        .await;
+    open(&mut client, &uri, &text).await;
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+
+    // A plate: thickness, area, contacts with their types, module, step.
+    let plate = hover(&mut client, &uri, position(&text, "b, c]", "utf-8")).await;
+    for part in [
+        "**plate `b`**",
+        "thickness 10 mm",
+        "area 10000 mm²",
+        "`a` face_to_face, zone 10000 mm², step 1",
+        "`c` face_to_face, zone 10000 mm², step 2",
+        "step 1 of `sequence`: inserted along (0.00, 0.00, -1.00), margin 90°",
+    ] {
+        assert!(plate.contains(part), "{part} not in {plate}");
+    }
+    // A contact statement: type, zone, joint, insertion.
+    let contact = hover(&mut client, &uri, position(&text, "contact(a, b)", "utf-8")).await;
+    for part in [
+        "face_to_face",
+        "zone 10000 mm²",
+        "`dowel(count: 2, radius: 8mm)`",
+        "step 1 of `sequence`",
+    ] {
+        assert!(contact.contains(part), "{part} not in {contact}");
+    }
+    // A joint parameter: meaning, kind, default and the appendix symbol.
+    let radius = hover(&mut client, &uri, position(&text, "radius", "utf-8")).await;
+    for part in [
+        "**`radius`** (r) of `dowel`",
+        "radius of a dowel",
+        "length",
+        "default: 6mm",
+    ] {
+        assert!(radius.contains(part), "{part} not in {radius}");
+    }
+
+    // Completion inside `dowel(`: its parameters, from the schema.
+    let at = position_at(
+        &text,
+        text.rfind("dowel(").unwrap() + "dowel(".len(),
+        "utf-8",
+    );
+    let items = client
+        .request(
+            "textDocument/completion",
+            json!({"textDocument": {"uri": uri}, "position": at}),
+        )
+        .await;
+    let labels: Vec<&str> = items
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        labels,
+        [
+            "count",
+            "radius",
+            "circle",
+            "angle",
+            "top_offset",
+            "bottom_offset",
+            "sides",
+            "clearance"
+        ]
+    );
+    // Completion in the sequence: plates.
+    let at = position_at(&text, text.find("c];").unwrap(), "utf-8");
+    let items = client
+        .request(
+            "textDocument/completion",
+            json!({"textDocument": {"uri": uri}, "position": at}),
+        )
+        .await;
+    let labels: Vec<&str> = items
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(labels, ["a", "b", "c"]);
+
+    // Inlay hints after the two steps' items.
+    let whole = json!({"start": {"line": 0, "character": 0}, "end": {"line": 99, "character": 0}});
+    let hints = client
+        .request(
+            "textDocument/inlayHint",
+            json!({"textDocument": {"uri": uri}, "range": whole}),
+        )
+        .await;
+    let hints = hints.as_array().unwrap();
+    assert_eq!(hints.len(), 2, "{hints:#?}");
+    assert_eq!(hints[0]["label"], " ↓(0.00, 0.00, -1.00) 90°");
+    assert_eq!(
+        hints[0]["position"],
+        position_at(&text, text.find("b, c]").unwrap() + 1, "utf-8")
+    );
+    assert_eq!(
+        hints[1]["position"],
+        position_at(&text, text.find("c];").unwrap() + 1, "utf-8")
+    );
+
+    // A syntax error at the top: the last good model still answers, at
+    // positions moved by the edit.
+    let broken = format!("plate = ;\n{text}");
+    replace(&mut client, &uri, 2, &broken).await;
+    let published = client.diagnostics(&uri).await;
+    assert_eq!(published["version"], 2);
+    assert!(
+        codes(&published["diagnostics"]).contains(&"P0101".to_string()),
+        "{published:#}"
+    );
+    let plate = hover(&mut client, &uri, position(&broken, "b, c]", "utf-8")).await;
+    assert!(
+        plate.contains("step 1 of `sequence`: inserted along (0.00, 0.00, -1.00)"),
+        "{plate}"
+    );
+    let definition = client
+        .request(
+            "textDocument/definition",
+            json!({"textDocument": {"uri": uri}, "position": position(&broken, "b, c]", "utf-8")}),
+        )
+        .await;
+    assert_eq!(
+        definition["range"]["start"],
+        position(&broken, "b = extrude", "utf-8")
+    );
+
+    assert!(client.shutdown().await);
+}
+
+#[tokio::test]
+async fn references_symbols_and_the_missing_plates_fix() {
+    let text = stack().replace(
+        "sequence [a, b, c];",
+        "module ab = [a, b];\nsequence [ab];\ncontact(a, b): dowel;",
+    );
+    let p = Project::new(&[("m.plates", &text)]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-8"]), Value::Null)
+        .await;
+    open(&mut client, &uri, &text).await;
+    let diagnostics = client.diagnostics(&uri).await["diagnostics"].clone();
+    assert_eq!(codes(&diagnostics), ["P0206"], "{diagnostics:#}");
+
+    let refs = client
+        .request(
+            "textDocument/references",
+            json!({"textDocument": {"uri": uri}, "position": position(&text, "a = extrude", "utf-8"), "context": {"includeDeclaration": true}}),
+        )
+        .await;
+    let lines: Vec<u64> = refs
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["range"]["start"]["line"].as_u64().unwrap())
+        .collect();
+    assert_eq!(lines, [0, 3, 5], "{refs:#}");
+    let module_refs = client
+        .request(
+            "textDocument/references",
+            json!({"textDocument": {"uri": uri}, "position": position(&text, "ab]", "utf-8"), "context": {"includeDeclaration": false}}),
+        )
+        .await;
+    assert_eq!(module_refs.as_array().unwrap().len(), 1);
+    let definition = client
+        .request(
+            "textDocument/definition",
+            json!({"textDocument": {"uri": uri}, "position": position(&text, "ab]", "utf-8")}),
+        )
+        .await;
+    assert_eq!(
+        definition["range"]["start"],
+        position(&text, "ab =", "utf-8")
+    );
+
+    let symbols = client
+        .request(
+            "textDocument/documentSymbol",
+            json!({"textDocument": {"uri": uri}}),
+        )
+        .await;
+    let names: Vec<&str> = symbols
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["a", "b", "c", "ab", "sequence", "contact(a, b)"]);
+
+    let d = &diagnostics[0];
+    let actions = client
+        .request(
+            "textDocument/codeAction",
+            json!({"textDocument": {"uri": uri}, "range": d["range"], "context": {"diagnostics": [d]}}),
+        )
+        .await;
+    assert_eq!(actions[0]["title"], "Add `c` to the sequence");
+    let edit = &actions[0]["edit"]["changes"][uri.as_str()][0];
+    assert_eq!(edit["newText"], ", c");
+    client
+        .notify(
+            "textDocument/didChange",
+            json!({"textDocument": {"uri": uri, "version": 2}, "contentChanges": [{"range": edit["range"], "text": edit["newText"]}]}),
+        )
+        .await;
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+    assert!(client.shutdown().await);
+}
+
+/// Two plates in a JSON geometry file; `lift` raises the second one.
+fn geometry(second_top: f64) -> String {
+    let square = |z: f64| json!([[0, 0, z], [100, 0, z], [100, 100, z], [0, 100, z]]);
+    json!({"plates": [
+        {"name": "p0", "bottom": square(0.0), "top": square(10.0)},
+        {"name": "p1", "bottom": square(10.0), "top": square(second_top)},
+    ]})
+    .to_string()
+}
+
+#[tokio::test]
+async fn a_geometry_file_replaced_on_disk_is_diagnosed_again() {
+    let text = "import \"walls.json\" as w;\n";
+    let p = Project::new(&[("m.plates", text), ("walls.json", &geometry(20.0))]);
+    let uri = uri(&p.path("m.plates"));
+    let json_uri = lsp_client::uri(&p.path("walls.json"));
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-8"]), Value::Null)
+        .await;
+    open(&mut client, &uri, text).await;
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+    // The server asked to watch the geometry formats.
+    let registration = &client.server_requests[0];
+    assert_eq!(registration["method"], "client/registerCapability");
+    assert_eq!(
+        registration["params"]["registrations"][0]["registerOptions"]["watchers"][0]["globPattern"],
+        "**/*.{xml,obj,json,plates}"
+    );
+
+    // Replaced as editors and exporters do: written aside, renamed over.
+    let aside = p.path("walls.json.tmp");
+    std::fs::write(&aside, geometry(10.0)).unwrap();
+    std::fs::rename(&aside, p.path("walls.json")).unwrap();
+    client
+        .notify(
+            "workspace/didChangeWatchedFiles",
+            json!({"changes": [{"uri": json_uri, "type": 1}, {"uri": lsp_client::uri(&aside), "type": 3}]}),
+        )
+        .await;
+    let again = client.diagnostics(&uri).await;
+    assert_eq!(again["version"], 1);
+    let e = errors(&again["diagnostics"]);
+    assert_eq!(e.len(), 1, "{again:#}");
+    assert_eq!(e[0]["code"], "P0407");
+    assert_eq!(e[0]["range"], range(text, "\"walls.json\"", "utf-8"));
+
+    // Open in the editor, the geometry's text wins over the disk.
+    client
+        .notify(
+            "textDocument/didOpen",
+            json!({"textDocument": {"uri": json_uri, "languageId": "json", "version": 1, "text": geometry(20.0)}}),
+        )
+        .await;
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+    // Definition of the import's path: the geometry file.
+    let definition = client
+        .request(
+            "textDocument/definition",
+            json!({"textDocument": {"uri": uri}, "position": position(text, "walls.json", "utf-8")}),
+        )
+        .await;
+    assert_eq!(definition["uri"], json_uri.as_str());
+    assert_eq!(
+        definition["range"]["start"],
+        json!({"line": 0, "character": 0})
+    );
+    assert!(client.shutdown().await);
+}
+
+#[tokio::test]
+async fn a_burst_of_edits_publishes_the_final_diagnostics_once() {
+    let start = stack();
+    let p = Project::new(&[("m.plates", &start)]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-8"]), Value::Null)
+        .await;
+    open(&mut client, &uri, &start).await;
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+
+    // 200 keystrokes, each inserting one character at the end: a plate
+    // that is not in the sequence, a contact with an unknown plate, and a
+    // comment to make up the count.
+    let mut typed = String::from(
+        "plate d = extrude(outline: [(0, 0, 30), (100, 0, 30), (100, 100, 30), (0, 100, 30)], thickness: 10);\ncontact(c, zz): none;\n// ",
+    );
+    while typed.len() < 199 {
+        typed.push('x');
+    }
+    typed.push('\n');
+    assert_eq!(typed.len(), 200);
+    let mut text = start.clone();
+    for (i, ch) in typed.chars().enumerate() {
+        let at = position_at(&text, text.len(), "utf-8");
+        client
+            .notify(
+                "textDocument/didChange",
+                json!({"textDocument": {"uri": uri, "version": i + 2}, "contentChanges": [
+                    {"range": {"start": at, "end": at}, "text": ch.to_string()}
+                ]}),
+            )
+            .await;
+        text.push(ch);
+    }
+    let (diagnostics, publications) = client.diagnostics_of_version(&uri, 201).await;
+    // Debounced: the burst is solved once (a slow machine may cut it in
+    // two), never keystroke by keystroke.
+    assert!(
+        publications <= 2,
+        "{publications} publications for one burst"
+    );
+
+    // The same as `platesd check` of the final text.
+    std::fs::write(p.path("m.plates"), &text).unwrap();
+    let expected = p.diagnostics("m.plates");
+    let got = diagnostics.as_array().unwrap();
+    assert_eq!(got.len(), expected.len(), "{got:#?} vs {expected:#?}");
+    assert!(
+        codes(&diagnostics).contains(&"P0201".to_string()),
+        "{diagnostics:#}"
+    );
+    for (g, e) in got.iter().zip(&expected) {
+        assert_eq!(g["code"], e["code"]);
+        assert_eq!(g["severity"], if e["severity"] == "error" { 1 } else { 2 });
+        let message = g["message"].as_str().unwrap();
+        assert!(
+            message.starts_with(e["message"].as_str().unwrap()),
+            "{message}"
+        );
+        if let Some(label) = e["label"].as_str().filter(|l| !l.is_empty()) {
+            assert!(message.contains(label), "{message}");
+        }
+        for note in e["notes"].as_array().unwrap() {
+            assert!(message.contains(note.as_str().unwrap()), "{message}");
+        }
+        // 1-based scalar columns there, 0-based bytes here: the text is ASCII.
+        let start = &g["range"]["start"];
+        assert_eq!(
+            start["line"].as_u64().unwrap() + 1,
+            e["line"].as_u64().unwrap()
+        );
+        assert_eq!(
+            start["character"].as_u64().unwrap() + 1,
+            e["column"].as_u64().unwrap()
+        );
+        let end = &g["range"]["end"];
+        assert_eq!(
+            end["line"].as_u64().unwrap() + 1,
+            e["end_line"].as_u64().unwrap()
+        );
+        assert_eq!(
+            end["character"].as_u64().unwrap() + 1,
+            e["end_column"].as_u64().unwrap()
+        );
+        let related = g["relatedInformation"].as_array().map_or(0, Vec::len);
+        assert_eq!(related, e["related"].as_array().unwrap().len());
+    }
+    // And nothing stale arrives after it.
+    client.expect_quiet(Duration::from_millis(500)).await;
+    assert!(client.shutdown().await);
+}
+
+#[tokio::test]
+async fn artefacts_on_save_on_type_and_on_command() {
+    let text = stack();
+    let p = Project::new(&[("m.plates", &text)]);
+    let uri = uri(&p.path("m.plates"));
+    let model_json = p.path("m.out/model.json");
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-8"]), json!({"artefacts": "onSave"}))
+        .await;
+    open(&mut client, &uri, &text).await;
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+    assert!(!model_json.exists(), "written before any save");
+
+    client
+        .notify(
+            "textDocument/didSave",
+            json!({"textDocument": {"uri": uri}}),
+        )
+        .await;
+    let log = client.expect("window/logMessage").await;
+    assert!(
+        log["message"]
+            .as_str()
+            .unwrap()
+            .starts_with("built `m.plates` →"),
+        "{log}"
+    );
+    assert!(model_json.exists());
+    let written = std::fs::read_to_string(&model_json).unwrap();
+
+    // An error: the save writes nothing and says the artefacts are stale.
+    let broken = text.replace("[a, b, c]", "[a, b, zz]");
+    replace(&mut client, &uri, 2, &broken).await;
+    assert_eq!(
+        errors(&client.diagnostics(&uri).await["diagnostics"]).len(),
+        1
+    );
+    client
+        .notify(
+            "textDocument/didSave",
+            json!({"textDocument": {"uri": uri}}),
+        )
+        .await;
+    let shown = client.expect("window/showMessage").await;
+    assert!(
+        shown["message"]
+            .as_str()
+            .unwrap()
+            .contains("artefacts are stale"),
+        "{shown}"
+    );
+    let log = client.expect("window/logMessage").await;
+    assert!(log["message"].as_str().unwrap().contains("stale"), "{log}");
+    assert_eq!(std::fs::read_to_string(&model_json).unwrap(), written);
+
+    // `platesd.build` answers whether it wrote.
+    let answer = client
+        .request(
+            "workspace/executeCommand",
+            json!({"command": "platesd.build", "arguments": [uri]}),
+        )
+        .await;
+    assert_eq!(answer["ok"], false);
+    assert!(
+        answer["message"].as_str().unwrap().contains("1 error"),
+        "{answer}"
+    );
+    client.expect("window/logMessage").await;
+
+    // `never`: saving writes nothing.
+    client
+        .notify(
+            "workspace/didChangeConfiguration",
+            json!({"settings": {"platesd": {"artefacts": "never"}}}),
+        )
+        .await;
+    replace(&mut client, &uri, 3, &text).await;
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+    client
+        .notify(
+            "textDocument/didSave",
+            json!({"textDocument": {"uri": uri}}),
+        )
+        .await;
+    client.expect_quiet(Duration::from_millis(300)).await;
+    let answer = client
+        .request(
+            "workspace/executeCommand",
+            json!({"command": "platesd.build", "arguments": [uri]}),
+        )
+        .await;
+    assert!(
+        answer.as_str().unwrap().starts_with("built `m.plates`"),
+        "{answer}"
+    );
+    client.expect("window/logMessage").await;
+
+    // `onType`: every error-free solve writes.
+    client
+        .notify(
+            "workspace/didChangeConfiguration",
+            json!({"settings": {"platesd": {"artefacts": "onType"}}}),
+        )
+        .await;
+    let moved = text
+        .replace("(0, 0, 0), (100, 0, 0)", "(0, 0, 0), (120, 0, 0)")
+        .replace("(100, 100, 0)", "(120, 100, 0)");
+    replace(&mut client, &uri, 4, &moved).await;
+    client.diagnostics(&uri).await;
+    let log = client.expect("window/logMessage").await;
+    let message = log["message"].as_str().unwrap();
+    assert!(
+        message.starts_with("built `m.plates`") && !message.contains("(0 written"),
+        "{log}"
+    );
+    assert_ne!(std::fs::read_to_string(&model_json).unwrap(), written);
+    assert!(client.shutdown().await);
+}
+
+#[tokio::test]
+async fn the_binary_serves_stdio_and_exits_cleanly() {
+    let text = format!("{BOX_SHELF}{INFEASIBLE}");
+    let p = Project::new(&[("m.plates", &text)]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::process(p.dir.path());
+    let init = client.initialize(json!({}), Value::Null).await;
+    // A client that offers nothing gets UTF-16, the protocol's default.
+    assert_eq!(init["capabilities"]["positionEncoding"], "utf-16");
+    open(&mut client, &uri, &text).await;
+    let published = client.diagnostics(&uri).await;
+    assert_eq!(codes(&published["diagnostics"]), ["P0301"]);
+    assert!(
+        client.shutdown().await,
+        "exit code 0 after shutdown and exit"
+    );
+
+    // `exit` without `shutdown`: exit code 1, as the protocol says.
+    let mut client = LspClient::process(p.dir.path());
+    client.initialize(json!({}), Value::Null).await;
+    assert!(!client.exit().await);
+}
