@@ -235,12 +235,12 @@ pub fn at(before: &str) -> Context {
         }
         prev = Some(tok);
     }
-    if trimmed.ends_with('.') {
-        if let [.., Tok::Ident(import), Tok::Punct('.')] = tokens.as_slice() {
-            return Context::ImportMember {
-                import: import.clone(),
-            };
-        }
+    if let [.., Tok::Ident(import), Tok::Punct('.')] = tokens.as_slice()
+        && trimmed.ends_with('.')
+    {
+        return Context::ImportMember {
+            import: import.clone(),
+        };
     }
     if let Some(f) = stack.last() {
         return match &f.owner {

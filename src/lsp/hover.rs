@@ -196,18 +196,19 @@ fn placement(s: &Solution, p: PlateId) -> String {
         if guard > seq.modules.len() {
             break;
         }
-        if let Some(at) = seq.modules[parent]
+        let at = seq.modules[parent]
             .elements
             .iter()
-            .position(|el| el.kind == ElementKind::Module(child))
+            .position(|el| el.kind == ElementKind::Module(child));
+        if let Some(st) = at
+            .filter(|&at| at > 0)
+            .and_then(|at| step_of(s, parent, at))
         {
-            if let Some(st) = step_of(s, parent, at).filter(|_| at > 0) {
-                lines.push(format!(
-                    "with `{}`, {}",
-                    crate::assembly::steps::module_label(seq, child),
-                    step_summary(st)
-                ));
-            }
+            lines.push(format!(
+                "with `{}`, {}",
+                crate::assembly::steps::module_label(seq, child),
+                step_summary(st)
+            ));
         }
         child = parent;
     }

@@ -304,11 +304,11 @@ impl Session {
                 None => self.build_from_disk(&uri, reply),
             },
             Message::Due { uri, revision } => {
-                if let Some(doc) = self.docs.get_mut(&uri) {
-                    if doc.revision == revision {
-                        doc.due = true;
-                        self.start(&uri);
-                    }
+                if let Some(doc) = self.docs.get_mut(&uri)
+                    && doc.revision == revision
+                {
+                    doc.due = true;
+                    self.start(&uri);
                 }
             }
             Message::Solved {

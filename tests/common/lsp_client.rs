@@ -225,7 +225,7 @@ impl LspClient {
     /// The next notification `method` whose params satisfy `wanted`.
     pub async fn expect_where(&mut self, method: &str, wanted: impl Fn(&Value) -> bool) -> Value {
         let matches = |m: &Value| m["method"] == method && wanted(&m["params"]);
-        if let Some(i) = self.unread.iter().position(|m| matches(m)) {
+        if let Some(i) = self.unread.iter().position(&matches) {
             return self.unread.remove(i).expect("the index is in range")["params"].clone();
         }
         loop {
