@@ -12,7 +12,7 @@ use tower_lsp_server::ls_types::{
 
 use crate::lsp::analysis::Analysis;
 use crate::lsp::context::{self, Context};
-use crate::lsp::hover;
+use crate::lsp::describe;
 use crate::lsp::resolve::{self, is_identifier, plate_ref_text};
 use crate::model::units::Kind;
 use crate::model::{ContactType, JointKind, PlateOrigin};
@@ -203,7 +203,7 @@ fn parameters(form: &str, given: &[String]) -> Vec<CompletionItem> {
             it.insert_text = Some(format!("{}: ", p.name));
             it.documentation = Some(Documentation::MarkupContent(MarkupContent {
                 kind: MarkupKind::Markdown,
-                value: hover::parameter(form, p),
+                value: describe::parameter(form, p),
             }));
             it
         })

@@ -6,7 +6,7 @@ use tower_lsp_server::ls_types::{InlayHint, InlayHintLabel, InlayHintTooltip, Ra
 
 use crate::geometry::Vector3;
 use crate::lsp::analysis::Analysis;
-use crate::lsp::hover::{degrees, step_summary, vector};
+use crate::lsp::describe::{degrees, step_summary, vector};
 
 /// An arrow for the vector's dominant axis, to read the direction at a
 /// glance: ↓ ↑ along z, → ← along x, ↗ ↙ along y (into and out of a plan).

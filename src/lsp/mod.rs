@@ -11,7 +11,9 @@
 //! - one file per request family, each a pure function of an
 //!   [`analysis::Analysis`]: [`hover`], [`navigation`] (definition,
 //!   references, symbols), [`completion`] (with [`context`]), [`inlay`],
-//!   [`actions`]; [`diagnostics`] and [`artefacts`] serve the session.
+//!   [`actions`], sharing [`resolve`] (what names refer to) and [`describe`]
+//!   (how quantities read); [`diagnostics`] and [`artefacts`] serve the
+//!   session.
 //!
 //! # Which kind of handler to write when
 //!
@@ -42,6 +44,7 @@ pub mod artefacts;
 pub mod completion;
 pub mod context;
 pub mod convert;
+pub mod describe;
 pub mod diagnostics;
 pub mod document;
 pub mod files;

@@ -3,8 +3,8 @@
 //! handler on the blocking pool (see the module doc of `lsp`).
 
 use std::future::Future;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
 use serde_json::Value;
 use tower_lsp_server::jsonrpc::{Error, ErrorCode, Result};
@@ -13,7 +13,7 @@ use tower_lsp_server::{Client, LanguageServer};
 
 use crate::lsp::analysis::Analysis;
 use crate::lsp::convert::{Encoding, uri_to_path};
-use crate::lsp::settings;
+use crate::lsp::settings::{self, Artefacts};
 use crate::lsp::state::{self, Handle, Message};
 use crate::lsp::{actions, completion, hover, inlay, navigation};
 
@@ -32,6 +32,8 @@ pub struct Server {
     dynamic_watch: AtomicBool,
     /// Set by `shutdown`: an `exit` after it is a clean exit.
     shut_down: Arc<AtomicBool>,
+    /// A problem with the initialization options, shown once initialized.
+    startup_warning: Mutex<Option<String>>,
 }
 
 impl Server {
@@ -44,6 +46,7 @@ impl Server {
             session,
             dynamic_watch: AtomicBool::new(false),
             shut_down,
+            startup_warning: Mutex::new(None),
         }
     }
 
@@ -135,15 +138,17 @@ impl LanguageServer for Server {
             .and_then(|w| w.inlay_hint.as_ref())
             .and_then(|i| i.refresh_support)
             .unwrap_or(false);
-        let artefacts = match settings::from_initialization(params.initialization_options.as_ref())
-        {
+        // A bad option must not keep the server from starting: the default
+        // applies, and the user is told once the client can be told.
+        let options = params.initialization_options.as_ref();
+        let artefacts = match settings::from_initialization(options) {
             Ok(mode) => mode.unwrap_or_default(),
             Err(message) => {
-                return Err(Error {
-                    code: ErrorCode::InvalidParams,
-                    message: message.into(),
-                    data: None,
-                });
+                *self
+                    .startup_warning
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner()) = Some(message);
+                Artefacts::default()
             }
         };
         self.session.send(Message::Initialize {
@@ -162,6 +167,19 @@ impl LanguageServer for Server {
     }
 
     async fn initialized(&self, _: InitializedParams) {
+        let warning = self
+            .startup_warning
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take();
+        if let Some(message) = warning {
+            self.client
+                .show_message(
+                    MessageType::WARNING,
+                    format!("platesd: {message}; artefacts are written on save"),
+                )
+                .await;
+        }
         if !self.dynamic_watch.load(Ordering::Relaxed) {
             return;
         }
@@ -221,12 +239,7 @@ impl LanguageServer for Server {
     }
 
     async fn did_change_configuration(&self, p: DidChangeConfigurationParams) {
-        // Clients send the `settings` of the notification, which holds the
-        // `platesd` section; some wrap it once more.
-        let wrapped = serde_json::json!({ "settings": p.settings });
-        let found = settings::from_configuration(&wrapped)
-            .or_else(|_| settings::from_configuration(&p.settings));
-        match found {
+        match settings::from_configuration(&p.settings) {
             Ok(Some(mode)) => self.session.send(Message::Artefacts(mode)),
             Ok(None) => {}
             Err(message) => {
