@@ -13,7 +13,7 @@
 //!   dropped: nothing older than the newest published result is ever
 //!   published after it.
 //!
-//! [`solving`] schedules solves and accepts their results; [`building`]
+//! `solving.rs` schedules solves and accepts their results; `building.rs`
 //! writes artefacts.
 
 mod building;

@@ -145,11 +145,17 @@ impl Session {
             Ok(s) => s,
             Err(reason) => {
                 // Keep the previous results; the next edit tries again.
+                // Whoever waited gets what there is, rather than waiting
+                // for a solve that will not come.
+                let encoding = self.encoding;
                 for w in std::mem::take(&mut doc.waiters) {
-                    if let Waiter::Build(reply) = w {
-                        let _ = reply.send(
-                            json!({"message": format!("internal error: {reason}"), "ok": false}),
-                        );
+                    match w {
+                        Waiter::Build(reply) => {
+                            let _ = reply.send(json!({"message": format!("internal error: {reason}"), "ok": false}));
+                        }
+                        Waiter::Analyze(reply) => {
+                            let _ = reply.send(analysis(&uri, doc, encoding));
+                        }
                     }
                 }
                 let message = format!(
