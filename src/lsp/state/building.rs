@@ -18,6 +18,8 @@ use crate::lsp::convert::uri_to_path;
 use crate::lsp::settings::Artefacts;
 
 impl Session {
+    /// `didSave`: artefacts, in `onSave` mode, from the solve of what was
+    /// saved (now, or when that solve arrives).
     pub(super) async fn save(&mut self, uri: &Uri) {
         if self.artefacts != Artefacts::OnSave {
             return;

@@ -322,8 +322,8 @@ impl Session {
         }
     }
 
-    /// Arms the debounce timer of `revision`.
-
+    /// Logs to the client (and errors to stderr too, for when the client
+    /// is what fails).
     async fn log(&self, level: MessageType, message: impl std::fmt::Display) {
         if level == MessageType::ERROR {
             eprintln!("platesd lsp: {message}");

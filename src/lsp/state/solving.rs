@@ -20,6 +20,7 @@ use crate::lsp::solver::{Snapshot, Solver};
 use crate::solve::Timings;
 
 impl Session {
+    /// Arms the debounce timer of `revision`.
     pub(super) fn arm(&self, uri: &Uri, revision: u64) {
         let tx = self.tx.clone();
         let uri = uri.clone();
