@@ -12,6 +12,7 @@ pub mod format;
 pub mod geometry;
 pub mod import;
 pub mod line_index;
+pub mod lsp;
 pub mod model;
 pub mod output;
 pub mod render;

@@ -46,6 +46,8 @@ enum Command {
     /// Rewrite files in the canonical layout (comments kept; files with
     /// syntax errors are left alone).
     Fmt(FmtArgs),
+    /// Run the language server on stdin/stdout.
+    Lsp,
 }
 
 #[derive(Args)]
@@ -97,6 +99,9 @@ fn main() -> ExitCode {
         Command::Check(args) => run(&args, None, false),
         Command::Build { args, output } => run(&args, output, true),
         Command::Fmt(args) => fmt(&args),
+        // 0 after `shutdown` then `exit`, 1 for an `exit` without
+        // `shutdown` (the protocol's rule), 2 if it cannot start.
+        Command::Lsp => platesd::lsp::run_stdio(),
     };
     ExitCode::from(code)
 }
