@@ -784,3 +784,50 @@ async fn the_binary_serves_stdio_and_exits_cleanly() {
     client.initialize(json!({}), Value::Null).await;
     assert!(!client.exit().await);
 }
+
+#[tokio::test]
+async fn formatting_returns_the_canonical_layout_and_leaves_broken_text_alone() {
+    let text = "plate   a=extrude( outline:[(0,0,0),(100,0,0),(100,100,0),(0,100,0)],thickness:10 ) ; // kept\n";
+    let p = Project::new(&[("m.plates", text)]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-16"]), Value::Null)
+        .await;
+    open(&mut client, &uri, text).await;
+    client.diagnostics(&uri).await;
+    let edits = client
+        .request(
+            "textDocument/formatting",
+            json!({"textDocument": {"uri": uri}, "options": {"tabSize": 4, "insertSpaces": true}}),
+        )
+        .await;
+    let edits = edits.as_array().expect("edits");
+    assert_eq!(edits.len(), 1);
+    assert_eq!(
+        edits[0]["newText"],
+        platesd::format::format(text).unwrap().as_str()
+    );
+    assert!(edits[0]["newText"].as_str().unwrap().contains("// kept"));
+
+    let broken = "plate a = ;\n";
+    client
+        .notify(
+            "textDocument/didChange",
+            json!({"textDocument": {"uri": uri, "version": 2}, "contentChanges": [{"text": broken}]}),
+        )
+        .await;
+    client.diagnostics(&uri).await;
+    let none = client
+        .request(
+            "textDocument/formatting",
+            json!({"textDocument": {"uri": uri}, "options": {"tabSize": 4, "insertSpaces": true}}),
+        )
+        .await;
+    assert_eq!(
+        none,
+        Value::Null,
+        "a file with syntax errors is not formatted"
+    );
+    assert!(client.shutdown().await);
+}

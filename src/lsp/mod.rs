@@ -48,6 +48,7 @@ pub mod describe;
 pub mod diagnostics;
 pub mod document;
 pub mod files;
+pub mod formatting;
 pub mod hover;
 pub mod inlay;
 pub mod navigation;

@@ -15,7 +15,7 @@ use crate::lsp::analysis::Analysis;
 use crate::lsp::convert::{Encoding, uri_to_path};
 use crate::lsp::settings::{self, Artefacts};
 use crate::lsp::state::{self, Handle, Message};
-use crate::lsp::{actions, completion, hover, inlay, navigation};
+use crate::lsp::{actions, completion, formatting, hover, inlay, navigation};
 
 /// The command that builds a document's artefacts.
 pub const BUILD_COMMAND: &str = "platesd.build";
@@ -108,6 +108,7 @@ fn capabilities(encoding: Encoding) -> ServerCapabilities {
             ..CompletionOptions::default()
         }),
         inlay_hint_provider: Some(OneOf::Left(true)),
+        document_formatting_provider: Some(OneOf::Left(true)),
         code_action_provider: Some(CodeActionProviderCapability::Options(CodeActionOptions {
             code_action_kinds: Some(vec![CodeActionKind::QUICKFIX]),
             ..CodeActionOptions::default()
@@ -335,6 +336,13 @@ impl LanguageServer for Server {
         let range = p.range;
         self.read(p.text_document.uri, "inlay hints", move |a| {
             Some(inlay::inlay_hints(&a, range))
+        })
+        .await
+    }
+
+    async fn formatting(&self, p: DocumentFormattingParams) -> Result<Option<Vec<TextEdit>>> {
+        self.read(p.text_document.uri, "formatting", |a| {
+            formatting::formatting(&a)
         })
         .await
     }

@@ -173,7 +173,10 @@ impl PlateGeometry {
             .map(|i| {
                 let j = (i + 1) % n;
                 let quad = [self.top[i], self.top[j], self.bottom[j], self.bottom[i]];
-                (i, crate::geometry::polygon::newell_normal(&quad).norm() / 2.0)
+                (
+                    i,
+                    crate::geometry::polygon::newell_normal(&quad).norm() / 2.0,
+                )
             })
             .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
     }
