@@ -3,7 +3,8 @@
 use std::collections::BTreeMap;
 
 use crate::diagnostics::{Diagnostic, Span, code};
-use crate::import::{self, Format};
+use crate::import::Format;
+use crate::model::geometry::{FromBytes, GeometryStage, Imported};
 use crate::model::joints::{ContactType, Joint, JointKind};
 use crate::model::names::{Symbol, suggest};
 use crate::model::params::{self, require};
@@ -78,12 +79,18 @@ fn writes_number(s: &Statement) -> bool {
 struct Lowering<'a> {
     units: Units,
     diagnostics: Vec<Diagnostic>,
-    geometry: &'a GeometryBytes,
+    geometry: &'a mut dyn GeometryStage,
 }
 
 /// Lowers a parsed file. The model is always returned, as complete as the
 /// errors allow, so that an editor can still navigate it.
 pub fn lower(file: &ast::File, geometry: &GeometryBytes) -> (Model, Vec<Diagnostic>) {
+    lower_with(file, &mut FromBytes(geometry))
+}
+
+/// [`lower`], with the imports and plate validations asked of `geometry`
+/// (which may answer them from a cache).
+pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model, Vec<Diagnostic>) {
     let mut lw = Lowering {
         units: Units {
             length: LengthUnit::Mm,
@@ -482,9 +489,12 @@ impl Lowering<'_> {
             );
             return true;
         };
-        let bytes = match self.geometry.get(&path.value) {
-            Some(Ok(bytes)) => bytes,
-            Some(Err(reason)) => {
+        let raw = match self
+            .geometry
+            .import(&path.value, format, scale, tol)
+        {
+            Imported::Plates(raw) => raw,
+            Imported::Unreadable(reason) => {
                 self.diagnostics.push(
                     Diagnostic::error(
                         code::GEOMETRY_UNREADABLE,
@@ -496,7 +506,7 @@ impl Lowering<'_> {
                 );
                 return true;
             }
-            None => {
+            Imported::NotLoaded => {
                 self.diagnostics.push(
                     Diagnostic::error(
                         code::GEOMETRY_UNREADABLE,
@@ -507,10 +517,7 @@ impl Lowering<'_> {
                 );
                 return true;
             }
-        };
-        let raw = match import::import_with_tolerance(format, bytes, scale, tol) {
-            Ok(raw) => raw,
-            Err(e) => {
+            Imported::Failed(e) => {
                 let at = match (e.line, e.column) {
                     (Some(l), Some(c)) => format!(" (line {l}, column {c})"),
                     (Some(l), None) => format!(" (line {l})"),
@@ -528,15 +535,16 @@ impl Lowering<'_> {
             }
         };
         let mut invalid = 0usize;
-        for (i, r) in raw.into_iter().enumerate() {
+        for (i, r) in raw.iter().enumerate() {
             let plate_name = match &r.id {
                 Some(id) => format!("{}.{id}", name.name),
                 None => format!("{}.{i}", name.name),
             };
-            let geometry = match r
-                .loops
-                .and_then(|l| PlateGeometry::new(&plate_name, l, tol))
-            {
+            let checked = match &r.loops {
+                Ok(l) => self.geometry.validate(&plate_name, l, tol),
+                Err(e) => Err(e.clone()),
+            };
+            let geometry = match checked {
                 Ok(g) => Some(g),
                 Err(e) => {
                     invalid += 1;
@@ -561,7 +569,7 @@ impl Lowering<'_> {
                 origin: PlateOrigin::Import {
                     import: index,
                     index: i,
-                    id: r.id,
+                    id: r.id.clone(),
                     line: r.line,
                 },
                 span: path.span,
@@ -630,7 +638,7 @@ impl Lowering<'_> {
                 c.points("bottom").unwrap_or_default().to_vec(),
             )),
         };
-        match loops.and_then(|l| PlateGeometry::new(name, l, tol)) {
+        match loops.and_then(|l| self.geometry.validate(name, &l, tol)) {
             Ok(g) => Some(g),
             Err(e) => {
                 self.diagnostics.push(

@@ -5,8 +5,11 @@
 //! [`lower`] builds it from a syntax tree and the bytes of the geometry files
 //! the tree imports: names resolved, units converted to millimetres and
 //! radians, every value checked. It does no I/O; the driver reads the files
-//! that [`imports`] lists and hands their bytes in.
+//! that [`imports`] lists and hands their bytes in. [`lower_with`] asks a
+//! [`GeometryStage`] for the imports and plate validations instead, so that
+//! the incremental engine can answer them from its caches.
 
+pub mod geometry;
 pub mod joints;
 mod lower;
 pub(crate) mod measure;
@@ -22,7 +25,8 @@ use std::collections::BTreeMap;
 
 use crate::diagnostics::Span;
 pub use joints::{ContactType, Joint, JointKind};
-pub use lower::{GeometryBytes, imports, lower};
+pub use geometry::{FromBytes, GeometryStage, Imported};
+pub use lower::{GeometryBytes, imports, lower, lower_with};
 pub use plate::PlateGeometry;
 pub use sequence::{Element, ElementKind, Module, Sequence};
 pub use settings::{Constraint, Machine, Robot, Tolerance};

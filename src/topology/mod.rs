@@ -130,6 +130,17 @@ pub struct Contact {
     pub in_plane: Option<bool>,
 }
 
+impl Contact {
+    /// The same contact between the same two geometries, found at other
+    /// indices: `a` and `b` replaced (the male plate follows its plate).
+    pub fn reindexed(mut self, a: PlateId, b: PlateId) -> Contact {
+        self.male = self.male.map(|m| if m == self.a { a } else { b });
+        self.a = a;
+        self.b = b;
+        self
+    }
+}
+
 /// f64 rounding of coordinates within kilometres of the origin, mm: added to
 /// distance tolerances so that a tolerance of zero still accepts faces that
 /// coincide exactly in the model but not in floating point.
@@ -138,29 +149,107 @@ pub(crate) const NOISE: f64 = 1e-7;
 /// The contacts between `plates` (section 4.1), sorted by `(a, b)`, at most
 /// one per pair. `None` plates (those whose geometry was invalid) and plates
 /// with degenerate geometry are skipped.
+///
+/// The same as [`contacts_of_pairs`] over [`candidate_pairs`], with each
+/// plate's faces prepared once for both.
 pub fn detect(plates: &[Option<&PlateGeometry>], tol: &Tolerance) -> Vec<Contact> {
-    let prepared: Vec<Option<faces::Prepared<'_>>> = plates
-        .iter()
-        .map(|p| p.and_then(faces::Prepared::new))
-        .collect();
+    let prepared = prepare(plates, |_| true);
     let lim = zone::Limits::new(tol);
     let pairs = broad::candidate_pairs(&prepared, lim.distance);
+    narrow(&prepared, &pairs, &lim).into_iter().flatten().collect()
+}
+
+/// The broad phase alone: the pairs `(i, j)`, `i < j`, sorted, of plates
+/// whose boxes grown by `tol.distance` overlap. Only these can be in contact;
+/// `None` and degenerate plates are in none.
+pub fn candidate_pairs(plates: &[Option<&PlateGeometry>], tol: &Tolerance) -> Vec<(usize, usize)> {
+    let prepared = prepare(plates, |_| true);
+    broad::candidate_pairs(&prepared, zone::Limits::new(tol).distance)
+}
+
+/// The narrow phase of one pair: the contact of plates `a` and `b`, whose
+/// indices `ia < ib` go into the contact, if they touch or cross. A pure
+/// function of the two geometries and the tolerances (the indices are only
+/// copied), which is what lets the incremental engine cache it per pair.
+pub fn contact_between(
+    a: &PlateGeometry,
+    b: &PlateGeometry,
+    ia: PlateId,
+    ib: PlateId,
+    tol: &Tolerance,
+) -> Option<Contact> {
+    let (pa, pb) = (faces::Prepared::new(a)?, faces::Prepared::new(b)?);
+    let lim = zone::Limits::new(tol);
     let mut ws = zone::Workspace::new();
-    let mut solids = solid::Cache::new(plates.len());
-    let mut out = Vec::new();
-    for (i, j) in pairs {
-        let (Some(a), Some(b)) = (&prepared[i], &prepared[j]) else {
-            continue;
-        };
-        // A face contact first: crossing is only asked of pairs whose faces
-        // do not touch (Fig. 9 tests surfaces before volumes).
-        let contact = match zone::best_face_contact(&mut ws, a, b, &lim) {
-            Some(found) => classify::face_contact(a, b, (i, j), &found, &lim),
-            None => crossing::intersecting(&mut ws, &mut solids, a, b, (i, j), &lim),
-        };
-        out.extend(contact);
+    // Local indices for the per-plate solids cache, which is sized by them.
+    let mut solids = solid::Cache::new(2);
+    pair_contact(&mut ws, &mut solids, (&pa, &pb), (0, 1), &lim).map(|c| c.reindexed(ia, ib))
+}
+
+/// [`contact_between`] for each of `pairs` (indices into `plates`, `i < j`),
+/// in order, preparing each plate that occurs once.
+pub fn contacts_of_pairs(
+    plates: &[Option<&PlateGeometry>],
+    pairs: &[(usize, usize)],
+    tol: &Tolerance,
+) -> Vec<Option<Contact>> {
+    let mut wanted = vec![false; plates.len()];
+    for &(i, j) in pairs {
+        for k in [i, j] {
+            if let Some(w) = wanted.get_mut(k) {
+                *w = true;
+            }
+        }
     }
-    out
+    let prepared = prepare(plates, |i| wanted[i]);
+    narrow(&prepared, pairs, &zone::Limits::new(tol))
+}
+
+/// The faces of the plates that `keep` selects, `None` for the others and
+/// for degenerate plates.
+fn prepare<'a>(
+    plates: &[Option<&'a PlateGeometry>],
+    keep: impl Fn(usize) -> bool,
+) -> Vec<Option<faces::Prepared<'a>>> {
+    plates
+        .iter()
+        .enumerate()
+        .map(|(i, p)| p.filter(|_| keep(i)).and_then(faces::Prepared::new))
+        .collect()
+}
+
+/// The contact of each pair, `None` where a plate is missing or they do not touch.
+fn narrow(
+    prepared: &[Option<faces::Prepared<'_>>],
+    pairs: &[(usize, usize)],
+    lim: &zone::Limits,
+) -> Vec<Option<Contact>> {
+    let mut ws = zone::Workspace::new();
+    let mut solids = solid::Cache::new(prepared.len());
+    pairs
+        .iter()
+        .map(|&(i, j)| match (prepared.get(i), prepared.get(j)) {
+            (Some(Some(a)), Some(Some(b))) => {
+                pair_contact(&mut ws, &mut solids, (a, b), (i, j), lim)
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+fn pair_contact(
+    ws: &mut zone::Workspace,
+    solids: &mut solid::Cache,
+    (a, b): (&faces::Prepared<'_>, &faces::Prepared<'_>),
+    (i, j): (PlateId, PlateId),
+    lim: &zone::Limits,
+) -> Option<Contact> {
+    // A face contact first: crossing is only asked of pairs whose faces
+    // do not touch (Fig. 9 tests surfaces before volumes).
+    match zone::best_face_contact(ws, a, b, lim) {
+        Some(found) => classify::face_contact(a, b, (i, j), &found, lim),
+        None => crossing::intersecting(ws, solids, a, b, (i, j), lim),
+    }
 }
 
 /// The minimum distance between the solids of two plates, mm: 0 when they

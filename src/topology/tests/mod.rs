@@ -4,7 +4,9 @@
 mod datasets;
 mod sweep;
 
-use super::{Contact, FaceRef, detect, plate_distance};
+use super::{
+    Contact, FaceRef, candidate_pairs, contact_between, contacts_of_pairs, detect, plate_distance,
+};
 use crate::geometry::{Point3, Vector3};
 use crate::model::plate::{GeometryTolerance, PlateGeometry, extrude, loft};
 use crate::model::{ContactType, Tolerance};
@@ -378,6 +380,28 @@ mod never_panics {
             }
             if let Some((m, rest)) = refs.split_first() {
                 let _ = first_obstruction(&[m], rest, Vector3::new(0.3, -0.2, 1.0), &tol());
+            }
+        }
+
+        /// The broad phase and the per-pair narrow phase, as the incremental
+        /// engine calls them, give what `detect` gives.
+        #[test]
+        fn pair_by_pair_is_detect(plates in prop::collection::vec(plate(), 0..6)) {
+            let refs: Vec<Option<&PlateGeometry>> = plates.iter().map(Some).collect();
+            let whole = detect(&refs, &tol());
+            let pairs = candidate_pairs(&refs, &tol());
+            let batch: Vec<Contact> =
+                contacts_of_pairs(&refs, &pairs, &tol()).into_iter().flatten().collect();
+            prop_assert_eq!(&batch, &whole);
+            let single: Vec<Contact> = pairs
+                .iter()
+                .filter_map(|&(i, j)| contact_between(&plates[i], &plates[j], i, j, &tol()))
+                .collect();
+            prop_assert_eq!(&single, &whole);
+            // Found at other indices, a contact is the same but for them.
+            for c in &whole {
+                let moved = c.clone().reindexed(c.a + 10, c.b + 10);
+                prop_assert_eq!(moved.clone().reindexed(c.a, c.b), c.clone());
             }
         }
     }
