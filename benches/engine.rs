@@ -9,8 +9,16 @@ fn main() {
         let mut t = Timings::default();
         let parsed = solve::parse(&src, &mut t);
         let s = solve::solve(parsed, &GeometryBytes::new(), &mut t);
-        eprintln!("{:?} plates {} contacts {:?} diags {}", t.stages, s.model.plates.len(), s.contacts.as_ref().map(|c| c.len()), s.diagnostics.len());
-        for d in s.diagnostics.iter().take(5) { eprintln!("{} {}", d.code, d.message); }
+        eprintln!(
+            "{:?} plates {} contacts {:?} diags {}",
+            t.stages,
+            s.model.plates.len(),
+            s.contacts.as_ref().map(|c| c.len()),
+            s.diagnostics.len()
+        );
+        for d in s.diagnostics.iter().take(5) {
+            eprintln!("{} {}", d.code, d.message);
+        }
     }
 }
 
@@ -23,7 +31,14 @@ fn model(k: usize, pitch: f64) -> String {
             for j in 0..k {
                 let (x, y) = (i as f64 * pitch + shift, j as f64 * pitch + shift);
                 let name = format!("p{layer}_{i}_{j}");
-                let _ = writeln!(s, "plate {name} = extrude(outline: [({x}, {y}, {z}), ({}, {y}, {z}), ({}, {}, {z}), ({x}, {}, {z})], thickness: 10);", x + 100.0, x + 100.0, y + 100.0, y + 100.0);
+                let _ = writeln!(
+                    s,
+                    "plate {name} = extrude(outline: [({x}, {y}, {z}), ({}, {y}, {z}), ({}, {}, {z}), ({x}, {}, {z})], thickness: 10);",
+                    x + 100.0,
+                    x + 100.0,
+                    y + 100.0,
+                    y + 100.0
+                );
                 names.push(name);
             }
         }

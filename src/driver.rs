@@ -89,20 +89,24 @@ pub fn read_geometry(base: &Path, parsed: &Parsed) -> GeometryBytes {
         if out.contains_key(path) {
             continue;
         }
-        let full = base.join(path);
-        let result = match fs::metadata(&full) {
-            Err(e) => Err(io_reason(&e)),
-            Ok(m) if m.is_dir() => Err("it is a directory".into()),
-            Ok(m) if m.len() > MAX_GEOMETRY_BYTES => Err(format!(
-                "it is {} MiB, more than the {} MiB platesd reads",
-                m.len() / (1024 * 1024),
-                MAX_GEOMETRY_BYTES / (1024 * 1024)
-            )),
-            Ok(_) => fs::read(&full).map_err(|e| io_reason(&e)),
-        };
-        out.insert(path.clone(), result);
+        out.insert(path.clone(), read_geometry_file(&base.join(path)));
     }
     out
+}
+
+/// Reads one geometry file, refusing directories and files over
+/// [`MAX_GEOMETRY_BYTES`]; the error is a reason for the user.
+pub fn read_geometry_file(path: &Path) -> Result<Vec<u8>, String> {
+    match fs::metadata(path) {
+        Err(e) => Err(io_reason(&e)),
+        Ok(m) if m.is_dir() => Err("it is a directory".into()),
+        Ok(m) if m.len() > MAX_GEOMETRY_BYTES => Err(format!(
+            "it is {} MiB, more than the {} MiB platesd reads",
+            m.len() / (1024 * 1024),
+            MAX_GEOMETRY_BYTES / (1024 * 1024)
+        )),
+        Ok(_) => fs::read(path).map_err(|e| io_reason(&e)),
+    }
 }
 
 /// Reads, parses and solves one source.

@@ -8,6 +8,7 @@
 pub mod assembly;
 pub mod diagnostics;
 pub mod driver;
+pub mod engine;
 pub mod geometry;
 pub mod import;
 pub mod line_index;

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::assembly::{Assembly, assemble};
 use crate::diagnostics::{self, Diagnostic};
-use crate::model::{self, GeometryBytes, Model};
+use crate::model::{self, FromBytes, GeometryBytes, GeometryStage, Model, PlateGeometry};
 use crate::syntax::{self, ast};
 use crate::topology::{self, Contact};
 
@@ -52,7 +52,7 @@ pub fn parse(text: &str, timings: &mut Timings) -> Parsed {
 }
 
 /// Everything the pipeline knows about one source.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Solution {
     /// The syntax tree.
     pub file: ast::File,
@@ -76,24 +76,63 @@ impl Solution {
     }
 }
 
-/// Lowers a parsed source with the bytes of its geometry files.
+/// Lowers a parsed source with the bytes of its geometry files: every
+/// stage, nothing reused.
 pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) -> Solution {
-    let (model, lower_diagnostics) = timings.time("model", || model::lower(&parsed.file, geometry));
-    let mut diagnostics = parsed.diagnostics;
-    diagnostics.extend(lower_diagnostics);
-    let contacts = model.geometry_complete().then(|| {
-        let plates: Vec<Option<&crate::model::PlateGeometry>> =
-            model.plates.iter().map(|p| p.geometry.as_ref()).collect();
-        timings.time("topology", || topology::detect(&plates, &model.tolerance))
-    });
+    let (model, lowered) = lower(&parsed.file, &mut FromBytes(geometry), timings);
+    let contacts = topology_plates(&model)
+        .map(|plates| timings.time("topology", || topology::detect(&plates, &model.tolerance)));
     let assembly = match &contacts {
-        Some(contacts) if !diagnostics.iter().any(Diagnostic::is_error) => {
-            let (assembly, found) = timings.time("assembly", || assemble(&model, contacts));
-            diagnostics.extend(found);
-            Some(assembly)
+        Some(contacts) if assembly_allowed(&parsed.diagnostics, &lowered) => {
+            Some(timings.time("assembly", || assemble(&model, contacts)))
         }
         _ => None,
     };
+    finish(parsed, model, lowered, contacts, assembly)
+}
+
+// The stages one by one, for drivers that cache some of them (the engine).
+
+/// The lowering stage: names, units, values; imports and plate validations
+/// are asked of `geometry`.
+pub fn lower(
+    file: &ast::File,
+    geometry: &mut dyn GeometryStage,
+    timings: &mut Timings,
+) -> (Model, Vec<Diagnostic>) {
+    timings.time("model", || model::lower_with(file, geometry))
+}
+
+/// The plates the topology stage reads, indexed like the model's, or `None`
+/// when a plate has no valid geometry (the stage is then skipped: contacts
+/// of a model with holes in it would be wrong, not partial).
+pub fn topology_plates(model: &Model) -> Option<Vec<Option<&PlateGeometry>>> {
+    model
+        .geometry_complete()
+        .then(|| model.plates.iter().map(|p| p.geometry.as_ref()).collect())
+}
+
+/// Whether the assembly stage runs: only without errors from parsing and
+/// lowering (its findings would be consequences of them).
+pub fn assembly_allowed(parsed: &[Diagnostic], lowered: &[Diagnostic]) -> bool {
+    !parsed.iter().chain(lowered).any(Diagnostic::is_error)
+}
+
+/// The solution from each stage's result: the diagnostics of parsing,
+/// lowering and assembly gathered and sorted.
+pub fn finish(
+    parsed: Parsed,
+    model: Model,
+    lowered: Vec<Diagnostic>,
+    contacts: Option<Vec<Contact>>,
+    assembly: Option<(Assembly, Vec<Diagnostic>)>,
+) -> Solution {
+    let mut diagnostics = parsed.diagnostics;
+    diagnostics.extend(lowered);
+    let assembly = assembly.map(|(assembly, found)| {
+        diagnostics.extend(found);
+        assembly
+    });
     diagnostics::sort(&mut diagnostics);
     Solution {
         file: parsed.file,

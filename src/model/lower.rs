@@ -489,10 +489,7 @@ impl Lowering<'_> {
             );
             return true;
         };
-        let raw = match self
-            .geometry
-            .import(&path.value, format, scale, tol)
-        {
+        let raw = match self.geometry.import(&path.value, format, scale, tol) {
             Imported::Plates(raw) => raw,
             Imported::Unreadable(reason) => {
                 self.diagnostics.push(

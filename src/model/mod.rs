@@ -24,8 +24,8 @@ pub mod units;
 use std::collections::BTreeMap;
 
 use crate::diagnostics::Span;
-pub use joints::{ContactType, Joint, JointKind};
 pub use geometry::{FromBytes, GeometryStage, Imported};
+pub use joints::{ContactType, Joint, JointKind};
 pub use lower::{GeometryBytes, imports, lower, lower_with};
 pub use plate::PlateGeometry;
 pub use sequence::{Element, ElementKind, Module, Sequence};

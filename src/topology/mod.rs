@@ -156,7 +156,10 @@ pub fn detect(plates: &[Option<&PlateGeometry>], tol: &Tolerance) -> Vec<Contact
     let prepared = prepare(plates, |_| true);
     let lim = zone::Limits::new(tol);
     let pairs = broad::candidate_pairs(&prepared, lim.distance);
-    narrow(&prepared, &pairs, &lim).into_iter().flatten().collect()
+    narrow(&prepared, &pairs, &lim)
+        .into_iter()
+        .flatten()
+        .collect()
 }
 
 /// The broad phase alone: the pairs `(i, j)`, `i < j`, sorted, of plates

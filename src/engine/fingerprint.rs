@@ -1,0 +1,405 @@
+//! Fingerprints: 128-bit hashes of a canonical byte encoding of exactly what
+//! a stage reads. Floats are hashed by their bits (so `-0.0` and `0.0`
+//! differ: a spurious miss, never a wrong hit), every variable-length part
+//! is prefixed by its length and every enum variant by a tag, so that two
+//! different inputs cannot encode to the same bytes.
+//!
+//! The hash is two SipHash-1-3 lanes of the standard library's
+//! `DefaultHasher` with fixed keys, kept apart by a different first word:
+//! deterministic within a build, fast (about a gigabyte a second per lane),
+//! and with 128 bits a collision among the few hundred thousand entries an
+//! engine holds is out of reach (about 2⁻⁹⁰). Fingerprints live in memory
+//! only; they are never written, so a change of the standard library's
+//! algorithm between builds does not matter.
+
+use std::hash::{DefaultHasher, Hasher as _};
+
+use crate::diagnostics::Span;
+use crate::geometry::{Frame, Plane, Point3, Vector3};
+use crate::import::Format;
+use crate::model::params::{Checked, ParamValue};
+use crate::model::plate::{GeometryTolerance, HoleLoops, Loops};
+use crate::model::settings::Constraint;
+use crate::model::{
+    ContactAction, ContactDecl, ElementKind, Joint, Model, PlateGeometry, PlateOrigin, Tolerance,
+};
+
+/// A 128-bit hash of a stage's inputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Fingerprint(pub u128);
+
+/// Builds a [`Fingerprint`] from a canonical encoding.
+pub(super) struct Hasher {
+    lo: DefaultHasher,
+    hi: DefaultHasher,
+}
+
+impl Hasher {
+    /// A hasher for the stage `domain`: the same bytes hashed for two
+    /// stages give two fingerprints, so keys of different caches never meet.
+    pub fn new(domain: &str) -> Hasher {
+        let mut h = Hasher {
+            lo: DefaultHasher::new(),
+            hi: DefaultHasher::new(),
+        };
+        // Any constant that differs between the lanes will do.
+        h.hi.write_u64(0x9e37_79b9_7f4a_7c15);
+        h.str(domain);
+        h
+    }
+
+    pub fn u64(&mut self, v: u64) {
+        self.lo.write_u64(v);
+        self.hi.write_u64(v);
+    }
+
+    pub fn usize(&mut self, v: usize) {
+        self.u64(v as u64);
+    }
+
+    pub fn tag(&mut self, v: u8) {
+        self.lo.write_u8(v);
+        self.hi.write_u8(v);
+    }
+
+    pub fn f64(&mut self, v: f64) {
+        self.u64(v.to_bits());
+    }
+
+    pub fn bytes(&mut self, b: &[u8]) {
+        self.usize(b.len());
+        self.lo.write(b);
+        self.hi.write(b);
+    }
+
+    pub fn str(&mut self, s: &str) {
+        self.bytes(s.as_bytes());
+    }
+
+    pub fn fp(&mut self, f: Fingerprint) {
+        self.u64(f.0 as u64);
+        self.u64((f.0 >> 64) as u64);
+    }
+
+    pub fn opt_str(&mut self, s: Option<&str>) {
+        match s {
+            None => self.tag(0),
+            Some(s) => {
+                self.tag(1);
+                self.str(s);
+            }
+        }
+    }
+
+    pub fn point(&mut self, p: &Point3) {
+        p.coords.iter().for_each(|&c| self.f64(c));
+    }
+
+    pub fn vector(&mut self, v: &Vector3) {
+        v.iter().for_each(|&c| self.f64(c));
+    }
+
+    pub fn points(&mut self, ps: &[Point3]) {
+        self.usize(ps.len());
+        ps.iter().for_each(|p| self.point(p));
+    }
+
+    fn plane(&mut self, p: &Plane) {
+        self.point(&p.origin);
+        self.vector(&p.normal);
+    }
+
+    fn frame(&mut self, f: &Frame) {
+        self.point(&f.origin);
+        self.vector(&f.x);
+        self.vector(&f.y);
+        self.vector(&f.z);
+    }
+
+    fn holes(&mut self, holes: &[HoleLoops]) {
+        self.usize(holes.len());
+        for h in holes {
+            self.points(&h.top);
+            self.points(&h.bottom);
+        }
+    }
+
+    pub fn finish(&self) -> Fingerprint {
+        Fingerprint(u128::from(self.lo.finish()) | (u128::from(self.hi.finish()) << 64))
+    }
+}
+
+/// What reading one geometry file gave: its bytes, or why it failed.
+pub(super) fn file_read(read: &Result<Vec<u8>, String>) -> Fingerprint {
+    let mut h = Hasher::new("file");
+    match read {
+        Ok(bytes) => {
+            h.tag(0);
+            h.bytes(bytes);
+        }
+        Err(reason) => {
+            h.tag(1);
+            h.str(reason);
+        }
+    }
+    h.finish()
+}
+
+fn geometry_tolerance(h: &mut Hasher, tol: &GeometryTolerance) {
+    h.f64(tol.planarity);
+    h.f64(tol.angle);
+}
+
+fn tolerance(h: &mut Hasher, tol: &Tolerance) {
+    h.f64(tol.distance);
+    h.f64(tol.angle);
+    h.f64(tol.area);
+    h.f64(tol.planarity);
+}
+
+/// An import: the file's bytes, its format, its scale and the tolerances
+/// the OBJ reader merges faces with.
+pub(super) fn import(
+    bytes: Fingerprint,
+    format: Format,
+    scale: f64,
+    tol: &GeometryTolerance,
+) -> Fingerprint {
+    let mut h = Hasher::new("import");
+    h.fp(bytes);
+    h.str(format.extension());
+    h.f64(scale);
+    geometry_tolerance(&mut h, tol);
+    h.finish()
+}
+
+/// A plate validation: its loops and tolerances (not its name, which only
+/// words an error; see the engine's plate cache).
+pub(super) fn validation(loops: &Loops, tol: &GeometryTolerance) -> Fingerprint {
+    let mut h = Hasher::new("validation");
+    h.points(&loops.top);
+    h.points(&loops.bottom);
+    h.holes(&loops.holes);
+    geometry_tolerance(&mut h, tol);
+    h.finish()
+}
+
+/// A validated plate, every field: what the topology stage reads of it.
+pub(super) fn plate(g: &PlateGeometry) -> Fingerprint {
+    let mut h = Hasher::new("plate");
+    h.points(&g.top);
+    h.points(&g.bottom);
+    h.holes(&g.holes);
+    h.plane(&g.top_plane);
+    h.plane(&g.bottom_plane);
+    h.vector(&g.normal);
+    h.f64(g.thickness);
+    h.f64(g.area);
+    h.f64(g.volume);
+    h.point(&g.centroid);
+    h.frame(&g.frame);
+    h.finish()
+}
+
+/// The topology stage's input: every plate, in order, and the tolerances.
+/// Its contacts are a function of this alone.
+pub(super) fn topology(plates: &[Fingerprint], tol: &Tolerance) -> Fingerprint {
+    let mut h = Hasher::new("topology");
+    h.usize(plates.len());
+    plates.iter().for_each(|&p| h.fp(p));
+    tolerance(&mut h, tol);
+    h.finish()
+}
+
+/// One pair's narrow phase: the two plates, in index order, and the
+/// tolerances (not the indices, which the contact only copies).
+pub(super) fn pair(a: Fingerprint, b: Fingerprint, tol: &Tolerance) -> Fingerprint {
+    let mut h = Hasher::new("pair");
+    h.fp(a);
+    h.fp(b);
+    tolerance(&mut h, tol);
+    h.finish()
+}
+
+/// The assembly stage's input, without spans: the contacts (through the
+/// topology fingerprint, of which they are a function, and which covers
+/// the plate geometries), the plates' names and origins, the sequence, the
+/// `contact` statements and the tolerances — all that `assemble` reads of
+/// the model. Not the joint defaults, the machine, the robot or the output.
+///
+/// Returns the spans met on the way too, in a fixed order: two models with
+/// the same fingerprint have the same spans in the same roles, so a cached
+/// result's spans can be carried over to the current model's
+/// ([`super::spans::Table`]).
+pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Vec<Span>) {
+    let mut h = Hasher::new("assembly");
+    let mut spans = Vec::new();
+    h.fp(topology);
+    tolerance(&mut h, &model.tolerance);
+    h.usize(model.plates.len());
+    for p in &model.plates {
+        h.str(&p.name);
+        match &p.origin {
+            PlateOrigin::Inline => h.tag(0),
+            PlateOrigin::Import {
+                import,
+                index,
+                id,
+                line,
+            } => {
+                h.tag(1);
+                h.usize(*import);
+                h.usize(*index);
+                h.opt_str(id.as_deref());
+                h.u64(line.map_or(u64::MAX, u64::from));
+            }
+        }
+        spans.push(p.span);
+        h.tag(u8::from(p.alias_span.is_some()));
+        spans.extend(p.alias_span);
+    }
+    let seq = &model.sequence;
+    h.usize(seq.modules.len());
+    for m in &seq.modules {
+        h.opt_str(m.name.as_deref());
+        h.usize(m.elements.len());
+        for e in &m.elements {
+            match e.kind {
+                ElementKind::Plate(p) => {
+                    h.tag(0);
+                    h.usize(p);
+                }
+                ElementKind::Module(c) => {
+                    h.tag(1);
+                    h.usize(c);
+                }
+            }
+            spans.push(e.span);
+        }
+        spans.push(m.span);
+        h.u64(m.parent.map_or(u64::MAX, |p| p as u64));
+    }
+    h.u64(seq.root.map_or(u64::MAX, |r| r as u64));
+    h.tag(u8::from(seq.explicit));
+    h.usize(model.contacts.len());
+    for decl in &model.contacts {
+        contact_decl(&mut h, &mut spans, decl);
+    }
+    (h.finish(), spans)
+}
+
+fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
+    h.usize(decl.a);
+    h.usize(decl.b);
+    match &decl.action {
+        ContactAction::Discard => h.tag(0),
+        ContactAction::Keep { joint, insertion } => {
+            h.tag(1);
+            match joint {
+                None => h.tag(0),
+                Some(j) => {
+                    h.tag(1);
+                    self::joint(h, spans, j);
+                }
+            }
+            match insertion {
+                None => h.tag(0),
+                Some((c, span)) => {
+                    h.tag(1);
+                    constraint(h, c);
+                    spans.push(*span);
+                }
+            }
+        }
+    }
+    spans.push(decl.span);
+    spans.push(decl.joint_span);
+}
+
+fn joint(h: &mut Hasher, spans: &mut Vec<Span>, j: &Joint) {
+    h.str(j.kind.as_str());
+    checked(h, spans, &j.args);
+}
+
+fn checked(h: &mut Hasher, spans: &mut Vec<Span>, c: &Checked) {
+    h.usize(c.values.len());
+    for (name, (value, span)) in &c.values {
+        h.str(name);
+        param_value(h, value);
+        spans.push(*span);
+    }
+    h.usize(c.given.len());
+    c.given.iter().for_each(|g| h.str(g));
+}
+
+fn param_value(h: &mut Hasher, v: &ParamValue) {
+    match v {
+        ParamValue::Number(x) => {
+            h.tag(0);
+            h.f64(*x);
+        }
+        ParamValue::Point(p) => {
+            h.tag(1);
+            h.point(p);
+        }
+        ParamValue::Vector(v) => {
+            h.tag(2);
+            h.vector(v);
+        }
+        ParamValue::Choice(c) => {
+            h.tag(3);
+            h.str(c);
+        }
+        ParamValue::Points(ps) => {
+            h.tag(4);
+            h.points(ps);
+        }
+        ParamValue::Loops(ls) => {
+            h.tag(5);
+            h.usize(ls.len());
+            ls.iter().for_each(|l| h.points(l));
+        }
+    }
+}
+
+fn constraint(h: &mut Hasher, c: &Constraint) {
+    match c {
+        Constraint::Cone { axis, half_angle } => {
+            h.tag(0);
+            h.vector(axis);
+            h.f64(*half_angle);
+        }
+        Constraint::Direction(v) => {
+            h.tag(1);
+            h.vector(v);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_encoding_separates_what_concatenation_would_not() {
+        let fp = |parts: &[&str]| {
+            let mut h = Hasher::new("t");
+            parts.iter().for_each(|p| h.str(p));
+            h.finish()
+        };
+        assert_ne!(fp(&["ab", "c"]), fp(&["a", "bc"]));
+        assert_eq!(fp(&["ab", "c"]), fp(&["ab", "c"]));
+        let mut a = Hasher::new("x");
+        let mut b = Hasher::new("y");
+        a.u64(1);
+        b.u64(1);
+        assert_ne!(a.finish(), b.finish(), "domains keep caches apart");
+        assert_ne!(
+            file_read(&Ok(b"x".to_vec())),
+            file_read(&Err("x".to_string()))
+        );
+        // The two lanes differ: the fingerprint is not one hash twice.
+        let f = file_read(&Ok(b"plate".to_vec())).0;
+        assert_ne!(f as u64, (f >> 64) as u64);
+    }
+}

@@ -1,0 +1,264 @@
+//! The incremental engine (ARCHITECTURE.md, "Incremental"): solves a source
+//! again after an edit, recomputing only the stages whose inputs changed.
+//!
+//! Every stage result is kept under a fingerprint of exactly what the stage
+//! reads ([`fingerprint`]), never of spans or comments:
+//!
+//! | stage | key | kept |
+//! |---|---|---|
+//! | parse | the text | the source's last tree; an edit confined to comments and whitespace between statements moves it instead of parsing ([`reparse`]) |
+//! | lowering | the tree without spans, the bytes of every geometry file | the source's last model |
+//! | import | a file's bytes, format, scale, tolerances | shared by all sources |
+//! | plate validation | a plate's loops, tolerances | shared |
+//! | broad phase | every plate's geometry, tolerances | the source's last |
+//! | contact of a pair | the two plates' geometries, tolerances | shared |
+//! | assembly | the contacts, plates, sequence, `contact` statements, tolerances | the source's last |
+//!
+//! A reused result carries the spans of the text it was made from; they are
+//! moved to the current text ([`spans`]), or the stage runs again if one
+//! cannot be placed. The result is always the [`Solution`] that
+//! `solve::parse` and `solve::solve` give for the same input (tested on the
+//! examples and datasets). Memory is bounded: see [`cache`].
+//!
+//! Like every stage, the engine does no I/O of its own: geometry files are
+//! read through [`Files`], which the driver chooses.
+
+mod cache;
+mod counters;
+mod fingerprint;
+mod reparse;
+mod spans;
+mod stages;
+#[cfg(test)]
+mod tests;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+pub use counters::{Counters, debug_log};
+pub use fingerprint::Fingerprint;
+
+use crate::driver;
+use crate::solve::{self, Solution, Timings};
+use crate::topology::Contact;
+use cache::{GeometryCaches, Keys, Shared};
+use stages::{Reuse, SourceState};
+
+/// Where the engine reads geometry files: the driver decides (the disk, or
+/// an editor's open buffers over the disk).
+pub trait Files {
+    /// The bytes of the file at the absolute `path`, or why they cannot be
+    /// had, as a reason for the user ("no such file").
+    fn read(&self, path: &Path) -> Result<Vec<u8>, String>;
+}
+
+/// Files as they are on disk, within [`driver::MAX_GEOMETRY_BYTES`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DiskFiles;
+
+impl Files for DiskFiles {
+    fn read(&self, path: &Path) -> Result<Vec<u8>, String> {
+        driver::read_geometry_file(path)
+    }
+}
+
+/// One solve's result.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    /// The solution, shared with the engine.
+    pub solution: Arc<Solution>,
+    /// The absolute paths of the geometry files the source imports, in
+    /// import order, whether they could be read or not: what a watcher
+    /// watches.
+    pub dependencies: Vec<PathBuf>,
+}
+
+/// The incremental engine; one per driver, for any number of sources.
+#[derive(Default)]
+pub struct Engine {
+    /// By absolute source path.
+    sources: HashMap<PathBuf, SourceState>,
+    geometry: GeometryCaches,
+    pairs: Shared<Option<Contact>>,
+    counters: Counters,
+}
+
+/// How many results the engine holds, per cache (for tests and logs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CacheSizes {
+    /// Sources with a kept solve.
+    pub sources: usize,
+    /// Imported files.
+    pub imports: usize,
+    /// Plate validations.
+    pub plates: usize,
+    /// Contacts of candidate pairs.
+    pub pairs: usize,
+}
+
+impl Engine {
+    /// An engine with empty caches.
+    pub fn new() -> Engine {
+        Engine::default()
+    }
+
+    /// Solves the source `text` at `path` (geometry paths resolve relative
+    /// to its directory), reusing every stage result whose inputs did not
+    /// change.
+    pub fn solve(
+        &mut self,
+        path: &Path,
+        text: &str,
+        files: &dyn Files,
+        timings: &mut Timings,
+    ) -> Snapshot {
+        let id = absolute(path);
+        let mut prev = self.sources.remove(&id);
+        let counters = &mut self.counters;
+
+        let (parsed, reuse) = stages::parse(prev.as_ref(), text, counters, timings);
+        let base = id
+            .parent()
+            .map_or_else(|| PathBuf::from("/"), Path::to_path_buf);
+        let read = timings.time("read-geometry", || stages::read(&base, &parsed, files));
+        if reuse == Reuse::Same
+            && prev.as_ref().is_some_and(|p| p.files == read.order)
+            && let Some(p) = prev.take()
+        {
+            // Nothing changed: every stage's result is the previous one.
+            counters.lower_hits += 1;
+            if p.solution.contacts.is_some() {
+                counters.broad_hits += 1;
+                counters.pair_hits += p.topology.as_ref().map_or(0, |t| t.pair_count) as u64;
+            }
+            counters.assembly_hits += u64::from(p.solution.assembly.is_some());
+            let snapshot = Snapshot {
+                solution: Arc::clone(&p.solution),
+                dependencies: read.dependencies,
+            };
+            self.sources.insert(id, p);
+            return snapshot;
+        }
+
+        let lowered = stages::lower(
+            prev.as_ref(),
+            reuse,
+            &parsed,
+            &read,
+            &mut self.geometry,
+            counters,
+            timings,
+        );
+        let prev_topology = prev.as_mut().and_then(|p| p.topology.take());
+        let prev_fps = prev.as_mut().and_then(|p| p.plate_fps.take());
+        let (plate_fps, topology, contacts) = match stages::topology(
+            prev_topology,
+            prev_fps,
+            &lowered,
+            &mut self.pairs,
+            counters,
+            timings,
+        ) {
+            Some((fps, t)) => {
+                let contacts = Some(t.contacts.clone());
+                (Some(fps), Some(t), contacts)
+            }
+            // Without every plate valid, the latest contacts wait for them.
+            None => (None, prev.as_mut().and_then(|p| p.topology.take()), None),
+        };
+        let prev_assembly = prev.as_mut().and_then(|p| p.assembly.take());
+        let (assembly, solved) = match &topology {
+            Some(t)
+                if contacts.is_some()
+                    && solve::assembly_allowed(&parsed.diagnostics, &lowered.diagnostics) =>
+            {
+                let a = stages::assembly(prev_assembly, &lowered.model, t, counters, timings);
+                let solved = Some((a.assembly.clone(), a.diagnostics.clone()));
+                (Some(a), solved)
+            }
+            _ => (prev_assembly, None),
+        };
+
+        let (used_imports, used_plates) = match lowered.used {
+            Some((imports, plates)) => {
+                let empty = Keys::new();
+                let old = prev.as_ref();
+                self.geometry
+                    .imports
+                    .claim(old.map_or(&empty, |p| &p.used_imports), &imports);
+                self.geometry
+                    .plates
+                    .claim(old.map_or(&empty, |p| &p.used_plates), &plates);
+                (imports, plates)
+            }
+            None => prev
+                .take()
+                .map(|p| (p.used_imports, p.used_plates))
+                .unwrap_or_default(),
+        };
+        let parse_diagnostics = parsed.diagnostics.clone();
+        let solution = Arc::new(solve::finish(
+            parsed,
+            lowered.model,
+            lowered.diagnostics.clone(),
+            contacts,
+            solved,
+        ));
+        let snapshot = Snapshot {
+            solution: Arc::clone(&solution),
+            dependencies: read.dependencies,
+        };
+        self.sources.insert(
+            id,
+            SourceState {
+                text: text.to_string(),
+                parse_diagnostics,
+                files: read.order,
+                lowered: lowered.diagnostics,
+                used_imports,
+                used_plates,
+                plate_fps,
+                topology,
+                assembly,
+                solution,
+            },
+        );
+        snapshot
+    }
+
+    /// Every run and hit since [`Engine::new`].
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// Drops what only the source at `path` used (its last solve and the
+    /// cache entries no other source claims).
+    pub fn forget(&mut self, path: &Path) {
+        let Some(state) = self.sources.remove(&absolute(path)) else {
+            return;
+        };
+        let empty = Keys::new();
+        self.geometry.imports.claim(&state.used_imports, &empty);
+        self.geometry.plates.claim(&state.used_plates, &empty);
+        if let Some(t) = &state.topology {
+            self.pairs.claim(&t.pair_keys, &empty);
+        }
+    }
+
+    /// How many results the engine holds.
+    pub fn cache_sizes(&self) -> CacheSizes {
+        CacheSizes {
+            sources: self.sources.len(),
+            imports: self.geometry.imports.len(),
+            plates: self.geometry.plates.len(),
+            pairs: self.pairs.len(),
+        }
+    }
+}
+
+/// `path` made absolute without touching the file system (symbolic links
+/// and `..` are kept, `.` dropped): the key of a source and of a dependency.
+pub fn absolute(path: &Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
+}

@@ -1,0 +1,444 @@
+//! The engine gives what the plain pipeline gives, and recomputes only
+//! what an edit touched (measured with its counters).
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::*;
+use crate::model::{GeometryBytes, PlateGeometry};
+
+/// Geometry files in memory.
+#[derive(Default)]
+struct Mem(HashMap<PathBuf, Vec<u8>>);
+
+impl Files for Mem {
+    fn read(&self, path: &Path) -> Result<Vec<u8>, String> {
+        self.0
+            .get(path)
+            .cloned()
+            .ok_or_else(|| "no such file".into())
+    }
+}
+
+/// The plain pipeline on the same input.
+fn plain(path: &Path, text: &str, files: &dyn Files) -> Solution {
+    let mut t = Timings::default();
+    let parsed = solve::parse(text, &mut t);
+    let base = absolute(path)
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let mut geometry = GeometryBytes::new();
+    for (p, _) in &parsed.imports {
+        geometry.insert(p.clone(), files.read(&absolute(&base.join(p))));
+    }
+    solve::solve(parsed, &geometry, &mut t)
+}
+
+/// Solves with the engine, checks the result against the plain pipeline,
+/// returns this solve's counters.
+fn step(
+    engine: &mut Engine,
+    path: &Path,
+    text: &str,
+    files: &dyn Files,
+) -> (Arc<Solution>, Counters) {
+    let before = engine.counters();
+    let snapshot = engine.solve(path, text, files, &mut Timings::default());
+    let expected = plain(path, text, files);
+    assert!(
+        *snapshot.solution == expected,
+        "the engine and the pipeline differ after this text:\n{text}\nengine diagnostics: {:?}\npipeline: {:?}",
+        snapshot.solution.diagnostics,
+        expected.diagnostics
+    );
+    (snapshot.solution, engine.counters().since(&before))
+}
+
+/// Two layers of `k × k` plates 100 × 100 × 10 mm, side to side in each
+/// layer, the upper one shifted by half a plate onto the lower.
+fn grid(k: usize) -> String {
+    let mut s = String::from("units mm;\ntolerance(distance: 0.1mm, angle: 0.5deg);\n\n");
+    let mut layers = Vec::new();
+    for (layer, (shift, z)) in [(0.0, 0.0), (50.0, 10.0)].into_iter().enumerate() {
+        let mut names = Vec::new();
+        for i in 0..k {
+            for j in 0..k {
+                let (x, y) = (i as f64 * 100.0 + shift, j as f64 * 100.0 + shift);
+                let (x1, y1) = (x + 100.0, y + 100.0);
+                let name = format!("p{layer}_{i}_{j}");
+                let _ = writeln!(
+                    s,
+                    "plate {name} = extrude(outline: [({x}, {y}, {z}), ({x1}, {y}, {z}), ({x1}, {y1}, {z}), ({x}, {y1}, {z})], thickness: 10);"
+                );
+                names.push(name);
+            }
+        }
+        layers.push(format!("[{}]", names.join(", ")));
+    }
+    let _ = writeln!(s, "\nsequence [{}];\n", layers.join(", "));
+    s.push_str("joints {\n    face_to_face: dowel(count: 2);\n    side_to_side: finger(count: 4, width: 30);\n}\n\n");
+    s.push_str("contact(p1_0_0, p0_0_0): default insertion cone((0, 0, -1), 30deg);\n");
+    s
+}
+
+fn source() -> PathBuf {
+    absolute(Path::new("m.plates"))
+}
+
+#[test]
+fn a_comment_or_blank_line_between_statements_recomputes_nothing_after_parsing() {
+    let (mut engine, files, text) = (Engine::new(), Mem::default(), grid(3));
+    let (first, c) = step(&mut engine, &source(), &text, &files);
+    assert!(first.assembly.is_some(), "{:?}", first.diagnostics);
+    assert_eq!(
+        (
+            c.parse_runs,
+            c.lower_runs,
+            c.plate_runs,
+            c.broad_runs,
+            c.assembly_runs
+        ),
+        (1, 1, 18, 1, 1)
+    );
+    assert!(c.pair_runs > 0);
+    let commented = text.replace("\nsequence", "// the order of assembly\n\nsequence");
+    let (_, c) = step(&mut engine, &source(), &commented, &files);
+    assert_eq!(
+        c,
+        Counters {
+            parse_hits: 1,
+            lower_hits: 1,
+            broad_hits: 1,
+            pair_hits: c.pair_hits,
+            assembly_hits: 1,
+            ..Counters::default()
+        },
+        "{c}"
+    );
+    // Typing in the comment, a key at a time.
+    let mut typed = commented.clone();
+    let end = typed.find("assembly\n").expect("the comment") + "assembly".len();
+    for (i, ch) in " first layer".chars().enumerate() {
+        typed.insert(end + i, ch);
+        let (_, c) = step(&mut engine, &source(), &typed, &files);
+        assert_eq!(
+            (c.parse_hits, c.lower_hits, c.assembly_hits),
+            (1, 1, 1),
+            "{c}"
+        );
+    }
+    // The same text again.
+    let (_, c) = step(&mut engine, &source(), &typed, &files);
+    assert_eq!(
+        (c.parse_hits, c.lower_hits, c.assembly_hits, c.pair_runs),
+        (1, 1, 1, 0)
+    );
+}
+
+#[test]
+fn whitespace_inside_a_statement_relowers_and_reuses_the_rest() {
+    let (mut engine, files, text) = (Engine::new(), Mem::default(), grid(3));
+    step(&mut engine, &source(), &text, &files);
+    let spaced = text.replacen("thickness: 10);", "thickness:   10 );", 1);
+    let (_, c) = step(&mut engine, &source(), &spaced, &files);
+    assert_eq!(
+        (c.parse_runs, c.lower_runs, c.plate_runs, c.plate_hits),
+        (1, 1, 0, 18),
+        "{c}"
+    );
+    assert_eq!(
+        (c.broad_hits, c.pair_runs, c.assembly_hits),
+        (1, 0, 1),
+        "{c}"
+    );
+}
+
+#[test]
+fn a_joint_parameter_or_a_constraint_recomputes_the_assembly_at_most() {
+    let (mut engine, files, text) = (Engine::new(), Mem::default(), grid(3));
+    step(&mut engine, &source(), &text, &files);
+    // A default joint's parameter: the assembly does not read them.
+    let dowels = text.replace("dowel(count: 2)", "dowel(count: 3)");
+    let (_, c) = step(&mut engine, &source(), &dowels, &files);
+    assert_eq!(
+        (
+            c.lower_runs,
+            c.plate_runs,
+            c.broad_hits,
+            c.pair_runs,
+            c.assembly_hits
+        ),
+        (1, 0, 1, 0, 1),
+        "{c}"
+    );
+    // A custom constraint, then a contact's own joint: the assembly only.
+    let cone = dowels.replace("cone((0, 0, -1), 30deg)", "cone((0, 0, -1), 20deg)");
+    let joint = cone.replace("default insertion", "dowel(count: 4) insertion");
+    for edit in [cone, joint] {
+        let (_, c) = step(&mut engine, &source(), &edit, &files);
+        assert_eq!(
+            (
+                c.lower_runs,
+                c.plate_runs,
+                c.broad_hits,
+                c.pair_runs,
+                c.assembly_runs
+            ),
+            (1, 0, 1, 0, 1),
+            "{c}"
+        );
+    }
+}
+
+#[test]
+fn moving_one_plate_recomputes_its_validation_and_its_pairs_only() {
+    let (mut engine, files, text) = (Engine::new(), Mem::default(), grid(3));
+    step(&mut engine, &source(), &text, &files);
+    // p1_1_1 (150..250 × 150..250) slides 5 mm along x, still on its four.
+    let moved = text.replace(
+        "[(150, 150, 10), (250, 150, 10), (250, 250, 10), (150, 250, 10)]",
+        "[(155, 150, 10), (255, 150, 10), (255, 250, 10), (155, 250, 10)]",
+    );
+    assert_ne!(moved, text);
+    let (solution, c) = step(&mut engine, &source(), &moved, &files);
+    let id = solution.model.plate_by_name("p1_1_1").expect("the plate");
+    let plates: Vec<Option<&PlateGeometry>> = solution
+        .model
+        .plates
+        .iter()
+        .map(|p| p.geometry.as_ref())
+        .collect();
+    let its_pairs = crate::topology::candidate_pairs(&plates, &solution.model.tolerance)
+        .into_iter()
+        .filter(|&(i, j)| i == id || j == id)
+        .count() as u64;
+    assert!(its_pairs >= 4);
+    assert_eq!((c.plate_runs, c.plate_hits), (1, 17), "{c}");
+    assert_eq!((c.broad_runs, c.pair_runs), (1, its_pairs), "{c}");
+    assert_eq!(c.assembly_runs, 1, "{c}");
+}
+
+#[test]
+fn an_error_keeps_the_later_stages_for_when_it_is_fixed() {
+    let (mut engine, files, text) = (Engine::new(), Mem::default(), grid(2));
+    step(&mut engine, &source(), &text, &files);
+    // A negative thickness: a plate without geometry, no topology.
+    let broken = text.replacen("thickness: 10);", "thickness: -10);", 1);
+    let (s, c) = step(&mut engine, &source(), &broken, &files);
+    assert!(s.has_errors() && s.contacts.is_none());
+    assert_eq!(
+        (c.broad_runs, c.broad_hits, c.assembly_runs, c.assembly_hits),
+        (0, 0, 0, 0)
+    );
+    // A syntax error: topology runs, assembly does not.
+    let (s, _) = step(&mut engine, &source(), &format!("{text}plate ;\n"), &files);
+    assert!(s.contacts.is_some() && s.assembly.is_none());
+    let (_, c) = step(&mut engine, &source(), &text, &files);
+    assert_eq!((c.pair_runs, c.assembly_hits), (0, 1), "{c}");
+}
+
+#[test]
+fn geometry_files_are_read_through_files_and_cached_by_their_bytes() {
+    let dir = absolute(Path::new("/project"));
+    let path = dir.join("box.plates");
+    let xml = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/box/box.xml"))
+        .expect("the example");
+    let mut files = Mem::default();
+    files.0.insert(dir.join("box.xml"), xml.clone());
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/box/box.plates"
+    ))
+    .expect("the example");
+    let mut engine = Engine::new();
+    let (s, c) = step(&mut engine, &path, &text, &files);
+    assert!(!s.has_errors(), "{:?}", s.diagnostics);
+    assert_eq!((c.import_runs, c.plate_runs), (1, 6));
+    let snapshot = engine.solve(&path, &text, &files, &mut Timings::default());
+    assert_eq!(snapshot.dependencies, vec![dir.join("box.xml")]);
+    // The lid moves in the source: the file's plates are reused.
+    let lifted = text.replace(
+        "[(0, 0, 400), (500, 0, 400), (500, 400, 400), (0, 400, 400)]",
+        "[(1, 0, 400), (501, 0, 400), (501, 400, 400), (1, 400, 400)]",
+    );
+    assert_ne!(lifted, text);
+    let (_, c) = step(&mut engine, &path, &lifted, &files);
+    assert_eq!(
+        (c.import_hits, c.plate_runs, c.plate_hits),
+        (1, 1, 5),
+        "{c}"
+    );
+    // The file changes: read again; its unchanged plates validate from cache.
+    // The floor's bottom drops by 1 mm: the floor alone is validated again.
+    let changed =
+        String::from_utf8(xml.clone())
+            .expect("UTF-8")
+            .replacen("<z>0</z>", "<z>-1</z>", 5);
+    files.0.insert(dir.join("box.xml"), changed.into_bytes());
+    let (s, c) = step(&mut engine, &path, &lifted, &files);
+    assert!(!s.has_errors(), "{:?}", s.diagnostics);
+    assert_eq!(
+        (c.import_runs, c.lower_runs, c.plate_runs, c.plate_hits),
+        (1, 1, 1, 5),
+        "{c}"
+    );
+    // The file disappears: a dependency still, and an error.
+    files.0.clear();
+    let (s, _) = step(&mut engine, &path, &lifted, &files);
+    assert!(s.has_errors());
+    let snapshot = engine.solve(&path, &lifted, &files, &mut Timings::default());
+    assert_eq!(snapshot.dependencies, vec![dir.join("box.xml")]);
+}
+
+#[test]
+fn caches_hold_only_what_the_latest_solves_use() {
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let text = grid(3);
+    // Each candidate pair of distinct plates has its own key.
+    let pairs_of = |s: &Solution| {
+        let plates: Vec<Option<&PlateGeometry>> =
+            s.model.plates.iter().map(|p| p.geometry.as_ref()).collect();
+        crate::topology::candidate_pairs(&plates, &s.model.tolerance).len()
+    };
+    for dx in 0..12 {
+        let moved = text.replace(
+            "[(150, 150, 10), (250, 150, 10), (250, 250, 10), (150, 250, 10)]",
+            &format!(
+                "[({0}, 150, 10), ({1}, 150, 10), ({1}, 250, 10), ({0}, 250, 10)]",
+                150 + dx,
+                250 + dx
+            ),
+        );
+        let s = engine.solve(&source(), &moved, &files, &mut Timings::default());
+        let expected = CacheSizes {
+            sources: 1,
+            imports: 0,
+            plates: 18,
+            pairs: pairs_of(&s.solution),
+        };
+        assert_eq!(engine.cache_sizes(), expected, "after a move of {dx} mm");
+    }
+    // A second source with the same plates shares their entries.
+    let other = absolute(Path::new("other.plates"));
+    engine.solve(&other, &text, &files, &mut Timings::default());
+    assert_eq!(engine.cache_sizes().sources, 2);
+    engine.forget(&source());
+    engine.forget(&other);
+    assert_eq!(engine.cache_sizes(), CacheSizes::default());
+}
+
+/// Each example and each IBOIS dataset: the same solution and byte for
+/// byte the same artefacts as the plain pipeline.
+#[test]
+fn examples_and_datasets_solve_as_the_plain_pipeline() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut sources: Vec<(PathBuf, String)> = [
+        "beam/beam.plates",
+        "box/box.plates",
+        "hilti/hilti.plates",
+        "pavilion/pavilion.plates",
+    ]
+    .iter()
+    .map(|e| {
+        let p = root.join("examples").join(e);
+        let text = std::fs::read_to_string(&p).expect("the example");
+        (p, text)
+    })
+    .collect();
+    let datasets = root.join("../shared/datasets/ibois");
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&datasets)
+        .map(|d| {
+            d.filter_map(|e| Some(e.ok()?.path()))
+                .filter(|p| p.extension().is_some_and(|e| e == "xml"))
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    assert!(names.len() >= 14 || names.is_empty(), "{names:?}");
+    for xml in names {
+        let tolerance = if xml.to_string_lossy().contains("vidychapel") {
+            "tolerance(planarity: 2.5mm, angle: 1.5deg);\n"
+        } else {
+            ""
+        };
+        let text = format!("{tolerance}import \"{}\" as d;\n", xml.display());
+        sources.push((datasets.join("d.plates"), text));
+    }
+    let mut engine = Engine::new();
+    for (path, text) in &sources {
+        let (solution, _) = step(&mut engine, path, text, &DiskFiles);
+        let expected = plain(path, text, &DiskFiles);
+        assert_eq!(
+            driver::artefacts(&solution, "m.plates", text),
+            driver::artefacts(&expected, "m.plates", text)
+        );
+        // Again, now from the caches, with a comment added.
+        let again = format!("// again\n{text}");
+        let (solution, c) = step(&mut engine, path, &again, &DiskFiles);
+        assert_eq!(
+            c.pair_runs + c.plate_runs + c.import_runs,
+            0,
+            "{}: {c}",
+            path.display()
+        );
+        assert_eq!(
+            driver::artefacts(&solution, "m.plates", &again),
+            driver::artefacts(&plain(path, &again, &DiskFiles), "m.plates", &again)
+        );
+    }
+}
+
+/// Random small edits, cumulative (so through broken states and back),
+/// each checked against the plain pipeline: the reparse shortcut and the
+/// span maps may never show a stale location. Rounds of ten edits
+/// alternate: trivia at line starts (where the gaps between statements are,
+/// the shortcut's case), then anything anywhere.
+#[test]
+fn random_edits_always_solve_as_the_plain_pipeline() {
+    let original = grid(2);
+    let mut text = original.clone();
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = |n: usize| {
+        // xorshift64: a fixed, reproducible sequence.
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n as u64) as usize
+    };
+    const TRIVIA: [&str; 6] = [" ", "\n", "\n\n", "// c\n", "/* c */", "\t"];
+    const ANY: [&str; 8] = ["//", "/*", "*/", ";", "1", "a", ")", " // c"];
+    for round in 0..160 {
+        if round % 10 == 0 {
+            text = original.clone();
+        }
+        let anything = (round / 10) % 2 == 1;
+        let mut at = next(text.len() + 1);
+        if !anything {
+            at = text[..at].rfind('\n').map_or(0, |i| i + 1);
+        }
+        while !text.is_char_boundary(at) {
+            at -= 1;
+        }
+        if anything && next(3) == 0 && at < text.len() {
+            let mut end = (at + 1 + next(4)).min(text.len());
+            while !text.is_char_boundary(end) {
+                end += 1;
+            }
+            text.replace_range(at..end, "");
+        } else if anything {
+            text.insert_str(at, ANY[next(ANY.len())]);
+        } else {
+            text.insert_str(at, TRIVIA[next(TRIVIA.len())]);
+        }
+        step(&mut engine, &source(), &text, &files);
+    }
+    // Both ways were taken: trees reused and moved, and parsed anew.
+    let c = engine.counters();
+    assert!(
+        c.parse_hits > 60 && c.lower_hits > 60 && c.parse_runs > 60,
+        "{c:?}"
+    );
+}
