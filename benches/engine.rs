@@ -1,51 +1,147 @@
-use platesd::model::GeometryBytes;
-use platesd::solve::{self, Timings};
-use std::fmt::Write;
+//! The incremental engine on a generated 1,058-plate model (two layers of
+//! 23 × 23 inline plates, 100 × 100 × 10 mm, side to side in each layer,
+//! the upper layer offset by half a plate onto the lower: 4,049 contacts,
+//! 1,057 assembly steps), after one edit, as a language server would see
+//! it. Targets: (a) a joint parameter well under 50 ms, (b) a sequence edit
+//! under 100 ms, (c) a comment keystroke under 5 ms. Each iteration
+//! alternates between two texts, so that every solve sees an edit.
+//!
+//! Run with `cargo bench --bench engine`; figures in docs/benchmarks.md.
+
+use std::cell::Cell;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use platesd::engine::{DiskFiles, Engine};
+use platesd::solve::Timings;
 
 fn main() {
-    let src = model(23, 100.0);
-    eprintln!("{} bytes", src.len());
-    for _ in 0..3 {
-        let mut t = Timings::default();
-        let parsed = solve::parse(&src, &mut t);
-        let s = solve::solve(parsed, &GeometryBytes::new(), &mut t);
-        eprintln!(
-            "{:?} plates {} contacts {:?} diags {}",
-            t.stages,
-            s.model.plates.len(),
-            s.contacts.as_ref().map(|c| c.len()),
-            s.diagnostics.len()
-        );
-        for d in s.diagnostics.iter().take(5) {
-            eprintln!("{} {}", d.code, d.message);
+    if std::env::var_os("STAGES").is_some() {
+        let a = model(K);
+        for b in [
+            a.replace(": dowel(count: 2) insertion", ": dowel(count: 3) insertion"),
+            a.replacen("[p1_0_0, p1_0_1,", "[p1_0_1, p1_0_0,", 1),
+            a.replace("then the upper.", "then the upper.."),
+        ] {
+            let mut e = Engine::new();
+            e.solve(
+                Path::new("b.plates"),
+                &a,
+                &DiskFiles,
+                &mut Timings::default(),
+            );
+            for _ in 0..3 {
+                for t in [&b, &a] {
+                    let mut tm = Timings::default();
+                    let c0 = e.counters();
+                    let s = std::time::Instant::now();
+                    e.solve(Path::new("b.plates"), t, &DiskFiles, &mut tm);
+                    eprintln!(
+                        "{:.2} ms {:?} {}",
+                        s.elapsed().as_secs_f64() * 1000.0,
+                        tm.stages
+                            .iter()
+                            .map(|(n, m)| format!("{n}={m:.2}"))
+                            .collect::<Vec<_>>(),
+                        e.counters().since(&c0)
+                    );
+                }
+            }
         }
+        return;
     }
+    divan::main();
 }
 
-fn model(k: usize, pitch: f64) -> String {
-    let mut s = String::from("units mm;\ntolerance(distance: 0.1mm, angle: 0.5deg);\n");
-    let mut seq = Vec::new();
+/// The model with plates `k × k` per layer.
+fn model(k: usize) -> String {
+    let mut s = String::from(
+        "// A generated benchmark model.\nunits mm;\ntolerance(distance: 0.1mm, angle: 0.5deg);\n\n",
+    );
+    let mut layers = Vec::new();
     for (layer, (shift, z)) in [(0.0, 0.0), (50.0, 10.0)].into_iter().enumerate() {
         let mut names = Vec::new();
         for i in 0..k {
             for j in 0..k {
-                let (x, y) = (i as f64 * pitch + shift, j as f64 * pitch + shift);
+                let (x, y) = (i as f64 * 100.0 + shift, j as f64 * 100.0 + shift);
+                let (x1, y1) = (x + 100.0, y + 100.0);
                 let name = format!("p{layer}_{i}_{j}");
                 let _ = writeln!(
                     s,
-                    "plate {name} = extrude(outline: [({x}, {y}, {z}), ({}, {y}, {z}), ({}, {}, {z}), ({x}, {}, {z})], thickness: 10);",
-                    x + 100.0,
-                    x + 100.0,
-                    y + 100.0,
-                    y + 100.0
+                    "plate {name} = extrude(outline: [({x}, {y}, {z}), ({x1}, {y}, {z}), ({x1}, {y1}, {z}), ({x}, {y1}, {z})], thickness: 10);"
                 );
                 names.push(name);
             }
         }
-        seq.push(format!("[{}]", names.join(", ")));
+        layers.push(format!("[{}]", names.join(", ")));
     }
-    let _ = writeln!(s, "sequence [{}];", seq.join(", "));
-    s.push_str("joints {\n    face_to_face: dowel(count: 2);\n    side_to_side: finger(count: 4, width: 30);\n}\n");
-    s.push_str("contact(p1_0_0, p0_0_0): default insertion cone((0, 0, -1), 30deg);\n");
+    s.push_str("\n// The order of assembly: the lower layer, then the upper.\n");
+    let _ = writeln!(s, "sequence [{}];\n", layers.join(", "));
+    s.push_str("joints {\n    face_to_face: dowel(count: 2);\n    side_to_side: finger(count: 4, width: 30);\n}\n\n");
+    s.push_str("contact(p1_0_0, p0_0_0): dowel(count: 2) insertion cone((0, 0, -1), 30deg);\n");
     s
+}
+
+/// An engine that has solved `a` once, and a bench that solves `b`, `a`,
+/// `b`, … with it.
+fn alternate(bencher: divan::Bencher, a: &str, b: &str) {
+    assert_ne!(a, b, "the edit changes the text");
+    let path = Path::new("bench.plates");
+    let mut engine = Engine::new();
+    let first = engine.solve(path, a, &DiskFiles, &mut Timings::default());
+    assert!(
+        !first.solution.has_errors() && first.solution.assembly.is_some(),
+        "{:?}",
+        first.solution.diagnostics.iter().find(|d| d.is_error())
+    );
+    assert_eq!(first.solution.model.plates.len(), 1058);
+    let flip = Cell::new(false);
+    bencher.bench_local(|| {
+        flip.set(!flip.get());
+        let text = if flip.get() { b } else { a };
+        engine.solve(path, text, &DiskFiles, &mut Timings::default())
+    });
+}
+
+const K: usize = 23;
+
+/// Every stage from nothing, for reference.
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn cold_solve(bencher: divan::Bencher) {
+    let text = model(K);
+    bencher.bench_local(|| {
+        Engine::new().solve(
+            Path::new("bench.plates"),
+            &text,
+            &DiskFiles,
+            &mut Timings::default(),
+        )
+    });
+}
+
+/// (a) A joint parameter of a `contact` statement: lowering again, every
+/// contact and the assembly reused.
+#[divan::bench(sample_count = 30, sample_size = 1)]
+fn joint_parameter_edit(bencher: divan::Bencher) {
+    let a = model(K);
+    let b = a.replace(": dowel(count: 2) insertion", ": dowel(count: 3) insertion");
+    alternate(bencher, &a, &b);
+}
+
+/// (b) Two plates swapped in the sequence: lowering and the assembly again,
+/// every contact reused.
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn sequence_edit(bencher: divan::Bencher) {
+    let a = model(K);
+    let b = a.replacen("[p1_0_0, p1_0_1,", "[p1_0_1, p1_0_0,", 1);
+    alternate(bencher, &a, &b);
+}
+
+/// (c) One character typed in a comment between statements: the tree and
+/// every result reused, spans moved.
+#[divan::bench(sample_count = 50, sample_size = 1)]
+fn comment_keystroke(bencher: divan::Bencher) {
+    let a = model(K);
+    let b = a.replace("then the upper.", "then the upper..");
+    alternate(bencher, &a, &b);
 }

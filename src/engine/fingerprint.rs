@@ -17,11 +17,10 @@ use std::hash::{DefaultHasher, Hasher as _};
 use crate::diagnostics::Span;
 use crate::geometry::{Frame, Plane, Point3, Vector3};
 use crate::import::Format;
-use crate::model::params::{Checked, ParamValue};
 use crate::model::plate::{GeometryTolerance, HoleLoops, Loops};
 use crate::model::settings::Constraint;
 use crate::model::{
-    ContactAction, ContactDecl, ElementKind, Joint, Model, PlateGeometry, PlateOrigin, Tolerance,
+    ContactAction, ContactDecl, ElementKind, Model, PlateGeometry, PlateOrigin, Tolerance,
 };
 
 /// A 128-bit hash of a stage's inputs.
@@ -224,8 +223,9 @@ pub(super) fn pair(a: Fingerprint, b: Fingerprint, tol: &Tolerance) -> Fingerpri
 /// The assembly stage's input, without spans: the contacts (through the
 /// topology fingerprint, of which they are a function, and which covers
 /// the plate geometries), the plates' names and origins, the sequence, the
-/// `contact` statements and the tolerances — all that `assemble` reads of
-/// the model. Not the joint defaults, the machine, the robot or the output.
+/// `contact` statements (their joint's kind, not its parameters) and the
+/// tolerances: all that `assemble` reads of the model. Not the joint
+/// defaults, the machine, the robot or the output.
 ///
 /// Returns the spans met on the way too, in a fixed order: two models with
 /// the same fingerprint have the same spans in the same roles, so a cached
@@ -297,9 +297,11 @@ fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
             h.tag(1);
             match joint {
                 None => h.tag(0),
+                // Its kind only: the assembly checks that the joint fits
+                // the contact, and never reads its parameters.
                 Some(j) => {
                     h.tag(1);
-                    self::joint(h, spans, j);
+                    h.str(j.kind.as_str());
                 }
             }
             match insertion {
@@ -314,52 +316,6 @@ fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
     }
     spans.push(decl.span);
     spans.push(decl.joint_span);
-}
-
-fn joint(h: &mut Hasher, spans: &mut Vec<Span>, j: &Joint) {
-    h.str(j.kind.as_str());
-    checked(h, spans, &j.args);
-}
-
-fn checked(h: &mut Hasher, spans: &mut Vec<Span>, c: &Checked) {
-    h.usize(c.values.len());
-    for (name, (value, span)) in &c.values {
-        h.str(name);
-        param_value(h, value);
-        spans.push(*span);
-    }
-    h.usize(c.given.len());
-    c.given.iter().for_each(|g| h.str(g));
-}
-
-fn param_value(h: &mut Hasher, v: &ParamValue) {
-    match v {
-        ParamValue::Number(x) => {
-            h.tag(0);
-            h.f64(*x);
-        }
-        ParamValue::Point(p) => {
-            h.tag(1);
-            h.point(p);
-        }
-        ParamValue::Vector(v) => {
-            h.tag(2);
-            h.vector(v);
-        }
-        ParamValue::Choice(c) => {
-            h.tag(3);
-            h.str(c);
-        }
-        ParamValue::Points(ps) => {
-            h.tag(4);
-            h.points(ps);
-        }
-        ParamValue::Loops(ls) => {
-            h.tag(5);
-            h.usize(ls.len());
-            ls.iter().for_each(|l| h.points(l));
-        }
-    }
 }
 
 fn constraint(h: &mut Hasher, c: &Constraint) {

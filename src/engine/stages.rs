@@ -5,6 +5,7 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use super::cache::{Cached, GeometryCaches, Keys, Shared};
 use super::fingerprint::{self, Fingerprint};
@@ -14,6 +15,7 @@ use crate::assembly::{Assembly, assemble};
 use crate::diagnostics::{Diagnostic, Span};
 use crate::model::{self, Model, PlateGeometry};
 use crate::solve::{self, Parsed, Solution, Timings};
+use crate::syntax::ast;
 use crate::topology::{self, Contact};
 
 /// What a source's latest solve left for the next one.
@@ -71,19 +73,11 @@ pub(super) fn parse(
     timings: &mut Timings,
 ) -> (Parsed, Reuse) {
     if let Some(p) = prev {
-        let reused = timings.time("parse", || {
-            if p.text == text {
-                return Some((p.solution.file.clone(), Reuse::Same));
-            }
-            if !p.parse_diagnostics.is_empty() {
-                return None;
-            }
-            let shift = reparse::trivia_edit(&p.text, &p.solution.file, text)?;
-            let mut file = p.solution.file.clone();
-            let mut mover = Mover::new(&shift);
-            mover.file(&mut file);
-            mover.ok.then_some((file, Reuse::Shifted(shift)))
-        });
+        let start = Instant::now();
+        let reused = reuse_tree(p, text);
+        if reused.is_some() {
+            timings.stages.push(("parse", ms(start)));
+        }
         if let Some((file, reuse)) = reused {
             counters.parse_hits += 1;
             let diagnostics = match reuse {
@@ -103,6 +97,21 @@ pub(super) fn parse(
     }
     counters.parse_runs += 1;
     (solve::parse(text, timings), Reuse::None)
+}
+
+/// The previous tree for `text`: the same, or moved by a trivia edit.
+fn reuse_tree(p: &SourceState, text: &str) -> Option<(ast::File, Reuse)> {
+    if p.text == text {
+        return Some((p.solution.file.clone(), Reuse::Same));
+    }
+    if !p.parse_diagnostics.is_empty() {
+        return None;
+    }
+    let shift = reparse::trivia_edit(&p.text, &p.solution.file, text)?;
+    let mut file = p.solution.file.clone();
+    let mut mover = Mover::new(&shift);
+    mover.file(&mut file);
+    mover.ok.then_some((file, Reuse::Shifted(shift)))
 }
 
 /// What reading a source's geometry files gave, by the path as written.
@@ -155,25 +164,19 @@ pub(super) fn lower(
     counters: &mut Counters,
     timings: &mut Timings,
 ) -> Lowered {
-    if let Some(p) = prev.filter(|p| p.files == read.order) {
-        let moved = timings.time("model", || {
-            let mut model = p.solution.model.clone();
-            let mut diagnostics = p.lowered.clone();
-            match reuse {
-                Reuse::None => return None,
-                Reuse::Same => {}
-                Reuse::Shifted(shift) => {
-                    let mut mover = Mover::new(&shift);
-                    mover.model(&mut model);
-                    mover.diagnostics(&mut diagnostics);
-                    if !mover.ok {
-                        return None;
-                    }
-                }
-            }
-            Some((model, diagnostics))
-        });
-        if let Some((model, diagnostics)) = moved {
+    if let Some(p) = prev.filter(|p| reuse != Reuse::None && p.files == read.order) {
+        let start = Instant::now();
+        let mut model = p.solution.model.clone();
+        let mut diagnostics = p.lowered.clone();
+        let mut ok = true;
+        if let Reuse::Shifted(shift) = reuse {
+            let mut mover = Mover::new(&shift);
+            mover.model(&mut model);
+            mover.diagnostics(&mut diagnostics);
+            ok = mover.ok;
+        }
+        if ok {
+            timings.stages.push(("model", ms(start)));
             counters.lower_hits += 1;
             return Lowered {
                 model,
@@ -210,6 +213,7 @@ pub(super) fn topology(
     counters: &mut Counters,
     timings: &mut Timings,
 ) -> Option<(Vec<Fingerprint>, TopologyState)> {
+    let start = Instant::now();
     let model = &lowered.model;
     let plates = solve::topology_plates(model)?;
     let valid: Vec<&PlateGeometry> = plates.iter().copied().collect::<Option<_>>()?;
@@ -222,10 +226,11 @@ pub(super) fn topology(
     if let Some(t) = prev.as_ref().filter(|t| t.key == key) {
         counters.broad_hits += 1;
         counters.pair_hits += t.pair_count as u64;
+        timings.stages.push(("topology", ms(start)));
         return prev.map(|t| (plate_fps, t));
     }
     counters.broad_runs += 1;
-    let state = timings.time("topology", || {
+    let state = {
         let tol = &model.tolerance;
         let candidates = topology::candidate_pairs(&plates, tol);
         let keys: Vec<Fingerprint> = candidates
@@ -262,7 +267,7 @@ pub(super) fn topology(
             pair_count: candidates.len(),
             pair_keys: keys.into_iter().collect(),
         }
-    });
+    };
     let empty = Keys::new();
     pairs.claim(
         prev.as_ref().map_or(&empty, |t| &t.pair_keys),
@@ -280,23 +285,20 @@ pub(super) fn assembly(
     counters: &mut Counters,
     timings: &mut Timings,
 ) -> AssemblyState {
+    let start = Instant::now();
     let (key, spans) = fingerprint::assembly(model, topology.key);
     if let Some(mut a) = prev.filter(|a| a.key == key) {
-        let moved = timings.time("assembly", || {
-            if a.spans == spans {
-                return true;
-            }
-            let Some(table) = Table::new(&a.spans, &spans) else {
-                return false;
-            };
-            let mut mover = Mover::new(&table as &dyn Remap);
-            mover.assembly(&mut a.assembly);
-            mover.diagnostics(&mut a.diagnostics);
-            mover.ok
-        });
+        let moved = a.spans == spans
+            || Table::new(&a.spans, &spans).is_some_and(|table| {
+                let mut mover = Mover::new(&table as &dyn Remap);
+                mover.assembly(&mut a.assembly);
+                mover.diagnostics(&mut a.diagnostics);
+                mover.ok
+            });
         if moved {
             counters.assembly_hits += 1;
             a.spans = spans;
+            timings.stages.push(("assembly", ms(start)));
             return a;
         }
     }
@@ -308,4 +310,9 @@ pub(super) fn assembly(
         assembly,
         diagnostics,
     }
+}
+
+/// Milliseconds since `start`, as [`Timings`] records them.
+fn ms(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1000.0
 }

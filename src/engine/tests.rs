@@ -176,8 +176,8 @@ fn a_joint_parameter_or_a_constraint_recomputes_the_assembly_at_most() {
     // A custom constraint, then a contact's own joint: the assembly only.
     let cone = dowels.replace("cone((0, 0, -1), 30deg)", "cone((0, 0, -1), 20deg)");
     let joint = cone.replace("default insertion", "dowel(count: 4) insertion");
-    for edit in [cone, joint] {
-        let (_, c) = step(&mut engine, &source(), &edit, &files);
+    for edit in [&cone, &joint] {
+        let (_, c) = step(&mut engine, &source(), edit, &files);
         assert_eq!(
             (
                 c.lower_runs,
@@ -190,6 +190,14 @@ fn a_joint_parameter_or_a_constraint_recomputes_the_assembly_at_most() {
             "{c}"
         );
     }
+    // That joint's parameter: not even the assembly.
+    let more = joint.replace("dowel(count: 4)", "dowel(count: 5, radius: 8mm)");
+    let (_, c) = step(&mut engine, &source(), &more, &files);
+    assert_eq!(
+        (c.lower_runs, c.pair_runs, c.assembly_hits),
+        (1, 0, 1),
+        "{c}"
+    );
 }
 
 #[test]
