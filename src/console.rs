@@ -2,10 +2,10 @@
 //! format, the stage timings, and one summary line per solved source.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::driver::{self, Source};
-use crate::engine::Counters;
+use crate::engine::{Counters, DiskFiles, Engine, Snapshot};
 use crate::line_index::LineIndex;
 use crate::output::WriteOutcome;
 use crate::render::{self, MessageFormat};
@@ -118,11 +118,100 @@ pub fn written(dir: &Path, written: &[(String, WriteOutcome)]) -> String {
 }
 
 /// Prints `error: cannot write artefacts to DIR: reason`.
-pub fn write_failed(dir: &Path, e: &std::io::Error) {
+fn write_failed_message(dir: &Path, e: &std::io::Error) {
     let _ = writeln!(
         std::io::stderr().lock(),
         "error: cannot write artefacts to `{}`: {}",
         dir.display(),
         driver::io_reason(e)
     );
+}
+
+/// What a command does with a solved source.
+#[derive(Clone, Debug)]
+pub enum Mode {
+    /// Print only.
+    Check,
+    /// Write the artefacts of an error-free solve (into `output`, if
+    /// given); `watch` says that the artefacts left from an earlier build
+    /// are stale when it cannot replace them.
+    Build {
+        /// `--output`.
+        output: Option<PathBuf>,
+        /// Whether this is `watch`.
+        watch: bool,
+    },
+}
+
+/// What became of one source.
+#[derive(Debug)]
+pub struct Outcome {
+    /// The solve.
+    pub snapshot: Snapshot,
+    /// Its diagnostics.
+    pub counts: Counts,
+    /// Whether writing the artefacts failed (an I/O error of platesd's own).
+    pub write_failed: bool,
+}
+
+/// Solves `source` with `engine` and prints as `mode` asks: the
+/// diagnostics, then (building) writes the artefacts, then the timings,
+/// then the summary line. `timings` may already hold the source's reading.
+pub fn solve(
+    engine: &mut Engine,
+    source: &Source,
+    printer: &Printer,
+    mode: &Mode,
+    mut timings: Timings,
+) -> Outcome {
+    let before = engine.counters();
+    let snapshot = engine.solve(&source.path, &source.text, &DiskFiles, &mut timings);
+    let cache = engine.counters().since(&before);
+    let solution = &snapshot.solution;
+    let counts = printer.diagnostics(solution, source);
+    let mut write_failed = false;
+    let line = match mode {
+        Mode::Check => Some(summary("checked", source, solution, counts)),
+        Mode::Build { output, watch } => {
+            let dir = driver::output_dir(
+                &source.path,
+                solution.model.output.as_deref(),
+                output.as_deref(),
+            );
+            if counts.errors > 0 {
+                // A stale artefact is left in place, never half-replaced
+                // (ARCHITECTURE.md, "Never crash, never lie"); say so.
+                let stale = if *watch && dir.join("model.json").exists() {
+                    format!("; the artefacts in `{}` are stale", dir.display())
+                } else {
+                    String::new()
+                };
+                Some(format!(
+                    "`{}` has {}: nothing written{stale}",
+                    source.display,
+                    plural(counts.errors, "error", "errors")
+                ))
+            } else {
+                match timings.time("write", || driver::write_artefacts(solution, source, &dir)) {
+                    Ok(files) => {
+                        Some(summary("built", source, solution, counts) + &written(&dir, &files))
+                    }
+                    Err(e) => {
+                        write_failed_message(&dir, &e);
+                        write_failed = true;
+                        None
+                    }
+                }
+            }
+        }
+    };
+    printer.timings(&timings, &cache);
+    if let Some(line) = line {
+        printer.status(&line);
+    }
+    Outcome {
+        snapshot,
+        counts,
+        write_failed,
+    }
 }

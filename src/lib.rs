@@ -6,6 +6,7 @@
 #![allow(clippy::result_large_err)]
 
 pub mod assembly;
+pub mod console;
 pub mod diagnostics;
 pub mod driver;
 pub mod engine;
@@ -18,3 +19,4 @@ pub mod render;
 pub mod solve;
 pub mod syntax;
 pub mod topology;
+pub mod watch;

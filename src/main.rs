@@ -3,13 +3,16 @@
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use platesd::console::{self, Mode, Printer};
 use platesd::driver;
-use platesd::line_index::LineIndex;
-use platesd::output::WriteOutcome;
-use platesd::render::{self, MessageFormat};
+use platesd::engine::Engine;
+use platesd::render::MessageFormat;
 use platesd::solve::Timings;
+use platesd::watch;
 
 /// Exit code: no error (warnings allowed).
 const EXIT_OK: u8 = 0;
@@ -42,6 +45,16 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         output: Option<PathBuf>,
     },
+    /// Build, then rebuild on every change of a `.plates` file or of a
+    /// geometry file it imports (FILE may be a directory: every `.plates`
+    /// file under it). Ctrl-C stops.
+    Watch {
+        #[command(flatten)]
+        args: SolveArgs,
+        /// Output directory (overrides the file's `output`).
+        #[arg(long, value_name = "DIR")]
+        output: Option<PathBuf>,
+    },
 }
 
 #[derive(Args)]
@@ -55,7 +68,8 @@ struct SolveArgs {
     /// Print errors only: no warnings, no summary.
     #[arg(long, short)]
     quiet: bool,
-    /// Print the time of each stage to stderr (`timing: <stage> <ms> ms`).
+    /// Print the time of each stage to stderr (`timing: <stage> <ms> ms`),
+    /// then what the caches gave (`timing: cache parse=run …`).
     #[arg(long)]
     timings: bool,
 }
@@ -81,119 +95,75 @@ fn main() -> ExitCode {
     let code = match cli.command {
         Command::Check(args) => run(&args, None, false),
         Command::Build { args, output } => run(&args, output, true),
+        Command::Watch { args, output } => watch(&args, output),
     };
     ExitCode::from(code)
 }
 
+fn printer(args: &SolveArgs) -> Printer {
+    Printer {
+        format: match args.message_format {
+            Format::Human => MessageFormat::Human,
+            Format::Json => MessageFormat::Json,
+        },
+        quiet: args.quiet,
+        timings: args.timings,
+    }
+}
+
 fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
-    let format = match args.message_format {
-        Format::Human => MessageFormat::Human,
-        Format::Json => MessageFormat::Json,
+    let printer = printer(args);
+    let mode = if build {
+        Mode::Build {
+            output,
+            watch: false,
+        }
+    } else {
+        Mode::Check
     };
+    // One engine for all the files: a geometry file two sources import is
+    // read by its format's reader once.
+    let mut engine = Engine::new();
     let mut exit = EXIT_OK;
-    let stdout = std::io::stdout();
-    let stderr = std::io::stderr();
     for path in &args.files {
         let mut timings = Timings::default();
         let source = match timings.time("read", || driver::read_source(path)) {
             Ok(s) => s,
             Err(message) => {
-                let _ = writeln!(stderr.lock(), "error: {message}");
+                let _ = writeln!(std::io::stderr().lock(), "error: {message}");
                 exit = exit.max(EXIT_FAILURE);
                 continue;
             }
         };
-        let solution = driver::load_and_solve(&source, &mut timings);
-        let index = LineIndex::new(&source.text);
-        let (mut errors, mut warnings) = (0usize, 0usize);
-        for d in &solution.diagnostics {
-            if d.is_error() {
-                errors += 1;
-            } else {
-                warnings += 1;
-                if args.quiet {
-                    continue;
-                }
-            }
-            match format {
-                MessageFormat::Human => {
-                    let _ = write!(
-                        stderr.lock(),
-                        "{}",
-                        render::human(d, &source.display, &source.text)
-                    );
-                }
-                MessageFormat::Json => {
-                    let _ = writeln!(
-                        stdout.lock(),
-                        "{}",
-                        render::json(d, &source.display, &source.text, &index)
-                    );
-                }
-            }
-        }
-        let mut summary = format!(
-            "{} `{}`: {} {}, {} {}, {} {}",
-            if build { "built" } else { "checked" },
-            source.display,
-            solution.model.plates.len(),
-            if solution.model.plates.len() == 1 {
-                "plate"
-            } else {
-                "plates"
-            },
-            errors,
-            if errors == 1 { "error" } else { "errors" },
-            warnings,
-            if warnings == 1 { "warning" } else { "warnings" },
-        );
-        if errors > 0 {
+        let outcome = console::solve(&mut engine, &source, &printer, &mode, timings);
+        if outcome.counts.errors > 0 {
             exit = exit.max(EXIT_MODEL_ERRORS);
-            if build {
-                summary = format!(
-                    "`{}` has {} {}: nothing written",
-                    source.display,
-                    errors,
-                    if errors == 1 { "error" } else { "errors" }
-                );
-            }
-        } else if build {
-            let dir = driver::output_dir(path, solution.model.output.as_deref(), output.as_deref());
-            match timings.time("write", || {
-                driver::write_artefacts(&solution, &source, &dir)
-            }) {
-                Ok(written) => {
-                    let changed = written
-                        .iter()
-                        .filter(|(_, o)| *o == WriteOutcome::Written)
-                        .count();
-                    summary.push_str(&format!(
-                        " → {} ({} written, {} unchanged)",
-                        dir.display(),
-                        changed,
-                        written.len() - changed
-                    ));
-                }
-                Err(e) => {
-                    let _ = writeln!(
-                        stderr.lock(),
-                        "error: cannot write artefacts to `{}`: {}",
-                        dir.display(),
-                        driver::io_reason(&e)
-                    );
-                    exit = exit.max(EXIT_FAILURE);
-                    continue;
-                }
-            }
         }
-        if args.timings {
-            for (stage, ms) in &timings.stages {
-                let _ = writeln!(stderr.lock(), "timing: {stage} {ms:.3} ms");
-            }
-        }
-        if !args.quiet && format == MessageFormat::Human {
-            let _ = writeln!(stderr.lock(), "{summary}");
+        if outcome.write_failed {
+            exit = exit.max(EXIT_FAILURE);
         }
     }
     exit
+}
+
+fn watch(args: &SolveArgs, output: Option<PathBuf>) -> u8 {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    // Ctrl-C and SIGTERM end the watch normally: exit 0.
+    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)) {
+        let _ = writeln!(std::io::stderr().lock(), "error: cannot handle Ctrl-C: {e}");
+        return EXIT_FAILURE;
+    }
+    let options = watch::Options {
+        paths: args.files.clone(),
+        output,
+        printer: printer(args),
+    };
+    match watch::run(&options, &stop) {
+        Ok(()) => EXIT_OK,
+        Err(message) => {
+            let _ = writeln!(std::io::stderr().lock(), "error: {message}");
+            EXIT_FAILURE
+        }
+    }
 }
