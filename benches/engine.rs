@@ -16,40 +16,6 @@ use platesd::engine::{DiskFiles, Engine};
 use platesd::solve::Timings;
 
 fn main() {
-    if std::env::var_os("STAGES").is_some() {
-        let a = model(K);
-        for b in [
-            a.replace(": dowel(count: 2) insertion", ": dowel(count: 3) insertion"),
-            a.replacen("[p1_0_0, p1_0_1,", "[p1_0_1, p1_0_0,", 1),
-            a.replace("then the upper.", "then the upper.."),
-        ] {
-            let mut e = Engine::new();
-            e.solve(
-                Path::new("b.plates"),
-                &a,
-                &DiskFiles,
-                &mut Timings::default(),
-            );
-            for _ in 0..3 {
-                for t in [&b, &a] {
-                    let mut tm = Timings::default();
-                    let c0 = e.counters();
-                    let s = std::time::Instant::now();
-                    e.solve(Path::new("b.plates"), t, &DiskFiles, &mut tm);
-                    eprintln!(
-                        "{:.2} ms {:?} {}",
-                        s.elapsed().as_secs_f64() * 1000.0,
-                        tm.stages
-                            .iter()
-                            .map(|(n, m)| format!("{n}={m:.2}"))
-                            .collect::<Vec<_>>(),
-                        e.counters().since(&c0)
-                    );
-                }
-            }
-        }
-        return;
-    }
     divan::main();
 }
 
