@@ -132,6 +132,28 @@ fn timings_print_one_line_per_stage() {
 }
 
 #[test]
+fn timings_end_with_what_the_caches_gave() {
+    let p = Project::new(&[("m.plates", GOOD)]);
+    let out = p
+        .platesd(&["check", "m.plates", "m.plates", "--timings", "--quiet"])
+        .success();
+    let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    let cache: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("timing: cache "))
+        .collect();
+    // A first solve computes everything; the same file again reuses it all.
+    assert_eq!(
+        cache,
+        [
+            "timing: cache parse=run lower=run import=0/0 plates=2/0 broad=run pairs=1/0 assembly=run",
+            "timing: cache parse=hit lower=hit import=0/0 plates=0/0 broad=hit pairs=0/1 assembly=hit",
+        ],
+        "{stderr}"
+    );
+}
+
+#[test]
 fn several_independent_errors_are_all_reported() {
     let src = "units mm;
 plate a = extrude(outline: [(0, 0, 0), (100, 0, 0), (100, 100, 0), (0, 100, 0)], thickness: 10)

@@ -450,3 +450,13 @@ fn random_edits_always_solve_as_the_plain_pipeline() {
         "{c:?}"
     );
 }
+
+/// A language server keeps the engine behind a lock and hands snapshots to
+/// other threads.
+#[test]
+fn the_engine_and_its_snapshots_cross_threads() {
+    fn send<T: Send>() {}
+    fn shared<T: Send + Sync>() {}
+    send::<Engine>();
+    shared::<Snapshot>();
+}

@@ -1,0 +1,119 @@
+//! Moving the spans of a model, of diagnostics and of an assembly.
+
+use super::Mover;
+use crate::assembly::{Assembly, SolvedStep};
+use crate::diagnostics::{Diagnostic, Related};
+use crate::model::params::Checked;
+use crate::model::{
+    ContactAction, ContactDecl, Element, Import, Joint, JointDefault, Model, Module, Plate,
+};
+
+impl Mover<'_> {
+    pub fn diagnostics(&mut self, ds: &mut [Diagnostic]) {
+        for d in ds {
+            self.span(&mut d.span);
+            for Related { span, message: _ } in &mut d.related {
+                self.span(span);
+            }
+        }
+    }
+
+    pub fn assembly(&mut self, a: &mut Assembly) {
+        let Assembly {
+            steps,
+            contact_step: _,
+            discarded: _,
+        } = a;
+        for SolvedStep {
+            step,
+            module: _,
+            contacts: _,
+            insertion: _,
+        } in steps
+        {
+            self.span(&mut step.span);
+        }
+    }
+
+    pub fn model(&mut self, m: &mut Model) {
+        let Model {
+            units: _,
+            tolerance: _,
+            imports,
+            plates,
+            sequence,
+            joint_defaults,
+            contacts,
+            machine: _,
+            robot: _,
+            output: _,
+        } = m;
+        for Import {
+            name: _,
+            path: _,
+            name_span,
+            path_span,
+            plates: _,
+        } in imports
+        {
+            self.span(name_span);
+            self.span(path_span);
+        }
+        for Plate {
+            name: _,
+            origin: _,
+            span,
+            alias_span,
+            geometry: _,
+        } in plates
+        {
+            self.span(span);
+            if let Some(s) = alias_span {
+                self.span(s);
+            }
+        }
+        for Module {
+            name: _,
+            elements,
+            span,
+            parent: _,
+        } in &mut sequence.modules
+        {
+            for Element { kind: _, span } in elements {
+                self.span(span);
+            }
+            self.span(span);
+        }
+        for JointDefault { joint, span } in joint_defaults.values_mut() {
+            self.joint(joint);
+            self.span(span);
+        }
+        for ContactDecl {
+            a: _,
+            b: _,
+            action,
+            span,
+            joint_span,
+        } in contacts
+        {
+            if let ContactAction::Keep { joint, insertion } = action {
+                if let Some(j) = joint {
+                    self.joint(j);
+                }
+                if let Some((_, s)) = insertion {
+                    self.span(s);
+                }
+            }
+            self.span(span);
+            self.span(joint_span);
+        }
+    }
+
+    fn joint(&mut self, j: &mut Joint) {
+        let Joint { kind: _, args } = j;
+        let Checked { values, given: _ } = args;
+        for (_, span) in values.values_mut() {
+            self.span(span);
+        }
+    }
+}
