@@ -94,10 +94,10 @@ pub fn read_geometry(base: &Path, parsed: &Parsed) -> GeometryBytes {
     out
 }
 
-/// Reads one geometry file, refusing directories and files larger than
-/// [`MAX_GEOMETRY_BYTES`]; the error is the reason, for a diagnostic.
-pub fn read_geometry_file(full: &Path) -> Result<Vec<u8>, String> {
-    match fs::metadata(full) {
+/// Reads one geometry file, refusing directories and files over
+/// [`MAX_GEOMETRY_BYTES`]; the error is a reason for the user.
+pub fn read_geometry_file(path: &Path) -> Result<Vec<u8>, String> {
+    match fs::metadata(path) {
         Err(e) => Err(io_reason(&e)),
         Ok(m) if m.is_dir() => Err("it is a directory".into()),
         Ok(m) if m.len() > MAX_GEOMETRY_BYTES => Err(format!(
@@ -105,7 +105,7 @@ pub fn read_geometry_file(full: &Path) -> Result<Vec<u8>, String> {
             m.len() / (1024 * 1024),
             MAX_GEOMETRY_BYTES / (1024 * 1024)
         )),
-        Ok(_) => fs::read(full).map_err(|e| io_reason(&e)),
+        Ok(_) => fs::read(path).map_err(|e| io_reason(&e)),
     }
 }
 

@@ -6,8 +6,10 @@
 #![allow(clippy::result_large_err)]
 
 pub mod assembly;
+pub mod console;
 pub mod diagnostics;
 pub mod driver;
+pub mod engine;
 pub mod format;
 pub mod geometry;
 pub mod import;
@@ -19,3 +21,4 @@ pub mod render;
 pub mod solve;
 pub mod syntax;
 pub mod topology;
+pub mod watch;
