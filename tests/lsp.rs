@@ -831,3 +831,26 @@ async fn formatting_returns_the_canonical_layout_and_leaves_broken_text_alone() 
     );
     assert!(client.shutdown().await);
 }
+
+#[tokio::test]
+async fn the_server_itself_notices_a_geometry_file_replaced_on_disk() {
+    // No `workspace/didChangeWatchedFiles` from the client here: the
+    // server's own watch of the file's directory must see the rename.
+    let text = "import \"walls.json\" as w;\n";
+    let p = Project::new(&[("m.plates", text), ("walls.json", &geometry(20.0))]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-8"]), Value::Null)
+        .await;
+    open(&mut client, &uri, text).await;
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+    let aside = p.path("walls.json.tmp");
+    std::fs::write(&aside, geometry(10.0)).unwrap();
+    std::fs::rename(&aside, p.path("walls.json")).unwrap();
+    let again = client.diagnostics(&uri).await;
+    let e = errors(&again["diagnostics"]);
+    assert_eq!(e.len(), 1, "{again:#}");
+    assert_eq!(e[0]["code"], "P0407");
+    assert!(client.shutdown().await);
+}

@@ -57,6 +57,7 @@ pub mod server;
 pub mod settings;
 pub mod solver;
 pub mod state;
+pub mod watching;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};

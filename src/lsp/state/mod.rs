@@ -35,6 +35,7 @@ use crate::lsp::convert::{Encoding, SourceText, uri_to_path};
 use crate::lsp::document::{Document, Waiter, apply_changes};
 use crate::lsp::settings::Artefacts;
 use crate::lsp::solver::{Snapshot, Solver};
+use crate::lsp::watching::DiskWatch;
 use building::Trigger;
 
 /// How long the text must rest before it is solved. Typing runs at 5–10
@@ -160,6 +161,7 @@ pub fn spawn(client: Client) -> Handle {
     let (tx, rx) = tokio::sync::mpsc::unbounded_channel();
     let session = Session {
         client,
+        disk: DiskWatch::new(tx.downgrade()),
         tx: tx.downgrade(),
         encoding: Encoding::default(),
         artefacts: Artefacts::default(),
@@ -174,6 +176,8 @@ pub fn spawn(client: Client) -> Handle {
 
 struct Session {
     client: Client,
+    /// The server's own watch of the geometry files' directories.
+    disk: DiskWatch,
     /// Weak, so that the session ends once the server drops its handle.
     tx: WeakUnboundedSender<Message>,
     encoding: Encoding,

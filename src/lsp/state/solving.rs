@@ -175,6 +175,7 @@ impl Session {
             snapshot,
         });
         doc.latest = Some(solved.clone());
+        self.disk.follow(&solved.snapshot.dependencies);
         if !solved.has_syntax_errors() {
             doc.good = Some(solved.clone());
         }
