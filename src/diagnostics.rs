@@ -224,6 +224,7 @@ pub mod code {
         NOT_CLOSED = "P0406", "a plate is not a closed, consistently oriented polyhedron", "close the solid: every edge must be shared by exactly two faces";
         DEGENERATE_PLATE = "P0407", "a plate is degenerate (zero thickness, zero area, repeated or collinear vertices, self-intersecting outline)", "fix the outline so that it is a simple polygon with a positive thickness";
         BAD_HOLE = "P0408", "a hole is not a simple loop inside the plate's outline", "put the hole strictly inside the outline, in the outline's plane";
+        SIDE_LARGER_THAN_FACE = "P0410", "a side of a plate is larger than its top face, so top and bottom are not its two largest faces (a warning)", "check the loops: a beam thicker than wide is not a plate, and a loop given as a side makes a wrong plate";
         EMPTY_GEOMETRY = "P0409", "a geometry file contains no plate", "check that the file is the one meant, and that it holds polyline pairs, objects or plates";
         NOT_IN_CONTACT = "P0501", "a `contact` statement names two plates that are not in contact", "check the plate names; the note gives the distance between the plates";
         LIMIT_EXCEEDED = "P0901", "a size limit was exceeded (file size, plate count, vertex count)", "split the model, or simplify the geometry; the limits are listed in the language reference";

@@ -280,7 +280,7 @@ fn every_shared_dataset_imports_with_its_plate_count() {
         let geometry: Vec<_> = p
             .diagnostics("d.plates")
             .into_iter()
-            .filter(|d| d["code"].as_str().unwrap().starts_with("P04"))
+            .filter(|d| d["code"].as_str().unwrap().starts_with("P04") && d["severity"] == "error")
             .collect();
         assert!(geometry.is_empty(), "{file}: {geometry:?}");
         let out = p.platesd(&["check", "d.plates"]);

@@ -485,3 +485,10 @@ fn every_registered_code_has_a_test_here() {
         .collect();
     assert!(missing.is_empty(), "codes without a test: {missing:?}");
 }
+
+#[test]
+fn p0410_a_side_larger_than_the_top_is_a_warning() {
+    // 100 × 20 outline, 50 thick: the sides along x (100 × 50) are larger.
+    let src = "plate beam = extrude(outline: [(0,0,0), (100,0,0), (100,20,0), (0,20,0)], thickness: 50);\n";
+    expect_at(src, &[], "P0410", "extrude(", 0, "warning");
+}

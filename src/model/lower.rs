@@ -532,6 +532,7 @@ impl Lowering<'_> {
             }
         };
         let mut invalid = 0usize;
+        let mut beams: Vec<String> = Vec::new();
         for (i, r) in raw.iter().enumerate() {
             let plate_name = match &r.id {
                 Some(id) => format!("{}.{id}", name.name),
@@ -542,7 +543,12 @@ impl Lowering<'_> {
                 Err(e) => Err(e.clone()),
             };
             let geometry = match checked {
-                Ok(g) => Some(g),
+                Ok(g) => {
+                    if let Some((side, larger)) = larger_side(&g) {
+                        beams.push(format!("`{plate_name}` (side {side}, {larger:.1}% larger)"));
+                    }
+                    Some(g)
+                }
                 Err(e) => {
                     invalid += 1;
                     if invalid <= PLATE_ERRORS_PER_IMPORT {
@@ -573,6 +579,33 @@ impl Lowering<'_> {
                 alias_span: None,
                 geometry,
             });
+        }
+        if !beams.is_empty() {
+            const SHOWN: usize = 5;
+            let more = beams.len().saturating_sub(SHOWN);
+            let mut listed = beams[..beams.len().min(SHOWN)].join(", ");
+            if more > 0 {
+                listed.push_str(&format!(" and {more} more"));
+            }
+            self.diagnostics.push(
+                Diagnostic::warning(
+                    code::SIDE_LARGER_THAN_FACE,
+                    path.span,
+                    format!(
+                        "{} {} of `{}` {}: {listed}",
+                        beams.len(),
+                        if beams.len() == 1 { "plate" } else { "plates" },
+                        path.value,
+                        if beams.len() == 1 {
+                            "has a side larger than its top face"
+                        } else {
+                            "have a side larger than their top face"
+                        },
+                    ),
+                )
+                .with_label("imported here")
+                .with_note("a plate's top and bottom are its two largest faces (paper, section 3.1); these are more like beams"),
+            );
         }
         if invalid > PLATE_ERRORS_PER_IMPORT {
             self.diagnostics.push(
@@ -636,7 +669,20 @@ impl Lowering<'_> {
             )),
         };
         match loops.and_then(|l| self.geometry.validate(name, &l, tol)) {
-            Ok(g) => Some(g),
+            Ok(g) => {
+                if let Some((side, larger)) = larger_side(&g) {
+                    self.diagnostics.push(
+                        Diagnostic::warning(
+                            code::SIDE_LARGER_THAN_FACE,
+                            call.name.span,
+                            format!("side {side} of `{name}` is {larger:.1}% larger than its top face"),
+                        )
+                        .with_label(format!("plate `{name}` is made here"))
+                        .with_note("a plate's top and bottom are its two largest faces (paper, section 3.1): is the outline a side of the intended plate?"),
+                    );
+                }
+                Some(g)
+            }
             Err(e) => {
                 self.diagnostics.push(
                     Diagnostic::error(e.code, call.span, e.message)
@@ -985,3 +1031,13 @@ pub const LOFT: &[params::Param] = &[
         "the bottom face's outline; `top[i]` joins `bottom[i]`",
     ),
 ];
+
+/// The side of `g` larger than its top face, if any, and by how much (%).
+/// The top face is measured by its outline, holes included, so that a plate
+/// with a large opening is not taken for a beam.
+fn larger_side(g: &PlateGeometry) -> Option<(usize, f64)> {
+    let top = crate::geometry::polygon::newell_normal(&g.top).norm() / 2.0;
+    let (side, area) = g.largest_side()?;
+    // Within a millionth they are equal (a cube is a plate and a beam).
+    (top > 0.0 && area > top * (1.0 + 1e-6)).then(|| (side, (area / top - 1.0) * 100.0))
+}
