@@ -308,8 +308,20 @@ fn solve_step(
         ));
         return None;
     };
-    let margin_deg = insertion.margin.to_degrees();
-    if margin_deg < FRAGILE_MARGIN_DEG && has_inequality(&all) {
+    // Fragile means close to a boundary the element cannot slide along: a
+    // through-tenon's approach, or a constraint written in the file. The
+    // faces of slidable contacts (face_to_face, edgewise, side_to_side)
+    // guide the element: being on them is how such joints go together.
+    let strict: Vec<Constraint> = groups
+        .iter()
+        .zip(&slidable)
+        .filter(|(_, s)| !**s)
+        .flat_map(|((g, _), _)| g.iter().copied())
+        .collect();
+    let margin_deg = strict_margin(&strict, &insertion.vector)
+        .unwrap_or(insertion.margin)
+        .to_degrees();
+    if margin_deg < FRAGILE_MARGIN_DEG && has_inequality(&strict) {
         diagnostics.push(
             Diagnostic::warning(
                 code::FRAGILE_STEP,
@@ -440,6 +452,24 @@ fn deletion_filter(groups: &[Vec<Constraint>], slidable: &[bool], angle: f64) ->
         }
     }
     keep
+}
+
+/// The smallest margin of `v` to the inequality boundaries of `constraints`
+/// (`None` without any).
+fn strict_margin(constraints: &[Constraint], v: &Vector3) -> Option<f64> {
+    constraints
+        .iter()
+        .filter_map(|c| match *c {
+            Constraint::HalfSpace { normal } => {
+                Some(normal.normalize().dot(v).clamp(-1.0, 1.0).asin())
+            }
+            Constraint::Cone { axis, half_angle } => {
+                Some(half_angle - axis.normalize().dot(v).clamp(-1.0, 1.0).acos())
+            }
+            _ => None,
+        })
+        .reduce(f64::min)
+        .map(|m| m.max(0.0))
 }
 
 fn has_inequality(constraints: &[Constraint]) -> bool {

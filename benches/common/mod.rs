@@ -1,0 +1,32 @@
+//! The generated model shared by the engine and language-server benchmarks.
+
+use std::fmt::Write as _;
+
+/// The model with plates `k × k` per layer.
+pub fn model(k: usize) -> String {
+    let mut s = String::from(
+        "// A generated benchmark model.\nunits mm;\ntolerance(distance: 0.1mm, angle: 0.5deg);\n\n",
+    );
+    let mut layers = Vec::new();
+    for (layer, (shift, z)) in [(0.0, 0.0), (50.0, 10.0)].into_iter().enumerate() {
+        let mut names = Vec::new();
+        for i in 0..k {
+            for j in 0..k {
+                let (x, y) = (i as f64 * 100.0 + shift, j as f64 * 100.0 + shift);
+                let (x1, y1) = (x + 100.0, y + 100.0);
+                let name = format!("p{layer}_{i}_{j}");
+                let _ = writeln!(
+                    s,
+                    "plate {name} = extrude(outline: [({x}, {y}, {z}), ({x1}, {y}, {z}), ({x1}, {y1}, {z}), ({x}, {y1}, {z})], thickness: 10);"
+                );
+                names.push(name);
+            }
+        }
+        layers.push(format!("[{}]", names.join(", ")));
+    }
+    s.push_str("\n// The order of assembly: the lower layer, then the upper.\n");
+    let _ = writeln!(s, "sequence [{}];\n", layers.join(", "));
+    s.push_str("joints {\n    face_to_face: dowel(count: 2);\n    side_to_side: finger(count: 4, width: 30);\n}\n\n");
+    s.push_str("contact(p1_0_0, p0_0_0): dowel(count: 2) insertion cone((0, 0, -1), 30deg);\n");
+    s
+}
