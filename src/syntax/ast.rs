@@ -379,6 +379,23 @@ impl Statement {
             | Statement::Output { span, .. } => *span,
         }
     }
+
+    /// The span of the whole statement, to adjust it.
+    pub fn span_mut(&mut self) -> &mut Span {
+        match self {
+            Statement::Units { span, .. }
+            | Statement::Tolerance { span, .. }
+            | Statement::Import { span, .. }
+            | Statement::Plate { span, .. }
+            | Statement::Module { span, .. }
+            | Statement::Sequence { span, .. }
+            | Statement::Joints { span, .. }
+            | Statement::Contact { span, .. }
+            | Statement::Machine { span, .. }
+            | Statement::Robot { span, .. }
+            | Statement::Output { span, .. } => span,
+        }
+    }
 }
 
 /// The reserved keywords (LANGUAGE.md, lexical rules).

@@ -73,19 +73,7 @@ pub(crate) fn statement(
 
 /// Ends a statement's span at `end` at the latest.
 fn clamp_end(statement: &mut Statement, end: usize) {
-    let span = match statement {
-        Statement::Units { span, .. }
-        | Statement::Tolerance { span, .. }
-        | Statement::Import { span, .. }
-        | Statement::Plate { span, .. }
-        | Statement::Module { span, .. }
-        | Statement::Sequence { span, .. }
-        | Statement::Joints { span, .. }
-        | Statement::Contact { span, .. }
-        | Statement::Machine { span, .. }
-        | Statement::Robot { span, .. }
-        | Statement::Output { span, .. } => span,
-    };
+    let span = statement.span_mut();
     span.end = span.end.min(end);
 }
 
