@@ -6,13 +6,16 @@
 //! under 100 ms, (c) a comment keystroke under 5 ms. Each iteration
 //! alternates between two texts, so that every solve sees an edit.
 //!
+//! And (d) a comment keystroke on 10,000 plates imported from one
+//! polyline-pair file (5.5 MB, read and fingerprinted on every solve).
+//!
 //! Run with `cargo bench --bench engine`; figures in docs/benchmarks.md.
 
 use std::cell::Cell;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use platesd::engine::{DiskFiles, Engine};
+use platesd::engine::{DiskFiles, Engine, Files};
 use platesd::solve::Timings;
 
 fn main() {
@@ -110,4 +113,61 @@ fn comment_keystroke(bencher: divan::Bencher) {
     let a = model(K);
     let b = a.replace("then the upper.", "then the upper..");
     alternate(bencher, &a, &b);
+}
+
+/// Geometry files in memory: the same bytes whatever the path.
+struct OneFile(Vec<u8>);
+
+impl Files for OneFile {
+    fn read(&self, _: &Path) -> Result<Vec<u8>, String> {
+        Ok(self.0.clone())
+    }
+}
+
+/// A polyline-pair file of `n × n` plates, 90 × 90 × 10 mm, 100 mm apart
+/// (as in the foundation benchmark).
+fn grid_xml(n: usize) -> Vec<u8> {
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"utf-8\"?><input_polylines>");
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y) = (i as f64 * 100.0, j as f64 * 100.0);
+            for z in [0.0, 10.0] {
+                s.push_str("<Polyline>");
+                for (px, py) in [
+                    (x, y),
+                    (x + 90.0, y),
+                    (x + 90.0, y + 90.0),
+                    (x, y + 90.0),
+                    (x, y),
+                ] {
+                    let _ = write!(s, "<point><x>{px}</x><y>{py}</y><z>{z}</z></point>");
+                }
+                s.push_str("</Polyline>");
+            }
+        }
+    }
+    s.push_str("</input_polylines>");
+    s.into_bytes()
+}
+
+/// (d) One character typed in a comment of a source importing 10,000
+/// plates: the file read and fingerprinted again, everything else reused.
+#[divan::bench(sample_count = 20, sample_size = 1)]
+fn comment_keystroke_10k_imported(bencher: divan::Bencher) {
+    let files = OneFile(grid_xml(100));
+    let (a, b) = (
+        "// g\nimport \"grid.xml\" as g;\n",
+        "// gr\nimport \"grid.xml\" as g;\n",
+    );
+    let path = Path::new("bench.plates");
+    let mut engine = Engine::new();
+    let first = engine.solve(path, a, &files, &mut Timings::default());
+    assert_eq!(first.solution.model.plates.len(), 10_000);
+    drop(first);
+    let flip = Cell::new(false);
+    bencher.bench_local(|| {
+        flip.set(!flip.get());
+        let text = if flip.get() { b } else { a };
+        engine.solve(path, text, &files, &mut Timings::default())
+    });
 }

@@ -43,7 +43,7 @@ use crate::driver;
 use crate::solve::{self, Solution, Timings};
 use crate::topology::Contact;
 use cache::{GeometryCaches, Keys, Shared};
-use stages::{Reuse, SourceState};
+use stages::{Previous, Prior, Reuse, SourceState};
 
 /// Where the engine reads geometry files: the driver decides (the disk, or
 /// an editor's open buffers over the disk).
@@ -123,14 +123,15 @@ impl Engine {
             .map_or_else(|| PathBuf::from("/"), Path::to_path_buf);
         let read = timings.time("read-geometry", || stages::read(&base, &parsed, files));
         if reuse == Reuse::Same
-            && prev.as_ref().is_some_and(|p| p.files == read.order)
+            && prev.as_ref().is_some_and(|p| p.prior.files == read.order)
             && let Some(p) = prev.take()
         {
             // Nothing changed: every stage's result is the previous one.
             counters.lower_hits += 1;
             if p.solution.contacts.is_some() {
                 counters.broad_hits += 1;
-                counters.pair_hits += p.topology.as_ref().map_or(0, |t| t.pair_count) as u64;
+                let pairs = p.prior.topology.as_ref().map_or(0, |t| t.pair_count);
+                counters.pair_hits += pairs as u64;
             }
             counters.assembly_hits += u64::from(p.solution.assembly.is_some());
             let snapshot = Snapshot {
@@ -140,62 +141,87 @@ impl Engine {
             self.sources.insert(id, p);
             return snapshot;
         }
+        let (prior, mut previous) = match prev {
+            Some(p) => (Some(p.prior), Previous::new(p.solution)),
+            None => (None, Previous::None),
+        };
 
+        let moved = match reuse {
+            Reuse::None => None,
+            Reuse::Same => Some(None),
+            Reuse::Shifted(shift) => Some(Some(shift)),
+        };
         let lowered = stages::lower(
-            prev.as_ref(),
-            reuse,
+            prior.as_ref().zip(moved),
+            &mut previous,
             &parsed,
             &read,
             &mut self.geometry,
             counters,
             timings,
         );
-        let prev_topology = prev.as_mut().and_then(|p| p.topology.take());
-        let prev_fps = prev.as_mut().and_then(|p| p.plate_fps.take());
+        let (old_imports, old_plates, prev_fps, prev_topology, prev_assembly) = match prior {
+            Some(p) => (
+                Some(p.used_imports),
+                Some(p.used_plates),
+                p.plate_fps,
+                p.topology,
+                p.assembly,
+            ),
+            None => (None, None, None, None, None),
+        };
         let (plate_fps, topology, contacts) = match stages::topology(
             prev_topology,
             prev_fps,
+            &mut previous,
             &lowered,
             &mut self.pairs,
             counters,
             timings,
         ) {
-            Some((fps, t)) => {
-                let contacts = Some(t.contacts.clone());
-                (Some(fps), Some(t), contacts)
-            }
-            // Without every plate valid, the latest contacts wait for them.
-            None => (None, prev.as_mut().and_then(|p| p.topology.take()), None),
+            Ok((fps, t, contacts)) => (Some(fps), Some(t), Some(contacts)),
+            Err(kept) => (None, kept, None),
         };
-        let prev_assembly = prev.as_mut().and_then(|p| p.assembly.take());
-        let (assembly, solved) = match &topology {
-            Some(t)
-                if contacts.is_some()
-                    && solve::assembly_allowed(&parsed.diagnostics, &lowered.diagnostics) =>
-            {
-                let a = stages::assembly(prev_assembly, &lowered.model, t, counters, timings);
-                let solved = Some((a.assembly.clone(), a.diagnostics.clone()));
-                (Some(a), solved)
+        let allowed = solve::assembly_allowed(&parsed.diagnostics, &lowered.diagnostics);
+        let (assembly, solved) = match (&topology, &contacts) {
+            (Some(t), Some(c)) if allowed => {
+                let (state, assembly) = stages::assembly(
+                    prev_assembly,
+                    &mut previous,
+                    &lowered.model,
+                    t,
+                    c,
+                    counters,
+                    timings,
+                );
+                let diagnostics = state.diagnostics.clone();
+                (Some(state), Some((assembly, diagnostics)))
             }
-            _ => (prev_assembly, None),
+            // Skipped: the latest assembly waits, with its own copy.
+            _ => {
+                let kept = prev_assembly.map(|mut a| {
+                    a.assembly = a.assembly.take().or_else(|| previous.assembly());
+                    a
+                });
+                (kept, None)
+            }
         };
 
+        let empty = Keys::new();
         let (used_imports, used_plates) = match lowered.used {
             Some((imports, plates)) => {
-                let empty = Keys::new();
-                let old = prev.as_ref();
                 self.geometry
                     .imports
-                    .claim(old.map_or(&empty, |p| &p.used_imports), &imports);
+                    .claim(old_imports.as_ref().unwrap_or(&empty), &imports);
                 self.geometry
                     .plates
-                    .claim(old.map_or(&empty, |p| &p.used_plates), &plates);
+                    .claim(old_plates.as_ref().unwrap_or(&empty), &plates);
                 (imports, plates)
             }
-            None => prev
-                .take()
-                .map(|p| (p.used_imports, p.used_plates))
-                .unwrap_or_default(),
+            None => (
+                old_imports.unwrap_or_default(),
+                old_plates.unwrap_or_default(),
+            ),
         };
         let parse_diagnostics = parsed.diagnostics.clone();
         let solution = Arc::new(solve::finish(
@@ -214,13 +240,15 @@ impl Engine {
             SourceState {
                 text: text.to_string(),
                 parse_diagnostics,
-                files: read.order,
-                lowered: lowered.diagnostics,
-                used_imports,
-                used_plates,
-                plate_fps,
-                topology,
-                assembly,
+                prior: Prior {
+                    files: read.order,
+                    lowered: lowered.diagnostics,
+                    used_imports,
+                    used_plates,
+                    plate_fps,
+                    topology,
+                    assembly,
+                },
                 solution,
             },
         );
@@ -239,6 +267,7 @@ impl Engine {
             return;
         };
         let empty = Keys::new();
+        let state = state.prior;
         self.geometry.imports.claim(&state.used_imports, &empty);
         self.geometry.plates.claim(&state.used_plates, &empty);
         if let Some(t) = &state.topology {

@@ -5,6 +5,7 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use super::cache::{Cached, GeometryCaches, Keys, Shared};
@@ -23,24 +24,30 @@ pub(super) struct SourceState {
     pub text: String,
     /// The syntax diagnostics of `solution.file`.
     pub parse_diagnostics: Vec<Diagnostic>,
+    pub prior: Prior,
+    pub solution: Arc<Solution>,
+}
+
+/// The stage results a solve keeps besides its solution.
+pub(super) struct Prior {
     /// What reading each geometry file gave: the lowering's other input.
     pub files: Vec<(String, Fingerprint)>,
     pub lowered: Vec<Diagnostic>,
     /// Keys of the imports and plate validations the lowering used.
     pub used_imports: Keys,
     pub used_plates: Keys,
-    /// The fingerprints of `solution.model`'s plates, when all are valid.
+    /// The fingerprints of the model's plates, when all are valid.
     pub plate_fps: Option<Vec<Fingerprint>>,
     /// The latest topology and assembly results, kept even while a solve
     /// skips the stage (an error elsewhere), for when it comes back.
     pub topology: Option<TopologyState>,
     pub assembly: Option<AssemblyState>,
-    pub solution: std::sync::Arc<Solution>,
 }
 
 pub(super) struct TopologyState {
     pub key: Fingerprint,
-    pub contacts: Vec<Contact>,
+    /// The contacts, when the solution does not hold them (see [`Previous`]).
+    pub contacts: Option<Vec<Contact>>,
     /// The number of candidate pairs, and the keys of their contacts.
     pub pair_count: usize,
     pub pair_keys: Keys,
@@ -50,8 +57,67 @@ pub(super) struct AssemblyState {
     pub key: Fingerprint,
     /// The spans of the model it was computed for (fingerprint::assembly).
     pub spans: Vec<Span>,
-    pub assembly: Assembly,
+    /// The assembly, when the solution does not hold it (see [`Previous`]).
+    pub assembly: Option<Assembly>,
     pub diagnostics: Vec<Diagnostic>,
+}
+
+/// The previous solution, to reuse its parts: moved out of it when no
+/// snapshot holds it any more (the CLI and watch drop theirs at once),
+/// copied when one still does (a language server keeping the latest for
+/// hovers). Why not always copy: an assembly lists each step's fixed group,
+/// which grows with the square of the plates (400 MB for 10,000), and a
+/// copy per solve would cost more than the reuse saves.
+// One per solve, on the stack for its duration: boxing buys nothing.
+#[allow(clippy::large_enum_variant)]
+pub(super) enum Previous {
+    /// No previous solve.
+    None,
+    /// Its parts, each taken at most once.
+    Owned {
+        model: Option<Model>,
+        contacts: Option<Vec<Contact>>,
+        assembly: Option<Assembly>,
+    },
+    /// Still shared with a snapshot.
+    Shared(Arc<Solution>),
+}
+
+impl Previous {
+    pub fn new(solution: Arc<Solution>) -> Previous {
+        match Arc::try_unwrap(solution) {
+            Ok(s) => Previous::Owned {
+                model: Some(s.model),
+                contacts: s.contacts,
+                assembly: s.assembly,
+            },
+            Err(shared) => Previous::Shared(shared),
+        }
+    }
+
+    pub fn model(&mut self) -> Option<Model> {
+        match self {
+            Previous::None => None,
+            Previous::Owned { model, .. } => model.take(),
+            Previous::Shared(s) => Some(s.model.clone()),
+        }
+    }
+
+    pub fn contacts(&mut self) -> Option<Vec<Contact>> {
+        match self {
+            Previous::None => None,
+            Previous::Owned { contacts, .. } => contacts.take(),
+            Previous::Shared(s) => s.contacts.clone(),
+        }
+    }
+
+    pub fn assembly(&mut self) -> Option<Assembly> {
+        match self {
+            Previous::None => None,
+            Previous::Owned { assembly, .. } => assembly.take(),
+            Previous::Shared(s) => s.assembly.clone(),
+        }
+    }
 }
 
 /// How the tree of this solve relates to the previous one.
@@ -155,27 +221,31 @@ pub(super) struct Lowered {
 
 /// The lowering stage: reused when the tree is the same but for spans and
 /// the geometry files read the same.
+///
+/// `prior` is the previous solve's state and how the tree moved since
+/// (`None`: the same text), when the tree was reused.
 pub(super) fn lower(
-    prev: Option<&SourceState>,
-    reuse: Reuse,
+    prior: Option<(&Prior, Option<Shift>)>,
+    previous: &mut Previous,
     parsed: &Parsed,
     read: &Read,
     caches: &mut GeometryCaches,
     counters: &mut Counters,
     timings: &mut Timings,
 ) -> Lowered {
-    if let Some(p) = prev.filter(|p| reuse != Reuse::None && p.files == read.order) {
+    if let Some((p, shift)) = prior.filter(|(p, _)| p.files == read.order) {
         let start = Instant::now();
-        let mut model = p.solution.model.clone();
         let mut diagnostics = p.lowered.clone();
-        let mut ok = true;
-        if let Reuse::Shifted(shift) = reuse {
+        let mut model = previous.model();
+        if let (Some(shift), Some(m)) = (shift, model.as_mut()) {
             let mut mover = Mover::new(&shift);
-            mover.model(&mut model);
+            mover.model(m);
             mover.diagnostics(&mut diagnostics);
-            ok = mover.ok;
+            if !mover.ok {
+                model = None;
+            }
         }
-        if ok {
+        if let Some(model) = model {
             timings.stages.push(("model", ms(start)));
             counters.lower_hits += 1;
             return Lowered {
@@ -204,94 +274,130 @@ pub(super) fn lower(
 /// The topology stage, when every plate is valid: the previous contacts if
 /// no plate and no tolerance changed; else the broad phase, and the narrow
 /// phase of only those candidate pairs whose two plates are new together.
-/// `None` when the model has an invalid plate.
+/// When the model has an invalid plate, the stage is skipped and gives
+/// back the previous state to keep.
 pub(super) fn topology(
     prev: Option<TopologyState>,
     prev_fps: Option<Vec<Fingerprint>>,
+    previous: &mut Previous,
     lowered: &Lowered,
     pairs: &mut Shared<Option<Contact>>,
     counters: &mut Counters,
     timings: &mut Timings,
-) -> Option<(Vec<Fingerprint>, TopologyState)> {
+) -> Result<(Vec<Fingerprint>, TopologyState, Vec<Contact>), Option<TopologyState>> {
     let start = Instant::now();
     let model = &lowered.model;
-    let plates = solve::topology_plates(model)?;
-    let valid: Vec<&PlateGeometry> = plates.iter().copied().collect::<Option<_>>()?;
+    let valid: Option<Vec<&PlateGeometry>> =
+        solve::topology_plates(model).and_then(|plates| plates.into_iter().collect());
+    let Some(valid) = valid else {
+        // Skipped: the latest contacts wait, with their own copy, for the
+        // plates to be valid again.
+        return Err(prev.map(|mut t| {
+            t.contacts = t.contacts.take().or_else(|| previous.contacts());
+            t
+        }));
+    };
+    let plates: Vec<Option<&PlateGeometry>> = valid.iter().copied().map(Some).collect();
     let plate_fps = match prev_fps {
         // A reused model has the same plates.
         Some(fps) if lowered.used.is_none() => fps,
         _ => valid.iter().map(|g| fingerprint::plate(g)).collect(),
     };
     let key = fingerprint::topology(&plate_fps, &model.tolerance);
-    if let Some(t) = prev.as_ref().filter(|t| t.key == key) {
-        counters.broad_hits += 1;
-        counters.pair_hits += t.pair_count as u64;
-        timings.stages.push(("topology", ms(start)));
-        return prev.map(|t| (plate_fps, t));
+    let mut prev = prev;
+    if prev.as_ref().is_some_and(|t| t.key == key)
+        && let Some(mut t) = prev.take()
+    {
+        if let Some(contacts) = t.contacts.take().or_else(|| previous.contacts()) {
+            counters.broad_hits += 1;
+            counters.pair_hits += t.pair_count as u64;
+            timings.stages.push(("topology", ms(start)));
+            return Ok((plate_fps, t, contacts));
+        }
+        // No copy of the contacts left (cannot happen): computed again.
+        prev = Some(t);
     }
     counters.broad_runs += 1;
-    let state = {
-        let tol = &model.tolerance;
-        let candidates = topology::candidate_pairs(&plates, tol);
-        let keys: Vec<Fingerprint> = candidates
-            .iter()
-            .map(|&(i, j)| fingerprint::pair(plate_fps[i], plate_fps[j], tol))
-            .collect();
-        // Decided before any insertion: two candidates with the same key
-        // (two pairs of identical plates) are both computed or both reused.
-        let hit: Vec<bool> = keys.iter().map(|k| pairs.get(k).is_some()).collect();
-        let missing: Vec<(usize, usize)> = candidates
-            .iter()
-            .zip(&hit)
-            .filter(|(_, h)| !**h)
-            .map(|(&ij, _)| ij)
-            .collect();
-        let mut fresh = topology::contacts_of_pairs(&plates, &missing, tol).into_iter();
-        let mut contacts = Vec::new();
-        for ((&(i, j), key), hit) in candidates.iter().zip(&keys).zip(hit) {
-            let contact = if hit {
-                counters.pair_hits += 1;
-                pairs.get(key).cloned().flatten().map(|c| c.reindexed(i, j))
-            } else {
-                counters.pair_runs += 1;
-                // `missing` is `candidates` without the hits, in order.
-                let c = fresh.next().flatten();
-                pairs.insert(*key, c.clone());
-                c
-            };
-            contacts.extend(contact);
-        }
-        TopologyState {
-            key,
-            contacts,
-            pair_count: candidates.len(),
-            pair_keys: keys.into_iter().collect(),
-        }
-    };
+    let (state, contacts) = narrow(&plates, &plate_fps, key, pairs, counters, model);
     let empty = Keys::new();
     pairs.claim(
         prev.as_ref().map_or(&empty, |t| &t.pair_keys),
         &state.pair_keys,
     );
-    Some((plate_fps, state))
+    timings.stages.push(("topology", ms(start)));
+    Ok((plate_fps, state, contacts))
+}
+
+/// The broad phase, and the narrow phase of the candidate pairs not in the
+/// cache.
+fn narrow(
+    plates: &[Option<&PlateGeometry>],
+    plate_fps: &[Fingerprint],
+    key: Fingerprint,
+    pairs: &mut Shared<Option<Contact>>,
+    counters: &mut Counters,
+    model: &Model,
+) -> (TopologyState, Vec<Contact>) {
+    let tol = &model.tolerance;
+    let candidates = topology::candidate_pairs(plates, tol);
+    let keys: Vec<Fingerprint> = candidates
+        .iter()
+        .map(|&(i, j)| fingerprint::pair(plate_fps[i], plate_fps[j], tol))
+        .collect();
+    // Decided before any insertion: two candidates with the same key
+    // (two pairs of identical plates) are both computed or both reused.
+    let hit: Vec<bool> = keys.iter().map(|k| pairs.get(k).is_some()).collect();
+    let missing: Vec<(usize, usize)> = candidates
+        .iter()
+        .zip(&hit)
+        .filter(|(_, h)| !**h)
+        .map(|(&ij, _)| ij)
+        .collect();
+    let mut fresh = topology::contacts_of_pairs(plates, &missing, tol).into_iter();
+    let mut contacts = Vec::new();
+    for ((&(i, j), key), hit) in candidates.iter().zip(&keys).zip(hit) {
+        let contact = if hit {
+            counters.pair_hits += 1;
+            pairs.get(key).cloned().flatten().map(|c| c.reindexed(i, j))
+        } else {
+            counters.pair_runs += 1;
+            // `missing` is `candidates` without the hits, in order.
+            let c = fresh.next().flatten();
+            pairs.insert(*key, c.clone());
+            c
+        };
+        contacts.extend(contact);
+    }
+    let state = TopologyState {
+        key,
+        contacts: None,
+        pair_count: candidates.len(),
+        pair_keys: keys.into_iter().collect(),
+    };
+    (state, contacts)
 }
 
 /// The assembly stage: the previous steps and diagnostics, their spans
-/// moved to the current model, when its inputs are the same.
+/// moved to the current model, when its inputs are the same. Returns the
+/// state to keep (without the assembly, which goes into the solution).
 pub(super) fn assembly(
     prev: Option<AssemblyState>,
+    previous: &mut Previous,
     model: &Model,
     topology: &TopologyState,
+    contacts: &[Contact],
     counters: &mut Counters,
     timings: &mut Timings,
-) -> AssemblyState {
+) -> (AssemblyState, Assembly) {
     let start = Instant::now();
     let (key, spans) = fingerprint::assembly(model, topology.key);
-    if let Some(mut a) = prev.filter(|a| a.key == key) {
+    if let Some(mut a) = prev.filter(|a| a.key == key)
+        && let Some(mut assembly) = a.assembly.take().or_else(|| previous.assembly())
+    {
         let moved = a.spans == spans
             || Table::new(&a.spans, &spans).is_some_and(|table| {
                 let mut mover = Mover::new(&table as &dyn Remap);
-                mover.assembly(&mut a.assembly);
+                mover.assembly(&mut assembly);
                 mover.diagnostics(&mut a.diagnostics);
                 mover.ok
             });
@@ -299,17 +405,19 @@ pub(super) fn assembly(
             counters.assembly_hits += 1;
             a.spans = spans;
             timings.stages.push(("assembly", ms(start)));
-            return a;
+            return (a, assembly);
         }
     }
     counters.assembly_runs += 1;
-    let (assembly, diagnostics) = timings.time("assembly", || assemble(model, &topology.contacts));
-    AssemblyState {
+    let (assembly, diagnostics) = assemble(model, contacts);
+    timings.stages.push(("assembly", ms(start)));
+    let state = AssemblyState {
         key,
         spans,
-        assembly,
+        assembly: None,
         diagnostics,
-    }
+    };
+    (state, assembly)
 }
 
 /// Milliseconds since `start`, as [`Timings`] records them.

@@ -407,6 +407,7 @@ fn examples_and_datasets_solve_as_the_plain_pipeline() {
 fn random_edits_always_solve_as_the_plain_pipeline() {
     let original = grid(2);
     let mut text = original.clone();
+    let mut held: Option<Arc<Solution>> = None;
     let (mut engine, files) = (Engine::new(), Mem::default());
     let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
     let mut next = |n: usize| {
@@ -441,8 +442,12 @@ fn random_edits_always_solve_as_the_plain_pipeline() {
         } else {
             text.insert_str(at, TRIVIA[next(TRIVIA.len())]);
         }
-        step(&mut engine, &source(), &text, &files);
+        // Every other solution is still held when the next solve runs (a
+        // language server's hover): its parts are copied, not moved.
+        let (solution, _) = step(&mut engine, &source(), &text, &files);
+        held = (round % 2 == 0).then_some(solution);
     }
+    drop(held);
     // Both ways were taken: trees reused and moved, and parsed anew.
     let c = engine.counters();
     assert!(
