@@ -20,7 +20,7 @@ pub struct Counters {
     pub parse_hits: u64,
     /// Models lowered.
     pub lower_runs: u64,
-    /// Models reused (same syntax tree but for spans, same geometry bytes).
+    /// Models reused (the tree reused, the same geometry bytes).
     pub lower_hits: u64,
     /// Geometry files read by their format's reader.
     pub import_runs: u64,

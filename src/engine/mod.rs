@@ -2,23 +2,28 @@
 //! again after an edit, recomputing only the stages whose inputs changed.
 //!
 //! Every stage result is kept under a fingerprint of exactly what the stage
-//! reads ([`fingerprint`]), never of spans or comments:
+//! reads (`fingerprint.rs`), never of spans or comments:
 //!
-//! | stage | key | kept |
+//! | stage | reused when | kept |
 //! |---|---|---|
-//! | parse | the text | the source's last tree; an edit confined to comments and whitespace between statements moves it instead of parsing ([`reparse`]) |
-//! | lowering | the tree without spans, the bytes of every geometry file | the source's last model |
-//! | import | a file's bytes, format, scale, tolerances | shared by all sources |
-//! | plate validation | a plate's loops, tolerances | shared |
-//! | broad phase | every plate's geometry, tolerances | the source's last |
-//! | contact of a pair | the two plates' geometries, tolerances | shared |
-//! | assembly | the contacts, plates, sequence, `contact` statements, tolerances | the source's last |
+//! | parse | the text is the same, or an edit touched only comments and whitespace between statements (`reparse.rs`: the tree is moved, not parsed) | the source's last tree |
+//! | lowering | the tree was reused and every geometry file read the same bytes; otherwise it runs again, cheaply, with the two caches below | the source's last model |
+//! | import | a file's bytes, format, scale and tolerances are | shared by all sources |
+//! | plate validation | a plate's loops and tolerances are | shared |
+//! | broad phase | every plate's geometry and the tolerances are | the source's last |
+//! | contact of a pair | the two plates' geometries and the tolerances are | shared |
+//! | assembly | the contacts, plates, sequence, `contact` statements (not joint parameters) and tolerances are | the source's last |
+//!
+//! So a comment recomputes nothing after parsing; a joint parameter only
+//! the (cheap) lowering; a custom constraint or the sequence the lowering
+//! and the assembly; moving one plate its validation, the broad phase, the
+//! contacts of its candidate pairs and the assembly.
 //!
 //! A reused result carries the spans of the text it was made from; they are
-//! moved to the current text ([`spans`]), or the stage runs again if one
+//! moved to the current text (`spans/`), or the stage runs again if one
 //! cannot be placed. The result is always the [`Solution`] that
 //! `solve::parse` and `solve::solve` give for the same input (tested on the
-//! examples and datasets). Memory is bounded: see [`cache`].
+//! examples and datasets). Memory is bounded: see `cache.rs`.
 //!
 //! Like every stage, the engine does no I/O of its own: geometry files are
 //! read through [`Files`], which the driver chooses.
@@ -37,7 +42,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 pub use counters::{Counters, debug_log};
-pub use fingerprint::Fingerprint;
 
 use crate::driver;
 use crate::solve::{self, Solution, Timings};
