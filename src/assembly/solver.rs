@@ -45,9 +45,12 @@ pub struct Insertion {
 /// - other ties go to the vector deepest inside the domain, then the most
 ///   upward one (see `select`), so identical inputs give identical bits.
 ///
-/// Complexity: `O(n³)` in the worst case for `n` distinct inequality axes
-/// without equalities, `O(n²)` on a plane, `O(n)` with a direction; pruning
-/// makes typical steps far cheaper.
+/// Complexity, for `n` distinct inequality axes: `O(n)` with a forced
+/// direction; otherwise `O(n²)` cheap tests (antipodal pairs) plus a branch
+/// and bound whose leaves hold a few caps each, so that only the pairs and
+/// triples that can meet near an optimum are solved. The worst case is
+/// `O(n³)` (every cap tied at one point); a step of 60 constraints takes
+/// well under a millisecond in a debug build (see the `timings` test).
 pub fn solve(constraints: &[Constraint]) -> Option<Insertion> {
     solve_domain(&Domain::new(constraints)?)
 }
@@ -240,6 +243,28 @@ mod tests {
         let r = solve(&[cone]).expect("feasible");
         assert_eq!(r.vector, Vector3::z());
         assert!((r.margin - 5.0 * FRAC_PI_6).abs() < 1e-15);
+    }
+
+    #[test]
+    fn nested_caps_tangent_at_one_point() {
+        // Twelve cones in the xz-plane, all through +x and tangent there: all
+        // margins are equal along the arc from +x to the smallest centre, and
+        // all meet again at that centre, the optimum.
+        let cones: Vec<Constraint> = (1..=12)
+            .map(|k| {
+                let phi = 0.1 * k as f64;
+                Constraint::Cone {
+                    axis: Vector3::new(phi.cos(), 0.0, phi.sin()),
+                    half_angle: phi,
+                }
+            })
+            .collect();
+        let r = solve(&cones).expect("feasible");
+        assert!((r.margin - 0.1).abs() < 1e-12, "{r:?}");
+        assert!(close(
+            &r.vector,
+            &Vector3::new(0.1f64.cos(), 0.0, 0.1f64.sin())
+        ));
     }
 
     #[test]

@@ -24,10 +24,32 @@ pub(crate) fn unit(v: &Vector3) -> Option<Vector3> {
     Some((v / m).normalize())
 }
 
-/// Geodesic angle between unit vectors, in [0, π]. atan2 of sine and cosine
-/// is accurate everywhere, unlike acos near 0 and π.
+/// The coordinates of `v`. The solver's inner loops work on plain arrays:
+/// in debug builds nalgebra's generic operations cost many calls each.
+pub(crate) fn coords(v: &Vector3) -> [f64; 3] {
+    v.data.0[0]
+}
+
+/// Dot product of coordinate arrays.
+pub(crate) fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Geodesic angle between unit vectors given as coordinates, in [0, π].
+pub(crate) fn angle3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    let c = [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ];
+    // atan2 of sine and cosine is accurate everywhere, unlike acos near 0
+    // and π.
+    dot3(&c, &c).sqrt().atan2(dot3(a, b))
+}
+
+/// Geodesic angle between unit vectors, in [0, π].
 pub(crate) fn angle(u: &Vector3, v: &Vector3) -> f64 {
-    u.cross(v).norm().atan2(u.dot(v))
+    angle3(&coords(u), &coords(v))
 }
 
 /// The point at angle `s` from unit `a` along the great circle towards unit
@@ -36,7 +58,7 @@ pub(crate) fn toward(a: &Vector3, b: &Vector3, s: f64) -> Option<Vector3> {
     // m × a is b − (a·b)a, computed without the cancellation of the dot form.
     let w = a.cross(b).cross(a);
     let n = w.norm();
-    if !(n > f64::MIN_POSITIVE) {
+    if n.is_nan() || n <= f64::MIN_POSITIVE {
         return None;
     }
     unit(&(a * s.cos() + w * (s.sin() / n)))
@@ -69,7 +91,7 @@ pub(crate) fn circle_crossings(
 ) {
     let m = a.cross(b);
     let s2 = m.norm_squared();
-    if !(s2 > 1e-24) {
+    if s2.is_nan() || s2 <= 1e-24 {
         return;
     }
     let g = a.dot(b);
@@ -79,7 +101,7 @@ pub(crate) fn circle_crossings(
     let h = 1.0 - p.norm_squared();
     // Tangent circles give h ≈ 0 with either sign; the small slack keeps the
     // touching point instead of losing it to rounding.
-    if !(h > -1e-12) {
+    if h.is_nan() || h <= -1e-12 {
         return;
     }
     let z = (h.max(0.0) / s2).sqrt();
@@ -154,11 +176,11 @@ pub(crate) fn equal_margin_points(rows: &[Row; 3], emit: &mut impl FnMut(Vector3
         ];
         let p = v1 * z[0] + v2 * z[1];
         // |p|² is 1/2 at a true solution; a much shorter p is rounding noise.
-        if p.norm_squared() > 1e-3 {
-            if let Some(p) = unit(&p) {
-                emit(p);
-                emit(-p);
-            }
+        if p.norm_squared() > 1e-3
+            && let Some(p) = unit(&p)
+        {
+            emit(p);
+            emit(-p);
         }
         if s == 0.0 {
             break;
@@ -181,8 +203,8 @@ fn null_space(rows: &[Row; 3]) -> Option<[Row; 2]> {
             }
         }
         // Rows have norm at most √2; a pivot this small means rank < 3 up to
-        // rounding. Also rejects NaN.
-        if !(best > 1e-14) {
+        // rounding (NaN entries never become pivots).
+        if best.is_nan() || best <= 1e-14 {
             return None;
         }
         m.swap(r, bi);

@@ -946,7 +946,8 @@ const fn geo(
     }
 }
 
-const EXTRUDE: &[params::Param] = &[
+/// `extrude(…)` keys.
+pub const EXTRUDE: &[params::Param] = &[
     geo(
         "outline",
         crate::model::units::Kind::Points,
@@ -971,7 +972,8 @@ const EXTRUDE: &[params::Param] = &[
     },
 ];
 
-const LOFT: &[params::Param] = &[
+/// `loft(…)` keys.
+pub const LOFT: &[params::Param] = &[
     geo(
         "top",
         crate::model::units::Kind::Points,
