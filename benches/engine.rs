@@ -12,9 +12,9 @@ use std::cell::Cell;
 use std::path::Path;
 
 mod common;
-use common::model;
+use common::{grid_xml, model};
 
-use platesd::engine::{DiskFiles, Engine};
+use platesd::engine::{DiskFiles, Engine, Files};
 use platesd::solve::Timings;
 
 fn main() {
@@ -83,4 +83,35 @@ fn comment_keystroke(bencher: divan::Bencher) {
     let a = model(K);
     let b = a.replace("then the upper.", "then the upper..");
     alternate(bencher, &a, &b);
+}
+
+/// Geometry files in memory: the same bytes whatever the path.
+struct OneFile(Vec<u8>);
+
+impl Files for OneFile {
+    fn read(&self, _: &Path) -> Result<Vec<u8>, String> {
+        Ok(self.0.clone())
+    }
+}
+
+/// (d) One character typed in a comment of a source importing 10,000
+/// plates: the file read and fingerprinted again, everything else reused.
+#[divan::bench(sample_count = 20, sample_size = 1)]
+fn comment_keystroke_10k_imported(bencher: divan::Bencher) {
+    let files = OneFile(grid_xml(100));
+    let (a, b) = (
+        "// g\nimport \"grid.xml\" as g;\n",
+        "// gr\nimport \"grid.xml\" as g;\n",
+    );
+    let path = Path::new("bench.plates");
+    let mut engine = Engine::new();
+    let first = engine.solve(path, a, &files, &mut Timings::default());
+    assert_eq!(first.solution.model.plates.len(), 10_000);
+    drop(first);
+    let flip = Cell::new(false);
+    bencher.bench_local(|| {
+        flip.set(!flip.get());
+        let text = if flip.get() { b } else { a };
+        engine.solve(path, text, &files, &mut Timings::default())
+    });
 }

@@ -9,37 +9,15 @@
 use platesd::model::GeometryBytes;
 use platesd::solve::{self, Timings};
 
+mod common;
+use common::grid_xml;
+
 fn main() {
     divan::main();
 }
 
 const HEXSHELL_SOURCE: &str = "import \"hexshell.xml\" as shell;\n";
 const HEXSHELL_XML: &[u8] = include_bytes!("data/hexshell.xml");
-
-/// A polyline-pair file of `n × n` plates, 90 × 90 × 10 mm, 100 mm apart.
-pub fn grid_xml(n: usize) -> Vec<u8> {
-    let mut s = String::from("<?xml version=\"1.0\" encoding=\"utf-8\"?><input_polylines>");
-    for i in 0..n {
-        for j in 0..n {
-            let (x, y) = (i as f64 * 100.0, j as f64 * 100.0);
-            for z in [0.0, 10.0] {
-                s.push_str("<Polyline>");
-                for (px, py) in [
-                    (x, y),
-                    (x + 90.0, y),
-                    (x + 90.0, y + 90.0),
-                    (x, y + 90.0),
-                    (x, y),
-                ] {
-                    s.push_str(&format!("<point><x>{px}</x><y>{py}</y><z>{z}</z></point>"));
-                }
-                s.push_str("</Polyline>");
-            }
-        }
-    }
-    s.push_str("</input_polylines>");
-    s.into_bytes()
-}
 
 fn files(file: &str, bytes: &[u8]) -> GeometryBytes {
     let mut geometry = GeometryBytes::new();

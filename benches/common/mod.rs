@@ -1,4 +1,5 @@
-//! The generated model shared by the engine and language-server benchmarks.
+//! Generated inputs shared by the benchmarks (each uses a part of them).
+#![allow(dead_code)]
 
 use std::fmt::Write as _;
 
@@ -29,4 +30,30 @@ pub fn model(k: usize) -> String {
     s.push_str("joints {\n    face_to_face: dowel(count: 2);\n    side_to_side: finger(count: 4, width: 30);\n}\n\n");
     s.push_str("contact(p1_0_0, p0_0_0): dowel(count: 2) insertion cone((0, 0, -1), 30deg);\n");
     s
+}
+
+/// A polyline-pair file of `n × n` plates, 90 × 90 × 10 mm, 100 mm apart
+/// (as in the foundation benchmark).
+pub fn grid_xml(n: usize) -> Vec<u8> {
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"utf-8\"?><input_polylines>");
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y) = (i as f64 * 100.0, j as f64 * 100.0);
+            for z in [0.0, 10.0] {
+                s.push_str("<Polyline>");
+                for (px, py) in [
+                    (x, y),
+                    (x + 90.0, y),
+                    (x + 90.0, y + 90.0),
+                    (x, y + 90.0),
+                    (x, y),
+                ] {
+                    let _ = write!(s, "<point><x>{px}</x><y>{py}</y><z>{z}</z></point>");
+                }
+                s.push_str("</Polyline>");
+            }
+        }
+    }
+    s.push_str("</input_polylines>");
+    s.into_bytes()
 }

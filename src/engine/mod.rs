@@ -2,23 +2,28 @@
 //! again after an edit, recomputing only the stages whose inputs changed.
 //!
 //! Every stage result is kept under a fingerprint of exactly what the stage
-//! reads ([`fingerprint`]), never of spans or comments:
+//! reads (`fingerprint.rs`), never of spans or comments:
 //!
-//! | stage | key | kept |
+//! | stage | reused when | kept |
 //! |---|---|---|
-//! | parse | the text | the source's last tree; an edit confined to comments and whitespace between statements moves it instead of parsing ([`reparse`]) |
-//! | lowering | the tree without spans, the bytes of every geometry file | the source's last model |
-//! | import | a file's bytes, format, scale, tolerances | shared by all sources |
-//! | plate validation | a plate's loops, tolerances | shared |
-//! | broad phase | every plate's geometry, tolerances | the source's last |
-//! | contact of a pair | the two plates' geometries, tolerances | shared |
-//! | assembly | the contacts, plates, sequence, `contact` statements, tolerances | the source's last |
+//! | parse | the text is the same, or an edit touched only comments and whitespace between statements (`reparse.rs`: the tree is moved, not parsed) | the source's last tree |
+//! | lowering | the tree was reused and every geometry file read the same bytes; otherwise it runs again, cheaply, with the two caches below | the source's last model |
+//! | import | a file's bytes, format, scale and tolerances are | shared by all sources |
+//! | plate validation | a plate's loops and tolerances are | shared |
+//! | broad phase | every plate's geometry and the tolerances are | the source's last |
+//! | contact of a pair | the two plates' geometries and the tolerances are | shared |
+//! | assembly | the contacts, plates, sequence, `contact` statements (not joint parameters) and tolerances are | the source's last |
+//!
+//! So a comment recomputes nothing after parsing; a joint parameter only
+//! the (cheap) lowering; a custom constraint or the sequence the lowering
+//! and the assembly; moving one plate its validation, the broad phase, the
+//! contacts of its candidate pairs and the assembly.
 //!
 //! A reused result carries the spans of the text it was made from; they are
-//! moved to the current text ([`spans`]), or the stage runs again if one
+//! moved to the current text (`spans/`), or the stage runs again if one
 //! cannot be placed. The result is always the [`Solution`] that
 //! `solve::parse` and `solve::solve` give for the same input (tested on the
-//! examples and datasets). Memory is bounded: see [`cache`].
+//! examples and datasets). Memory is bounded: see `cache.rs`.
 //!
 //! Like every stage, the engine does no I/O of its own: geometry files are
 //! read through [`Files`], which the driver chooses.
@@ -37,13 +42,12 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 pub use counters::{Counters, debug_log};
-pub use fingerprint::Fingerprint;
 
 use crate::driver;
 use crate::solve::{self, Solution, Timings};
 use crate::topology::Contact;
 use cache::{GeometryCaches, Keys, Shared};
-use stages::{Reuse, SourceState};
+use stages::{Previous, Prior, Reuse, SourceState};
 
 /// Where the engine reads geometry files: the driver decides (the disk, or
 /// an editor's open buffers over the disk).
@@ -123,14 +127,15 @@ impl Engine {
             .map_or_else(|| PathBuf::from("/"), Path::to_path_buf);
         let read = timings.time("read-geometry", || stages::read(&base, &parsed, files));
         if reuse == Reuse::Same
-            && prev.as_ref().is_some_and(|p| p.files == read.order)
+            && prev.as_ref().is_some_and(|p| p.prior.files == read.order)
             && let Some(p) = prev.take()
         {
             // Nothing changed: every stage's result is the previous one.
             counters.lower_hits += 1;
             if p.solution.contacts.is_some() {
                 counters.broad_hits += 1;
-                counters.pair_hits += p.topology.as_ref().map_or(0, |t| t.pair_count) as u64;
+                let pairs = p.prior.topology.as_ref().map_or(0, |t| t.pair_count);
+                counters.pair_hits += pairs as u64;
             }
             counters.assembly_hits += u64::from(p.solution.assembly.is_some());
             let snapshot = Snapshot {
@@ -140,62 +145,87 @@ impl Engine {
             self.sources.insert(id, p);
             return snapshot;
         }
+        let (prior, mut previous) = match prev {
+            Some(p) => (Some(p.prior), Previous::new(p.solution)),
+            None => (None, Previous::None),
+        };
 
+        let moved = match reuse {
+            Reuse::None => None,
+            Reuse::Same => Some(None),
+            Reuse::Shifted(shift) => Some(Some(shift)),
+        };
         let lowered = stages::lower(
-            prev.as_ref(),
-            reuse,
+            prior.as_ref().zip(moved),
+            &mut previous,
             &parsed,
             &read,
             &mut self.geometry,
             counters,
             timings,
         );
-        let prev_topology = prev.as_mut().and_then(|p| p.topology.take());
-        let prev_fps = prev.as_mut().and_then(|p| p.plate_fps.take());
+        let (old_imports, old_plates, prev_fps, prev_topology, prev_assembly) = match prior {
+            Some(p) => (
+                Some(p.used_imports),
+                Some(p.used_plates),
+                p.plate_fps,
+                p.topology,
+                p.assembly,
+            ),
+            None => (None, None, None, None, None),
+        };
         let (plate_fps, topology, contacts) = match stages::topology(
             prev_topology,
             prev_fps,
+            &mut previous,
             &lowered,
             &mut self.pairs,
             counters,
             timings,
         ) {
-            Some((fps, t)) => {
-                let contacts = Some(t.contacts.clone());
-                (Some(fps), Some(t), contacts)
-            }
-            // Without every plate valid, the latest contacts wait for them.
-            None => (None, prev.as_mut().and_then(|p| p.topology.take()), None),
+            Ok((fps, t, contacts)) => (Some(fps), Some(t), Some(contacts)),
+            Err(kept) => (None, kept, None),
         };
-        let prev_assembly = prev.as_mut().and_then(|p| p.assembly.take());
-        let (assembly, solved) = match &topology {
-            Some(t)
-                if contacts.is_some()
-                    && solve::assembly_allowed(&parsed.diagnostics, &lowered.diagnostics) =>
-            {
-                let a = stages::assembly(prev_assembly, &lowered.model, t, counters, timings);
-                let solved = Some((a.assembly.clone(), a.diagnostics.clone()));
-                (Some(a), solved)
+        let allowed = solve::assembly_allowed(&parsed.diagnostics, &lowered.diagnostics);
+        let (assembly, solved) = match (&topology, &contacts) {
+            (Some(t), Some(c)) if allowed => {
+                let (state, assembly) = stages::assembly(
+                    prev_assembly,
+                    &mut previous,
+                    &lowered.model,
+                    t,
+                    c,
+                    counters,
+                    timings,
+                );
+                let diagnostics = state.diagnostics.clone();
+                (Some(state), Some((assembly, diagnostics)))
             }
-            _ => (prev_assembly, None),
+            // Skipped: the latest assembly waits, with its own copy.
+            _ => {
+                let kept = prev_assembly.map(|mut a| {
+                    a.assembly = a.assembly.take().or_else(|| previous.assembly());
+                    a
+                });
+                (kept, None)
+            }
         };
 
+        let empty = Keys::new();
         let (used_imports, used_plates) = match lowered.used {
             Some((imports, plates)) => {
-                let empty = Keys::new();
-                let old = prev.as_ref();
                 self.geometry
                     .imports
-                    .claim(old.map_or(&empty, |p| &p.used_imports), &imports);
+                    .claim(old_imports.as_ref().unwrap_or(&empty), &imports);
                 self.geometry
                     .plates
-                    .claim(old.map_or(&empty, |p| &p.used_plates), &plates);
+                    .claim(old_plates.as_ref().unwrap_or(&empty), &plates);
                 (imports, plates)
             }
-            None => prev
-                .take()
-                .map(|p| (p.used_imports, p.used_plates))
-                .unwrap_or_default(),
+            None => (
+                old_imports.unwrap_or_default(),
+                old_plates.unwrap_or_default(),
+            ),
         };
         let parse_diagnostics = parsed.diagnostics.clone();
         let solution = Arc::new(solve::finish(
@@ -214,13 +244,15 @@ impl Engine {
             SourceState {
                 text: text.to_string(),
                 parse_diagnostics,
-                files: read.order,
-                lowered: lowered.diagnostics,
-                used_imports,
-                used_plates,
-                plate_fps,
-                topology,
-                assembly,
+                prior: Prior {
+                    files: read.order,
+                    lowered: lowered.diagnostics,
+                    used_imports,
+                    used_plates,
+                    plate_fps,
+                    topology,
+                    assembly,
+                },
                 solution,
             },
         );
@@ -239,6 +271,7 @@ impl Engine {
             return;
         };
         let empty = Keys::new();
+        let state = state.prior;
         self.geometry.imports.claim(&state.used_imports, &empty);
         self.geometry.plates.claim(&state.used_plates, &empty);
         if let Some(t) = &state.topology {
