@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use crate::model::GeometryBytes;
 use crate::output::{self, ArtefactWriter, WriteOutcome};
-use crate::solve::{self, Parsed, Solution, Timings};
+use crate::solve::{Parsed, Solution};
 
 /// The largest geometry file read. A real building's geometry is a few
 /// megabytes; a file this large is far more likely a wrong path (a video, a
@@ -107,14 +107,6 @@ pub fn read_geometry_file(path: &Path) -> Result<Vec<u8>, String> {
         )),
         Ok(_) => fs::read(path).map_err(|e| io_reason(&e)),
     }
-}
-
-/// Reads, parses and solves one source.
-pub fn load_and_solve(source: &Source, timings: &mut Timings) -> Solution {
-    let parsed = solve::parse(&source.text, timings);
-    let base = base_dir(&source.path);
-    let geometry = timings.time("read-geometry", || read_geometry(&base, &parsed));
-    solve::solve(parsed, &geometry, timings)
 }
 
 /// The output directory: `--output` if given, else the file's `output`

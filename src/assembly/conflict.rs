@@ -22,8 +22,17 @@ fn feasible(groups: &[Vec<Constraint>], chosen: &[usize]) -> bool {
 ///
 /// Cost: `groups.len() + 1` solves.
 pub fn minimal_conflict(groups: &[Vec<Constraint>]) -> Vec<usize> {
-    let mut kept: Vec<usize> = (0..groups.len()).collect();
-    if feasible(groups, &kept) {
+    deletion_filter(groups.len(), |chosen| feasible(groups, chosen))
+}
+
+/// The deletion filter itself, for any notion of feasibility of a subset of
+/// `n` groups (the assembly stage reconciles measured equalities first):
+/// a minimal infeasible subset, ascending; empty when all `n` together are
+/// feasible. `feasible` must be monotone: dropping groups never makes a
+/// feasible subset infeasible.
+pub fn deletion_filter(n: usize, feasible: impl Fn(&[usize]) -> bool) -> Vec<usize> {
+    let mut kept: Vec<usize> = (0..n).collect();
+    if feasible(&kept) {
         return Vec::new();
     }
     // Invariant: `kept` is infeasible. Removing only keeps it that way, and
@@ -33,7 +42,7 @@ pub fn minimal_conflict(groups: &[Vec<Constraint>]) -> Vec<usize> {
     let mut i = 0;
     while i < kept.len() {
         let trial: Vec<usize> = kept.iter().copied().filter(|&g| g != kept[i]).collect();
-        if feasible(groups, &trial) {
+        if feasible(&trial) {
             i += 1;
         } else {
             kept = trial;

@@ -3,6 +3,7 @@
 //! largest margin, and the diagnostics that explain a step that cannot be
 //! made.
 
+use crate::assembly::conflict::deletion_filter;
 use crate::assembly::domain::Constraint;
 use crate::assembly::domains::{default_domain, reconcile_equalities, written_domain};
 use crate::assembly::solver::{Insertion, solve};
@@ -301,7 +302,12 @@ fn solve_step(
         .zip(&groups)
         .map(|(&c, (_, written))| !written && contacts[c].kind != ContactType::SideToFace)
         .collect();
-    let all = prepared(&only, &slidable, None, model.tolerance.angle);
+    let all = prepared(
+        &only,
+        &slidable,
+        &all_but(only.len(), None),
+        model.tolerance.angle,
+    );
     let Some(insertion) = solve(&all) else {
         diagnostics.push(infeasible(
             model, contacts, plates, step, closed, decl_of, &groups, &slidable, &who, &group,
@@ -361,8 +367,7 @@ fn solve_step(
     Some(insertion)
 }
 
-/// The constraints of a step from its contacts' groups, leaving out group
-/// `skip`: opposite half-spaces of contacts that may slide along their zone
+/// The constraints of a step from the `chosen` groups of its contacts: opposite half-spaces of contacts that may slide along their zone
 /// become one plane, and measured equalities are reconciled.
 ///
 /// Two such contacts facing each other (a wall slid between two parallel
@@ -375,10 +380,10 @@ fn solve_step(
 fn prepared(
     groups: &[Vec<Constraint>],
     slidable: &[bool],
-    skip: Option<usize>,
+    chosen: &[usize],
     angle: f64,
 ) -> Vec<Constraint> {
-    let included = |i: usize| Some(i) != skip;
+    let included = |i: usize| chosen.contains(&i);
     // Every half-space of a slidable contact, as (group, index, normal).
     let halves: Vec<(usize, usize, Vector3)> = groups
         .iter()
@@ -418,40 +423,19 @@ fn prepared(
     reconcile_equalities(&flat, angle)
 }
 
-/// The step's insertion from its groups, leaving out group `skip`.
+/// The step's insertion from its `chosen` groups.
 fn feasible(
     groups: &[Vec<Constraint>],
     slidable: &[bool],
-    skip: Option<usize>,
+    chosen: &[usize],
     angle: f64,
 ) -> Option<Insertion> {
-    solve(&prepared(groups, slidable, skip, angle))
+    solve(&prepared(groups, slidable, chosen, angle))
 }
 
-/// A minimal set of groups whose intersection is empty (the deletion
-/// filter): each group is dropped in turn, and kept out when the rest stays
-/// infeasible. Deterministic, `O(n)` solves. Feasibility is that of the
-/// step itself (equalities reconciled), which is why this does not use the
-/// solver's own `minimal_conflict`.
-fn deletion_filter(groups: &[Vec<Constraint>], slidable: &[bool], angle: f64) -> Vec<usize> {
-    let mut keep: Vec<usize> = (0..groups.len()).collect();
-    let mut i = 0;
-    while i < keep.len() {
-        let rest: Vec<usize> = keep
-            .iter()
-            .enumerate()
-            .filter(|(j, _)| *j != i)
-            .map(|(_, &g)| g)
-            .collect();
-        let trial: Vec<Vec<Constraint>> = rest.iter().map(|&g| groups[g].clone()).collect();
-        let flags: Vec<bool> = rest.iter().map(|&g| slidable[g]).collect();
-        if feasible(&trial, &flags, None, angle).is_none() {
-            keep.remove(i);
-        } else {
-            i += 1;
-        }
-    }
-    keep
+/// Every group but `skip`.
+fn all_but(n: usize, skip: Option<usize>) -> Vec<usize> {
+    (0..n).filter(|&i| Some(i) != skip).collect()
 }
 
 /// The smallest margin of `v` to the inequality boundaries of `constraints`
@@ -493,7 +477,11 @@ fn infeasible(
 ) -> Diagnostic {
     let only: Vec<Vec<Constraint>> = groups.iter().map(|(g, _)| g.clone()).collect();
     let angle = model.tolerance.angle;
-    let conflict = deletion_filter(&only, slidable, angle);
+    // Feasibility as for the step itself (equalities reconciled, facing
+    // slidable contacts merged), hence not the solver's `minimal_conflict`.
+    let conflict = deletion_filter(only.len(), |chosen| {
+        feasible(&only, slidable, chosen, angle).is_some()
+    });
     let describe = |i: usize| {
         let c = &contacts[closed[i]];
         format!(
@@ -539,7 +527,7 @@ fn infeasible(
             with_default[i] = default_domain(c, moving_plate(step, c), plates);
             let mut flags = slidable.to_vec();
             flags[i] = c.kind != ContactType::SideToFace;
-            if let Some(ins) = feasible(&with_default, &flags, None, angle) {
+            if let Some(ins) = feasible(&with_default, &flags, &all_but(only.len(), None), angle) {
                 d = d.with_note(format!(
                     "replacing the insertion constraint of contact {} by its default makes the step feasible (margin {:.1}°)",
                     pair(model, c, moving_plate(step, c)),
@@ -547,7 +535,7 @@ fn infeasible(
                 ));
             }
         }
-        if let Some(ins) = feasible(&only, slidable, Some(i), angle) {
+        if let Some(ins) = feasible(&only, slidable, &all_but(only.len(), Some(i)), angle) {
             d = d.with_note(format!(
                 "discarding contact {} makes the step feasible (margin {:.1}°)",
                 pair(model, c, moving_plate(step, c)),
