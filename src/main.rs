@@ -26,7 +26,7 @@ const EXIT_FAILURE: u8 = 2;
 #[command(
     name = "platesd",
     version,
-    about = "Timber plate structures from a `.plates` file: check it, build its artefacts",
+    about = "Timber plate structures from a `.plates` file: check it, build its artefacts, edit it live",
     disable_help_subcommand = false
 )]
 struct Cli {

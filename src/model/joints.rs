@@ -1,7 +1,7 @@
 //! Contact types, joint kinds and their parameter schemas (LANGUAGE.md,
 //! "Contact types and joints"; symbols from the paper's appendices A–D and Fig. 15).
 
-use crate::model::params::{COUNT_RANGE, Checked, FRACTION_RANGE, Param, Range};
+use crate::model::params::{COUNT_RANGE, Checked, FRACTION_RANGE, Param, Range, param as p};
 use crate::model::units::Kind;
 
 /// The paper's five relative positions of two plates (Fig. 4).
@@ -118,26 +118,6 @@ impl JointKind {
             JointKind::Finger => FINGER,
             JointKind::Halflap => HALFLAP,
         }
-    }
-}
-
-const fn p(
-    name: &'static str,
-    kind: Kind,
-    range: Range,
-    default: Option<f64>,
-    default_text: &'static str,
-    symbol: &'static str,
-    meaning: &'static str,
-) -> Param {
-    Param {
-        name,
-        kind,
-        range,
-        default,
-        default_text,
-        symbol,
-        meaning,
     }
 }
 

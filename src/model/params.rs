@@ -70,6 +70,27 @@ pub struct Param {
     pub meaning: &'static str,
 }
 
+/// A parameter (a `const` constructor, for the schema tables).
+pub const fn param(
+    name: &'static str,
+    kind: Kind,
+    range: Range,
+    default: Option<f64>,
+    default_text: &'static str,
+    symbol: &'static str,
+    meaning: &'static str,
+) -> Param {
+    Param {
+        name,
+        kind,
+        range,
+        default,
+        default_text,
+        symbol,
+        meaning,
+    }
+}
+
 /// A checked value in internal units (mm, radians).
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParamValue {

@@ -5,6 +5,7 @@ use crate::geometry::{Point3, Vector3};
 use crate::model::params::{Checked, Param, Range};
 use crate::model::units::Kind;
 
+/// A setting: a parameter without an appendix symbol.
 const fn p(
     name: &'static str,
     kind: Kind,
@@ -13,15 +14,7 @@ const fn p(
     default_text: &'static str,
     meaning: &'static str,
 ) -> Param {
-    Param {
-        name,
-        kind,
-        range,
-        default,
-        default_text,
-        symbol: "",
-        meaning,
-    }
+    crate::model::params::param(name, kind, range, default, default_text, "", meaning)
 }
 
 /// `tolerance(…)` keys. `area` is in the square of the file unit and is
