@@ -71,6 +71,13 @@ async fn replace(client: &mut LspClient, uri: &str, version: i64, text: &str) {
 }
 
 /// The markdown of the hover at `at`.
+/// Asserts that `text` contains every one of `parts`.
+fn contains_all(text: &str, parts: &[&str]) {
+    for part in parts {
+        assert!(text.contains(part), "{part} not in {text}");
+    }
+}
+
 async fn hover(client: &mut LspClient, uri: &str, at: Value) -> String {
     let h = client
         .request(
@@ -270,36 +277,39 @@ async fn hover_completion_inlay_hints_and_the_last_good_model() {
 
     // A plate: thickness, area, contacts with their types, module, step.
     let plate = hover(&mut client, &uri, position(&text, "b, c]", "utf-8")).await;
-    for part in [
-        "**plate `b`**",
-        "thickness 10 mm",
-        "area 10000 mm²",
-        "`a` face_to_face, zone 10000 mm², step 1",
-        "`c` face_to_face, zone 10000 mm², step 2",
-        "step 1 of `sequence`: inserted along (0.00, 0.00, -1.00), margin 90°",
-    ] {
-        assert!(plate.contains(part), "{part} not in {plate}");
-    }
+    contains_all(
+        &plate,
+        &[
+            "**plate `b`**",
+            "thickness 10 mm",
+            "area 10000 mm²",
+            "`a` face_to_face, zone 10000 mm², step 1",
+            "`c` face_to_face, zone 10000 mm², step 2",
+            "step 1 of `sequence`: inserted along (0.00, 0.00, -1.00), margin 90°",
+        ],
+    );
     // A contact statement: type, zone, joint, insertion.
     let contact = hover(&mut client, &uri, position(&text, "contact(a, b)", "utf-8")).await;
-    for part in [
-        "face_to_face",
-        "zone 10000 mm²",
-        "`dowel(count: 2, radius: 8mm)`",
-        "step 1 of `sequence`",
-    ] {
-        assert!(contact.contains(part), "{part} not in {contact}");
-    }
+    contains_all(
+        &contact,
+        &[
+            "face_to_face",
+            "zone 10000 mm²",
+            "`dowel(count: 2, radius: 8mm)`",
+            "step 1 of `sequence`",
+        ],
+    );
     // A joint parameter: meaning, kind, default and the appendix symbol.
     let radius = hover(&mut client, &uri, position(&text, "radius", "utf-8")).await;
-    for part in [
-        "**`radius`** (r) of `dowel`",
-        "radius of a dowel",
-        "length",
-        "default: 6mm",
-    ] {
-        assert!(radius.contains(part), "{part} not in {radius}");
-    }
+    contains_all(
+        &radius,
+        &[
+            "**`radius`** (r) of `dowel`",
+            "radius of a dowel",
+            "length",
+            "default: 6mm",
+        ],
+    );
 
     // Completion inside `dowel(`: its parameters, from the schema.
     let at = position_at(

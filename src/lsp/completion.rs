@@ -17,21 +17,7 @@ use crate::lsp::resolve::{self, is_identifier, plate_ref_text};
 use crate::model::units::Kind;
 use crate::model::{ContactType, JointKind, PlateOrigin};
 use crate::solve::Solution;
-
-/// The statement keywords, in the order of the language reference.
-const STATEMENTS: &[&str] = &[
-    "units",
-    "tolerance",
-    "import",
-    "plate",
-    "module",
-    "sequence",
-    "joints",
-    "contact",
-    "machine",
-    "robot",
-    "output",
-];
+use crate::syntax::STATEMENT_KEYWORDS;
 
 /// The completions at `position`.
 pub fn completion(a: &Analysis, position: Position) -> Option<CompletionResponse> {
@@ -39,7 +25,7 @@ pub fn completion(a: &Analysis, position: Position) -> Option<CompletionResponse
     let before = a.current.text.get(..offset)?;
     let s = a.model.solution();
     let items = match context::at(before) {
-        Context::Statement => keywords(STATEMENTS),
+        Context::Statement => keywords(&STATEMENT_KEYWORDS),
         Context::Args {
             form,
             value_of: None,

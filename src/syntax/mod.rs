@@ -20,6 +20,8 @@ pub(crate) mod lexical;
 mod parser;
 mod recover;
 
+pub use recover::STATEMENT_KEYWORDS;
+
 #[cfg(test)]
 mod proptests;
 #[cfg(test)]

@@ -19,7 +19,7 @@ use crate::syntax::MAX_NESTING;
 use crate::syntax::lexical::{Lexer, TokenKind};
 
 /// The keywords that start a statement, in the order of LANGUAGE.md.
-pub(crate) const STATEMENT_KEYWORDS: [&str; 11] = [
+pub const STATEMENT_KEYWORDS: [&str; 11] = [
     "units",
     "tolerance",
     "import",
