@@ -227,6 +227,14 @@ pub mod code {
         SIDE_LARGER_THAN_FACE = "P0410", "a side of a plate is larger than its top face, so top and bottom are not its two largest faces (a warning)", "check the loops: a beam thicker than wide is not a plate, and a loop given as a side makes a wrong plate";
         EMPTY_GEOMETRY = "P0409", "a geometry file contains no plate", "check that the file is the one meant, and that it holds polyline pairs, objects or plates";
         NOT_IN_CONTACT = "P0501", "a `contact` statement names two plates that are not in contact", "check the plate names; the note gives the distance between the plates";
+        JOINT_TOO_LARGE = "P0601", "a joint is larger than its contact zone", "make the joint smaller (fewer or narrower pieces, less spacing); the message says by how much it is too large";
+        FINGERS_DO_NOT_FIT = "P0602", "the fingers of a finger joint do not fit the shared edge", "use fewer or narrower fingers, or less spacing; the message gives the length they need and the edge's";
+        DOWEL_OUTSIDE_OVERLAP = "P0603", "a dowel hole lies outside the overlap of the two plates", "reduce `circle` or `radius`, or the `angle` that moves the holes outwards";
+        TENON_TOO_LONG = "P0604", "a tenon is longer than the mortise plate is thick along the insertion", "shorten `length`, or leave it out for a through-tenon";
+        DEGENERATE_JOINT = "P0605", "the joint's parameters make a degenerate or impossible solid (no width left after the clearance, a tenon wider at its end, …)", "change the parameter the message names";
+        JOINTS_OVERLAP = "P0606", "two joints ask for the same stretch of a plate's side", "make the joints narrower or shift one of them, or discard one of the contacts";
+        INSERTION_NOT_FOLLOWED = "P0607", "a joint cannot be shaped to follow its step's insertion vector", "use the contact type's default insertion, or constrain the step to a direction the joint can slide along";
+        MESH_FAILED = "P0608", "a plate's solid could not be built from its contours", "check the joints of the plate named; the message says which cut failed";
         LIMIT_EXCEEDED = "P0901", "a size limit was exceeded (file size, plate count, vertex count)", "split the model, or simplify the geometry; the limits are listed in the language reference";
     }
 }

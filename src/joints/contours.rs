@@ -1,0 +1,214 @@
+//! A plate's final contours (paper section 5.2: "pairs of closed polylines"):
+//! its top and bottom loops with the joints' tenons, fingers and notches
+//! inserted into the outline, mortises and holes as inner loops, every top
+//! vertex matched to one bottom vertex, so that the fabrication stage mills
+//! from the contours alone and the mesh stage rules between them.
+
+use crate::geometry::{Point3, Vector3};
+use crate::model::PlateGeometry;
+use crate::model::plate::HoleLoops;
+
+use super::solid::Solid;
+
+/// What a joint changes in one plate's contours.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ContourEdit {
+    /// Points inserted into side `side` of the outline, between `top[side]`
+    /// and `top[side + 1]` (and the same bottom vertices): pairs of (top,
+    /// bottom) points, in the order the loop runs. The part of the edge
+    /// between the first and the last point is replaced.
+    Outline {
+        /// Which side.
+        side: usize,
+        /// (top point, bottom point), in loop order.
+        points: Vec<(Point3, Point3)>,
+    },
+    /// A through hole: loops on the top and bottom faces, `top[i]` joined
+    /// to `bottom[i]`, clockwise about the plate normal.
+    Hole(HoleLoops),
+    /// A cut that does not go through the plate (a stub mortise, a blind
+    /// dowel hole): subtracted from the plate's mesh by a mesh Boolean.
+    Pocket(Solid),
+}
+
+/// One edit for one plate, from one contact's joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlateEdit {
+    /// The plate (index into the model's plates).
+    pub plate: usize,
+    /// The contact whose joint asks for it.
+    pub contact: usize,
+    /// The edit.
+    pub edit: ContourEdit,
+}
+
+/// A plate's contours after its joints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlateContours {
+    /// The outline on the top face, counter-clockwise about the plate normal.
+    pub top: Vec<Point3>,
+    /// The outline on the bottom face, `top[i]` joined to `bottom[i]`.
+    pub bottom: Vec<Point3>,
+    /// Through holes: the plate's own and the joints' (mortises, dowel holes).
+    pub holes: Vec<HoleLoops>,
+    /// Cuts that do not go through (mesh Booleans).
+    pub pockets: Vec<Solid>,
+    /// The plate's normal (bottom to top).
+    pub normal: Vector3,
+}
+
+/// Two joints that ask for the same stretch of a plate's side.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Overlap {
+    /// The plate.
+    pub plate: usize,
+    /// The side.
+    pub side: usize,
+    /// The two contacts, in order.
+    pub contacts: (usize, usize),
+}
+
+impl PlateContours {
+    /// The contours of a plate before any joint.
+    pub fn of(g: &PlateGeometry) -> PlateContours {
+        PlateContours {
+            top: g.top.clone(),
+            bottom: g.bottom.clone(),
+            holes: g.holes.clone(),
+            pockets: Vec::new(),
+            normal: g.normal,
+        }
+    }
+
+    /// The contours of plate `plate` with `edits` applied (the edits of
+    /// other plates are skipped). Inserts on one side are ordered along the
+    /// side; two that overlap are an [`Overlap`], not a silent merge.
+    pub fn with_edits(
+        g: &PlateGeometry,
+        plate: usize,
+        edits: &[PlateEdit],
+    ) -> Result<PlateContours, Overlap> {
+        let mut out = PlateContours::of(g);
+        let n = g.top.len();
+        // Per side: (start, end, contact, points), start/end along the edge.
+        let mut inserts: Vec<Vec<(f64, f64, usize, &[(Point3, Point3)])>> = vec![Vec::new(); n];
+        for e in edits.iter().filter(|e| e.plate == plate) {
+            match &e.edit {
+                ContourEdit::Outline { side, points } if *side < n && !points.is_empty() => {
+                    let a = g.top[*side];
+                    let dir = (g.top[(side + 1) % n] - a).normalize();
+                    let (lo, hi) = points
+                        .iter()
+                        .map(|(t, _)| (t - a).dot(&dir))
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+                            (lo.min(s), hi.max(s))
+                        });
+                    inserts[*side].push((lo, hi, e.contact, points));
+                }
+                ContourEdit::Outline { .. } => {}
+                ContourEdit::Hole(h) => out.holes.push(h.clone()),
+                ContourEdit::Pocket(s) => out.pockets.push(s.clone()),
+            }
+        }
+        let mut top = Vec::with_capacity(n);
+        let mut bottom = Vec::with_capacity(n);
+        for (side, list) in inserts.iter_mut().enumerate() {
+            top.push(g.top[side]);
+            bottom.push(g.bottom[side]);
+            list.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
+            for w in list.windows(2) {
+                if w[1].0 < w[0].1 {
+                    return Err(Overlap {
+                        plate,
+                        side,
+                        contacts: (w[0].2.min(w[1].2), w[0].2.max(w[1].2)),
+                    });
+                }
+            }
+            for (_, _, _, points) in list.iter() {
+                for (t, b) in points.iter() {
+                    top.push(*t);
+                    bottom.push(*b);
+                }
+            }
+        }
+        out.top = top;
+        out.bottom = bottom;
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::plate::{GeometryTolerance, extrude};
+
+    fn plate() -> PlateGeometry {
+        let outline = vec![
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(100.0, 0.0, 0.0),
+            Point3::new(100.0, 50.0, 0.0),
+            Point3::new(0.0, 50.0, 0.0),
+        ];
+        let loops = extrude(&outline, 10.0, &[]).unwrap();
+        PlateGeometry::new("p", loops, &GeometryTolerance::default()).unwrap()
+    }
+
+    fn notch(x0: f64, x1: f64, g: &PlateGeometry) -> ContourEdit {
+        // Side 0 runs along +x at y = 0 (bottom at z = 0, top at z = 10).
+        let zt = g.top[0].z;
+        let zb = g.bottom[0].z;
+        let p = |x: f64, y: f64| (Point3::new(x, y, zt), Point3::new(x, y, zb));
+        ContourEdit::Outline {
+            side: 0,
+            points: vec![p(x0, 0.0), p(x0, 5.0), p(x1, 5.0), p(x1, 0.0)],
+        }
+    }
+
+    #[test]
+    fn inserts_are_ordered_along_the_side_and_overlaps_refused() {
+        let g = plate();
+        let edits = vec![
+            PlateEdit {
+                plate: 0,
+                contact: 7,
+                edit: notch(60.0, 80.0, &g),
+            },
+            PlateEdit {
+                plate: 0,
+                contact: 3,
+                edit: notch(10.0, 30.0, &g),
+            },
+            PlateEdit {
+                plate: 1,
+                contact: 3,
+                edit: notch(40.0, 50.0, &g),
+            },
+        ];
+        let c = PlateContours::with_edits(&g, 0, &edits).unwrap();
+        assert_eq!(c.top.len(), 4 + 8);
+        assert_eq!(c.top[1].x, 10.0);
+        assert_eq!(c.top[5].x, 60.0);
+        assert_eq!(c.top.len(), c.bottom.len());
+        let clash = vec![
+            PlateEdit {
+                plate: 0,
+                contact: 1,
+                edit: notch(10.0, 30.0, &g),
+            },
+            PlateEdit {
+                plate: 0,
+                contact: 2,
+                edit: notch(20.0, 40.0, &g),
+            },
+        ];
+        assert_eq!(
+            PlateContours::with_edits(&g, 0, &clash),
+            Err(Overlap {
+                plate: 0,
+                side: 0,
+                contacts: (1, 2)
+            })
+        );
+    }
+}

@@ -1,0 +1,402 @@
+//! The joints stage (paper section 5.1): for every contact closed by an
+//! assembly step, the parametric joint of its type, shaped by the step's
+//! insertion vector, as the paper's three lists of solids (Fig. 16) and as
+//! edits of the two plates' contours.
+//!
+//! Each joint lives in its own module and is a pure function of a
+//! [`JointContext`]; a joint that cannot be built as asked is a
+//! [`JointError`], reported at the statement that asked for it, never a
+//! silently clipped joint.
+
+pub mod construct;
+pub mod contours;
+pub mod solid;
+#[cfg(test)]
+pub mod testkit;
+
+mod dovetail;
+mod dowel;
+mod finger;
+mod halflap;
+mod tenon;
+
+use crate::assembly::Assembly;
+use crate::diagnostics::{Code, Diagnostic, Span, code};
+use crate::geometry::Vector3;
+use crate::model::params::Checked;
+use crate::model::settings::Tolerance;
+use crate::model::{ContactAction, Joint, JointKind, Model, PlateGeometry, PlateId};
+use crate::topology::Contact;
+
+pub use contours::{ContourEdit, Overlap, PlateContours, PlateEdit};
+pub use solid::Solid;
+
+/// Everything one joint is built from.
+#[derive(Clone, Copy, Debug)]
+pub struct JointContext<'a> {
+    /// The contact's index (into the contacts).
+    pub index: usize,
+    /// The contact.
+    pub contact: &'a Contact,
+    /// The joint and its arguments (a contact's own over its `joints`
+    /// default, see [`resolve`]).
+    pub joint: &'a Joint,
+    /// Plate `contact.a`.
+    pub a: &'a PlateGeometry,
+    /// Plate `contact.b`.
+    pub b: &'a PlateGeometry,
+    /// The plate of the contact that belongs to the moving element.
+    pub moving: PlateId,
+    /// The step's insertion vector: the unit direction in which the moving
+    /// element travels into place.
+    pub insertion: Vector3,
+    /// The contact's first plate as written (`contact(A, B)`: `A`; without
+    /// a statement, `contact.a`): the half-lap's `depth` is cut into it.
+    pub first: PlateId,
+    /// The model's tolerances.
+    pub tolerance: &'a Tolerance,
+}
+
+impl<'a> JointContext<'a> {
+    /// The geometry of plate `p` (one of the contact's two).
+    pub fn geometry(&self, p: PlateId) -> &'a PlateGeometry {
+        if p == self.contact.a { self.a } else { self.b }
+    }
+
+    /// The contact's other plate.
+    pub fn other(&self, p: PlateId) -> PlateId {
+        if p == self.contact.a {
+            self.contact.b
+        } else {
+            self.contact.a
+        }
+    }
+
+    /// The unit direction in which plate `p` travels relative to the other
+    /// plate of the contact as the step closes it.
+    pub fn travel(&self, p: PlateId) -> Vector3 {
+        if p == self.moving {
+            self.insertion
+        } else {
+            -self.insertion
+        }
+    }
+
+    /// A parameter's value: given, else its default (derived defaults
+    /// resolved); 0 for `length`, whose default depends on the contact
+    /// (callers test [`given`](Self::given) first).
+    pub fn value(&self, name: &str) -> f64 {
+        self.joint.value(name).unwrap_or(0.0)
+    }
+
+    /// A count parameter.
+    pub fn count(&self, name: &str) -> usize {
+        self.value(name).round().max(0.0) as usize
+    }
+
+    /// Whether the parameter was written.
+    pub fn given(&self, name: &str) -> bool {
+        self.joint.args.number(name).is_some()
+    }
+}
+
+/// The geometry of one joint (paper section 5.1, Fig. 16).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointGeometry {
+    /// Which joint.
+    pub kind: JointKind,
+    /// Solids added to a plate (tenons, fingers, tails), with the plate.
+    pub add: Vec<(PlateId, Solid)>,
+    /// Solids subtracted from a plate (mortises, notches, holes, slots).
+    pub subtract: Vec<(PlateId, Solid)>,
+    /// Independent solids (dowels).
+    pub independent: Vec<Solid>,
+    /// The contour edits of the two plates.
+    pub edits: Vec<(PlateId, ContourEdit)>,
+}
+
+impl JointGeometry {
+    /// An empty geometry of `kind`, to be filled by a joint.
+    pub fn new(kind: JointKind) -> JointGeometry {
+        JointGeometry {
+            kind,
+            add: Vec::new(),
+            subtract: Vec::new(),
+            independent: Vec::new(),
+            edits: Vec::new(),
+        }
+    }
+}
+
+/// Why a joint cannot be built as asked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointError {
+    /// A P06xx code.
+    pub code: Code,
+    /// What is wrong, with the measured values ("too large by 38%").
+    pub message: String,
+    /// The parameter at fault, if one is: the diagnostic points at its
+    /// argument when it was written.
+    pub parameter: Option<&'static str>,
+    /// How to fix it.
+    pub notes: Vec<String>,
+}
+
+impl JointError {
+    /// An error with `code` and `message`.
+    pub fn new(code: Code, message: impl Into<String>) -> JointError {
+        JointError {
+            code,
+            message: message.into(),
+            parameter: None,
+            notes: Vec::new(),
+        }
+    }
+
+    /// Blames `parameter`.
+    pub fn at(mut self, parameter: &'static str) -> JointError {
+        self.parameter = Some(parameter);
+        self
+    }
+
+    /// Adds a way out.
+    pub fn note(mut self, note: impl Into<String>) -> JointError {
+        self.notes.push(note.into());
+        self
+    }
+}
+
+/// Builds the joint of one contact.
+pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
+    match ctx.joint.kind {
+        JointKind::Dowel => dowel::generate(ctx),
+        JointKind::Tenon => tenon::generate(ctx),
+        JointKind::Dovetail => dovetail::generate(ctx),
+        JointKind::Finger => finger::generate(ctx),
+        JointKind::Halflap => halflap::generate(ctx),
+    }
+}
+
+/// A contact's joint as built.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BuiltJoint {
+    /// The joint with its resolved arguments.
+    pub joint: Joint,
+    /// Its geometry.
+    pub geometry: JointGeometry,
+}
+
+/// The result of the joints stage.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Joints {
+    /// For each contact: its joint, when the contact is closed by a solved
+    /// step and the joint could be built.
+    pub joints: Vec<Option<BuiltJoint>>,
+    /// For each plate: its final contours; `None` when two of its joints
+    /// overlap (an error says which) or it has no geometry.
+    pub contours: Vec<Option<PlateContours>>,
+}
+
+/// Where a contact's joint comes from, for diagnostics.
+#[derive(Clone, Copy, Debug)]
+struct Origin {
+    /// The `contact` statement or `joints` entry that applies, or the step.
+    span: Span,
+    /// Whether `span` is a statement that names the joint.
+    written: bool,
+}
+
+/// The joint of contact `index`, with the arguments of a `contact`
+/// statement over those of the `joints` default of the same joint (a
+/// statement that names another joint takes only its own arguments), and
+/// where it comes from. `None` for a discarded contact.
+fn resolve(model: &Model, contact: &Contact, step_span: Span) -> Option<(Joint, PlateId, Origin)> {
+    let decl = model
+        .contacts
+        .iter()
+        .find(|d| (d.a, d.b) == (contact.a, contact.b) || (d.b, d.a) == (contact.a, contact.b));
+    let first = decl.map_or(contact.a, |d| d.a);
+    let default = model.joint_defaults.get(&contact.kind);
+    let written = match decl.map(|d| &d.action) {
+        Some(ContactAction::Discard) => return None,
+        Some(ContactAction::Keep { joint, .. }) => joint.as_ref(),
+        None => None,
+    };
+    let (joint, origin) = match (written, default) {
+        (Some(j), Some(d)) if d.joint.kind == j.kind => {
+            let mut args: Checked = d.joint.args.clone();
+            args.values
+                .extend(j.args.values.iter().map(|(k, v)| (*k, v.clone())));
+            args.given.extend(j.args.given.iter().copied());
+            (Joint { kind: j.kind, args }, decl.map(|d| d.span))
+        }
+        (Some(j), _) => (j.clone(), decl.map(|d| d.span)),
+        (None, Some(d)) => (d.joint.clone(), Some(d.span)),
+        (None, None) => (
+            Joint {
+                kind: contact.kind.default_joint(),
+                args: Checked::default(),
+            },
+            None,
+        ),
+    };
+    let origin = match (decl, origin) {
+        (_, Some(span)) => Origin {
+            span,
+            written: true,
+        },
+        (Some(d), None) => Origin {
+            span: d.span,
+            written: false,
+        },
+        (None, None) => Origin {
+            span: step_span,
+            written: false,
+        },
+    };
+    Some((joint, first, origin))
+}
+
+/// The joints stage: every contact closed by a solved step gets its joint;
+/// then every plate gets its final contours.
+pub fn build(
+    model: &Model,
+    contacts: &[Contact],
+    assembly: &Assembly,
+) -> (Joints, Vec<Diagnostic>) {
+    let mut diagnostics = Vec::new();
+    let mut joints: Vec<Option<BuiltJoint>> = vec![None; contacts.len()];
+    let mut edits: Vec<PlateEdit> = Vec::new();
+    for (index, contact) in contacts.iter().enumerate() {
+        let Some(step) = assembly.contact_step.get(index).copied().flatten() else {
+            continue;
+        };
+        let solved = &assembly.steps[step];
+        let Some(insertion) = solved.insertion else {
+            continue;
+        };
+        let (Some(a), Some(b)) = (
+            model.plates[contact.a].geometry.as_ref(),
+            model.plates[contact.b].geometry.as_ref(),
+        ) else {
+            continue;
+        };
+        let Some((joint, first, origin)) = resolve(model, contact, solved.step.span) else {
+            continue;
+        };
+        let moving = if solved.step.moving.contains(&contact.a) {
+            contact.a
+        } else {
+            contact.b
+        };
+        let ctx = JointContext {
+            index,
+            contact,
+            joint: &joint,
+            a,
+            b,
+            moving,
+            insertion: insertion.vector,
+            first,
+            tolerance: &model.tolerance,
+        };
+        match generate(&ctx) {
+            Ok(geometry) => {
+                edits.extend(geometry.edits.iter().map(|(plate, edit)| PlateEdit {
+                    plate: *plate,
+                    contact: index,
+                    edit: edit.clone(),
+                }));
+                joints[index] = Some(BuiltJoint { joint, geometry });
+            }
+            Err(e) => diagnostics.push(diagnostic(model, contact, &joint, origin, e)),
+        }
+    }
+    let contours = model
+        .plates
+        .iter()
+        .enumerate()
+        .map(|(p, plate)| {
+            let g = plate.geometry.as_ref()?;
+            match PlateContours::with_edits(g, p, &edits) {
+                Ok(c) => Some(c),
+                Err(overlap) => {
+                    diagnostics.push(overlap_diagnostic(model, contacts, &overlap));
+                    None
+                }
+            }
+        })
+        .collect();
+    (Joints { joints, contours }, diagnostics)
+}
+
+fn pair(model: &Model, contact: &Contact) -> String {
+    format!(
+        "`{}` and `{}`",
+        model.plates[contact.a].name, model.plates[contact.b].name
+    )
+}
+
+fn diagnostic(
+    model: &Model,
+    contact: &Contact,
+    joint: &Joint,
+    origin: Origin,
+    e: JointError,
+) -> Diagnostic {
+    let arg = e
+        .parameter
+        .and_then(|p| joint.args.values.get(p).map(|(_, span)| *span));
+    let span = arg.unwrap_or(origin.span);
+    let mut d = Diagnostic::error(
+        e.code,
+        span,
+        format!(
+            "the {} joint between {}: {}",
+            joint.kind.as_str(),
+            pair(model, contact),
+            e.message
+        ),
+    );
+    if arg.is_some() && origin.span != span {
+        d = d.with_related(origin.span, "the joint is given here");
+    }
+    for note in e.notes {
+        d = d.with_note(note);
+    }
+    if !origin.written {
+        d = d.with_note(format!(
+            "the joint is the default of `{}` contacts; write `contact({}, {}): {}(…);` to give it parameters",
+            contact.kind.as_str(),
+            model.plates[contact.a].name,
+            model.plates[contact.b].name,
+            joint.kind.as_str()
+        ));
+    }
+    d
+}
+
+fn overlap_diagnostic(model: &Model, contacts: &[Contact], o: &Overlap) -> Diagnostic {
+    let (i, j) = o.contacts;
+    let span = model
+        .contacts
+        .iter()
+        .find(|d| {
+            let c = &contacts[j];
+            (d.a, d.b) == (c.a, c.b) || (d.b, d.a) == (c.a, c.b)
+        })
+        .map(|d| d.span)
+        .unwrap_or(model.plates[o.plate].span);
+    Diagnostic::error(
+        code::JOINTS_OVERLAP,
+        span,
+        format!(
+            "the joints of {} and of {} overlap on side {} of `{}`",
+            pair(model, &contacts[i]),
+            pair(model, &contacts[j]),
+            o.side,
+            model.plates[o.plate].name
+        ),
+    )
+    .with_note("make the joints narrower or shift one of them (`shift`, fewer fingers), or discard one contact with `contact(A, B): none;`")
+}

@@ -1,0 +1,364 @@
+//! Plate solids (paper section 5.1, Fig. 16: "joints are ultimately merged
+//! within the plate"): each plate as a closed, consistently oriented
+//! triangle mesh, ruled between its final top and bottom contours, its two
+//! faces triangulated with their holes. Only the cuts that do not go through
+//! the plate (pockets) need a mesh Boolean.
+
+use std::collections::HashMap;
+
+use i_triangle::float::unchecked::UncheckedTriangulatable;
+
+use crate::geometry::{Frame, Point2, Point3, Vector3};
+use crate::joints::PlateContours;
+
+/// A triangle mesh, counter-clockwise triangles seen from outside.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// The vertices, mm.
+    pub vertices: Vec<Point3>,
+    /// The triangles, as indices into `vertices`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Why a mesh could not be built.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MeshError(pub String);
+
+impl Mesh {
+    /// The signed volume, mm³ (positive for an outward-oriented closed mesh).
+    pub fn volume(&self) -> f64 {
+        let o = self
+            .vertices
+            .first()
+            .copied()
+            .unwrap_or_else(Point3::origin);
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.vertices[i as usize] - o);
+                a.dot(&b.cross(&c)) / 6.0
+            })
+            .sum()
+    }
+
+    /// Whether every edge is shared by exactly two triangles that run it in
+    /// opposite directions (closed and consistently oriented).
+    pub fn is_closed(&self) -> bool {
+        let mut edges: HashMap<(u32, u32), i32> = HashMap::with_capacity(self.triangles.len() * 3);
+        for t in &self.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                if a == b {
+                    return false;
+                }
+                *edges.entry((a, b)).or_insert(0) += 1;
+            }
+        }
+        edges
+            .iter()
+            .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1))
+    }
+
+    /// Appends `other` (its indices offset).
+    pub fn append(&mut self, other: &Mesh) {
+        let base = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(&other.vertices);
+        self.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+}
+
+/// Triangles covering the planar face bounded by `rings` (the outline
+/// counter-clockwise, holes clockwise, in the plane's 2D coordinates), as
+/// (ring, vertex) pairs, counter-clockwise. Every input vertex is used, so
+/// that the face's edges are exactly the loops' edges.
+fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<[(usize, usize); 3]>, MeshError> {
+    if rings
+        .iter()
+        .flatten()
+        .any(|p| !(p.x.is_finite() && p.y.is_finite()))
+    {
+        return Err(MeshError("a contour has a non-finite coordinate".into()));
+    }
+    if rings.first().is_none_or(|r| r.len() < 3) {
+        return Err(MeshError("an outline has fewer than three vertices".into()));
+    }
+    let mut flat: Vec<(usize, usize)> = Vec::new();
+    let shape: Vec<Vec<[f64; 2]>> = rings
+        .iter()
+        .enumerate()
+        .map(|(r, ring)| {
+            flat.extend((0..ring.len()).map(|i| (r, i)));
+            ring.iter().map(|p| [p.x, p.y]).collect()
+        })
+        .collect();
+    let raw = shape.unchecked_triangulate();
+    let t = raw.to_triangulation::<u32>();
+    // The points come back rounded to the library's grid; match each to the
+    // input vertex it came from.
+    let extent = rings[0]
+        .iter()
+        .map(|p| (p - rings[0][0]).norm())
+        .fold(1.0, f64::max);
+    let reach = 1e-6 * extent;
+    let lookup: Vec<Option<(usize, usize)>> = t
+        .points
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let q = Point2::new(p[0], p[1]);
+            // Fast path: the library keeps the input order.
+            if let Some(&(r, i)) = flat.get(k)
+                && (rings[r][i] - q).norm() <= reach
+            {
+                return Some((r, i));
+            }
+            flat.iter()
+                .copied()
+                .map(|(r, i)| ((rings[r][i] - q).norm(), (r, i)))
+                .filter(|(d, _)| *d <= reach)
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, v)| v)
+        })
+        .collect();
+    let mut out = Vec::with_capacity(t.indices.len() / 3);
+    for tri in t.indices.chunks_exact(3) {
+        let mut v = [(0, 0); 3];
+        for k in 0..3 {
+            v[k] = lookup[tri[k] as usize]
+                .ok_or_else(|| MeshError("the triangulation added a vertex to a face".into()))?;
+        }
+        out.push(v);
+    }
+    let used: std::collections::HashSet<(usize, usize)> = out.iter().flatten().copied().collect();
+    if used.len() != flat.len() {
+        return Err(MeshError(format!(
+            "a face's triangulation left {} of its {} vertices unused (a contour touches itself or another)",
+            flat.len() - used.len(),
+            flat.len()
+        )));
+    }
+    Ok(out)
+}
+
+/// Indices of a loop's vertices in the mesh, consecutive coincident points
+/// (closer than `weld`) sharing one vertex.
+fn add_loop(vertices: &mut Vec<Point3>, points: &[Point3], weld: f64) -> Vec<u32> {
+    let mut idx: Vec<u32> = Vec::with_capacity(points.len());
+    for (k, p) in points.iter().enumerate() {
+        if k > 0 && (p - vertices[*idx.last().unwrap() as usize]).norm() <= weld {
+            idx.push(*idx.last().unwrap());
+        } else {
+            idx.push(vertices.len() as u32);
+            vertices.push(*p);
+        }
+    }
+    // The loop closes: a last point on the first shares its vertex.
+    if idx.len() > 1 {
+        let (first, last) = (idx[0], *idx.last().unwrap());
+        if first != last && (vertices[first as usize] - vertices[last as usize]).norm() <= weld {
+            let n = idx.len();
+            for i in idx.iter_mut().rev().take_while(|i| **i == last) {
+                *i = first;
+            }
+            if idx[n - 1] == first && last as usize == vertices.len() - 1 {
+                vertices.pop();
+            }
+        }
+    }
+    idx
+}
+
+/// The unique vertices of a loop, in order (consecutive repeats removed).
+fn unique(idx: &[u32]) -> Vec<u32> {
+    let mut u: Vec<u32> = Vec::with_capacity(idx.len());
+    for &i in idx {
+        if u.last() != Some(&i) {
+            u.push(i);
+        }
+    }
+    while u.len() > 1 && u.first() == u.last() {
+        u.pop();
+    }
+    u
+}
+
+/// The ruled side faces between a top loop and a bottom loop (outer
+/// outlines counter-clockwise about the normal, holes clockwise: in both
+/// cases the material lies to the left, so one rule orients both outwards).
+fn rule(triangles: &mut Vec<[u32; 3]>, top: &[u32], bottom: &[u32]) {
+    let n = top.len();
+    for i in 0..n {
+        let j = (i + 1) % n;
+        let (ti, tj, bi, bj) = (top[i], top[j], bottom[i], bottom[j]);
+        // Seen from outside: top[j] → top[i] → bottom[i] → bottom[j].
+        if ti != tj {
+            triangles.push([tj, ti, bi]);
+        }
+        if bi != bj {
+            triangles.push([tj, bi, bj]);
+        }
+    }
+}
+
+/// The closed mesh of a plate's through geometry (outline, holes; pockets
+/// are not cut here, see [`boolean`]), ruled between its contours.
+pub fn plate_mesh(c: &PlateContours) -> Result<Mesh, MeshError> {
+    if c.top.len() != c.bottom.len() || c.holes.iter().any(|h| h.top.len() != h.bottom.len()) {
+        return Err(MeshError(
+            "a top contour and its bottom contour differ in length".into(),
+        ));
+    }
+    let weld = 1e-7
+        * c.top
+            .iter()
+            .map(|p| (p - c.top[0]).norm())
+            .fold(1.0, f64::max);
+    let mut vertices = Vec::new();
+    let top = add_loop(&mut vertices, &c.top, weld);
+    let bottom = add_loop(&mut vertices, &c.bottom, weld);
+    let holes: Vec<(Vec<u32>, Vec<u32>)> = c
+        .holes
+        .iter()
+        .map(|h| {
+            (
+                add_loop(&mut vertices, &h.top, weld),
+                add_loop(&mut vertices, &h.bottom, weld),
+            )
+        })
+        .collect();
+    let mut triangles = Vec::new();
+    rule(&mut triangles, &top, &bottom);
+    for (t, b) in &holes {
+        rule(&mut triangles, t, b);
+    }
+    // Faces: the top seen from above, the bottom from below.
+    let origin = c.top[0];
+    let frame = Frame::from_z(origin, c.normal)
+        .ok_or_else(|| MeshError("the plate's normal is zero".into()))?;
+    for (outer, inner, up) in [
+        (&top, holes.iter().map(|h| &h.0).collect::<Vec<_>>(), true),
+        (
+            &bottom,
+            holes.iter().map(|h| &h.1).collect::<Vec<_>>(),
+            false,
+        ),
+    ] {
+        let loops: Vec<Vec<u32>> = std::iter::once(unique(outer))
+            .chain(inner.iter().map(|l| unique(l)))
+            .collect();
+        let rings: Vec<Vec<Point2>> = loops
+            .iter()
+            .map(|l| {
+                l.iter()
+                    .map(|&i| frame.to_plane(&vertices[i as usize]))
+                    .collect()
+            })
+            .collect();
+        for [p, q, r] in triangulate(&rings)? {
+            let t = [loops[p.0][p.1], loops[q.0][q.1], loops[r.0][r.1]];
+            if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+                continue;
+            }
+            triangles.push(if up { t } else { [t[0], t[2], t[1]] });
+        }
+    }
+    Ok(Mesh {
+        vertices,
+        triangles,
+    })
+}
+
+/// A mesh's axis-aligned bounds (min, max); `None` when empty.
+pub fn bounds(m: &Mesh) -> Option<(Point3, Point3)> {
+    let first = *m.vertices.first()?;
+    Some(
+        m.vertices
+            .iter()
+            .fold((first, first), |(lo, hi), p| (lo.inf(p), hi.sup(p))),
+    )
+}
+
+/// The mesh's triangle normals' area-weighted sum (zero for a closed mesh).
+pub fn normal_sum(m: &Mesh) -> Vector3 {
+    m.triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| m.vertices[i as usize]);
+            (b - a).cross(&(c - a)) / 2.0
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::PlateGeometry;
+    use crate::model::plate::{GeometryTolerance, extrude};
+
+    fn plate(holes: &[Vec<Point3>]) -> PlateGeometry {
+        let outline = vec![
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(100.0, 0.0, 0.0),
+            Point3::new(100.0, 50.0, 0.0),
+            Point3::new(0.0, 50.0, 0.0),
+        ];
+        let loops = extrude(&outline, 10.0, holes).unwrap();
+        PlateGeometry::new("p", loops, &GeometryTolerance::default()).unwrap()
+    }
+
+    #[test]
+    fn a_box_is_closed_with_its_volume() {
+        let g = plate(&[]);
+        let m = plate_mesh(&PlateContours::of(&g)).unwrap();
+        assert!(m.is_closed());
+        assert!((m.volume() - 50_000.0).abs() < 1e-6);
+        assert_eq!(m.triangles.len(), 12);
+    }
+
+    #[test]
+    fn a_hole_is_cut_and_collinear_points_are_kept() {
+        let hole = vec![
+            Point3::new(40.0, 20.0, 0.0),
+            Point3::new(40.0, 30.0, 0.0),
+            Point3::new(60.0, 30.0, 0.0),
+            Point3::new(60.0, 20.0, 0.0),
+        ];
+        let g = plate(&[hole]);
+        let mut c = PlateContours::of(&g);
+        // A point in the middle of the first edge, top and bottom.
+        c.top.insert(1, Point3::new(50.0, 0.0, c.top[0].z));
+        c.bottom.insert(1, Point3::new(50.0, 0.0, c.bottom[0].z));
+        let m = plate_mesh(&c).unwrap();
+        assert!(m.is_closed());
+        assert!((m.volume() - (50_000.0 - 2_000.0)).abs() < 1e-6);
+        assert!(normal_sum(&m).norm() < 1e-6);
+    }
+
+    #[test]
+    fn repeated_points_collapse_a_side_to_a_triangle() {
+        let g = plate(&[]);
+        let mut c = PlateContours::of(&g);
+        let (zt, zb) = (c.top[0].z, c.bottom[0].z);
+        // A wedge notch on the first side: on top it cuts in, on the bottom
+        // it stays on the edge (both bottom points coincide).
+        c.top.splice(
+            1..1,
+            [
+                Point3::new(40.0, 0.0, zt),
+                Point3::new(50.0, 10.0, zt),
+                Point3::new(60.0, 0.0, zt),
+            ],
+        );
+        c.bottom.splice(
+            1..1,
+            [
+                Point3::new(40.0, 0.0, zb),
+                Point3::new(50.0, 0.0, zb),
+                Point3::new(50.0, 0.0, zb),
+            ],
+        );
+        let m = plate_mesh(&c).unwrap();
+        assert!(m.is_closed(), "{m:?}");
+    }
+}
