@@ -68,6 +68,9 @@ pub struct Overlap {
     pub contacts: (usize, usize),
 }
 
+/// An insert on one side: (start, end) along the side, the contact, the points.
+type Insert<'a> = (f64, f64, usize, &'a [(Point3, Point3)]);
+
 impl PlateContours {
     /// The contours of a plate before any joint.
     pub fn of(g: &PlateGeometry) -> PlateContours {
@@ -91,7 +94,7 @@ impl PlateContours {
         let mut out = PlateContours::of(g);
         let n = g.top.len();
         // Per side: (start, end, contact, points), start/end along the edge.
-        let mut inserts: Vec<Vec<(f64, f64, usize, &[(Point3, Point3)])>> = vec![Vec::new(); n];
+        let mut inserts: Vec<Vec<Insert>> = vec![Vec::new(); n];
         for e in edits.iter().filter(|e| e.plate == plate) {
             match &e.edit {
                 ContourEdit::Outline { side, points } if *side < n && !points.is_empty() => {
