@@ -139,6 +139,7 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
             source_name,
             contacts,
             solution.assembly.as_ref(),
+            solution.joints.as_ref(),
         )
         .into_bytes(),
     )];
@@ -151,6 +152,7 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
                 text,
                 contacts,
                 assembly,
+                solution.joints.as_ref(),
                 &solution.diagnostics,
             )
             .into_bytes(),

@@ -6,6 +6,8 @@ use std::time::Instant;
 
 use crate::assembly::{Assembly, assemble};
 use crate::diagnostics::{self, Diagnostic};
+use crate::joints::{self, Joints};
+use crate::mesh::{self, Mesh};
 use crate::model::{self, FromBytes, GeometryBytes, GeometryStage, Model, PlateGeometry};
 use crate::syntax::{self, ast};
 use crate::topology::{self, Contact};
@@ -65,6 +67,13 @@ pub struct Solution {
     /// stages before it reported no error: assembling a model with broken
     /// names or values would only report consequences of those errors.
     pub assembly: Option<Assembly>,
+    /// The joints (joints stage) and every plate's final contours, when
+    /// the stages before it reported no error.
+    pub joints: Option<Joints>,
+    /// Every plate's final solid (mesh stage), when the joints were built
+    /// without error; `None` for a plate whose solid failed (an error says
+    /// why).
+    pub meshes: Option<Vec<Option<Mesh>>>,
     /// Every diagnostic, sorted by position.
     pub diagnostics: Vec<Diagnostic>,
 }
@@ -88,7 +97,7 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
         }
         _ => None,
     };
-    finish(parsed, model, lowered, contacts, assembly)
+    finish(parsed, model, lowered, contacts, assembly, timings)
 }
 
 // The stages one by one, for drivers that cache some of them (the engine).
@@ -119,13 +128,15 @@ pub fn assembly_allowed(parsed: &[Diagnostic], lowered: &[Diagnostic]) -> bool {
 }
 
 /// The solution from each stage's result: the diagnostics of parsing,
-/// lowering and assembly gathered and sorted.
+/// lowering and assembly gathered; then, when none of them is an error, the
+/// joints and the plate solids; all diagnostics sorted.
 pub fn finish(
     parsed: Parsed,
     model: Model,
     lowered: Vec<Diagnostic>,
     contacts: Option<Vec<Contact>>,
     assembly: Option<(Assembly, Vec<Diagnostic>)>,
+    timings: &mut Timings,
 ) -> Solution {
     let mut diagnostics = parsed.diagnostics;
     diagnostics.extend(lowered);
@@ -133,12 +144,32 @@ pub fn finish(
         diagnostics.extend(found);
         assembly
     });
+    let clean = !diagnostics.iter().any(Diagnostic::is_error);
+    let joints = match (&contacts, &assembly) {
+        (Some(contacts), Some(assembly)) if clean => {
+            let (joints, found) =
+                timings.time("joints", || joints::build(&model, contacts, assembly));
+            diagnostics.extend(found);
+            Some(joints)
+        }
+        _ => None,
+    };
+    let meshes = match &joints {
+        Some(joints) if !diagnostics.iter().any(Diagnostic::is_error) => {
+            let (meshes, found) = timings.time("mesh", || mesh::plate_solids(&model, joints));
+            diagnostics.extend(found);
+            Some(meshes)
+        }
+        _ => None,
+    };
     diagnostics::sort(&mut diagnostics);
     Solution {
         file: parsed.file,
         model,
         contacts,
         assembly,
+        joints,
+        meshes,
         diagnostics,
     }
 }

@@ -234,6 +234,7 @@ impl Engine {
             lowered.diagnostics.clone(),
             contacts,
             solved,
+            timings,
         ));
         let snapshot = Snapshot {
             solution: Arc::clone(&solution),

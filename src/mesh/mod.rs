@@ -8,8 +8,10 @@ use std::collections::HashMap;
 
 use i_triangle::float::unchecked::UncheckedTriangulatable;
 
+use crate::diagnostics::{Diagnostic, code};
 use crate::geometry::{Frame, Point2, Point3, Vector3};
-use crate::joints::PlateContours;
+use crate::joints::{Joints, PlateContours};
+use crate::model::Model;
 
 /// A triangle mesh, counter-clockwise triangles seen from outside.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -267,6 +269,48 @@ pub fn plate_mesh(c: &PlateContours) -> Result<Mesh, MeshError> {
         vertices,
         triangles,
     })
+}
+
+/// Every plate's final solid from its contours (the mesh stage), in plate
+/// order; a plate whose solid cannot be built is `None`, with a P0608 error
+/// at its declaration.
+pub fn plate_solids(model: &Model, joints: &Joints) -> (Vec<Option<Mesh>>, Vec<Diagnostic>) {
+    let mut diagnostics = Vec::new();
+    let meshes = model
+        .plates
+        .iter()
+        .zip(&joints.contours)
+        .map(|(plate, contours)| {
+            let c = contours.as_ref()?;
+            match plate_solid(c) {
+                Ok(m) => Some(m),
+                Err(MeshError(why)) => {
+                    diagnostics.push(
+                        Diagnostic::error(
+                            code::MESH_FAILED,
+                            plate.alias_span.unwrap_or(plate.span),
+                            format!("the solid of `{}` cannot be built: {why}", plate.name),
+                        )
+                        .with_note("check the joints of this plate; a contact can be discarded with `contact(A, B): none;`"),
+                    );
+                    None
+                }
+            }
+        })
+        .collect();
+    (meshes, diagnostics)
+}
+
+/// A plate's final solid: ruled from its contours, with its pockets cut.
+pub fn plate_solid(c: &PlateContours) -> Result<Mesh, MeshError> {
+    let m = plate_mesh(c)?;
+    if !c.pockets.is_empty() {
+        return Err(MeshError(format!(
+            "{} blind cuts need the mesh Boolean",
+            c.pockets.len()
+        )));
+    }
+    Ok(m)
 }
 
 /// A mesh's axis-aligned bounds (min, max); `None` when empty.

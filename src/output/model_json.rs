@@ -1,6 +1,7 @@
 //! `model.json` (INTERFACE.md): the solved model, deterministic.
 
 use crate::assembly::Assembly;
+use crate::joints::Joints;
 use crate::model::Model;
 use crate::output::json::{self, Json, xyz};
 use crate::topology::Contact;
@@ -36,7 +37,8 @@ pub fn written_contacts(contacts: &[Contact], assembly: Option<&Assembly>) -> Ve
 
 /// The document for `model`, whose source file is called `source` (a file
 /// name, never an absolute path, so that the output is the same anywhere).
-/// `contacts` and `steps` are written once their stages have run; a key of
+/// `contacts`, `steps` and each contact's `joint` are written once their
+/// stages have run; a key of
 /// a stage that has not run is absent, never faked. Built only from
 /// error-free solutions, where every plate has its geometry.
 pub fn model_json(
@@ -44,6 +46,7 @@ pub fn model_json(
     source: &str,
     contacts: Option<&[Contact]>,
     assembly: Option<&Assembly>,
+    joints: Option<&Joints>,
 ) -> String {
     let plates = model
         .plates
@@ -88,6 +91,9 @@ pub fn model_json(
             {
                 let step = &a.steps[s];
                 fields.push(("step", Json::Int(step.step.index as i64)));
+                if let Some(j) = joints.and_then(|j| j.joints[i].as_ref()) {
+                    fields.push(("joint", Json::String(j.joint.kind.as_str().into())));
+                }
                 if let Some(ins) = &step.insertion {
                     fields.push(("insertion", vector(&ins.vector)));
                 }

@@ -5,8 +5,10 @@ use std::fmt::Write;
 
 use crate::assembly::Assembly;
 use crate::diagnostics::Diagnostic;
+use crate::joints::{ContourEdit, Joints};
 use crate::line_index::LineIndex;
-use crate::model::Model;
+use crate::model::units::Kind;
+use crate::model::{Joint, Model};
 use crate::output::model_json::written_contacts;
 use crate::topology::Contact;
 
@@ -35,6 +37,7 @@ pub fn report(
     text: &str,
     contacts: &[Contact],
     assembly: &Assembly,
+    joints: Option<&Joints>,
     diagnostics: &[Diagnostic],
 ) -> String {
     let mut out = String::new();
@@ -170,6 +173,10 @@ pub fn report(
         }
     }
 
+    if let Some(joints) = joints {
+        joints_section(&mut out, model, contacts, &index, joints);
+    }
+
     if !diagnostics.is_empty() {
         let lines = LineIndex::new(text);
         let _ = writeln!(out, "\n## Warnings\n");
@@ -187,4 +194,114 @@ pub fn report(
         }
     }
     out
+}
+
+/// A joint's parameters as resolved (given or default), in schema order.
+fn parameters(joint: &Joint) -> String {
+    joint
+        .kind
+        .schema()
+        .iter()
+        .map(|p| {
+            let given = joint.args.number(p.name).is_some();
+            let value = match (joint.value(p.name), p.kind) {
+                (None, _) => p.default_text.to_string(),
+                (Some(v), Kind::Length) => format!("{} mm", fixed(v, 1)),
+                (Some(v), Kind::Angle) => format!("{}°", fixed(v.to_degrees(), 1)),
+                (Some(v), Kind::Count) => format!("{v}"),
+                (Some(v), _) => fixed(v, 3),
+            };
+            if given {
+                format!("**{}** {value}", p.name)
+            } else {
+                format!("{} {value}", p.name)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The "Joints" and "Parts" sections: every contact's joint with its
+/// parameters, then per plate what its joints add and cut and the
+/// independent parts (dowels) it holds.
+fn joints_section(
+    out: &mut String,
+    model: &Model,
+    contacts: &[Contact],
+    index: &[Option<usize>],
+    joints: &Joints,
+) {
+    let _ = writeln!(out, "\n## Joints\n");
+    let built: Vec<(usize, usize)> = joints
+        .joints
+        .iter()
+        .enumerate()
+        .filter_map(|(i, j)| Some((i, index[i]?)).filter(|_| j.is_some()))
+        .collect();
+    if built.is_empty() {
+        let _ = writeln!(out, "No joints.");
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "Parameters in **bold** are written in the source; the others are defaults.\n"
+    );
+    let _ = writeln!(
+        out,
+        "| # | a | b | joint | parameters | solids (add / subtract / parts) |"
+    );
+    let _ = writeln!(out, "|---:|---|---|---|---|---|");
+    let mut per_plate = vec![(0usize, 0usize, 0usize, 0usize, 0usize); model.plates.len()];
+    for &(i, k) in &built {
+        let Some(j) = joints.joints[i].as_ref() else {
+            continue;
+        };
+        let c = &contacts[i];
+        let g = &j.geometry;
+        let _ = writeln!(
+            out,
+            "| {k} | `{}` | `{}` | {} | {} | {} / {} / {} |",
+            model.plates[c.a].name,
+            model.plates[c.b].name,
+            j.joint.kind.as_str(),
+            parameters(&j.joint),
+            g.add.len(),
+            g.subtract.len(),
+            g.independent.len()
+        );
+        for p in [c.a, c.b] {
+            per_plate[p].0 += 1;
+        }
+        for (p, _) in &g.add {
+            per_plate[*p].1 += 1;
+        }
+        for (p, e) in &g.edits {
+            match e {
+                ContourEdit::Hole(_) => per_plate[*p].2 += 1,
+                ContourEdit::Pocket(_) => per_plate[*p].3 += 1,
+                ContourEdit::Outline { .. } => {}
+            }
+        }
+        if !g.independent.is_empty() {
+            // A dowel joins both plates: list it with the first.
+            per_plate[c.a].4 += g.independent.len();
+        }
+    }
+    let _ = writeln!(out, "\n## Parts per plate\n");
+    let _ = writeln!(
+        out,
+        "| plate | joints | added solids | through holes | blind cuts | dowels |"
+    );
+    let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|");
+    for (p, plate) in model.plates.iter().enumerate() {
+        let (n, add, holes, pockets, dowels) = per_plate[p];
+        if n == 0 {
+            continue;
+        }
+        let _ = writeln!(
+            out,
+            "| `{}` | {n} | {add} | {holes} | {pockets} | {dowels} |",
+            plate.name
+        );
+    }
 }
