@@ -4,6 +4,8 @@
 //! faces triangulated with their holes. Only the cuts that do not go through
 //! the plate (pockets) need a mesh Boolean.
 
+pub mod boolean;
+
 use std::collections::HashMap;
 
 use i_triangle::float::unchecked::UncheckedTriangulatable;

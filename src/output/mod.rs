@@ -2,9 +2,11 @@
 //! bytes ([`model_json`]), and the one place that writes files ([`files`]).
 
 pub mod files;
+pub mod glb;
 pub mod json;
 pub mod model_json;
 pub mod report;
+pub mod stl;
 
 pub use files::{ArtefactWriter, WriteOutcome, sanitize_file_name};
 pub use model_json::model_json;
