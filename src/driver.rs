@@ -158,7 +158,35 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
             .into_bytes(),
         ));
     }
+    if let Some(meshes) = &solution.meshes {
+        files.extend(mesh_files(&solution.model, meshes));
+    }
     files.sort_by(|a, b| a.0.cmp(&b.0));
+    files
+}
+
+/// `mesh/<plate>.stl` for every plate with a solid and `mesh/model.glb` for
+/// all of them. Two plates whose sanitised names clash get their index
+/// appended (`a_b.stl`, `a_b.2.stl`), so that no file overwrites another.
+fn mesh_files(
+    model: &crate::model::Model,
+    meshes: &[Option<crate::mesh::Mesh>],
+) -> Vec<(String, Vec<u8>)> {
+    let mut taken = std::collections::BTreeSet::new();
+    let mut files = Vec::new();
+    let mut all = Vec::new();
+    for (p, (plate, mesh)) in model.plates.iter().zip(meshes).enumerate() {
+        let Some(mesh) = mesh else { continue };
+        let base = output::files::sanitize_file_name(&plate.name);
+        let mut name = format!("mesh/{base}.stl");
+        if !taken.insert(name.clone()) {
+            name = format!("mesh/{base}.{p}.stl");
+            taken.insert(name.clone());
+        }
+        files.push((name, output::stl::stl(mesh, &plate.name)));
+        all.push((plate.name.as_str(), mesh));
+    }
+    files.push(("mesh/model.glb".to_string(), output::glb::glb(&all)));
     files
 }
 
@@ -183,8 +211,12 @@ pub fn write_artefacts(
         .unwrap_or_default();
     let files = artefacts(solution, &name, &source.text);
     let writer = ArtefactWriter::new(dir)?;
-    files
+    let written = files
         .iter()
         .map(|(rel, bytes)| writer.write(rel, bytes).map(|o| (rel.clone(), o)))
-        .collect()
+        .collect::<io::Result<Vec<_>>>()?;
+    // The meshes of plates that were renamed or removed would look current.
+    let keep = files.iter().map(|(rel, _)| rel.clone()).collect();
+    writer.prune("mesh", "stl", &keep)?;
+    Ok(written)
 }

@@ -477,7 +477,12 @@ fn p0901_limit_exceeded() {
 
 #[test]
 fn every_registered_code_has_a_test_here() {
-    let this = [include_str!("diagnostics.rs"), include_str!("assembly.rs")].concat();
+    let this = [
+        include_str!("diagnostics.rs"),
+        include_str!("assembly.rs"),
+        include_str!("joints.rs"),
+    ]
+    .concat();
     let missing: Vec<&str> = platesd::diagnostics::code::REGISTRY
         .iter()
         .map(|(c, _, _)| c.0)

@@ -6,6 +6,8 @@
 
 pub mod boolean;
 
+pub use boolean::plate_solid;
+
 use std::collections::HashMap;
 
 use i_triangle::float::unchecked::UncheckedTriangulatable;
@@ -301,18 +303,6 @@ pub fn plate_solids(model: &Model, joints: &Joints) -> (Vec<Option<Mesh>>, Vec<D
         })
         .collect();
     (meshes, diagnostics)
-}
-
-/// A plate's final solid: ruled from its contours, with its pockets cut.
-pub fn plate_solid(c: &PlateContours) -> Result<Mesh, MeshError> {
-    let m = plate_mesh(c)?;
-    if !c.pockets.is_empty() {
-        return Err(MeshError(format!(
-            "{} blind cuts need the mesh Boolean",
-            c.pockets.len()
-        )));
-    }
-    Ok(m)
 }
 
 /// A mesh's axis-aligned bounds (min, max); `None` when empty.

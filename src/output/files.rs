@@ -93,6 +93,37 @@ impl ArtefactWriter {
     }
 }
 
+impl ArtefactWriter {
+    /// Removes the files of `subdir` ending in `.ext` that are not in
+    /// `keep` (relative paths as given to [`write`](Self::write)): the
+    /// artefacts of plates that no longer exist. Returns the removed paths.
+    pub fn prune(
+        &self,
+        subdir: &str,
+        ext: &str,
+        keep: &std::collections::BTreeSet<String>,
+    ) -> io::Result<Vec<String>> {
+        let dir = self.root.join(subdir);
+        let Ok(entries) = fs::read_dir(&dir) else {
+            return Ok(Vec::new());
+        };
+        let mut removed = Vec::new();
+        let mut names: Vec<String> = entries
+            .filter_map(|e| e.ok()?.file_name().into_string().ok())
+            .filter(|n| n.ends_with(&format!(".{ext}")) && !n.starts_with('.'))
+            .collect();
+        names.sort();
+        for name in names {
+            let rel = format!("{subdir}/{name}");
+            if !keep.contains(&rel) {
+                fs::remove_file(dir.join(&name))?;
+                removed.push(rel);
+            }
+        }
+        Ok(removed)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,6 +153,26 @@ mod tests {
             .map(|e| e.unwrap().file_name().into_string().unwrap())
             .collect();
         assert!(names.iter().all(|n| !n.contains(".tmp-")), "{names:?}");
+    }
+
+    #[test]
+    fn prunes_only_stale_files_of_its_kind() {
+        let dir = tempfile::tempdir().unwrap();
+        let w = ArtefactWriter::new(dir.path()).unwrap();
+        for f in [
+            "mesh/a.stl",
+            "mesh/b.stl",
+            "mesh/model.glb",
+            "mesh/notes.txt",
+        ] {
+            w.write(f, b"x").unwrap();
+        }
+        let keep = ["mesh/a.stl".to_string()].into_iter().collect();
+        assert_eq!(w.prune("mesh", "stl", &keep).unwrap(), vec!["mesh/b.stl"]);
+        assert!(dir.path().join("mesh/a.stl").exists());
+        assert!(dir.path().join("mesh/model.glb").exists());
+        assert!(dir.path().join("mesh/notes.txt").exists());
+        assert!(w.prune("nothing-here", "stl", &keep).unwrap().is_empty());
     }
 
     #[test]
