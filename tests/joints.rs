@@ -129,3 +129,121 @@ fn every_dataset_plate_becomes_a_closed_solid_with_its_joints() {
     }
     insta::assert_snapshot!(summary.join("\n"));
 }
+
+// End to end: the fit checks are diagnostics at the statement that asked for
+// the joint, and `build` writes the solids.
+
+use common::Project;
+
+/// A floor and a wall standing on it, inside it: one `side_to_face` contact
+/// whose zone is 400 mm long.
+const WALL_ON_FLOOR: &str = "\
+plate floor = extrude(outline: [(0,0,0), (600,0,0), (600,400,0), (0,400,0)], thickness: 20);
+plate wall = extrude(outline: [(100,200,20), (500,200,20), (500,200,300), (100,200,300)], thickness: 20);
+sequence [floor, wall];
+";
+
+/// The 1-based (line, column) of the first occurrence of `needle`.
+fn position(src: &str, needle: &str) -> (u64, u64) {
+    let at = src
+        .find(needle)
+        .unwrap_or_else(|| panic!("`{needle}` not in the source"));
+    let line = src[..at].matches('\n').count() as u64 + 1;
+    let col = (at - src[..at].rfind('\n').map_or(0, |n| n + 1)) as u64 + 1;
+    (line, col)
+}
+
+/// The diagnostics of `src`, asserting that `code` is among them at `needle`
+/// (an argument's diagnostic points at its value).
+fn error_at(src: &str, code: &str, needle: &str) -> serde_json::Value {
+    let p = Project::new(&[("main.plates", src)]);
+    let diags = p.diagnostics("main.plates");
+    let (line, column) = position(src, needle);
+    diags
+        .iter()
+        .find(|d| d["code"] == code && d["line"] == line && d["column"] == column)
+        .unwrap_or_else(|| {
+            panic!("expected {code} at {line}:{column} (`{needle}`), got {diags:#?}")
+        })
+        .clone()
+}
+
+#[test]
+fn p0601_a_tenon_pattern_longer_than_its_zone_is_reported_at_its_argument() {
+    let src = format!("{WALL_ON_FLOOR}contact(floor, wall): tenon(count: 3, width: 150);\n");
+    let d = error_at(&src, "P0601", "3, width");
+    let message = d["message"].as_str().unwrap();
+    assert!(
+        message.contains("need 550 mm") && message.contains("too large by 38%"),
+        "{message}"
+    );
+}
+
+#[test]
+fn p0601_from_the_joints_block_is_reported_at_its_entry() {
+    let src = format!("{WALL_ON_FLOOR}joints {{\n    side_to_face: tenon(count: 5);\n}}\n");
+    error_at(&src, "P0601", "5);");
+}
+
+#[test]
+fn a_default_joint_that_does_not_fit_is_reported_at_the_step_with_a_way_out() {
+    // A 40 mm wall: the default 50 mm tenon cannot fit.
+    let src = "\
+plate floor = extrude(outline: [(0,0,0), (600,0,0), (600,400,0), (0,400,0)], thickness: 20);
+plate wall = extrude(outline: [(100,200,20), (140,200,20), (140,200,300), (100,200,300)], thickness: 20);
+sequence [floor, wall];
+";
+    let d = error_at(src, "P0601", "wall]");
+    let notes = d["notes"].to_string();
+    assert!(notes.contains("contact(floor, wall): tenon("), "{notes}");
+}
+
+#[test]
+fn p0604_a_tenon_longer_than_the_mortise_plate() {
+    let src = format!("{WALL_ON_FLOOR}contact(floor, wall): tenon(length: 30);\n");
+    error_at(&src, "P0604", "30);");
+}
+
+#[test]
+fn p0605_a_tenon_wider_at_its_end_cannot_be_inserted() {
+    let src = format!("{WALL_ON_FLOOR}contact(floor, wall): tenon(end_width: 60);\n");
+    error_at(&src, "P0605", "60);");
+}
+
+#[test]
+fn p0607_an_insertion_out_of_the_tenon_plate() {
+    let src =
+        format!("{WALL_ON_FLOOR}contact(floor, wall): tenon insertion direction((0, -1, -1));\n");
+    error_at(&src, "P0607", "contact(floor, wall)");
+}
+
+#[test]
+fn build_writes_a_solid_per_plate_and_the_joint_in_model_json() {
+    let src = format!("{WALL_ON_FLOOR}contact(floor, wall): tenon(count: 2, width: 80);\n");
+    let p = Project::new(&[("main.plates", &src)]);
+    p.platesd(&["build", "main.plates"]).success();
+    let out = p.path("main.out");
+    let model: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("model.json")).unwrap()).unwrap();
+    assert_eq!(model["contacts"][0]["joint"], "tenon");
+    for plate in ["floor", "wall"] {
+        let stl = std::fs::read(out.join(format!("mesh/{plate}.stl"))).unwrap();
+        let n = u32::from_le_bytes(stl[80..84].try_into().unwrap()) as usize;
+        assert_eq!(stl.len(), 84 + 50 * n);
+        // Two mortises in the floor, two tenons on the wall: more than a box.
+        assert!(n > 12, "{plate}: {n} triangles");
+    }
+    let glb = std::fs::read(out.join("mesh/model.glb")).unwrap();
+    assert_eq!(&glb[0..4], b"glTF");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("## Joints") && report.contains("**count** 2"),
+        "{report}"
+    );
+    // A renamed plate leaves no stale solid behind.
+    let renamed = src.replace("wall", "panel");
+    std::fs::write(p.path("main.plates"), renamed).unwrap();
+    p.platesd(&["build", "main.plates"]).success();
+    assert!(!out.join("mesh/wall.stl").exists());
+    assert!(out.join("mesh/panel.stl").exists());
+}
