@@ -57,15 +57,16 @@ pub struct PlateContours {
     pub normal: Vector3,
 }
 
-/// Two joints that ask for the same stretch of a plate's side.
+/// Two joints that ask for the same part of a plate, or one joint whose cut
+/// breaks the plate's own outline or holes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Overlap {
     /// The plate.
     pub plate: usize,
-    /// The side.
-    pub side: usize,
-    /// The two contacts, in order.
-    pub contacts: (usize, usize),
+    /// The side both ask for, when they overlap on a side.
+    pub side: Option<usize>,
+    /// The contacts, in order; `None` for the plate's own outline or holes.
+    pub contacts: (usize, Option<usize>),
 }
 
 /// An insert on one side: (start, end) along the side, the contact, the points.
@@ -115,30 +116,145 @@ impl PlateContours {
         }
         let mut top = Vec::with_capacity(n);
         let mut bottom = Vec::with_capacity(n);
+        // Which contact put each outline vertex there (`None`: the plate's).
+        let mut owner: Vec<Option<usize>> = Vec::with_capacity(n);
         for (side, list) in inserts.iter_mut().enumerate() {
             top.push(g.top[side]);
             bottom.push(g.bottom[side]);
+            owner.push(None);
             list.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
             for w in list.windows(2) {
                 if w[1].0 < w[0].1 {
                     return Err(Overlap {
                         plate,
-                        side,
-                        contacts: (w[0].2.min(w[1].2), w[0].2.max(w[1].2)),
+                        side: Some(side),
+                        contacts: (w[0].2.min(w[1].2), Some(w[0].2.max(w[1].2))),
                     });
                 }
             }
-            for (_, _, _, points) in list.iter() {
+            for (_, _, contact, points) in list.iter() {
                 for (t, b) in points.iter() {
                     top.push(*t);
                     bottom.push(*b);
+                    owner.push(Some(*contact));
                 }
             }
         }
         out.top = top;
         out.bottom = bottom;
+        let hole_owner: Vec<Option<usize>> = std::iter::repeat_n(None, g.holes.len())
+            .chain(
+                edits
+                    .iter()
+                    .filter(|e| e.plate == plate && matches!(e.edit, ContourEdit::Hole(_)))
+                    .map(|e| Some(e.contact)),
+            )
+            .collect();
+        for face in [Face::Top, Face::Bottom] {
+            check_face(&out, face, &owner, &hole_owner).map_err(|contacts| Overlap {
+                plate,
+                side: None,
+                contacts,
+            })?;
+        }
         Ok(out)
     }
+}
+
+#[derive(Clone, Copy)]
+enum Face {
+    Top,
+    Bottom,
+}
+
+/// The loops of one face after the edits must be simple and disjoint, every
+/// hole inside the outline and outside the other holes: else the contacts
+/// to blame (the first; the second, or `None` for the plate itself).
+fn check_face(
+    c: &PlateContours,
+    face: Face,
+    owner: &[Option<usize>],
+    hole_owner: &[Option<usize>],
+) -> Result<(), (usize, Option<usize>)> {
+    use crate::geometry::intersect::first_contact;
+    use crate::geometry::polygon::contains;
+    use crate::geometry::{Frame, Point2};
+    let Some(frame) = Frame::from_z(c.top[0], c.normal) else {
+        return Ok(());
+    };
+    let pick = |t: &Vec<Point3>, b: &Vec<Point3>| -> Vec<Point3> {
+        match face {
+            Face::Top => t.clone(),
+            Face::Bottom => b.clone(),
+        }
+    };
+    // Rings without consecutive repeats, with each vertex's owner.
+    let mut rings: Vec<Vec<Point2>> = Vec::new();
+    let mut owners: Vec<Vec<Option<usize>>> = Vec::new();
+    let mut push = |pts: Vec<Point3>, own: Vec<Option<usize>>| {
+        let scale = pts.iter().map(|p| (p - pts[0]).norm()).fold(1.0, f64::max);
+        let mut ring: Vec<Point2> = Vec::new();
+        let mut o: Vec<Option<usize>> = Vec::new();
+        for (p, w) in pts.iter().zip(own) {
+            let q = frame.to_plane(p);
+            if ring
+                .last()
+                .is_some_and(|l: &Point2| (l - q).norm() <= 1e-9 * scale)
+            {
+                if w.is_some() {
+                    *o.last_mut().unwrap() = w;
+                }
+                continue;
+            }
+            ring.push(q);
+            o.push(w);
+        }
+        while ring.len() > 1 && (ring[0] - ring[ring.len() - 1]).norm() <= 1e-9 * scale {
+            ring.pop();
+            o.pop();
+        }
+        rings.push(ring);
+        owners.push(o);
+    };
+    push(pick(&c.top, &c.bottom), owner.to_vec());
+    for (h, w) in c.holes.iter().zip(hole_owner) {
+        push(pick(&h.top, &h.bottom), vec![*w; h.top.len()]);
+    }
+    let edge_owner = |ring: usize, edge: usize| {
+        let o = &owners[ring];
+        o[edge].or(o[(edge + 1) % o.len()])
+    };
+    let blame = |x: Option<usize>, y: Option<usize>| match (x, y) {
+        (Some(a), Some(b)) if a != b => Some((a.min(b), Some(a.max(b)))),
+        (Some(a), _) | (None, Some(a)) => Some((a, None)),
+        (None, None) => None,
+    };
+    let extent = rings[0]
+        .iter()
+        .map(|p| (p - rings[0][0]).norm())
+        .fold(1.0, f64::max);
+    let refs: Vec<&[Point2]> = rings.iter().map(Vec::as_slice).collect();
+    if let Some((e, f)) = first_contact(&refs, 1e-9 * extent)
+        && let Some(b) = blame(edge_owner(e.ring, e.edge), edge_owner(f.ring, f.edge))
+    {
+        return Err(b);
+    }
+    // No crossing: a new hole may still lie outside the outline or inside
+    // another hole.
+    for (k, w) in hole_owner.iter().enumerate() {
+        let Some(w) = w else { continue };
+        let ring = &rings[1 + k];
+        let Some(p) = ring.first() else { continue };
+        if !contains(&rings[0], p) {
+            return Err((*w, None));
+        }
+        for (j, other) in hole_owner.iter().enumerate() {
+            if j != k && contains(&rings[1 + j], p) {
+                return blame(Some(*w), *other).map_or(Ok(()), Err);
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -209,8 +325,8 @@ mod tests {
             PlateContours::with_edits(&g, 0, &clash),
             Err(Overlap {
                 plate: 0,
-                side: 0,
-                contacts: (1, 2)
+                side: Some(0),
+                contacts: (1, Some(2))
             })
         );
     }

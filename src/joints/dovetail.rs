@@ -104,21 +104,16 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
             deg(along.clamp(0.0, 1.0).asin())
         )));
     }
-    // Towards F: against F's near face's outward normal.
+    // Towards F, or along its faces (the closed hemisphere of the default
+    // domain): a tail plate that slides along F's faces, inwards over its
+    // edge, enters notches open at F's edge, which go through F's
+    // thickness. Only a travel away from F cannot be followed.
     let crossing = -d.dot(&f_near.normal);
-    if crossing < sin_tol {
-        let msg = if crossing > -sin_tol {
-            format!(
-                "the tail plate travels parallel to the face plate's faces ({} off them): its tails cannot cross the face plate's thickness",
-                deg(crossing.clamp(-1.0, 1.0).asin().abs())
-            )
-        } else {
-            format!(
-                "the tail plate travels away from the face plate ({} out of its face): its tails would come through the face plate",
-                deg((-crossing).clamp(-1.0, 1.0).asin())
-            )
-        };
-        return Err(insertion(msg));
+    if crossing < -sin_tol {
+        return Err(insertion(format!(
+            "the tail plate travels away from the face plate ({} out of its face): its tails would come through the face plate",
+            deg((-crossing).clamp(-1.0, 1.0).asin())
+        )));
     }
     // Inwards over the edge, never out of F's interior: M's inner face
     // would sweep through F.
@@ -964,7 +959,6 @@ mod tests {
         let j = dovetail(&[]);
         for (d, says) in [
             (Vector3::x(), "along the joint's edge"),
-            (Vector3::y(), "parallel to the face plate's faces"),
             (Vector3::z(), "away from the face plate"),
             (
                 Vector3::new(0.0, -0.4, -1.0),
@@ -975,6 +969,23 @@ mod tests {
             assert_eq!(c, code::INSERTION_NOT_FOLLOWED);
             assert!(msg.contains(says), "{msg}");
         }
+    }
+
+    #[test]
+    fn a_travel_along_the_face_plate_over_its_edge_slides_the_tails_in() {
+        // The wall pushed horizontally over the floor's edge (as the last
+        // wall of a box closes between two others): parallel to the floor's
+        // faces, the tails enter notches open at its edge.
+        let (f, m) = box_corner(600.0);
+        let d = Vector3::y();
+        let b = build(&f, &m, &dovetail(&[]), 1, d).expect("the joint follows the travel");
+        assert!(b.meshes.iter().all(Mesh::is_closed));
+        let gained = b.meshes[1].volume() - b.before[1].volume();
+        let lost = b.before[0].volume() - b.meshes[0].volume();
+        assert!(gained > 0.0 && close(lost, gained), "{gained} {lost}");
+        assert!(collides(&b, &d) < 1e-6, "the tails collide on their way in");
+        // Lowered instead, the fanned finger planes catch on the pins.
+        assert!(collides(&b, &-Vector3::z()) > 0.5);
     }
 
     fn table(contours: &[PlateContours; 2]) -> String {

@@ -378,25 +378,40 @@ fn diagnostic(
 
 fn overlap_diagnostic(model: &Model, contacts: &[Contact], o: &Overlap) -> Diagnostic {
     let (i, j) = o.contacts;
-    let span = model
-        .contacts
-        .iter()
-        .find(|d| {
-            let c = &contacts[j];
-            (d.a, d.b) == (c.a, c.b) || (d.b, d.a) == (c.a, c.b)
-        })
-        .map(|d| d.span)
+    let statement = |c: &Contact| {
+        model
+            .contacts
+            .iter()
+            .find(|d| (d.a, d.b) == (c.a, c.b) || (d.b, d.a) == (c.a, c.b))
+            .map(|d| d.span)
+    };
+    let blamed = j.map_or(&contacts[i], |j| &contacts[j]);
+    let span = statement(blamed)
+        .or_else(|| statement(&contacts[i]))
         .unwrap_or(model.plates[o.plate].span);
-    Diagnostic::error(
-        code::JOINTS_OVERLAP,
-        span,
-        format!(
-            "the joints of {} and of {} overlap on side {} of `{}`",
+    let plate = &model.plates[o.plate].name;
+    let message = match (j, o.side) {
+        (Some(j), Some(side)) => format!(
+            "the joints of {} and of {} overlap on side {side} of `{plate}`",
             pair(model, &contacts[i]),
             pair(model, &contacts[j]),
-            o.side,
-            model.plates[o.plate].name
         ),
-    )
-    .with_note("make the joints narrower or shift one of them (`shift`, fewer fingers), or discard one contact with `contact(A, B): none;`")
+        (Some(j), None) => format!(
+            "the joints of {} and of {} cut into each other in `{plate}`",
+            pair(model, &contacts[i]),
+            pair(model, &contacts[j]),
+        ),
+        (None, _) => format!(
+            "the joint of {} breaks the outline or a hole of `{plate}`",
+            pair(model, &contacts[i]),
+        ),
+    };
+    let mut d = Diagnostic::error(code::JOINTS_OVERLAP, span, message)
+        .with_note("make the joints smaller or shift one of them (`shift`, fewer or narrower pieces, stub tenons with `length`), or discard one contact with `contact(A, B): none;`");
+    if let (Some(_), Some(other)) = (j, statement(&contacts[i]))
+        && other != span
+    {
+        d = d.with_related(other, "the other joint is given here");
+    }
+    d
 }

@@ -98,14 +98,23 @@ fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<[(usize, usize); 3]>, MeshEr
             ring.iter().map(|p| [p.x, p.y]).collect()
         })
         .collect();
-    let raw = shape.unchecked_triangulate();
-    let t = raw.to_triangulation::<u32>();
-    // The points come back rounded to the library's grid; match each to the
-    // input vertex it came from.
     let extent = rings[0]
         .iter()
         .map(|p| (p - rings[0][0]).norm())
         .fold(1.0, f64::max);
+    let refs: Vec<&[Point2]> = rings.iter().map(Vec::as_slice).collect();
+    if let Some((e, f)) = crate::geometry::intersect::first_contact(&refs, 1e-9 * extent) {
+        return Err(MeshError(format!(
+            "a face's contours touch or cross (edge {} of loop {} and edge {} of loop {})",
+            e.edge, e.ring, f.edge, f.ring
+        )));
+    }
+    // The library asserts (and may panic) on contours that cross; those are
+    // a joint's defect, reported as this plate's error, never a crash.
+    let t = std::panic::catch_unwind(|| shape.unchecked_triangulate().to_triangulation::<u32>())
+        .map_err(|_| MeshError("a face's contours cross each other or themselves".into()))?;
+    // The points come back rounded to the library's grid; match each to the
+    // input vertex it came from.
     let reach = 1e-6 * extent;
     let lookup: Vec<Option<(usize, usize)>> = t
         .points
