@@ -63,7 +63,10 @@ fn cold_solve(bencher: divan::Bencher) {
 #[divan::bench(sample_count = 30, sample_size = 1)]
 fn joint_parameter_edit(bencher: divan::Bencher) {
     let a = model(K);
-    let b = a.replace(": dowel(count: 2) insertion", ": dowel(count: 3) insertion");
+    let b = a.replace(
+        ": dowel(count: 2, circle: 40) insertion",
+        ": dowel(count: 3, circle: 40) insertion",
+    );
     alternate(bencher, &a, &b);
 }
 

@@ -49,8 +49,10 @@ fn find<'a>(d: &'a [serde_json::Value], code: &str) -> &'a serde_json::Value {
 
 #[test]
 fn three_stacked_plates_go_straight_down_with_a_margin_of_90_degrees() {
+    // One central dowel per contact would put both dowels in one hole of
+    // `b` (P0606): the upper contact's two dowels stand on a circle.
     let src = format!(
-        "{}{}{}sequence [a, b, c];\n",
+        "{}{}{}sequence [a, b, c];\ncontact(b, c): dowel(count: 2, circle: 40);\n",
         slab("a", 0.0, 0.0),
         slab("b", 0.0, 10.0),
         slab("c", 0.0, 20.0)

@@ -21,6 +21,10 @@ plate east = extrude(outline: [(300, 0, 20), (300, 0, 300), (300, 100, 300), (30
 plate south = extrude(outline: [(20, 0, 20), (20, 0, 300), (280, 0, 300), (280, 0, 20)], thickness: 20);
 plate north = extrude(outline: [(20, 100, 20), (280, 100, 20), (280, 100, 300), (20, 100, 300)], thickness: 20);
 plate shelf = extrude(outline: [(20, 20, 150), (280, 20, 150), (280, 80, 150), (20, 80, 150)], thickness: 20);
+joints {
+    edgewise: dovetail(count: 1, width: 30);
+    side_to_face: tenon(width: 10);
+}
 ";
 
 /// The sequence line, after a comment that UTF-8 and UTF-16 count
@@ -29,11 +33,15 @@ const INFEASIBLE: &str = "sequence /* é𝄞 */ [floor, west, east, south, north
 /// A feasible order once the shelf's tenon into the west wall is discarded.
 const FEASIBLE: &str = "sequence /* é𝄞 */ [floor, west, south, shelf, east, north];\n";
 
-/// Three stacked 100 × 100 × 10 plates.
+/// Three stacked 100 × 100 × 10 plates, the top one shifted by half its
+/// width along x and y (so that the two contacts' dowels do not share a
+/// hole in `b`).
 fn stack() -> String {
     let slab = |name: &str, z: u32| {
+        let x = if name == "c" { 50 } else { 0 };
+        let (x1, y1) = (x + 100, x + 100);
         format!(
-            "plate {name} = extrude(outline: [(0, 0, {z}), (100, 0, {z}), (100, 100, {z}), (0, 100, {z})], thickness: 10);\n"
+            "plate {name} = extrude(outline: [({x}, {x}, {z}), ({x1}, {x}, {z}), ({x1}, {y1}, {z}), ({x}, {y1}, {z})], thickness: 10);\n",
         )
     };
     format!(
@@ -263,7 +271,7 @@ async fn an_infeasible_step_is_diagnosed_and_an_edit_clears_it_utf16() {
 #[tokio::test]
 async fn hover_completion_inlay_hints_and_the_last_good_model() {
     let text = format!(
-        "{}joints {{ face_to_face: dowel(count: 3); }}\ncontact(a, b): dowel(count: 2, radius: 8);\n",
+        "{}joints {{ face_to_face: dowel(count: 3, circle: 20); }}\ncontact(a, b): dowel(count: 2, radius: 8, circle: 40);\n",
         stack()
     );
     let p = Project::new(&[("m.plates", &text)]);
@@ -284,7 +292,7 @@ async fn hover_completion_inlay_hints_and_the_last_good_model() {
             "thickness 10 mm",
             "area 10000 mm²",
             "`a` face_to_face, zone 10000 mm², step 1",
-            "`c` face_to_face, zone 10000 mm², step 2",
+            "`c` face_to_face, zone 2500 mm², step 2",
             "step 1 of `sequence`: inserted along (0.00, 0.00, -1.00), margin 90°",
         ],
     );
@@ -295,7 +303,7 @@ async fn hover_completion_inlay_hints_and_the_last_good_model() {
         &[
             "face_to_face",
             "zone 10000 mm²",
-            "`dowel(count: 2, radius: 8mm)`",
+            "`dowel(count: 2, radius: 8mm, circle: 40mm)`",
             "step 1 of `sequence`",
         ],
     );
