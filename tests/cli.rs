@@ -44,7 +44,7 @@ fn check_writes_nothing_and_build_writes_model_json() {
     assert!(!p.path("m.out").exists());
     p.platesd(&["build", "m.plates"])
         .success()
-        .stderr(predicate::str::contains("2 written"));
+        .stderr(predicate::str::contains("5 written"));
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(p.path("m.out/model.json")).unwrap())
             .unwrap();
@@ -55,10 +55,14 @@ fn check_writes_nothing_and_build_writes_model_json() {
     assert_eq!(json["plates"].as_array().unwrap().len(), 2);
     assert_eq!(json["plates"][1]["name"], "b");
     assert_eq!(json["plates"][0]["thickness"], 10.0);
+    // model.json, report.md, a solid per plate and the glTF model.
+    for f in ["mesh/a.stl", "mesh/b.stl", "mesh/model.glb"] {
+        assert!(p.path("m.out").join(f).exists(), "{f}");
+    }
     // A second build changes nothing on disk.
     p.platesd(&["build", "m.plates"])
         .success()
-        .stderr(predicate::str::contains("0 written, 2 unchanged"));
+        .stderr(predicate::str::contains("0 written, 5 unchanged"));
 }
 
 #[test]

@@ -247,3 +247,77 @@ fn build_writes_a_solid_per_plate_and_the_joint_in_model_json() {
     assert!(!out.join("mesh/wall.stl").exists());
     assert!(out.join("mesh/panel.stl").exists());
 }
+
+#[test]
+fn p0603_dowels_outside_the_overlap() {
+    let src = "\
+plate a = extrude(outline: [(0,0,0), (100,0,0), (100,100,0), (0,100,0)], thickness: 10);
+plate b = extrude(outline: [(0,0,10), (100,0,10), (100,100,10), (0,100,10)], thickness: 10);
+sequence [a, b];
+contact(a, b): dowel(count: 4, circle: 95);
+";
+    let d = error_at(src, "P0603", "95);");
+    assert!(
+        d["message"]
+            .as_str()
+            .unwrap()
+            .contains("beyond the overlap"),
+        "{d}"
+    );
+}
+
+#[test]
+fn p0606_two_dowels_in_one_hole_of_the_middle_plate() {
+    // Three stacked plates, one central dowel per contact: both through `b`
+    // at the same place. Reported at the second contact's statement.
+    let slab = |name: &str, z: u32| {
+        format!(
+            "plate {name} = extrude(outline: [(0,0,{z}), (100,0,{z}), (100,100,{z}), (0,100,{z})], thickness: 10);\n"
+        )
+    };
+    let src = format!(
+        "{}{}{}sequence [a, b, c];\ncontact(a, b): dowel;\ncontact(b, c): dowel(radius: 5);\n",
+        slab("a", 0),
+        slab("b", 10),
+        slab("c", 20)
+    );
+    let d = error_at(&src, "P0606", "contact(b, c)");
+    assert!(
+        d["message"]
+            .as_str()
+            .unwrap()
+            .contains("cut into each other in `b`"),
+        "{d}"
+    );
+    assert_eq!(d["related"][0]["message"], "the other joint is given here");
+}
+
+#[test]
+fn p0608_a_solid_that_cannot_be_built_is_an_error_at_its_plate() {
+    // Contours no joint makes (the outline crossing itself), to check that
+    // the mesh stage reports instead of writing a broken solid.
+    let src = format!("{WALL_ON_FLOOR}contact(floor, wall): tenon(count: 2, width: 80);\n");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/p0608.plates");
+    let mut engine = Engine::new();
+    let s = engine
+        .solve(&path, &src, &DiskFiles, &mut Timings::default())
+        .solution;
+    let mut joints = s.joints.clone().expect("the joints are built");
+    let c = joints.contours[0].as_mut().unwrap();
+    c.top.swap(1, 2);
+    c.bottom.swap(1, 2);
+    let (meshes, diagnostics) = platesd::mesh::plate_solids(&s.model, &joints);
+    assert!(meshes[0].is_none() && meshes[1].is_some());
+    assert_eq!(diagnostics.len(), 1);
+    assert_eq!(diagnostics[0].code.0, "P0608");
+    assert!(
+        diagnostics[0].message.contains("`floor`"),
+        "{}",
+        diagnostics[0].message
+    );
+    let (line, _) = position(&src, "plate floor");
+    assert_eq!(
+        src[..diagnostics[0].span.start].matches('\n').count() as u64 + 1,
+        line
+    );
+}
