@@ -63,30 +63,40 @@ fn run(file: &str) -> Outcome {
             first: c.a,
             tolerance: &model.tolerance,
         };
+        let name = || {
+            format!(
+                "{} {}–{}",
+                c.kind.as_str(),
+                model.plates[c.a].name,
+                model.plates[c.b].name
+            )
+        };
         match generate(&ctx) {
             Ok(g) => {
-                joints += 1;
-                edits.extend(g.edits.into_iter().map(|(plate, edit)| PlateEdit {
+                let mut tried = edits.clone();
+                tried.extend(g.edits.into_iter().map(|(plate, edit)| PlateEdit {
                     plate,
                     contact: index,
                     edit,
                 }));
+                // A joint that cuts into one built before it is refused (as
+                // the stage reports it, P0606) and left out.
+                let clash = [c.a, c.b].into_iter().find_map(|p| {
+                    PlateContours::with_edits(plates[p].unwrap(), p, &tried).err()
+                });
+                match clash {
+                    None => {
+                        joints += 1;
+                        edits = tried;
+                    }
+                    Some(o) => refused.push((name(), format!("P0606: {o:?}"))),
+                }
             }
-            Err(e) => refused.push((
-                format!(
-                    "{} {}–{}",
-                    c.kind.as_str(),
-                    model.plates[c.a].name,
-                    model.plates[c.b].name
-                ),
-                format!("{}: {}", e.code, e.message),
-            )),
+            Err(e) => refused.push((name(), format!("{}: {}", e.code, e.message))),
         }
     }
     for (p, plate) in model.plates.iter().enumerate() {
         let g = plate.geometry.as_ref().unwrap();
-        // Overlapping joints on one side are reported, not merged: the
-        // dataset's plates must not produce any with default joints.
         let c = PlateContours::with_edits(g, p, &edits)
             .unwrap_or_else(|o| panic!("{file}: joints overlap on {}: {o:?}", plate.name));
         let m = plate_solid(&c).unwrap_or_else(|e| panic!("{file}: {}: {e:?}", plate.name));
