@@ -52,6 +52,10 @@
 //!   face, each notch widens by `clearance/2`; a lateral face at an end of
 //!   the shared edge has no mating face and gets none. Tips and notch floors
 //!   get none.
+//! - **Fit**: fingers wider than the shared edge, or a pattern longer than
+//!   it, are P0602; fingers the clearance leaves no width to are P0605;
+//!   notches that would cut through the plate's outline (a plate too narrow
+//!   behind its side, a notch beside a sharp corner) are P0601.
 //!
 //! # Insertion
 //!
