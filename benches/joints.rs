@@ -1,10 +1,15 @@
 //! The joints and mesh stages on the 143-plate IBOIS hexshell
 //! (`benches/data/hexshell.xml`, 303 contacts):
 //!
-//! - `hexshell_joints`: every contact's default joint, shaped by an
-//!   insertion vector its own default domain allows (the later plate of the
-//!   pair moving), and every plate's final contours; target under 20 ms
-//!   (the paper: 1,365 joint solids of its 140-plate vault in 4.6 s);
+//! - `hexshell_joints`: every contact's joint, shaped by an insertion
+//!   vector its own default domain allows (the later plate of the pair
+//!   moving): the type's default, or one 20 mm piece where the default is
+//!   too large for the edge (as `tests/joints.rs` does); then every plate's
+//!   final contours from the joints that do not cut into each other (the
+//!   side-to-side pairs of this shell are also linked by crossing plates:
+//!   their half-laps are taken first, and a finger on the same side is
+//!   left out, as a designer would discard that contact); target under
+//!   20 ms (the paper: 1,365 joint solids of its 140-plate vault in 4.6 s);
 //! - `hexshell_meshes`: every plate's closed solid from its final contours;
 //!   target under 100 ms (the paper's Booleans: 25–126 s).
 //!
@@ -13,11 +18,11 @@
 use platesd::assembly::{domains::default_domain, solve};
 use platesd::geometry::Vector3;
 use platesd::import::{Format, import};
-use platesd::joints::{JointContext, PlateContours, PlateEdit, generate};
+use platesd::joints::{JointContext, JointGeometry, PlateContours, PlateEdit, generate};
 use platesd::mesh::{Mesh, plate_solid};
-use platesd::model::params::Checked;
+use platesd::model::params::{Checked, ParamValue};
 use platesd::model::plate::{GeometryTolerance, PlateGeometry};
-use platesd::model::{Joint, Tolerance};
+use platesd::model::{ContactType, Joint, JointKind, Tolerance};
 use platesd::topology::{Contact, detect};
 
 fn main() {
@@ -31,7 +36,55 @@ struct Shell {
     contacts: Vec<Contact>,
     insertions: Vec<Vector3>,
     joints: Vec<Joint>,
+    /// Whether each contact's joint fits and cuts into no other.
+    accepted: Vec<bool>,
     tolerance: Tolerance,
+}
+
+/// One 20 mm piece, for edges too short for the default pattern.
+fn small(kind: JointKind) -> Joint {
+    let pick: &[(&'static str, f64)] = match kind {
+        JointKind::Tenon => &[("width", 20.0)],
+        JointKind::Dovetail | JointKind::Finger => &[("count", 1.0), ("width", 20.0)],
+        JointKind::Dowel => &[("radius", 3.0)],
+        JointKind::Halflap => &[],
+    };
+    let mut args = Checked::default();
+    for (name, v) in pick {
+        let name = kind
+            .schema()
+            .iter()
+            .find(|p| p.name == *name)
+            .expect("a parameter")
+            .name;
+        args.values
+            .insert(name, (ParamValue::Number(*v), Default::default()));
+        args.given.insert(name);
+    }
+    Joint { kind, args }
+}
+
+fn context<'a>(s: &'a Shell, index: usize, joint: &'a Joint) -> JointContext<'a> {
+    let c = &s.contacts[index];
+    JointContext {
+        index,
+        contact: c,
+        joint,
+        a: &s.plates[c.a],
+        b: &s.plates[c.b],
+        moving: c.b,
+        insertion: s.insertions[index],
+        first: c.a,
+        tolerance: &s.tolerance,
+    }
+}
+
+fn edits_of(index: usize, g: JointGeometry) -> impl Iterator<Item = PlateEdit> {
+    g.edits.into_iter().map(move |(plate, edit)| PlateEdit {
+        plate,
+        contact: index,
+        edit,
+    })
 }
 
 fn shell() -> Shell {
@@ -52,43 +105,72 @@ fn shell() -> Shell {
                 .vector
         })
         .collect();
-    let joints = contacts
+    let mut s = Shell {
+        plates,
+        contacts,
+        insertions,
+        joints: Vec::new(),
+        accepted: Vec::new(),
+        tolerance,
+    };
+    let mut edits: Vec<PlateEdit> = Vec::new();
+    s.joints = s
+        .contacts
         .iter()
         .map(|c| Joint {
             kind: c.kind.default_joint(),
             args: Checked::default(),
         })
         .collect();
-    Shell {
-        plates,
-        contacts,
-        insertions,
-        joints,
-        tolerance,
+    s.accepted = vec![false; s.contacts.len()];
+    // The crossing plates first: where they link two plates, their
+    // half-laps are the joint, and a finger on the same side is refused.
+    let mut order: Vec<usize> = (0..s.contacts.len()).collect();
+    order.sort_by_key(|&i| s.contacts[i].kind != ContactType::Intersecting);
+    for index in order {
+        let kind = s.contacts[index].kind.default_joint();
+        let default = Joint {
+            kind,
+            args: Checked::default(),
+        };
+        let mut joint = default.clone();
+        let mut built = generate(&context(&s, index, &joint));
+        if built
+            .as_ref()
+            .is_err_and(|e| matches!(e.code.0, "P0601" | "P0602"))
+        {
+            joint = small(kind);
+            built = generate(&context(&s, index, &joint));
+        }
+        let accepted = match built {
+            Ok(g) => {
+                let mut tried = edits.clone();
+                tried.extend(edits_of(index, g));
+                let c = &s.contacts[index];
+                let fits = [c.a, c.b]
+                    .into_iter()
+                    .all(|p| PlateContours::with_edits(&s.plates[p], p, &tried).is_ok());
+                if fits {
+                    edits = tried;
+                }
+                fits
+            }
+            Err(_) => false,
+        };
+        s.joints[index] = joint;
+        s.accepted[index] = accepted;
     }
+    s
 }
 
-/// Every joint, then every plate's contours: the joints stage.
+/// Every contact's joint, then every plate's contours: the joints stage.
 fn joints(s: &Shell) -> Vec<PlateContours> {
     let mut edits = Vec::new();
-    for (index, c) in s.contacts.iter().enumerate() {
-        let ctx = JointContext {
-            index,
-            contact: c,
-            joint: &s.joints[index],
-            a: &s.plates[c.a],
-            b: &s.plates[c.b],
-            moving: c.b,
-            insertion: s.insertions[index],
-            first: c.a,
-            tolerance: &s.tolerance,
-        };
-        let g = generate(&ctx).expect("the default joint fits");
-        edits.extend(g.edits.into_iter().map(|(plate, edit)| PlateEdit {
-            plate,
-            contact: index,
-            edit,
-        }));
+    for index in 0..s.contacts.len() {
+        let built = generate(&context(s, index, &s.joints[index]));
+        if let (Ok(g), true) = (built, s.accepted[index]) {
+            edits.extend(edits_of(index, g));
+        }
     }
     s.plates
         .iter()
@@ -108,6 +190,11 @@ fn meshes(contours: &[PlateContours]) -> Vec<Mesh> {
 fn hexshell_joints(bencher: divan::Bencher) {
     let s = shell();
     assert_eq!(s.contacts.len(), 303);
+    let accepted = s.accepted.iter().filter(|a| **a).count();
+    eprintln!(
+        "hexshell: {} contacts, {accepted} joints built into the contours",
+        s.contacts.len()
+    );
     bencher.bench(|| joints(&s));
 }
 

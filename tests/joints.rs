@@ -13,9 +13,29 @@ use platesd::assembly::{domains::default_domain, solve};
 use platesd::engine::{DiskFiles, Engine};
 use platesd::joints::{ContourEdit, JointContext, PlateContours, PlateEdit, generate};
 use platesd::mesh::plate_solid;
-use platesd::model::params::Checked;
-use platesd::model::{Joint, PlateGeometry};
+use platesd::model::params::{Checked, ParamValue};
+use platesd::model::{ContactType, Joint, JointKind, PlateGeometry};
 use platesd::solve::Timings;
+
+/// One small piece per joint: 20 mm wide, for contacts too short for the
+/// defaults.
+fn small(kind: JointKind) -> Joint {
+    let mut args = Checked::default();
+    let pick: &[(&'static str, f64)] = match kind {
+        JointKind::Tenon => &[("width", 20.0)],
+        JointKind::Dovetail => &[("count", 1.0), ("width", 20.0)],
+        JointKind::Finger => &[("count", 1.0), ("width", 20.0)],
+        JointKind::Dowel => &[("radius", 3.0)],
+        JointKind::Halflap => &[],
+    };
+    for (name, v) in pick {
+        let name = kind.schema().iter().find(|p| p.name == *name).unwrap().name;
+        args.values
+            .insert(name, (ParamValue::Number(*v), Default::default()));
+        args.given.insert(name);
+    }
+    Joint { kind, args }
+}
 
 struct Outcome {
     plates: usize,
@@ -44,25 +64,15 @@ fn run(file: &str) -> Outcome {
     let mut edits = Vec::new();
     let mut joints = 0;
     let mut refused = Vec::new();
-    for (index, c) in contacts.iter().enumerate() {
+    // The crossing plates first: where they link two plates, their
+    // half-laps are the joint, and a finger on the same side is refused.
+    let mut order: Vec<usize> = (0..contacts.len()).collect();
+    order.sort_by_key(|&i| contacts[i].kind != ContactType::Intersecting);
+    for index in order {
+        let c = &contacts[index];
         let insertion = solve(&default_domain(c, c.b, &plates))
             .expect("a default domain is never empty")
             .vector;
-        let joint = Joint {
-            kind: c.kind.default_joint(),
-            args: Checked::default(),
-        };
-        let ctx = JointContext {
-            index,
-            contact: c,
-            joint: &joint,
-            a: plates[c.a].unwrap(),
-            b: plates[c.b].unwrap(),
-            moving: c.b,
-            insertion,
-            first: c.a,
-            tolerance: &model.tolerance,
-        };
         let name = || {
             format!(
                 "{} {}–{}",
@@ -71,7 +81,37 @@ fn run(file: &str) -> Outcome {
                 model.plates[c.b].name
             )
         };
-        match generate(&ctx) {
+        let default = Joint {
+            kind: c.kind.default_joint(),
+            args: Checked::default(),
+        };
+        let make = |joint: &Joint| {
+            generate(&JointContext {
+                index,
+                contact: c,
+                joint,
+                a: plates[c.a].unwrap(),
+                b: plates[c.b].unwrap(),
+                moving: c.b,
+                insertion,
+                first: c.a,
+                tolerance: &model.tolerance,
+            })
+        };
+        // The defaults are absolute sizes (a 200 mm finger pattern): on a
+        // shorter edge the joint is refused as too large, and retried as a
+        // designer would, with one small piece.
+        let mut built = make(&default);
+        if let Err(e) = &built
+            && matches!(e.code.0, "P0601" | "P0602")
+        {
+            refused.push((
+                name(),
+                format!("{}: {} (retried smaller)", e.code, e.message),
+            ));
+            built = make(&small(c.kind.default_joint()));
+        }
+        match built {
             Ok(g) => {
                 let mut tried = edits.clone();
                 tried.extend(g.edits.into_iter().map(|(plate, edit)| PlateEdit {
@@ -81,9 +121,9 @@ fn run(file: &str) -> Outcome {
                 }));
                 // A joint that cuts into one built before it is refused (as
                 // the stage reports it, P0606) and left out.
-                let clash = [c.a, c.b].into_iter().find_map(|p| {
-                    PlateContours::with_edits(plates[p].unwrap(), p, &tried).err()
-                });
+                let clash = [c.a, c.b]
+                    .into_iter()
+                    .find_map(|p| PlateContours::with_edits(plates[p].unwrap(), p, &tried).err());
                 match clash {
                     None => {
                         joints += 1;
@@ -330,4 +370,26 @@ fn p0608_a_solid_that_cannot_be_built_is_an_error_at_its_plate() {
         src[..diagnostics[0].span.start].matches('\n').count() as u64 + 1,
         line
     );
+}
+
+#[test]
+fn p0602_fingers_longer_than_the_shared_edge() {
+    // Two plates end to end along a 150 mm edge: 4 fingers of 50 mm do not fit.
+    let src = "\
+plate a = extrude(outline: [(0,0,0), (200,0,0), (200,150,0), (0,150,0)], thickness: 20);
+plate b = extrude(outline: [(200,0,0), (400,0,0), (400,150,0), (200,150,0)], thickness: 20);
+sequence [a, b];
+contact(a, b): finger(count: 2, width: 50);
+";
+    let d = error_at(src, "P0602", "2, width");
+    let message = d["message"].as_str().unwrap();
+    assert!(
+        message.contains("need 200 mm") && message.contains("150 mm"),
+        "{message}"
+    );
+    // One finger each fits, and builds.
+    let ok = src.replace("finger(count: 2, width: 50)", "finger(count: 1, width: 50)");
+    let p = Project::new(&[("main.plates", &ok)]);
+    p.platesd(&["build", "main.plates"]).success();
+    assert!(p.path("main.out/mesh/a.stl").exists());
 }

@@ -34,7 +34,10 @@ fn normal_from_fixed(contact: &Contact, moving: PlateId) -> Vector3 {
 ///   mid-plane, keeping the side from which the tenon plate comes in over
 ///   the face plate's edge (a sunrise dovetail opens towards the edge);
 /// - `side_to_side`: a half circle perpendicular to the shared edge (fingers
-///   slide across the edge, never along it);
+///   slide across the edge, never along it); out of plane (a corner), the
+///   quarter of it between the two plates' planes, where the moving plate
+///   approaches each plate's plane from its own side (the fingers' notch
+///   floors lie in those planes);
 /// - `intersecting`: the single direction along the crossing line (a
 ///   half-lap slides along its slot).
 pub fn default_domain(
@@ -75,6 +78,28 @@ pub fn default_domain(
             let mut c = vec![towards_fixed];
             if let Some(edge) = contact.edge {
                 c.push(Constraint::Plane { normal: edge });
+            }
+            // Out of plane (a corner), the fingers' notch floors lie in the
+            // two plates' faces: the moving plate comes in between the two
+            // planes, approaching each plate's plane from its own side.
+            if contact.in_plane == Some(false) {
+                let fixed = if moving == contact.a {
+                    contact.b
+                } else {
+                    contact.a
+                };
+                let centroid = |p: PlateId| plates.get(p).copied().flatten().map(|g| g.centroid);
+                if let (Some(m), Some(f)) = (centroid(moving), centroid(fixed)) {
+                    for p in [moving, fixed] {
+                        if let Some(n) = plate_normal(p) {
+                            let s = (f - m).dot(&n);
+                            if s.abs() > 1e-9 {
+                                let towards = if s > 0.0 { n } else { -n };
+                                c.push(Constraint::HalfSpace { normal: towards });
+                            }
+                        }
+                    }
+                }
             }
             c
         }

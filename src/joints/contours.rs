@@ -140,6 +140,7 @@ impl PlateContours {
                 }
             }
         }
+        remove_folds(&mut top, &mut bottom, &mut owner);
         out.top = top;
         out.bottom = bottom;
         let hole_owner: Vec<Option<usize>> = std::iter::repeat_n(None, g.holes.len())
@@ -158,6 +159,89 @@ impl PlateContours {
             })?;
         }
         Ok(out)
+    }
+}
+
+/// How vertex `k` of a loop sits between its neighbours.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Turn {
+    /// The loop doubles back on itself there (a zero-width spike).
+    Fold,
+    /// On the straight line between its neighbours, or on one of them.
+    Straight,
+    /// A corner.
+    Corner,
+}
+
+fn turn(p: &[Point3], k: usize) -> Turn {
+    let n = p.len();
+    let b = p[k];
+    let scale = p.iter().map(|q| (q - p[0]).norm()).fold(1.0, f64::max);
+    let apart = |q: &Point3| (q - b).norm() > 1e-9 * scale;
+    // The nearest distinct neighbours (a coincident one is no direction).
+    let Some(a) = (1..n).map(|d| p[(k + n - d) % n]).find(apart) else {
+        return Turn::Straight;
+    };
+    let Some(c) = (1..n).map(|d| p[(k + d) % n]).find(apart) else {
+        return Turn::Straight;
+    };
+    if (p[(k + n - 1) % n] - b).norm() <= 1e-9 * scale
+        || (p[(k + 1) % n] - b).norm() <= 1e-9 * scale
+    {
+        return Turn::Straight;
+    }
+    let (u, v) = (b - a, c - b);
+    if u.cross(&v).norm() > 1e-9 * u.norm() * v.norm() {
+        return Turn::Corner;
+    }
+    if u.dot(&v) < 0.0 {
+        Turn::Fold
+    } else {
+        Turn::Straight
+    }
+}
+
+/// Removes the vertices where an edit leaves the outline folding back on
+/// itself (a notch flush with a corner keeps the corner's vertex, and the
+/// loop runs out to it and back): a vertex goes when one loop folds there
+/// and the other is straight or folds too, so that top and bottom stay
+/// matched and the ruled faces are unchanged.
+fn remove_folds(top: &mut Vec<Point3>, bottom: &mut Vec<Point3>, owner: &mut Vec<Option<usize>>) {
+    // A vertex repeated in both loops is one vertex (an edit that starts
+    // at the side's own end).
+    let scale = top.iter().map(|q| (q - top[0]).norm()).fold(1.0, f64::max);
+    let mut i = 0;
+    while top.len() > 3 && i < top.len() {
+        let j = (i + 1) % top.len();
+        if (top[i] - top[j]).norm() <= 1e-9 * scale
+            && (bottom[i] - bottom[j]).norm() <= 1e-9 * scale
+        {
+            let keep = owner[i].or(owner[j]);
+            top.remove(j);
+            bottom.remove(j);
+            owner.remove(j);
+            let i2 = if j < i { i - 1 } else { i };
+            owner[i2] = keep;
+        } else {
+            i += 1;
+        }
+    }
+    let mut k = 0;
+    let mut since_change = 0;
+    while top.len() > 3 && since_change < top.len() {
+        let i = k % top.len();
+        let (t, b) = (turn(top, i), turn(bottom, i));
+        let fold = (t == Turn::Fold && b != Turn::Corner) || (b == Turn::Fold && t != Turn::Corner);
+        if fold {
+            top.remove(i);
+            bottom.remove(i);
+            owner.remove(i);
+            since_change = 0;
+            k = i + top.len() - 1;
+        } else {
+            since_change += 1;
+            k = i + 1;
+        }
     }
 }
 
@@ -282,6 +366,35 @@ mod tests {
             side: 0,
             points: vec![p(x0, 0.0), p(x0, 5.0), p(x1, 5.0), p(x1, 0.0)],
         }
+    }
+
+    #[test]
+    fn a_notch_flush_with_a_corner_leaves_no_spike() {
+        let g = plate();
+        // A notch from the corner at x = 0: its wall is the plate's side at
+        // x = 0, so the corner vertex would be a spike.
+        let edits = vec![PlateEdit {
+            plate: 0,
+            contact: 1,
+            edit: notch(0.0, 20.0, &g),
+        }];
+        let c = PlateContours::with_edits(&g, 0, &edits).unwrap();
+        assert_eq!(c.top.len(), c.bottom.len());
+        let xy: Vec<(f64, f64)> = c.top.iter().map(|p| (p.x, p.y)).collect();
+        assert_eq!(
+            xy,
+            vec![
+                (0.0, 5.0),
+                (20.0, 5.0),
+                (20.0, 0.0),
+                (100.0, 0.0),
+                (100.0, 50.0),
+                (0.0, 50.0)
+            ]
+        );
+        let m = crate::mesh::plate_mesh(&c).unwrap();
+        assert!(m.is_closed());
+        assert!((m.volume() - (50_000.0 - 20.0 * 5.0 * 10.0)).abs() < 1e-6);
     }
 
     #[test]
