@@ -64,8 +64,8 @@ fn cold_solve(bencher: divan::Bencher) {
 fn joint_parameter_edit(bencher: divan::Bencher) {
     let a = model(K);
     let b = a.replace(
-        ": dowel(count: 2, circle: 40) insertion",
-        ": dowel(count: 3, circle: 40) insertion",
+        ": dowel(count: 2, circle: 20) insertion",
+        ": dowel(count: 3, circle: 20) insertion",
     );
     alternate(bencher, &a, &b);
 }

@@ -139,7 +139,7 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
             source_name,
             contacts,
             solution.assembly.as_ref(),
-            solution.joints.as_ref(),
+            solution.joints.as_deref(),
         )
         .into_bytes(),
     )];
@@ -152,14 +152,14 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
                 text,
                 contacts,
                 assembly,
-                solution.joints.as_ref(),
+                solution.joints.as_deref(),
                 &solution.diagnostics,
             )
             .into_bytes(),
         ));
     }
     if let Some(meshes) = &solution.meshes {
-        files.extend(mesh_files(&solution.model, meshes));
+        files.extend(mesh_files(&solution.model, &meshes.meshes));
     }
     files.sort_by(|a, b| a.0.cmp(&b.0));
     files
@@ -170,7 +170,7 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
 /// appended (`a_b.stl`, `a_b.2.stl`), so that no file overwrites another.
 fn mesh_files(
     model: &crate::model::Model,
-    meshes: &[Option<crate::mesh::Mesh>],
+    meshes: &[Option<std::sync::Arc<crate::mesh::Mesh>>],
 ) -> Vec<(String, Vec<u8>)> {
     let mut taken = std::collections::BTreeSet::new();
     let mut files = Vec::new();
@@ -184,7 +184,7 @@ fn mesh_files(
             taken.insert(name.clone());
         }
         files.push((name, output::stl::stl(mesh, &plate.name)));
-        all.push((plate.name.as_str(), mesh));
+        all.push((plate.name.as_str(), &**mesh));
     }
     files.push(("mesh/model.glb".to_string(), output::glb::glb(&all)));
     files

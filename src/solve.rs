@@ -2,12 +2,13 @@
 //! drivers (CLI, watcher, language server) read the files and write the
 //! artefacts; everything in between happens here.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::assembly::{Assembly, assemble};
 use crate::diagnostics::{self, Diagnostic};
 use crate::joints::{self, Joints};
-use crate::mesh::{self, Mesh};
+use crate::mesh::{self, Meshes};
 use crate::model::{self, FromBytes, GeometryBytes, GeometryStage, Model, PlateGeometry};
 use crate::syntax::{self, ast};
 use crate::topology::{self, Contact};
@@ -69,11 +70,10 @@ pub struct Solution {
     pub assembly: Option<Assembly>,
     /// The joints (joints stage) and every plate's final contours, when
     /// the stages before it reported no error.
-    pub joints: Option<Joints>,
+    pub joints: Option<Arc<Joints>>,
     /// Every plate's final solid (mesh stage), when the joints were built
-    /// without error; `None` for a plate whose solid failed (an error says
-    /// why).
-    pub meshes: Option<Vec<Option<Mesh>>>,
+    /// without error.
+    pub meshes: Option<Arc<Meshes>>,
     /// Every diagnostic, sorted by position.
     pub diagnostics: Vec<Diagnostic>,
 }
@@ -97,7 +97,26 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
         }
         _ => None,
     };
-    finish(parsed, model, lowered, contacts, assembly, timings)
+    finish(
+        parsed,
+        model,
+        lowered,
+        contacts,
+        assembly,
+        Reuse::default(),
+        timings,
+    )
+}
+
+/// Results of an earlier solve that the joints and mesh stages may take
+/// from, for the inputs that did not change (the engine's; `solve` has
+/// none).
+#[derive(Clone, Debug, Default)]
+pub struct Reuse {
+    /// The earlier joints.
+    pub joints: Option<Arc<Joints>>,
+    /// The earlier solids.
+    pub meshes: Option<Arc<Meshes>>,
 }
 
 // The stages one by one, for drivers that cache some of them (the engine).
@@ -136,6 +155,7 @@ pub fn finish(
     lowered: Vec<Diagnostic>,
     contacts: Option<Vec<Contact>>,
     assembly: Option<(Assembly, Vec<Diagnostic>)>,
+    reuse: Reuse,
     timings: &mut Timings,
 ) -> Solution {
     let mut diagnostics = parsed.diagnostics;
@@ -147,18 +167,21 @@ pub fn finish(
     let clean = !diagnostics.iter().any(Diagnostic::is_error);
     let joints = match (&contacts, &assembly) {
         (Some(contacts), Some(assembly)) if clean => {
-            let (joints, found) =
-                timings.time("joints", || joints::build(&model, contacts, assembly));
+            let (joints, found) = timings.time("joints", || {
+                joints::build_reusing(&model, contacts, assembly, reuse.joints.as_deref())
+            });
             diagnostics.extend(found);
-            Some(joints)
+            Some(Arc::new(joints))
         }
         _ => None,
     };
     let meshes = match &joints {
         Some(joints) if !diagnostics.iter().any(Diagnostic::is_error) => {
-            let (meshes, found) = timings.time("mesh", || mesh::plate_solids(&model, joints));
+            let (meshes, found) = timings.time("mesh", || {
+                mesh::plate_solids_reusing(&model, joints, reuse.meshes.as_deref())
+            });
             diagnostics.extend(found);
-            Some(meshes)
+            Some(Arc::new(meshes))
         }
         _ => None,
     };

@@ -352,12 +352,12 @@ fn p0608_a_solid_that_cannot_be_built_is_an_error_at_its_plate() {
     let s = engine
         .solve(&path, &src, &DiskFiles, &mut Timings::default())
         .solution;
-    let mut joints = s.joints.clone().expect("the joints are built");
-    let c = joints.contours[0].as_mut().unwrap();
+    let mut joints = s.joints.as_deref().expect("the joints are built").clone();
+    let c = std::sync::Arc::make_mut(joints.contours[0].as_mut().unwrap());
     c.top.swap(1, 2);
     c.bottom.swap(1, 2);
     let (meshes, diagnostics) = platesd::mesh::plate_solids(&s.model, &joints);
-    assert!(meshes[0].is_none() && meshes[1].is_some());
+    assert!(meshes.meshes[0].is_none() && meshes.meshes[1].is_some());
     assert_eq!(diagnostics.len(), 1);
     assert_eq!(diagnostics[0].code.0, "P0608");
     assert!(

@@ -27,9 +27,9 @@ pub fn model(k: usize) -> String {
     }
     s.push_str("\n// The order of assembly: the lower layer, then the upper.\n");
     let _ = writeln!(s, "sequence [{}];\n", layers.join(", "));
-    s.push_str("joints {\n    face_to_face: dowel(count: 2, circle: 40);\n    side_to_side: finger(count: 4, width: 30);\n}\n\n");
+    s.push_str("joints {\n    face_to_face: dowel(count: 2, circle: 20, radius: 4);\n    side_to_side: finger(count: 1, width: 30);\n}\n\n");
     s.push_str(
-        "contact(p1_0_0, p0_0_0): dowel(count: 2, circle: 40) insertion cone((0, 0, -1), 30deg);\n",
+        "contact(p1_0_0, p0_0_0): dowel(count: 2, circle: 20) insertion cone((0, 0, -1), 30deg);\n",
     );
     s
 }

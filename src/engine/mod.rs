@@ -145,6 +145,14 @@ impl Engine {
             self.sources.insert(id, p);
             return snapshot;
         }
+        // The joints and solids of the last solve: the stages take from
+        // them whatever inputs did not change.
+        let earlier = prev
+            .as_ref()
+            .map_or_else(solve::Reuse::default, |p| solve::Reuse {
+                joints: p.solution.joints.clone(),
+                meshes: p.solution.meshes.clone(),
+            });
         let (prior, mut previous) = match prev {
             Some(p) => (Some(p.prior), Previous::new(p.solution)),
             None => (None, Previous::None),
@@ -234,6 +242,7 @@ impl Engine {
             lowered.diagnostics.clone(),
             contacts,
             solved,
+            earlier,
             timings,
         ));
         let snapshot = Snapshot {

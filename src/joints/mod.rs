@@ -10,6 +10,7 @@
 
 pub mod construct;
 pub mod contours;
+mod key;
 pub mod solid;
 #[cfg(test)]
 pub mod testkit;
@@ -19,6 +20,9 @@ mod dowel;
 mod finger;
 mod halflap;
 mod tenon;
+
+use std::collections::HashMap;
+use std::sync::Arc;
 
 use crate::assembly::Assembly;
 use crate::diagnostics::{Code, Diagnostic, Span, code};
@@ -182,8 +186,9 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
 pub struct BuiltJoint {
     /// The joint with its resolved arguments.
     pub joint: Joint,
-    /// Its geometry.
-    pub geometry: JointGeometry,
+    /// Its geometry (shared with the solve it was first built in, when an
+    /// edit left its inputs unchanged).
+    pub geometry: Arc<JointGeometry>,
 }
 
 /// The result of the joints stage.
@@ -194,7 +199,14 @@ pub struct Joints {
     pub joints: Vec<Option<BuiltJoint>>,
     /// For each plate: its final contours; `None` when two of its joints
     /// overlap (an error says which) or it has no geometry.
-    pub contours: Vec<Option<PlateContours>>,
+    pub contours: Vec<Option<Arc<PlateContours>>>,
+    /// For each plate with a geometry: a fingerprint of its geometry and of
+    /// every joint that edits it (the mesh stage reuses a solid under it).
+    pub plate_keys: Vec<Option<u64>>,
+    /// Each joint's outcome under the fingerprint of its inputs.
+    built: HashMap<u64, Result<Arc<JointGeometry>, JointError>>,
+    /// Each plate's contours under its key.
+    outlined: HashMap<u64, Result<Arc<PlateContours>, Overlap>>,
 }
 
 /// Where a contact's joint comes from, for diagnostics.
@@ -210,11 +222,12 @@ struct Origin {
 /// statement over those of the `joints` default of the same joint (a
 /// statement that names another joint takes only its own arguments), and
 /// where it comes from. `None` for a discarded contact.
-fn resolve(model: &Model, contact: &Contact, step_span: Span) -> Option<(Joint, PlateId, Origin)> {
-    let decl = model
-        .contacts
-        .iter()
-        .find(|d| (d.a, d.b) == (contact.a, contact.b) || (d.b, d.a) == (contact.a, contact.b));
+fn resolve(
+    model: &Model,
+    decl: Option<&crate::model::ContactDecl>,
+    contact: &Contact,
+    step_span: Span,
+) -> Option<(Joint, PlateId, Origin)> {
     let first = decl.map_or(contact.a, |d| d.a);
     let default = model.joint_defaults.get(&contact.kind);
     let written = match decl.map(|d| &d.action) {
@@ -264,9 +277,32 @@ pub fn build(
     contacts: &[Contact],
     assembly: &Assembly,
 ) -> (Joints, Vec<Diagnostic>) {
+    build_reusing(model, contacts, assembly, None)
+}
+
+/// [`build`], taking from `previous` (the joints of an earlier solve) every
+/// joint and every plate's contours whose inputs are unchanged. The result
+/// is the same as [`build`]'s; only the work differs.
+pub fn build_reusing(
+    model: &Model,
+    contacts: &[Contact],
+    assembly: &Assembly,
+    previous: Option<&Joints>,
+) -> (Joints, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
-    let mut joints: Vec<Option<BuiltJoint>> = vec![None; contacts.len()];
-    let mut edits: Vec<PlateEdit> = Vec::new();
+    let mut out = Joints {
+        joints: vec![None; contacts.len()],
+        ..Joints::default()
+    };
+    let plate_keys: Vec<Option<u64>> = model
+        .plates
+        .iter()
+        .map(|p| p.geometry.as_ref().map(key::plate))
+        .collect();
+    // Per plate: (contact, contact key, geometry) of the joints that edit it.
+    let mut editors: Vec<Vec<(usize, u64, Arc<JointGeometry>)>> =
+        vec![Vec::new(); model.plates.len()];
+    let statements = statements_by_pair(model);
     for (index, contact) in contacts.iter().enumerate() {
         let Some(step) = assembly.contact_step.get(index).copied().flatten() else {
             continue;
@@ -275,13 +311,18 @@ pub fn build(
         let Some(insertion) = solved.insertion else {
             continue;
         };
-        let (Some(a), Some(b)) = (
+        let (Some(a), Some(b), Some(ka), Some(kb)) = (
             model.plates[contact.a].geometry.as_ref(),
             model.plates[contact.b].geometry.as_ref(),
+            plate_keys[contact.a],
+            plate_keys[contact.b],
         ) else {
             continue;
         };
-        let Some((joint, first, origin)) = resolve(model, contact, solved.step.span) else {
+        let decl = statements
+            .get(&(contact.a.min(contact.b), contact.a.max(contact.b)))
+            .map(|&i| &model.contacts[i]);
+        let Some((joint, first, origin)) = resolve(model, decl, contact, solved.step.span) else {
             continue;
         };
         let moving = if solved.step.moving.contains(&contact.a) {
@@ -289,36 +330,88 @@ pub fn build(
         } else {
             contact.b
         };
-        let ctx = JointContext {
-            index,
+        let k = key::joint(
             contact,
-            joint: &joint,
-            a,
-            b,
+            &joint,
+            (ka, kb),
             moving,
-            insertion: insertion.vector,
+            &insertion.vector,
             first,
-            tolerance: &model.tolerance,
+            &model.tolerance,
+        );
+        let outcome = match previous.and_then(|p| p.built.get(&k)) {
+            Some(done) => done.clone(),
+            None => generate(&JointContext {
+                index,
+                contact,
+                joint: &joint,
+                a,
+                b,
+                moving,
+                insertion: insertion.vector,
+                first,
+                tolerance: &model.tolerance,
+            })
+            .map(Arc::new),
         };
-        match generate(&ctx) {
+        match &outcome {
             Ok(geometry) => {
-                edits.extend(geometry.edits.iter().map(|(plate, edit)| PlateEdit {
-                    plate: *plate,
-                    contact: index,
-                    edit: edit.clone(),
-                }));
-                joints[index] = Some(BuiltJoint { joint, geometry });
+                for (plate, _) in &geometry.edits {
+                    if let Some(list) = editors.get_mut(*plate)
+                        && list.last().is_none_or(|(i, _, _)| *i != index)
+                    {
+                        list.push((index, k, Arc::clone(geometry)));
+                    }
+                }
+                out.joints[index] = Some(BuiltJoint {
+                    joint: joint.clone(),
+                    geometry: Arc::clone(geometry),
+                });
             }
-            Err(e) => diagnostics.push(diagnostic(model, contact, &joint, origin, e)),
+            Err(e) => diagnostics.push(diagnostic(model, contact, &joint, origin, e.clone())),
         }
+        out.built.insert(k, outcome);
     }
-    let contours = model
+    out.plate_keys = plate_keys
+        .iter()
+        .enumerate()
+        .map(|(p, k)| {
+            let mut key = key::Key::new("contours");
+            key.u(p as u64).u((*k)?);
+            for (contact, ck, _) in &editors[p] {
+                key.u(*contact as u64).u(*ck);
+            }
+            Some(key.finish())
+        })
+        .collect();
+    out.contours = model
         .plates
         .iter()
         .enumerate()
         .map(|(p, plate)| {
             let g = plate.geometry.as_ref()?;
-            match PlateContours::with_edits(g, p, &edits) {
+            let k = out.plate_keys[p]?;
+            let outcome = match previous.and_then(|prev| prev.outlined.get(&k)) {
+                Some(done) => done.clone(),
+                None => {
+                    // Only a plate whose joints changed gathers their edits.
+                    let edits: Vec<PlateEdit> = editors[p]
+                        .iter()
+                        .flat_map(|(contact, _, geometry)| {
+                            geometry.edits.iter().filter(|(plate, _)| *plate == p).map(
+                                |(plate, edit)| PlateEdit {
+                                    plate: *plate,
+                                    contact: *contact,
+                                    edit: edit.clone(),
+                                },
+                            )
+                        })
+                        .collect();
+                    PlateContours::with_edits(g, p, &edits).map(Arc::new)
+                }
+            };
+            out.outlined.insert(k, outcome.clone());
+            match outcome {
                 Ok(c) => Some(c),
                 Err(overlap) => {
                     diagnostics.push(overlap_diagnostic(model, contacts, &overlap));
@@ -327,7 +420,17 @@ pub fn build(
             }
         })
         .collect();
-    (Joints { joints, contours }, diagnostics)
+    (out, diagnostics)
+}
+
+/// The `contact` statements by their pair of plates (smaller index first).
+fn statements_by_pair(model: &Model) -> HashMap<(PlateId, PlateId), usize> {
+    model
+        .contacts
+        .iter()
+        .enumerate()
+        .map(|(i, d)| ((d.a.min(d.b), d.a.max(d.b)), i))
+        .collect()
 }
 
 fn pair(model: &Model, contact: &Contact) -> String {

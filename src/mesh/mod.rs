@@ -9,6 +9,7 @@ pub mod boolean;
 pub use boolean::plate_solid;
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use i_triangle::float::unchecked::UncheckedTriangulatable;
 
@@ -116,6 +117,20 @@ fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<[(usize, usize); 3]>, MeshEr
     // The points come back rounded to the library's grid; match each to the
     // input vertex it came from.
     let reach = 1e-6 * extent;
+    // Input vertices sorted by x, searched in a window of ±reach.
+    let mut sorted: Vec<(f64, (usize, usize))> =
+        flat.iter().map(|&(r, i)| (rings[r][i].x, (r, i))).collect();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let find = |q: Point2| {
+        let start = sorted.partition_point(|(x, _)| *x < q.x - reach);
+        sorted[start..]
+            .iter()
+            .take_while(|(x, _)| *x <= q.x + reach)
+            .map(|&(_, (r, i))| ((rings[r][i] - q).norm(), (r, i)))
+            .filter(|(d, _)| *d <= reach)
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+            .map(|(_, v)| v)
+    };
     let lookup: Vec<Option<(usize, usize)>> = t
         .points
         .iter()
@@ -128,12 +143,7 @@ fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<[(usize, usize); 3]>, MeshEr
             {
                 return Some((r, i));
             }
-            flat.iter()
-                .copied()
-                .map(|(r, i)| ((rings[r][i] - q).norm(), (r, i)))
-                .filter(|(d, _)| *d <= reach)
-                .min_by(|a, b| a.0.total_cmp(&b.0))
-                .map(|(_, v)| v)
+            find(q)
         })
         .collect();
     let mut out = Vec::with_capacity(t.indices.len() / 3);
@@ -284,18 +294,46 @@ pub fn plate_mesh(c: &PlateContours) -> Result<Mesh, MeshError> {
     })
 }
 
+/// The result of the mesh stage.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Meshes {
+    /// Every plate's final solid, in plate order; `None` for a plate whose
+    /// contours or solid could not be built (an error says why).
+    pub meshes: Vec<Option<Arc<Mesh>>>,
+    /// Each solid's outcome under its plate's key (see
+    /// [`Joints::plate_keys`]).
+    built: HashMap<u64, Result<Arc<Mesh>, MeshError>>,
+}
+
 /// Every plate's final solid from its contours (the mesh stage), in plate
 /// order; a plate whose solid cannot be built is `None`, with a P0608 error
 /// at its declaration.
-pub fn plate_solids(model: &Model, joints: &Joints) -> (Vec<Option<Mesh>>, Vec<Diagnostic>) {
+pub fn plate_solids(model: &Model, joints: &Joints) -> (Meshes, Vec<Diagnostic>) {
+    plate_solids_reusing(model, joints, None)
+}
+
+/// [`plate_solids`], taking from `previous` every solid whose plate's key
+/// is unchanged.
+pub fn plate_solids_reusing(
+    model: &Model,
+    joints: &Joints,
+    previous: Option<&Meshes>,
+) -> (Meshes, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
+    let mut built = HashMap::new();
     let meshes = model
         .plates
         .iter()
-        .zip(&joints.contours)
-        .map(|(plate, contours)| {
-            let c = contours.as_ref()?;
-            match plate_solid(c) {
+        .enumerate()
+        .map(|(p, plate)| {
+            let c = joints.contours.get(p)?.as_ref()?;
+            let key = joints.plate_keys.get(p).copied().flatten()?;
+            let outcome = match previous.and_then(|prev| prev.built.get(&key)) {
+                Some(done) => done.clone(),
+                None => plate_solid(c).map(Arc::new),
+            };
+            built.insert(key, outcome.clone());
+            match outcome {
                 Ok(m) => Some(m),
                 Err(MeshError(why)) => {
                     diagnostics.push(
@@ -311,7 +349,7 @@ pub fn plate_solids(model: &Model, joints: &Joints) -> (Vec<Option<Mesh>>, Vec<D
             }
         })
         .collect();
-    (meshes, diagnostics)
+    (Meshes { meshes, built }, diagnostics)
 }
 
 /// A mesh's axis-aligned bounds (min, max); `None` when empty.
