@@ -43,6 +43,14 @@ pub struct Counters {
     /// Assembly results reused (same contacts, sequence, `contact`
     /// statements, plates and tolerances).
     pub assembly_hits: u64,
+    /// Joints built.
+    pub joint_runs: u64,
+    /// Joints reused (same contact, plates, joint arguments, insertion).
+    pub joint_hits: u64,
+    /// Plate solids built.
+    pub solid_runs: u64,
+    /// Plate solids reused (same plate and joints).
+    pub solid_hits: u64,
 }
 
 impl Counters {
@@ -64,13 +72,17 @@ impl Counters {
             pair_hits: d(self.pair_hits, earlier.pair_hits),
             assembly_runs: d(self.assembly_runs, earlier.assembly_runs),
             assembly_hits: d(self.assembly_hits, earlier.assembly_hits),
+            joint_runs: d(self.joint_runs, earlier.joint_runs),
+            joint_hits: d(self.joint_hits, earlier.joint_hits),
+            solid_runs: d(self.solid_runs, earlier.solid_runs),
+            solid_hits: d(self.solid_hits, earlier.solid_hits),
         }
     }
 }
 
 /// One solve's counters as printed by `--timings` and `PLATESD_LOG=debug`:
 /// `parse=run lower=hit import=0/1 plates=0/6 broad=hit pairs=0/9
-/// assembly=hit`. One-result stages say `run`, `hit` or `skip` (not
+/// assembly=hit joints=0/12 solids=0/6`. One-result stages say `run`, `hit` or `skip` (not
 /// reached: topology without every plate valid, assembly after an error);
 /// the others say runs/hits.
 impl fmt::Display for Counters {
@@ -82,7 +94,7 @@ impl fmt::Display for Counters {
         };
         write!(
             f,
-            "parse={} lower={} import={}/{} plates={}/{} broad={} pairs={}/{} assembly={}",
+            "parse={} lower={} import={}/{} plates={}/{} broad={} pairs={}/{} assembly={} joints={}/{} solids={}/{}",
             one(self.parse_runs, self.parse_hits),
             one(self.lower_runs, self.lower_hits),
             self.import_runs,
@@ -93,6 +105,10 @@ impl fmt::Display for Counters {
             self.pair_runs,
             self.pair_hits,
             one(self.assembly_runs, self.assembly_hits),
+            self.joint_runs,
+            self.joint_hits,
+            self.solid_runs,
+            self.solid_hits,
         )
     }
 }
@@ -121,7 +137,7 @@ mod tests {
         };
         assert_eq!(
             c.to_string(),
-            "parse=run lower=hit import=0/1 plates=2/4 broad=hit pairs=0/9 assembly=skip"
+            "parse=run lower=hit import=0/1 plates=2/4 broad=hit pairs=0/9 assembly=skip joints=0/0 solids=0/0"
         );
         assert_eq!(c.since(&c), Counters::default());
     }

@@ -138,6 +138,12 @@ impl Engine {
                 counters.pair_hits += pairs as u64;
             }
             counters.assembly_hits += u64::from(p.solution.assembly.is_some());
+            counters.joint_hits += p.solution.joints.as_ref().map_or(0, |j| {
+                j.joints.iter().filter(|j| j.is_some()).count() as u64
+            });
+            counters.solid_hits += p.solution.meshes.as_ref().map_or(0, |m| {
+                m.meshes.iter().filter(|m| m.is_some()).count() as u64
+            });
             let snapshot = Snapshot {
                 solution: Arc::clone(&p.solution),
                 dependencies: read.dependencies,
@@ -245,6 +251,14 @@ impl Engine {
             earlier,
             timings,
         ));
+        if let Some(j) = &solution.joints {
+            counters.joint_runs += j.work.runs;
+            counters.joint_hits += j.work.hits;
+        }
+        if let Some(m) = &solution.meshes {
+            counters.solid_runs += m.work.runs;
+            counters.solid_hits += m.work.hits;
+        }
         let snapshot = Snapshot {
             solution: Arc::clone(&solution),
             dependencies: read.dependencies,

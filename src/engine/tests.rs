@@ -78,7 +78,7 @@ fn grid(k: usize) -> String {
         layers.push(format!("[{}]", names.join(", ")));
     }
     let _ = writeln!(s, "\nsequence [{}];\n", layers.join(", "));
-    s.push_str("joints {\n    face_to_face: dowel(count: 2);\n    side_to_side: finger(count: 4, width: 30);\n}\n\n");
+    s.push_str("joints {\n    face_to_face: dowel(count: 2, circle: 20, radius: 4);\n    side_to_side: finger(count: 1, width: 30);\n}\n\n");
     s.push_str("contact(p1_0_0, p0_0_0): default insertion cone((0, 0, -1), 30deg);\n");
     s
 }
@@ -92,6 +92,9 @@ fn a_comment_or_blank_line_between_statements_recomputes_nothing_after_parsing()
     let (mut engine, files, text) = (Engine::new(), Mem::default(), grid(3));
     let (first, c) = step(&mut engine, &source(), &text, &files);
     assert!(first.assembly.is_some(), "{:?}", first.diagnostics);
+    assert!(first.diagnostics.is_empty(), "{:?}", first.diagnostics);
+    assert_eq!(c.solid_runs, 18, "{c}");
+    assert!(c.joint_runs > 0 && c.joint_hits == 0, "{c}");
     assert_eq!(
         (
             c.parse_runs,
@@ -113,10 +116,13 @@ fn a_comment_or_blank_line_between_statements_recomputes_nothing_after_parsing()
             broad_hits: 1,
             pair_hits: c.pair_hits,
             assembly_hits: 1,
+            joint_hits: c.joint_hits,
+            solid_hits: 18,
             ..Counters::default()
         },
         "{c}"
     );
+    assert!(c.joint_hits > 0, "{c}");
     // Typing in the comment, a key at a time.
     let mut typed = commented.clone();
     let end = typed.find("assembly\n").expect("the comment") + "assembly".len();
@@ -160,7 +166,7 @@ fn a_joint_parameter_or_a_constraint_recomputes_the_assembly_at_most() {
     let (mut engine, files, text) = (Engine::new(), Mem::default(), grid(3));
     step(&mut engine, &source(), &text, &files);
     // A default joint's parameter: the assembly does not read them.
-    let dowels = text.replace("dowel(count: 2)", "dowel(count: 3)");
+    let dowels = text.replace("dowel(count: 2,", "dowel(count: 3,");
     let (_, c) = step(&mut engine, &source(), &dowels, &files);
     assert_eq!(
         (
@@ -173,9 +179,12 @@ fn a_joint_parameter_or_a_constraint_recomputes_the_assembly_at_most() {
         (1, 0, 1, 0, 1),
         "{c}"
     );
+    // Only the dowels are rebuilt; the fingers are reused.
+    assert!(c.joint_runs > 0 && c.joint_hits > 0, "{c}");
+    let fingers = c.joint_hits;
     // A custom constraint, then a contact's own joint: the assembly only.
     let cone = dowels.replace("cone((0, 0, -1), 30deg)", "cone((0, 0, -1), 20deg)");
-    let joint = cone.replace("default insertion", "dowel(count: 4) insertion");
+    let joint = cone.replace("default insertion", "dowel(count: 4, circle: 20) insertion");
     for edit in [&cone, &joint] {
         let (_, c) = step(&mut engine, &source(), edit, &files);
         assert_eq!(
@@ -191,13 +200,24 @@ fn a_joint_parameter_or_a_constraint_recomputes_the_assembly_at_most() {
         );
     }
     // That joint's parameter: not even the assembly.
-    let more = joint.replace("dowel(count: 4)", "dowel(count: 5, radius: 8mm)");
-    let (_, c) = step(&mut engine, &source(), &more, &files);
+    let more = joint.replace(
+        "dowel(count: 4, circle: 20)",
+        "dowel(count: 5, circle: 20, radius: 5mm)",
+    );
+    let (solved, c) = step(&mut engine, &source(), &more, &files);
     assert_eq!(
         (c.lower_runs, c.pair_runs, c.assembly_hits),
         (1, 0, 1),
         "{c}"
     );
+    // One joint and the solids of its two plates are rebuilt.
+    assert!(solved.diagnostics.is_empty(), "{:?}", solved.diagnostics);
+    assert_eq!(
+        (c.joint_runs, c.solid_runs, c.solid_hits),
+        (1, 2, 16),
+        "{c}"
+    );
+    assert!(c.joint_hits >= fingers, "{c}");
 }
 
 #[test]

@@ -203,10 +203,30 @@ pub struct Joints {
     /// For each plate with a geometry: a fingerprint of its geometry and of
     /// every joint that edits it (the mesh stage reuses a solid under it).
     pub plate_keys: Vec<Option<u64>>,
+    /// How many joints and contours were built, and how many taken from
+    /// the earlier solve.
+    pub work: Work,
     /// Each joint's outcome under the fingerprint of its inputs.
     built: HashMap<u64, Result<Arc<JointGeometry>, JointError>>,
     /// Each plate's contours under its key.
     outlined: HashMap<u64, Result<Arc<PlateContours>, Overlap>>,
+}
+
+/// How much of a stage was computed and how much reused: a measure of the
+/// work, not part of the result (two results that differ only in it are
+/// equal).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Work {
+    /// Results computed.
+    pub runs: u64,
+    /// Results taken from an earlier solve.
+    pub hits: u64,
+}
+
+impl PartialEq for Work {
+    fn eq(&self, _: &Work) -> bool {
+        true
+    }
 }
 
 /// Where a contact's joint comes from, for diagnostics.
@@ -340,19 +360,25 @@ pub fn build_reusing(
             &model.tolerance,
         );
         let outcome = match previous.and_then(|p| p.built.get(&k)) {
-            Some(done) => done.clone(),
-            None => generate(&JointContext {
-                index,
-                contact,
-                joint: &joint,
-                a,
-                b,
-                moving,
-                insertion: insertion.vector,
-                first,
-                tolerance: &model.tolerance,
-            })
-            .map(Arc::new),
+            Some(done) => {
+                out.work.hits += 1;
+                done.clone()
+            }
+            None => {
+                out.work.runs += 1;
+                generate(&JointContext {
+                    index,
+                    contact,
+                    joint: &joint,
+                    a,
+                    b,
+                    moving,
+                    insertion: insertion.vector,
+                    first,
+                    tolerance: &model.tolerance,
+                })
+                .map(Arc::new)
+            }
         };
         match &outcome {
             Ok(geometry) => {

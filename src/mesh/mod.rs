@@ -15,7 +15,7 @@ use i_triangle::float::unchecked::UncheckedTriangulatable;
 
 use crate::diagnostics::{Diagnostic, code};
 use crate::geometry::{Frame, Point2, Point3, Vector3};
-use crate::joints::{Joints, PlateContours};
+use crate::joints::{Joints, PlateContours, Work};
 use crate::model::Model;
 
 /// A triangle mesh, counter-clockwise triangles seen from outside.
@@ -300,6 +300,9 @@ pub struct Meshes {
     /// Every plate's final solid, in plate order; `None` for a plate whose
     /// contours or solid could not be built (an error says why).
     pub meshes: Vec<Option<Arc<Mesh>>>,
+    /// How many solids were built, and how many taken from the earlier
+    /// solve.
+    pub work: Work,
     /// Each solid's outcome under its plate's key (see
     /// [`Joints::plate_keys`]).
     built: HashMap<u64, Result<Arc<Mesh>, MeshError>>,
@@ -321,6 +324,7 @@ pub fn plate_solids_reusing(
 ) -> (Meshes, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
     let mut built = HashMap::new();
+    let mut work = Work::default();
     let meshes = model
         .plates
         .iter()
@@ -329,8 +333,14 @@ pub fn plate_solids_reusing(
             let c = joints.contours.get(p)?.as_ref()?;
             let key = joints.plate_keys.get(p).copied().flatten()?;
             let outcome = match previous.and_then(|prev| prev.built.get(&key)) {
-                Some(done) => done.clone(),
-                None => plate_solid(c).map(Arc::new),
+                Some(done) => {
+                    work.hits += 1;
+                    done.clone()
+                }
+                None => {
+                    work.runs += 1;
+                    plate_solid(c).map(Arc::new)
+                }
             };
             built.insert(key, outcome.clone());
             match outcome {
@@ -349,7 +359,14 @@ pub fn plate_solids_reusing(
             }
         })
         .collect();
-    (Meshes { meshes, built }, diagnostics)
+    (
+        Meshes {
+            meshes,
+            work,
+            built,
+        },
+        diagnostics,
+    )
 }
 
 /// A mesh's axis-aligned bounds (min, max); `None` when empty.
