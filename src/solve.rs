@@ -117,6 +117,10 @@ pub struct Reuse {
     pub joints: Option<Arc<Joints>>,
     /// The earlier solids.
     pub meshes: Option<Arc<Meshes>>,
+    /// Whether the model (spans aside), the contacts and the steps are
+    /// those the earlier joints were built from: then joints and solids
+    /// without failures are taken whole.
+    pub unchanged: bool,
 }
 
 // The stages one by one, for drivers that cache some of them (the engine).
@@ -165,6 +169,26 @@ pub fn finish(
         assembly
     });
     let clean = !diagnostics.iter().any(Diagnostic::is_error);
+    let whole = match (&reuse.joints, &reuse.meshes) {
+        (Some(j), Some(m)) if reuse.unchanged && clean => {
+            (joints::reusable_whole(j) && mesh::reusable_whole(m)).then(|| (j.clone(), m.clone()))
+        }
+        _ => None,
+    };
+    if let Some((joints, meshes)) = whole {
+        timings.stages.push(("joints", 0.0));
+        timings.stages.push(("mesh", 0.0));
+        diagnostics::sort(&mut diagnostics);
+        return Solution {
+            file: parsed.file,
+            model,
+            contacts,
+            assembly,
+            joints: Some(joints),
+            meshes: Some(meshes),
+            diagnostics,
+        };
+    }
     let joints = match (&contacts, &assembly) {
         (Some(contacts), Some(assembly)) if clean => {
             let (joints, found) = timings.time("joints", || {

@@ -119,6 +119,7 @@ impl Engine {
     ) -> Snapshot {
         let id = absolute(path);
         let mut prev = self.sources.remove(&id);
+        let start = self.counters;
         let counters = &mut self.counters;
 
         let (parsed, reuse) = stages::parse(prev.as_ref(), text, counters, timings);
@@ -158,6 +159,7 @@ impl Engine {
             .map_or_else(solve::Reuse::default, |p| solve::Reuse {
                 joints: p.solution.joints.clone(),
                 meshes: p.solution.meshes.clone(),
+                unchanged: false,
             });
         let (prior, mut previous) = match prev {
             Some(p) => (Some(p.prior), Previous::new(p.solution)),
@@ -241,6 +243,15 @@ impl Engine {
                 old_plates.unwrap_or_default(),
             ),
         };
+        // The model (spans aside), the contacts and the steps are the last
+        // solve's: its joints and solids are this one's.
+        let mut earlier = earlier;
+        let earlier_ptrs = (
+            earlier.joints.as_ref().map(Arc::as_ptr),
+            earlier.meshes.as_ref().map(Arc::as_ptr),
+        );
+        earlier.unchanged =
+            counters.lower_hits > start.lower_hits && counters.assembly_hits > start.assembly_hits;
         let parse_diagnostics = parsed.diagnostics.clone();
         let solution = Arc::new(solve::finish(
             parsed,
@@ -251,13 +262,23 @@ impl Engine {
             earlier,
             timings,
         ));
-        if let Some(j) = &solution.joints {
-            counters.joint_runs += j.work.runs;
-            counters.joint_hits += j.work.hits;
-        }
-        if let Some(m) = &solution.meshes {
-            counters.solid_runs += m.work.runs;
-            counters.solid_hits += m.work.hits;
+        if earlier_whole(&solution, &earlier_ptrs) {
+            // Taken whole: every joint and solid is a hit.
+            counters.joint_hits += solution.joints.as_ref().map_or(0, |j| {
+                j.joints.iter().filter(|j| j.is_some()).count() as u64
+            });
+            counters.solid_hits += solution.meshes.as_ref().map_or(0, |m| {
+                m.meshes.iter().filter(|m| m.is_some()).count() as u64
+            });
+        } else {
+            if let Some(j) = &solution.joints {
+                counters.joint_runs += j.work.runs;
+                counters.joint_hits += j.work.hits;
+            }
+            if let Some(m) = &solution.meshes {
+                counters.solid_runs += m.work.runs;
+                counters.solid_hits += m.work.hits;
+            }
         }
         let snapshot = Snapshot {
             solution: Arc::clone(&solution),
@@ -312,6 +333,20 @@ impl Engine {
             pairs: self.pairs.len(),
         }
     }
+}
+
+/// Whether `solution` took the earlier joints and solids whole (the same
+/// allocations).
+fn earlier_whole(
+    solution: &Solution,
+    earlier: &(
+        Option<*const crate::joints::Joints>,
+        Option<*const crate::mesh::Meshes>,
+    ),
+) -> bool {
+    let joints = solution.joints.as_ref().map(Arc::as_ptr);
+    let meshes = solution.meshes.as_ref().map(Arc::as_ptr);
+    joints.is_some() && (joints, meshes) == *earlier
 }
 
 /// `path` made absolute without touching the file system (symbolic links

@@ -3,8 +3,7 @@
 //! inputs changed (the engine keeps the last solve's joints). Spans are
 //! never part of a key: moving a statement changes no joint.
 
-use std::collections::hash_map::DefaultHasher;
-use std::hash::{Hash, Hasher};
+use std::hash::{BuildHasherDefault, Hash, Hasher};
 
 use crate::geometry::{Point3, Vector3};
 use crate::model::params::ParamValue;
@@ -12,31 +11,61 @@ use crate::model::settings::Tolerance;
 use crate::model::{Joint, PlateGeometry, PlateId};
 use crate::topology::Contact;
 
-/// A running fingerprint.
-pub(crate) struct Key(DefaultHasher);
+/// A running 128-bit fingerprint: two independent multiply–rotate lanes
+/// over 64-bit words (the inputs are coordinates and small integers, not
+/// adversarial; 128 bits make an accidental collision negligible, where a
+/// collision would reuse a wrong joint). Much faster than SipHash over the
+/// thousands of coordinates a large model's joints read.
+pub(crate) struct Key {
+    a: u64,
+    b: u64,
+}
+
+const P1: u64 = 0x9E37_79B9_7F4A_7C15;
+const P2: u64 = 0xC2B2_AE3D_27D4_EB4F;
+
+fn avalanche(mut x: u64) -> u64 {
+    x ^= x >> 33;
+    x = x.wrapping_mul(0xFF51_AFD7_ED55_8CCD);
+    x ^= x >> 33;
+    x = x.wrapping_mul(0xC4CE_B9FE_1A85_EC53);
+    x ^ (x >> 33)
+}
 
 impl Key {
     pub(crate) fn new(tag: &str) -> Key {
-        let mut h = DefaultHasher::new();
-        tag.hash(&mut h);
-        Key(h)
+        let mut k = Key {
+            a: 0x243F_6A88_85A3_08D3,
+            b: 0x1319_8A2E_0370_7344,
+        };
+        k.s(tag);
+        k
+    }
+
+    fn word(&mut self, w: u64) -> &mut Key {
+        self.a = (self.a ^ w).wrapping_mul(P1).rotate_left(29);
+        self.b = (self.b ^ w.rotate_left(32))
+            .wrapping_mul(P2)
+            .rotate_left(31);
+        self
     }
 
     pub(crate) fn f(&mut self, v: f64) -> &mut Key {
         // -0.0 and 0.0 build the same joint.
-        (if v == 0.0 { 0.0f64 } else { v })
-            .to_bits()
-            .hash(&mut self.0);
-        self
+        self.word((if v == 0.0 { 0.0f64 } else { v }).to_bits())
     }
 
     pub(crate) fn u(&mut self, v: u64) -> &mut Key {
-        v.hash(&mut self.0);
-        self
+        self.word(v)
     }
 
     pub(crate) fn s(&mut self, v: &str) -> &mut Key {
-        v.hash(&mut self.0);
+        self.word(v.len() as u64);
+        for chunk in v.as_bytes().chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            self.word(u64::from_le_bytes(w));
+        }
         self
     }
 
@@ -56,13 +85,62 @@ impl Key {
         self
     }
 
-    pub(crate) fn finish(&self) -> u64 {
-        self.0.finish()
+    pub(crate) fn finish(&self) -> u128 {
+        let a = avalanche(self.a ^ self.b.rotate_left(17));
+        let b = avalanche(self.b ^ a);
+        (u128::from(a) << 64) | u128::from(b)
+    }
+}
+
+/// Lets `Key` take anything `Hash` (enums of the model) as words.
+impl Hasher for Key {
+    fn finish(&self) -> u64 {
+        self.finish() as u64
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            self.word(u64::from_le_bytes(w));
+        }
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.word(v);
+    }
+
+    fn write_usize(&mut self, v: usize) {
+        self.word(v as u64);
+    }
+}
+
+/// A map keyed by fingerprints: they are hashes already, so the map uses
+/// their low bits as they are.
+pub(crate) type KeyMap<V> = std::collections::HashMap<u128, V, BuildHasherDefault<Identity>>;
+
+/// The hasher of [`KeyMap`].
+#[derive(Default)]
+pub(crate) struct Identity(u64);
+
+impl Hasher for Identity {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 = (self.0 << 8) | u64::from(*b);
+        }
+    }
+
+    fn write_u128(&mut self, v: u128) {
+        self.0 = v as u64;
     }
 }
 
 /// A plate's geometry.
-pub(crate) fn plate(g: &PlateGeometry) -> u64 {
+pub(crate) fn plate(g: &PlateGeometry) -> u128 {
     let mut k = Key::new("plate");
     k.points(&g.top).points(&g.bottom).u(g.holes.len() as u64);
     for h in &g.holes {
@@ -77,17 +155,17 @@ pub(crate) fn plate(g: &PlateGeometry) -> u64 {
 pub(crate) fn joint(
     contact: &Contact,
     joint: &Joint,
-    plates: (u64, u64),
+    plates: (u128, u128),
     moving: PlateId,
     insertion: &Vector3,
     first: PlateId,
     tolerance: &Tolerance,
-) -> u64 {
+) -> u128 {
     let mut k = Key::new("joint");
     let c = contact;
     k.u(c.a as u64).u(c.b as u64).s(c.kind.as_str());
     k.u(c.male.map_or(u64::MAX, |m| m as u64));
-    c.faces.hash(&mut k.0);
+    c.faces.hash(&mut k);
     k.points(&c.zone).f(c.area).p(&c.center).v(&c.normal);
     k.p(&c.frame.origin)
         .v(&c.frame.x)
@@ -112,8 +190,10 @@ pub(crate) fn joint(
             other => k.u(1).s(&format!("{other:?}")),
         };
     }
-    k.u(plates.0)
-        .u(plates.1)
+    k.u(plates.0 as u64)
+        .u((plates.0 >> 64) as u64)
+        .u(plates.1 as u64)
+        .u((plates.1 >> 64) as u64)
         .u(moving as u64)
         .v(insertion)
         .u(first as u64);

@@ -29,10 +29,11 @@ use crate::diagnostics::{Code, Diagnostic, Span, code};
 use crate::geometry::Vector3;
 use crate::model::params::Checked;
 use crate::model::settings::Tolerance;
-use crate::model::{ContactAction, Joint, JointKind, Model, PlateGeometry, PlateId};
+use crate::model::{ContactAction, ContactType, Joint, JointKind, Model, PlateGeometry, PlateId};
 use crate::topology::Contact;
 
 pub use contours::{ContourEdit, Overlap, PlateContours, PlateEdit};
+pub(crate) use key::KeyMap;
 pub use solid::Solid;
 
 /// Everything one joint is built from.
@@ -184,8 +185,10 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
 /// A contact's joint as built.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BuiltJoint {
-    /// The joint with its resolved arguments.
-    pub joint: Joint,
+    /// The joint with its resolved arguments (one per `joints` default,
+    /// shared by the contacts it applies to), without the spans of the
+    /// text they were written in: a joint does not move with its text.
+    pub joint: Arc<Joint>,
     /// Its geometry (shared with the solve it was first built in, when an
     /// edit left its inputs unchanged).
     pub geometry: Arc<JointGeometry>,
@@ -202,14 +205,17 @@ pub struct Joints {
     pub contours: Vec<Option<Arc<PlateContours>>>,
     /// For each plate with a geometry: a fingerprint of its geometry and of
     /// every joint that edits it (the mesh stage reuses a solid under it).
-    pub plate_keys: Vec<Option<u64>>,
+    pub plate_keys: Vec<Option<u128>>,
     /// How many joints and contours were built, and how many taken from
     /// the earlier solve.
     pub work: Work,
+    /// Whether any joint or contour failed (then its diagnostic depends on
+    /// the text's spans, and the result cannot be reused whole).
+    pub(crate) failed: bool,
     /// Each joint's outcome under the fingerprint of its inputs.
-    built: HashMap<u64, Result<Arc<JointGeometry>, JointError>>,
+    built: key::KeyMap<Result<Arc<JointGeometry>, JointError>>,
     /// Each plate's contours under its key.
-    outlined: HashMap<u64, Result<Arc<PlateContours>, Overlap>>,
+    outlined: key::KeyMap<Result<Arc<PlateContours>, Overlap>>,
 }
 
 /// How much of a stage was computed and how much reused: a measure of the
@@ -247,7 +253,8 @@ fn resolve(
     decl: Option<&crate::model::ContactDecl>,
     contact: &Contact,
     step_span: Span,
-) -> Option<(Joint, PlateId, Origin)> {
+    shared: &mut HashMap<ContactType, (Arc<Joint>, Arc<Joint>)>,
+) -> Option<(Arc<Joint>, Arc<Joint>, PlateId, Origin)> {
     let first = decl.map_or(contact.a, |d| d.a);
     let default = model.joint_defaults.get(&contact.kind);
     let written = match decl.map(|d| &d.action) {
@@ -255,23 +262,36 @@ fn resolve(
         Some(ContactAction::Keep { joint, .. }) => joint.as_ref(),
         None => None,
     };
+    // The joint of a type's default is shared by all its contacts.
+    let mut shared_default = || {
+        let (j, bare) = shared.entry(contact.kind).or_insert_with(|| {
+            let j = default.map_or_else(
+                || Joint {
+                    kind: contact.kind.default_joint(),
+                    args: Checked::default(),
+                },
+                |d| d.joint.clone(),
+            );
+            let bare = without_spans(&j);
+            (Arc::new(j), Arc::new(bare))
+        });
+        (Arc::clone(j), Arc::clone(bare))
+    };
+    let own = |j: Joint| {
+        let bare = without_spans(&j);
+        (Arc::new(j), Arc::new(bare))
+    };
     let (joint, origin) = match (written, default) {
         (Some(j), Some(d)) if d.joint.kind == j.kind => {
             let mut args: Checked = d.joint.args.clone();
             args.values
                 .extend(j.args.values.iter().map(|(k, v)| (*k, v.clone())));
             args.given.extend(j.args.given.iter().copied());
-            (Joint { kind: j.kind, args }, decl.map(|d| d.span))
+            (own(Joint { kind: j.kind, args }), decl.map(|d| d.span))
         }
-        (Some(j), _) => (j.clone(), decl.map(|d| d.span)),
-        (None, Some(d)) => (d.joint.clone(), Some(d.span)),
-        (None, None) => (
-            Joint {
-                kind: contact.kind.default_joint(),
-                args: Checked::default(),
-            },
-            None,
-        ),
+        (Some(j), _) => (own(j.clone()), decl.map(|d| d.span)),
+        (None, Some(d)) => (shared_default(), Some(d.span)),
+        (None, None) => (shared_default(), None),
     };
     let origin = match (decl, origin) {
         (_, Some(span)) => Origin {
@@ -287,7 +307,8 @@ fn resolve(
             written: false,
         },
     };
-    Some((joint, first, origin))
+    let (joint, bare) = joint;
+    Some((joint, bare, first, origin))
 }
 
 /// The joints stage: every contact closed by a solved step gets its joint;
@@ -314,15 +335,18 @@ pub fn build_reusing(
         joints: vec![None; contacts.len()],
         ..Joints::default()
     };
-    let plate_keys: Vec<Option<u64>> = model
+    out.built.reserve(contacts.len());
+    out.outlined.reserve(model.plates.len());
+    let plate_keys: Vec<Option<u128>> = model
         .plates
         .iter()
         .map(|p| p.geometry.as_ref().map(key::plate))
         .collect();
     // Per plate: (contact, contact key, geometry) of the joints that edit it.
-    let mut editors: Vec<Vec<(usize, u64, Arc<JointGeometry>)>> =
+    let mut editors: Vec<Vec<(usize, u128, Arc<JointGeometry>)>> =
         vec![Vec::new(); model.plates.len()];
     let statements = statements_by_pair(model);
+    let mut shared = HashMap::new();
     for (index, contact) in contacts.iter().enumerate() {
         let Some(step) = assembly.contact_step.get(index).copied().flatten() else {
             continue;
@@ -342,7 +366,9 @@ pub fn build_reusing(
         let decl = statements
             .get(&(contact.a.min(contact.b), contact.a.max(contact.b)))
             .map(|&i| &model.contacts[i]);
-        let Some((joint, first, origin)) = resolve(model, decl, contact, solved.step.span) else {
+        let Some((joint, bare, first, origin)) =
+            resolve(model, decl, contact, solved.step.span, &mut shared)
+        else {
             continue;
         };
         let moving = if solved.step.moving.contains(&contact.a) {
@@ -390,11 +416,14 @@ pub fn build_reusing(
                     }
                 }
                 out.joints[index] = Some(BuiltJoint {
-                    joint: joint.clone(),
+                    joint: bare,
                     geometry: Arc::clone(geometry),
                 });
             }
-            Err(e) => diagnostics.push(diagnostic(model, contact, &joint, origin, e.clone())),
+            Err(e) => {
+                out.failed = true;
+                diagnostics.push(diagnostic(model, contact, &joint, origin, e.clone()));
+            }
         }
         out.built.insert(k, outcome);
     }
@@ -403,9 +432,10 @@ pub fn build_reusing(
         .enumerate()
         .map(|(p, k)| {
             let mut key = key::Key::new("contours");
-            key.u(p as u64).u((*k)?);
+            let k = (*k)?;
+            key.u(p as u64).u(k as u64).u((k >> 64) as u64);
             for (contact, ck, _) in &editors[p] {
-                key.u(*contact as u64).u(*ck);
+                key.u(*contact as u64).u(*ck as u64).u((*ck >> 64) as u64);
             }
             Some(key.finish())
         })
@@ -440,6 +470,7 @@ pub fn build_reusing(
             match outcome {
                 Ok(c) => Some(c),
                 Err(overlap) => {
+                    out.failed = true;
                     diagnostics.push(overlap_diagnostic(model, contacts, &overlap));
                     None
                 }
@@ -447,6 +478,22 @@ pub fn build_reusing(
         })
         .collect();
     (out, diagnostics)
+}
+
+/// `j` with every argument's span emptied.
+fn without_spans(j: &Joint) -> Joint {
+    let mut args = j.args.clone();
+    for (_, span) in args.values.values_mut() {
+        *span = Span::default();
+    }
+    Joint { kind: j.kind, args }
+}
+
+/// Whether the result can be reused whole by a solve whose model (spans
+/// aside), contacts and steps are those it was built from: it holds no
+/// failure, whose diagnostic would point into the old text.
+pub fn reusable_whole(j: &Joints) -> bool {
+    !j.failed
 }
 
 /// The `contact` statements by their pair of plates (smaller index first).

@@ -15,7 +15,7 @@ use i_triangle::float::unchecked::UncheckedTriangulatable;
 
 use crate::diagnostics::{Diagnostic, code};
 use crate::geometry::{Frame, Point2, Point3, Vector3};
-use crate::joints::{Joints, PlateContours, Work};
+use crate::joints::{Joints, KeyMap, PlateContours, Work};
 use crate::model::Model;
 
 /// A triangle mesh, counter-clockwise triangles seen from outside.
@@ -303,9 +303,11 @@ pub struct Meshes {
     /// How many solids were built, and how many taken from the earlier
     /// solve.
     pub work: Work,
+    /// Whether any solid failed (see [`crate::joints::reusable_whole`]).
+    pub(crate) failed: bool,
     /// Each solid's outcome under its plate's key (see
     /// [`Joints::plate_keys`]).
-    built: HashMap<u64, Result<Arc<Mesh>, MeshError>>,
+    built: KeyMap<Result<Arc<Mesh>, MeshError>>,
 }
 
 /// Every plate's final solid from its contours (the mesh stage), in plate
@@ -313,6 +315,12 @@ pub struct Meshes {
 /// at its declaration.
 pub fn plate_solids(model: &Model, joints: &Joints) -> (Meshes, Vec<Diagnostic>) {
     plate_solids_reusing(model, joints, None)
+}
+
+/// Whether the result holds no failure (see
+/// [`crate::joints::reusable_whole`]).
+pub fn reusable_whole(m: &Meshes) -> bool {
+    !m.failed
 }
 
 /// [`plate_solids`], taking from `previous` every solid whose plate's key
@@ -323,8 +331,10 @@ pub fn plate_solids_reusing(
     previous: Option<&Meshes>,
 ) -> (Meshes, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
-    let mut built = HashMap::new();
+    let mut built = KeyMap::default();
+    built.reserve(model.plates.len());
     let mut work = Work::default();
+    let mut failed = false;
     let meshes = model
         .plates
         .iter()
@@ -346,6 +356,7 @@ pub fn plate_solids_reusing(
             match outcome {
                 Ok(m) => Some(m),
                 Err(MeshError(why)) => {
+                    failed = true;
                     diagnostics.push(
                         Diagnostic::error(
                             code::MESH_FAILED,
@@ -363,6 +374,7 @@ pub fn plate_solids_reusing(
         Meshes {
             meshes,
             work,
+            failed,
             built,
         },
         diagnostics,

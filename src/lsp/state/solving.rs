@@ -238,7 +238,22 @@ pub(super) fn solve_guarded(
     catch_unwind(AssertUnwindSafe(|| {
         let mut solver = lock(solver);
         let mut timings = Timings::default();
-        solver.solve(path, text, files, &mut timings)
+        let before = solver.counters();
+        let snapshot = solver.solve(path, text, files, &mut timings);
+        if crate::engine::debug_log() {
+            let stages: Vec<String> = timings
+                .stages
+                .iter()
+                .map(|(stage, ms)| format!("{stage}={ms:.2}ms"))
+                .collect();
+            eprintln!(
+                "platesd: solved {}: {} | {}",
+                path.display(),
+                solver.counters().since(&before),
+                stages.join(" ")
+            );
+        }
+        snapshot
     }))
     .map_err(|p| {
         *lock(solver) = Solver::new();
