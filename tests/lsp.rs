@@ -689,6 +689,10 @@ async fn artefacts_on_save_on_type_and_on_command() {
         "{log}"
     );
     assert!(model_json.exists());
+    // The plates' solids too.
+    for f in ["mesh/a.stl", "mesh/b.stl", "mesh/c.stl", "mesh/model.glb"] {
+        assert!(p.path("m.out").join(f).exists(), "{f} not written");
+    }
     let written = std::fs::read_to_string(&model_json).unwrap();
 
     // An error: the save writes nothing and says the artefacts are stale.
