@@ -344,17 +344,9 @@ fn check_face(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::plate::{GeometryTolerance, extrude};
 
     fn plate() -> PlateGeometry {
-        let outline = vec![
-            Point3::new(0.0, 0.0, 0.0),
-            Point3::new(100.0, 0.0, 0.0),
-            Point3::new(100.0, 50.0, 0.0),
-            Point3::new(0.0, 50.0, 0.0),
-        ];
-        let loops = extrude(&outline, 10.0, &[]).unwrap();
-        PlateGeometry::new("p", loops, &GeometryTolerance::default()).unwrap()
+        crate::joints::testkit::cuboid([0.0, 0.0, 0.0], [100.0, 50.0, 10.0])
     }
 
     fn notch(x0: f64, x1: f64, g: &PlateGeometry) -> ContourEdit {

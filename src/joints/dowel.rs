@@ -70,6 +70,7 @@
 //! zone and inside both plates' outlines, away from their own holes, by at
 //! least the model's distance tolerance.
 
+use crate::geometry::intersect::point_segment_distance;
 use std::f64::consts::PI;
 
 use crate::diagnostics::code;
@@ -658,18 +659,6 @@ fn flat(points: &[Point3], frame: &Frame) -> Vec<Point2> {
     q
 }
 
-/// The distance from `p` to the segment `ab`.
-fn segment_distance(p: &Point2, a: &Point2, b: &Point2) -> f64 {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + ab * t)).norm()
-}
-
 /// The edges of a loop.
 fn edges(l: &[Point2]) -> impl Iterator<Item = (Point2, Point2)> + '_ {
     (0..l.len()).map(move |i| (l[i], l[(i + 1) % l.len()]))
@@ -720,7 +709,7 @@ fn overshoot(h: &[Point2], loops: &[Vec<Point2>]) -> (f64, usize) {
     let mut worst = (f64::NEG_INFINITY, 0);
     let distance = |v: &Point2, l: &[Point2]| {
         edges(l)
-            .map(|(a, b)| segment_distance(v, &a, &b))
+            .map(|(a, b)| point_segment_distance(v, &a, &b))
             .fold(f64::INFINITY, f64::min)
     };
     for v in h {

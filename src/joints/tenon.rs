@@ -23,6 +23,7 @@ use super::construct::{
 };
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
 use crate::diagnostics::code;
+use crate::geometry::intersect::{point_segment_distance, segment_distance};
 use crate::geometry::polygon::{contains, newell_normal};
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
 use crate::model::measure::mm;
@@ -549,38 +550,10 @@ fn overlap(a: &[Point2], b: &[Point2]) -> bool {
     a.iter().any(|q| contains(b, q)) || b.iter().any(|q| contains(a, q))
 }
 
-fn point_segment(p: &Point2, a: &Point2, b: &Point2) -> f64 {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + ab * t)).norm()
-}
-
-fn orient(a: &Point2, b: &Point2, c: &Point2) -> f64 {
-    let (u, v) = (b - a, c - a);
-    u.x * v.y - u.y * v.x
-}
-
-fn segments_distance(a0: &Point2, a1: &Point2, b0: &Point2, b1: &Point2) -> f64 {
-    let crossing = orient(b0, b1, a0) * orient(b0, b1, a1) < 0.0
-        && orient(a0, a1, b0) * orient(a0, a1, b1) < 0.0;
-    if crossing {
-        return 0.0;
-    }
-    point_segment(a0, b0, b1)
-        .min(point_segment(a1, b0, b1))
-        .min(point_segment(b0, a0, a1))
-        .min(point_segment(b1, a0, a1))
-}
-
 /// Distance from `p` to the boundary of a loop.
 fn loop_distance(l: &[Point2], p: &Point2) -> f64 {
     (0..l.len())
-        .map(|k| point_segment(p, &l[k], &l[(k + 1) % l.len()]))
+        .map(|k| point_segment_distance(p, &l[k], &l[(k + 1) % l.len()]))
         .fold(f64::INFINITY, f64::min)
 }
 
@@ -590,7 +563,7 @@ fn loops_distance(a: &[Point2], b: &[Point2]) -> f64 {
     for k in 0..a.len() {
         let (a0, a1) = (a[k], a[(k + 1) % a.len()]);
         for n in 0..b.len() {
-            best = best.min(segments_distance(&a0, &a1, &b[n], &b[(n + 1) % b.len()]));
+            best = best.min(segment_distance(&a0, &a1, &b[n], &b[(n + 1) % b.len()]));
         }
     }
     best

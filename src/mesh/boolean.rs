@@ -197,14 +197,7 @@ mod tests {
 
     /// A 100 × 50 × 10 plate, bottom at z = 0.
     fn contours() -> PlateContours {
-        let outline = vec![
-            Point3::new(0.0, 0.0, 0.0),
-            Point3::new(100.0, 0.0, 0.0),
-            Point3::new(100.0, 50.0, 0.0),
-            Point3::new(0.0, 50.0, 0.0),
-        ];
-        let loops = extrude(&outline, 10.0, &[]).unwrap();
-        let g = PlateGeometry::new("p", loops, &GeometryTolerance::default()).unwrap();
+        let g = crate::joints::testkit::cuboid([0.0, 0.0, 0.0], [100.0, 50.0, 10.0]);
         PlateContours::of(&g)
     }
 
