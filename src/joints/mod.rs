@@ -537,6 +537,12 @@ fn diagnostic(
     if arg.is_some() && origin.span != span {
         d = d.with_related(origin.span, "the joint is given here");
     }
+    if e.notes.is_empty() {
+        d = d.with_note(format!(
+            "change the joint's parameters, or discard the contact with `contact({}, {}): none;`",
+            model.plates[contact.a].name, model.plates[contact.b].name
+        ));
+    }
     for note in e.notes {
         d = d.with_note(note);
     }

@@ -100,7 +100,7 @@ fn travel_in_plane(ctx: &JointContext, r: &Roles, near: &Plane) -> Result<Vector
             "the insertion leaves the tenon plate's plane by {:.1}°; a through-tenon slides only in its plate's plane",
             out_of_plane.to_degrees()
         ))
-        .note("constrain the step to a direction in the tenon plate's plane (its default domain), or use another joint for this contact"));
+        .note("constrain the step to a direction in the tenon plate's plane (its default domain), or discard the contact with `contact(A, B): none;`"));
     }
     let d = project_out(&v, &n1)
         .ok_or_else(|| not_followed("the insertion runs along the tenon plate's normal".into()))?;
@@ -276,6 +276,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
                 code::INSERTION_NOT_FOLLOWED,
                 "the insertion does not cross the mortise plate",
             )
+            .note("insert the tenon plate towards the mortise plate's face (the `side_to_face` default domain)")
         })?;
     let tip_plane = match ctx.given("length").then(|| ctx.value("length")) {
         Some(l) if l > through + ctx.tolerance.distance => {
@@ -317,6 +318,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
                     code::INSERTION_NOT_FOLLOWED,
                     "the insertion runs along the mortise plate's faces",
                 )
+                .note("insert the tenon plate towards the mortise plate's face (the `side_to_face` default domain)")
             })?;
             let normal = across
                 .cross(&(tip - p))
@@ -326,6 +328,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
                         code::INSERTION_NOT_FOLLOWED,
                         "the insertion runs along the tenon plate's contact side",
                     )
+                    .note("insert the tenon plate towards the mortise plate's face (the `side_to_face` default domain)")
                 })?;
             let normal = if normal.dot(&a_hat) * outwards < 0.0 {
                 -normal
