@@ -263,8 +263,17 @@ fn p0605_a_tenon_wider_at_its_end_cannot_be_inserted() {
 #[test]
 fn p0607_an_insertion_out_of_the_tenon_plate() {
     let src =
-        format!("{WALL_ON_FLOOR}contact(floor, wall): tenon insertion direction((0, -1, -1));\n");
+        format!("{WALL_ON_FLOOR}contact(floor, wall): tenon insertion direction((0, -2, -1));\n");
     error_at(&src, "P0607", "contact(floor, wall)");
+}
+
+#[test]
+fn a_written_insertion_out_of_the_tenon_plate_chamfers_the_tenon() {
+    let src =
+        format!("{WALL_ON_FLOOR}contact(floor, wall): tenon insertion direction((0, -0.3, -1));\n");
+    let p = Project::new(&[("main.plates", &src)]);
+    p.platesd(&["build", "main.plates"]).success();
+    assert!(p.path("main.out/mesh/wall.stl").exists());
 }
 
 #[test]

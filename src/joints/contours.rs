@@ -55,6 +55,16 @@ pub struct PlateContours {
     pub pockets: Vec<Solid>,
     /// The plate's normal (bottom to top).
     pub normal: Vector3,
+    /// The top face's plane (outward normal). A top point off it belongs to
+    /// a face of a joint that leaves the plate's faces (a chamfered tenon's
+    /// chamfer), which the mesh stage builds as a face of its own.
+    pub top_plane: crate::geometry::Plane,
+    /// The bottom face's plane (outward normal), likewise.
+    pub bottom_plane: crate::geometry::Plane,
+    /// How far the plate's own top and bottom vertices lie off those planes
+    /// (within the planarity tolerance): a point is off a face when it lies
+    /// farther than twice that.
+    pub flatness: (f64, f64),
 }
 
 /// Two joints that ask for the same part of a plate, or one joint whose cut
@@ -81,6 +91,18 @@ impl PlateContours {
             holes: g.holes.clone(),
             pockets: Vec::new(),
             normal: g.normal,
+            top_plane: g.top_plane,
+            bottom_plane: g.bottom_plane,
+            flatness: (
+                g.top
+                    .iter()
+                    .map(|p| g.top_plane.signed_distance(p).abs())
+                    .fold(0.0, f64::max),
+                g.bottom
+                    .iter()
+                    .map(|p| g.bottom_plane.signed_distance(p).abs())
+                    .fold(0.0, f64::max),
+            ),
         }
     }
 

@@ -19,7 +19,8 @@
 //!   F's thickness along the insertion).
 
 use super::construct::{
-    centred_pattern, extent_along, line_plane, offset, project_out, side_plane,
+    centred_pattern, extent_along, flipped, line_plane, offset, plane_spanned, project_out,
+    side_plane,
 };
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
 use crate::diagnostics::code;
@@ -87,23 +88,27 @@ fn roles<'a>(ctx: &JointContext<'a>) -> Result<Roles<'a>, JointError> {
     })
 }
 
-/// The direction in which M travels into F, in M's plane (paper appendix B,
-/// step 2: the insertion vector projected into the `x₁y₁` plane of M's
-/// construction frame, `z₁ = n̂₁`).
+/// The direction in which M travels into F (paper appendix B, steps 2–3:
+/// the insertion vector's projections into the `x₁y₁` and `x₁z₁` planes of
+/// M's construction frame, `z₁ = n̂₁`). Within `tolerance.angle` of M's
+/// plane it is projected into it (a sheared tenon); beyond, it is kept as
+/// it is and the tenon is chamfered (see [`generate`]).
 fn travel_in_plane(ctx: &JointContext, r: &Roles, near: &Plane) -> Result<Vector3, JointError> {
     let v = ctx.travel(r.male);
     let n1 = r.gm.normal;
     let out_of_plane = v.dot(&n1).clamp(-1.0, 1.0).asin().abs();
     let not_followed = |message: String| JointError::new(code::INSERTION_NOT_FOLLOWED, message);
     if out_of_plane > ctx.tolerance.angle {
-        return Err(not_followed(format!(
-            "the insertion leaves the tenon plate's plane by {:.1}°; a through-tenon slides only in its plate's plane",
-            out_of_plane.to_degrees()
-        ))
-        .note("constrain the step to a direction in the tenon plate's plane (its default domain), or discard the contact with `contact(A, B): none;`"));
+        return check_entry(ctx, v, near);
     }
     let d = project_out(&v, &n1)
         .ok_or_else(|| not_followed("the insertion runs along the tenon plate's normal".into()))?;
+    check_entry(ctx, d, near)
+}
+
+/// `d` if it enters F through its near face.
+fn check_entry(ctx: &JointContext, d: Vector3, near: &Plane) -> Result<Vector3, JointError> {
+    let not_followed = |message: String| JointError::new(code::INSERTION_NOT_FOLLOWED, message);
     // The tenons enter F through its near face, whose outward normal points
     // out of F towards M.
     let entry = (-d.dot(&near.normal)).clamp(-1.0, 1.0).asin();
@@ -301,10 +306,33 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     let stub = tip_plane.is_some();
     let tip_plane = tip_plane.unwrap_or(far);
 
-    // The tenons and their mortises.
+    // The tenons and their mortises. An insertion out of M's plane
+    // (beyond the angle tolerance) chamfers the tenons (appendix B, "sheared
+    // and/or chamfered"): the face of M that the travel leaves is replaced
+    // by the plane through the root's edge on that face that contains the
+    // travel, so that every face of the tenon contains it; the mortise is
+    // the tenon's section by F, and a tenon swept back along its travel
+    // stays inside it.
     let delta = (w_s - w_e) / 2.0;
     let half = clearance / 2.0;
-    let (top_face, bottom_face) = (gm.top_plane, gm.bottom_plane);
+    let across = d.dot(&gm.normal);
+    let chamfered = across.clamp(-1.0, 1.0).asin().abs() > ctx.tolerance.angle;
+    let wall = |face: &Plane, through: Point3| -> Result<Plane, JointError> {
+        let p = plane_spanned(through, &a_hat, &d).ok_or_else(|| {
+            degenerate("the insertion runs along the tenon plate's contact side".into())
+        })?;
+        Ok(if p.normal.dot(&face.normal) < 0.0 {
+            flipped(&p)
+        } else {
+            p
+        })
+    };
+    let (top_face, bottom_face) = match (chamfered, across > 0.0) {
+        // Travelling towards M's top side: the bottom face is chamfered.
+        (true, true) => (gm.top_plane, wall(&gm.bottom_plane, b0)?),
+        (true, false) => (wall(&gm.top_plane, t0)?, gm.bottom_plane),
+        (false, _) => (gm.top_plane, gm.bottom_plane),
+    };
     let mut built: Vec<Piece> = Vec::with_capacity(count);
     for &(u0, u1) in &pieces {
         // The lateral face at each end of the tenon: through the side's
@@ -366,6 +394,25 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
             near: loop_on(&m_l0, &m_l1, &m_top, &m_bot, &near)?,
             deep: loop_on(&m_l0, &m_l1, &m_top, &m_bot, &tip_plane)?,
         });
+    }
+
+    // A chamfer must leave the tenons some thickness at their tip.
+    if chamfered {
+        let thinnest = built
+            .iter()
+            .map(|p| (p.tip[0] - p.tip[3]).dot(&gm.normal))
+            .fold(f64::INFINITY, f64::min);
+        if thinnest <= ctx.tolerance.distance {
+            return Err(JointError::new(
+                code::INSERTION_NOT_FOLLOWED,
+                format!(
+                    "the insertion leaves the tenon plate's plane by {:.1}°: chamfered to follow it, the tenons would be {} thick at their tip",
+                    across.clamp(-1.0, 1.0).asin().abs().to_degrees(),
+                    mm(thinnest.max(0.0))
+                ),
+            )
+            .note("insert the tenon plate closer to its own plane (the `side_to_face` default domain keeps it there), or use stub tenons (`length`)"));
+        }
     }
 
     // Clearance must leave the tenons some width.
@@ -1066,12 +1113,17 @@ mod tests {
     #[test]
     fn insertions_a_tenon_cannot_follow() {
         let j = tenon(&[]);
-        // Straight down is 30° out of a wall leaning at 60°.
-        let e = err(&leaning_wall(60f64.to_radians()), &j, -Vector3::z());
+        // 70° out of an upright wall: chamfered to follow it over the
+        // floor's 20 mm, the 20 mm tenon would vanish before its tip.
+        let steep = Vector3::new(0.0, 70f64.to_radians().sin(), -70f64.to_radians().cos());
+        let e = err(&wall(50.0, 250.0), &j, steep);
         assert_eq!(e.code, code::INSERTION_NOT_FOLLOWED);
-        assert_eq!(
-            e.message,
-            "the insertion leaves the tenon plate's plane by 30.0°; a through-tenon slides only in its plate's plane"
+        assert!(
+            e.message.starts_with(
+                "the insertion leaves the tenon plate's plane by 70.0°: chamfered to follow it"
+            ),
+            "{}",
+            e.message
         );
         assert!(!e.notes.is_empty());
         // Along the floor, and away from it.
@@ -1093,6 +1145,54 @@ mod tests {
         for (p, q) in holes(&b)[0].bottom.iter().zip(&holes(&straight)[0].bottom) {
             assert!((p - q).norm() < 1e-9);
         }
+    }
+
+    #[test]
+    fn an_insertion_out_of_the_tenon_plate_chamfers_the_tenon() {
+        // Straight down is 30° out of a wall leaning at 60° (appendix B:
+        // "sheared and/or chamfered"): the tenon's face on the side the
+        // travel leaves becomes a chamfer that contains the travel.
+        let angle = 60f64.to_radians();
+        let w = leaning_wall(angle);
+        let j = tenon(&[("width", 60.0)]);
+        let down = -Vector3::z();
+        let b = on_floor(&w, &j, down);
+        assert_closed(&b);
+        // The lateral faces and the chamfer contain the travel; the wall's
+        // own face, which the travel leaves, moves into the tenon as it
+        // slides back, so it need not.
+        let (_, t) = &b.geometry.add[0];
+        let along = t
+            .faces
+            .iter()
+            .filter(|f| {
+                let pts: Vec<Point3> = f.iter().map(|&i| t.vertices[i as usize]).collect();
+                newell_normal(&pts).normalize().dot(&down).abs() < 1e-9
+            })
+            .count();
+        assert_eq!(along, 3, "the lateral faces and the chamfer");
+        // What the wall gains the floor loses: the mortise is the tenon's
+        // section, and the tenon is smaller than an unchamfered one would be.
+        assert!(
+            (gain(&b, 1) + gain(&b, 0)).abs() < 1e-6,
+            "{} {}",
+            gain(&b, 1),
+            gain(&b, 0)
+        );
+        let full = 60.0 * (T_WALL / angle.sin()) * T_FLOOR;
+        assert!(
+            gain(&b, 1) > 0.2 * full && gain(&b, 1) < full,
+            "{} of {full}",
+            gain(&b, 1)
+        );
+        // It slides in along the travel, not along the mirrored tilt.
+        assert!(sweep(&b, down) < 1e-6);
+        let mirrored = Vector3::new(
+            0.0,
+            -2.0 * angle.cos() * angle.sin(),
+            -(2.0 * angle.cos().powi(2) - 1.0),
+        );
+        assert!(sweep(&b, mirrored) > 0.5);
     }
 
     fn table(b: &Built, names: [&str; 2]) -> String {

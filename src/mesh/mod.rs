@@ -208,6 +208,50 @@ fn unique(idx: &[u32]) -> Vec<u32> {
     u
 }
 
+/// Splits a face's outline (vertex indices) into the part on `plane` and
+/// the detours off it: each maximal run of vertices off the plane, with the
+/// on-plane vertex before and after it, in loop order (a planar face of its
+/// own, e.g. a chamfer). The returned outline skips every run. An outline
+/// with no vertex on the plane is returned whole.
+fn split_off_plane(
+    outline: &[u32],
+    vertices: &[Point3],
+    plane: &crate::geometry::Plane,
+    eps: f64,
+) -> (Vec<u32>, Vec<Vec<u32>>) {
+    let n = outline.len();
+    let on: Vec<bool> = outline
+        .iter()
+        .map(|&i| plane.signed_distance(&vertices[i as usize]).abs() <= eps)
+        .collect();
+    let Some(first_on) = on.iter().position(|o| *o) else {
+        return (outline.to_vec(), Vec::new());
+    };
+    if on.iter().all(|o| *o) {
+        return (outline.to_vec(), Vec::new());
+    }
+    let mut kept = Vec::with_capacity(n);
+    let mut detours = Vec::new();
+    let mut k = 0;
+    while k < n {
+        let i = (first_on + k) % n;
+        kept.push(outline[i]);
+        // A run of off-plane vertices after `i`?
+        let mut run = vec![outline[i]];
+        let mut j = 1;
+        while j < n && !on[(i + j) % n] {
+            run.push(outline[(i + j) % n]);
+            j += 1;
+        }
+        if j > 1 {
+            run.push(outline[(i + j) % n]);
+            detours.push(run);
+        }
+        k += j;
+    }
+    (kept, detours)
+}
+
 /// The ruled side faces between a top loop and a bottom loop (outer
 /// outlines counter-clockwise about the normal, holes clockwise: in both
 /// cases the material lies to the left, so one rule orients both outwards).
@@ -261,15 +305,36 @@ pub fn plate_mesh(c: &PlateContours) -> Result<Mesh, MeshError> {
     let origin = c.top[0];
     let frame = Frame::from_z(origin, c.normal)
         .ok_or_else(|| MeshError("the plate's normal is zero".into()))?;
-    for (outer, inner, up) in [
-        (&top, holes.iter().map(|h| &h.0).collect::<Vec<_>>(), true),
+    for (outer, inner, up, plane, flatness) in [
+        (
+            &top,
+            holes.iter().map(|h| &h.0).collect::<Vec<_>>(),
+            true,
+            &c.top_plane,
+            c.flatness.0,
+        ),
         (
             &bottom,
             holes.iter().map(|h| &h.1).collect::<Vec<_>>(),
             false,
+            &c.bottom_plane,
+            c.flatness.1,
         ),
     ] {
-        let loops: Vec<Vec<u32>> = std::iter::once(unique(outer))
+        // Outline points off the face's plane (a chamfer) form faces of
+        // their own, each closed by the edge between the two points of the
+        // face it leaves; the face itself runs along that edge.
+        let (outline, detours) =
+            split_off_plane(&unique(outer), &vertices, plane, 1e-6 + 2.0 * flatness);
+        for d in &detours {
+            for k in 1..d.len().saturating_sub(1) {
+                let t = [d[0], d[k], d[k + 1]];
+                if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                    triangles.push(if up { t } else { [t[0], t[2], t[1]] });
+                }
+            }
+        }
+        let loops: Vec<Vec<u32>> = std::iter::once(outline)
             .chain(inner.iter().map(|l| unique(l)))
             .collect();
         let rings: Vec<Vec<Point2>> = loops
