@@ -174,11 +174,16 @@ impl Session {
             source,
             snapshot,
         });
-        doc.latest = Some(solved.clone());
+        // The solves these replace are freed after the diagnostics are
+        // out, off the session's thread: a large model's solution takes
+        // milliseconds to free, and the editor is waiting.
+        let replaced = (
+            doc.latest.replace(solved.clone()),
+            (!solved.has_syntax_errors())
+                .then(|| doc.good.replace(solved.clone()))
+                .flatten(),
+        );
         self.disk.follow(&solved.snapshot.dependencies);
-        if !solved.has_syntax_errors() {
-            doc.good = Some(solved.clone());
-        }
         let positions = solved.source.positions(self.encoding);
         let diagnostics = solved
             .solution()
@@ -189,6 +194,7 @@ impl Session {
         self.client
             .publish_diagnostics(uri.clone(), diagnostics, Some(version))
             .await;
+        tokio::task::spawn_blocking(move || drop(replaced));
 
         let Some(doc) = self.docs.get_mut(&uri) else {
             return;
