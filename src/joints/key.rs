@@ -61,11 +61,7 @@ impl Key {
 
     pub(crate) fn s(&mut self, v: &str) -> &mut Key {
         self.word(v.len() as u64);
-        for chunk in v.as_bytes().chunks(8) {
-            let mut w = [0u8; 8];
-            w[..chunk.len()].copy_from_slice(chunk);
-            self.word(u64::from_le_bytes(w));
-        }
+        Hasher::write(self, v.as_bytes());
         self
     }
 

@@ -1,7 +1,7 @@
 //! Closed polyhedra: the joint solids of the paper's three lists (section
 //! 5.1, Fig. 16) and the pockets cut by a mesh Boolean.
 
-use crate::geometry::{Point3, Vector3};
+use crate::geometry::Point3;
 
 /// A closed polyhedron with planar (or nearly planar) polygonal faces, each
 /// counter-clockwise seen from outside.
@@ -72,14 +72,6 @@ impl Solid {
                 a.dot(&b.cross(&c)) / 6.0
             })
             .sum()
-    }
-
-    /// The solid moved by `d`.
-    pub fn translated(&self, d: &Vector3) -> Solid {
-        Solid {
-            vertices: self.vertices.iter().map(|p| p + d).collect(),
-            faces: self.faces.clone(),
-        }
     }
 }
 
