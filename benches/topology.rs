@@ -7,8 +7,8 @@
 //!   sits face to face on four lower ones: ~1k, ~10k (target under 1 s) and
 //!   ~100k plates, to show the growth (about n log n, not n²).
 //!
-//! - each IBOIS dataset (`../shared/datasets/ibois`, beside the repository;
-//!   skipped when absent), for a file-by-file comparison with the wood
+//! - each IBOIS dataset (`tests/data/ibois`, in the repository;
+//!   a missing file is an error), for a file-by-file comparison with the wood
 //!   library's own search on the same files.
 //!
 //! Run with `cargo bench --bench topology`; figures in docs/topology.md.
@@ -100,15 +100,12 @@ const DATASETS: &[&str] = &[
     "type_plates_name_joint_linking_vidychapel_one_layer",
 ];
 
-/// A dataset's plates, or none when the datasets are not beside the
-/// repository.
+/// A dataset's plates (the datasets ship in `tests/data/ibois`).
 fn dataset(name: &str) -> Vec<PlateGeometry> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/datasets/ibois")
+        .join("tests/data/ibois")
         .join(format!("{name}.xml"));
-    let Ok(bytes) = std::fs::read(&path) else {
-        return Vec::new();
-    };
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     // The Vidy chapel's plate 36 is warped by 2.18 mm: read it as a user
     // would, with `tolerance(planarity: 2.5mm, angle: 1.5deg)`.
     let tol = if name.contains("vidychapel") {

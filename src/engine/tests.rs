@@ -375,7 +375,7 @@ fn examples_and_datasets_solve_as_the_plain_pipeline() {
         (p, text)
     })
     .collect();
-    let datasets = root.join("../shared/datasets/ibois");
+    let datasets = root.join("tests/data/ibois");
     let mut names: Vec<PathBuf> = std::fs::read_dir(&datasets)
         .map(|d| {
             d.filter_map(|e| Some(e.ok()?.path()))
@@ -384,7 +384,10 @@ fn examples_and_datasets_solve_as_the_plain_pipeline() {
         })
         .unwrap_or_default();
     names.sort();
-    assert!(names.len() >= 14 || names.is_empty(), "{names:?}");
+    assert!(
+        names.len() >= 14,
+        "the IBOIS datasets in tests/data/ibois: {names:?}"
+    );
     for xml in names {
         let tolerance = if xml.to_string_lossy().contains("vidychapel") {
             "tolerance(planarity: 2.5mm, angle: 1.5deg);\n"

@@ -69,7 +69,7 @@ const DATASETS: &[(&str, usize)] = &[
 
 fn dataset(file: &str) -> Vec<u8> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/datasets/ibois")
+        .join("tests/data/ibois")
         .join(file);
     std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }

@@ -1408,7 +1408,7 @@ mod tests {
             ),
         ] {
             let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("../shared/datasets/ibois")
+                .join("tests/data/ibois")
                 .join(file);
             let bytes = std::fs::read(&path).unwrap();
             let plates: Vec<PlateGeometry> = import(Format::Xml, &bytes, 1.0)

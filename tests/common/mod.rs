@@ -47,9 +47,9 @@ impl Project {
     }
 }
 
-/// The shared IBOIS datasets.
+/// The IBOIS datasets, shipped in `tests/data/ibois` (MIT, see its README).
 pub fn datasets() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/datasets/ibois")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ibois")
 }
 
 /// The repository's examples.

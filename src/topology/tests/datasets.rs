@@ -1,4 +1,4 @@
-//! Contacts of the IBOIS datasets (`../shared/datasets/ibois`), pair counts
+//! Contacts of the IBOIS datasets (`tests/data/ibois`, from the `compas_wood` repository, MIT: see its README and LICENSE), pair counts
 //! and type histograms as a snapshot, printed beside the wood library's
 //! figures (the datasets' README). docs/topology.md explains every
 //! difference.
@@ -85,7 +85,7 @@ const WOOD: &[(&str, usize, usize, &str)] = &[
 /// defaults report): it is read with `planarity: 2.5mm, angle: 1.5deg`.
 pub(crate) fn plates(file: &str) -> Vec<PlateGeometry> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/datasets/ibois")
+        .join("tests/data/ibois")
         .join(file);
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let tol = if file.contains("vidychapel") {
