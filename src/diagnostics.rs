@@ -140,10 +140,14 @@ impl Diagnostic {
     }
 }
 
-/// Sorts diagnostics by position, then code, so that output is deterministic.
+/// Sorts diagnostics errors first, then by position and code, so that
+/// output is deterministic and an error comes before the warnings that
+/// follow from it (a plate missing from the sequence, P0206, because its
+/// name there was misspelled, P0201).
 pub fn sort(diagnostics: &mut [Diagnostic]) {
     diagnostics.sort_by(|a, b| {
-        (a.span.start, a.span.end, a.code, &a.message).cmp(&(
+        (a.severity, a.span.start, a.span.end, a.code, &a.message).cmp(&(
+            b.severity,
             b.span.start,
             b.span.end,
             b.code,
@@ -176,11 +180,13 @@ macro_rules! codes {
 }
 
 /// The codes, by stage: P01xx syntax, P02xx names and values, P03xx
-/// assembly, P04xx geometry, P05xx contacts, P06xx joints, P09xx limits.
+/// assembly, P04xx geometry, P05xx contacts, P06xx joints, P09xx limits;
+/// P00xx the files given on the command line.
 pub mod code {
     use super::Code;
 
     codes! {
+        SOURCE_UNREADABLE = "P0001", "a `.plates` file given on the command line cannot be read (exit code 2)", "check the path and the file's permissions";
         SYNTAX = "P0101", "the text does not follow the grammar at this point", "write what the message says is expected here; every statement ends with `;`";
         UNTERMINATED_STRING = "P0102", "a string is not closed before the end of the line or file", "close the string with `\"`";
         UNTERMINATED_COMMENT = "P0103", "a block comment `/* …` is never closed", "close the comment with `*/` (block comments do not nest)";
@@ -212,9 +218,12 @@ pub mod code {
         UNSUPPORTED_FORMAT = "P0221", "a geometry file has an extension platesd does not read", "use a `.xml`, `.obj` or `.json` file";
         BAD_CONSTRAINT = "P0222", "an insertion constraint is malformed (zero axis, bad angle, unknown form)", "write `cone(AXIS, HALF_ANGLE)` or `direction(V)` with a non-zero vector";
         MODULE_CYCLE = "P0223", "a module contains itself, directly or through other modules", "break the cycle: a module cannot be part of itself";
+        JOINT_ENTRY_UNUSED = "P0224", "a `joints` entry names a contact type that no contact of the model has (a warning)", "delete the entry, or give the joint to a contact type the model has (the note lists them)";
+        NOT_USED_YET = "P0225", "a `machine` or `robot` statement is checked but no stage uses it yet (a warning)", "keep it for the fabrication and robot stages to come, or delete it";
         INFEASIBLE_STEP = "P0301", "no insertion vector satisfies every contact of an assembly step", "follow the note: discard the contact it names, relax its insertion constraint, or change the sequence";
         NEEDS_SUPPORT = "P0302", "the moving element of a step touches nothing already placed (a warning)", "plan a temporary support, or reorder the sequence so that it lands on a placed plate";
         FRAGILE_STEP = "P0303", "a step is feasible by a margin under 1° (a warning)", "widen the insertion constraints of its contacts or change the sequence; a small error will jam it";
+        NO_CONTACT = "P0305", "the model has no contact between plates, or no plate at all (a warning)", "check the plates' coordinates and the file's `units`: contacts are faces that overlap within `tolerance(distance: …)`";
         INSERTION_BLOCKED = "P0304", "a placed plate lies in the path of the moving element", "insert the element before the plate in the way, or constrain its insertion to another direction";
         GEOMETRY_UNREADABLE = "P0401", "a geometry file is missing or cannot be read", "check the path: it is relative to the `.plates` file";
         GEOMETRY_MALFORMED = "P0402", "a geometry file is not valid in its format (truncated, bad number, wrong structure)", "fix or re-export the file; the message gives the place in it";
@@ -227,6 +236,7 @@ pub mod code {
         SIDE_LARGER_THAN_FACE = "P0410", "a side of a plate is larger than its top face, so top and bottom are not its two largest faces (a warning)", "check the loops: a beam thicker than wide is not a plate, and a loop given as a side makes a wrong plate";
         EMPTY_GEOMETRY = "P0409", "a geometry file contains no plate", "check that the file is the one meant, and that it holds polyline pairs, objects or plates";
         NOT_IN_CONTACT = "P0501", "a `contact` statement names two plates that are not in contact", "check the plate names; the note gives the distance between the plates";
+        PLATES_OVERLAP = "P0502", "the solids of two plates overlap: neither a contact over a face nor a crossing from side to side", "check the outline's orientation (`extrude` grows along its right-hand normal), or delete a plate given twice";
         JOINT_TOO_LARGE = "P0601", "a joint is larger than its contact zone", "make the joint smaller (fewer or narrower pieces, less spacing); the message says by how much it is too large";
         FINGERS_DO_NOT_FIT = "P0602", "the fingers of a finger joint do not fit the shared edge", "use fewer or narrower fingers, or less spacing; the message gives the length they need and the edge's";
         DOWEL_OUTSIDE_OVERLAP = "P0603", "a dowel hole lies outside the overlap of the two plates", "reduce `circle` or `radius`, or the `angle` that moves the holes outwards";

@@ -151,7 +151,7 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
         let source = match timings.time("read", || driver::read_source(path)) {
             Ok(s) => s,
             Err(message) => {
-                let _ = writeln!(std::io::stderr().lock(), "error: {message}");
+                unreadable(&printer, path, &message);
                 exit = exit.max(EXIT_FAILURE);
                 continue;
             }
@@ -165,6 +165,28 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
         }
     }
     exit
+}
+
+/// A source that cannot be read: `error: …` on stderr, or under
+/// `--message-format json` a diagnostic line (P0001) on stdout like every
+/// other, at line 1, column 1 of the file.
+fn unreadable(printer: &Printer, path: &Path, message: &str) {
+    match printer.format {
+        MessageFormat::Json => {
+            let d = platesd::diagnostics::Diagnostic::error(
+                platesd::diagnostics::code::SOURCE_UNREADABLE,
+                platesd::diagnostics::Span::new(0, 0),
+                message,
+            )
+            .with_note("check the path and the file's permissions");
+            let file = path.display().to_string();
+            let line = render::json(&d, &file, "", &platesd::line_index::LineIndex::new(""));
+            let _ = writeln!(std::io::stdout().lock(), "{line}");
+        }
+        MessageFormat::Human => {
+            let _ = writeln!(std::io::stderr().lock(), "error: {message}");
+        }
+    }
 }
 
 /// `platesd fmt`: each file formatted in place, or only checked.

@@ -11,7 +11,7 @@ use crate::assembly::steps::{Step, module_label, steps};
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::geometry::Vector3;
 use crate::model::{ContactAction, ContactType, ElementKind, Model, PlateGeometry, PlateId};
-use crate::topology::{Contact, plate_distance, sweep::first_obstruction};
+use crate::topology::{Contact, plate_distance, sweep::first_obstruction, touching_length};
 
 /// Below this margin a step is feasible but fragile: a joint cut a little
 /// off, or a plate a little warped, makes it jam. Warned about (P0303).
@@ -82,7 +82,16 @@ fn pair(model: &Model, c: &Contact, moving_first: PlateId) -> String {
 /// Runs the assembly stage. `contacts` are those of the topology stage,
 /// sorted by (a, b).
 pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnostic>) {
-    let mut diagnostics = Vec::new();
+    // Overlapping plates first: every step's message would follow from them.
+    let mut diagnostics = crate::assembly::preflight::preflight(model, contacts);
+    if diagnostics.iter().any(Diagnostic::is_error) {
+        let none = Assembly {
+            steps: Vec::new(),
+            contact_step: vec![None; contacts.len()],
+            discarded: vec![false; contacts.len()],
+        };
+        return (none, diagnostics);
+    }
     let plates: Vec<Option<&PlateGeometry>> =
         model.plates.iter().map(|p| p.geometry.as_ref()).collect();
     let index_of = |a: PlateId, b: PlateId| {
@@ -102,15 +111,32 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
                 format!("`{}` and `{}` are not in contact", pa.name, pb.name),
             )
             .with_label("no contact between these plates");
+            let mut way_out = "delete the statement, or move the plates into contact";
             if let (Some(ga), Some(gb)) = (&pa.geometry, &pb.geometry) {
                 let gap = plate_distance(ga, gb);
-                diag = diag.with_note(format!(
-                    "the plates are {gap:.2} mm apart; contacts are found within {} mm (`tolerance(distance: …)`)",
-                    model.tolerance.distance
-                ));
+                if gap <= model.tolerance.distance {
+                    // They touch, but not over a face (section 4.1: a
+                    // contact zone is an area two faces share).
+                    let line = touching_length(ga, gb, &model.tolerance);
+                    diag = diag.with_label("they touch, but share no face");
+                    diag = diag.with_note(if line > model.tolerance.distance {
+                        format!(
+                            "they touch along a {} line, not over a face; contacts need an overlapping face",
+                            crate::model::measure::mm(line)
+                        )
+                    } else {
+                        "they touch at a point, not over a face; contacts need an overlapping face"
+                            .to_string()
+                    });
+                    way_out = "delete the statement, or move a plate so that a face of one lies on a face or side of the other";
+                } else {
+                    diag = diag.with_note(format!(
+                        "the plates are {gap:.2} mm apart; contacts are found within {} mm (`tolerance(distance: …)`)",
+                        model.tolerance.distance
+                    ));
+                }
             }
-            diagnostics
-                .push(diag.with_note("delete the statement, or move the plates into contact"));
+            diagnostics.push(diag.with_note(way_out));
             continue;
         };
         decl_of[c] = Some(d);

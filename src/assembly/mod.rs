@@ -18,6 +18,7 @@ pub mod conflict;
 pub mod domain;
 pub mod domains;
 pub mod insertion;
+pub mod preflight;
 mod select;
 pub mod solver;
 mod sphere;

@@ -294,7 +294,13 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
         Statement::Machine { name, args, span } => Some((name, args, *span)),
         _ => None,
     });
-    let machine = machine.map(|(name, args, _)| {
+    let machine = machine.map(|(name, args, span)| {
+        lw.diagnostics.push(not_used_yet(
+            "machine",
+            &name.name,
+            span,
+            "fabrication stage (toolpaths, G-code)",
+        ));
         let c = params::check(
             args,
             settings::MACHINE,
@@ -309,7 +315,13 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
         Statement::Robot { name, args, span } => Some((name, args, *span)),
         _ => None,
     });
-    let robot = robot.map(|(name, args, _)| {
+    let robot = robot.map(|(name, args, span)| {
+        lw.diagnostics.push(not_used_yet(
+            "robot",
+            &name.name,
+            span,
+            "robot stage (assembly trajectories)",
+        ));
         let c = params::check(
             args,
             settings::ROBOT,
@@ -652,6 +664,9 @@ impl Lowering<'_> {
         let args = call.args.as_ref().unwrap_or(&empty);
         let before = self.diagnostics.len();
         let c = params::check(args, schema, 0, form, &self.units, &mut self.diagnostics);
+        if form == "extrude" {
+            negative_thickness_hint(args, &mut self.diagnostics[before..]);
+        }
         if !require(&c, required, form, call.name.span, &mut self.diagnostics)
             || self.diagnostics.len() > before
         {
@@ -1040,4 +1055,39 @@ fn larger_side(g: &PlateGeometry) -> Option<(usize, f64)> {
     let (side, area) = g.largest_side()?;
     // Within a millionth they are equal (a cube is a plate and a beam).
     (top > 0.0 && area > top * (1.0 + 1e-6)).then(|| (side, (area / top - 1.0) * 100.0))
+}
+
+/// The warning for a `machine` or `robot` statement: its arguments are
+/// checked, but no stage reads it yet (the fabrication and robot stages of
+/// the paper's sections 5.2 and 5.3 come later).
+fn not_used_yet(keyword: &str, name: &str, span: Span, stage: &str) -> Diagnostic {
+    Diagnostic::warning(
+        code::NOT_USED_YET,
+        span,
+        format!("`{keyword} {name}` is checked but not used yet"),
+    )
+    .with_label(format!("platesd has no {stage} yet"))
+    .with_note(
+        "nothing in the artefacts depends on it; keep it for the stages to come, or delete it",
+    )
+}
+
+/// A negative `thickness` of `extrude` is most often a plate meant to grow
+/// to the other side of its outline: say how to get that.
+fn negative_thickness_hint(args: &Args, found: &mut [Diagnostic]) {
+    let negative = args.named.iter().find_map(|a| match &a.value {
+        Value::Number(n) if a.key.name == "thickness" && n.value < 0.0 => Some(n.span),
+        _ => None,
+    });
+    let Some(span) = negative else { return };
+    for d in found
+        .iter_mut()
+        .filter(|d| d.code == code::OUT_OF_RANGE && d.span == span)
+    {
+        d.notes.push(
+            "to make the plate grow to the other side of its outline, reverse the order of the outline's points \
+             and give a positive thickness: `extrude` grows along the outline's right-hand normal"
+                .into(),
+        );
+    }
 }

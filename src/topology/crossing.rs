@@ -41,30 +41,11 @@ pub(super) fn intersecting(
     if line.norm() <= lim.sin_angle {
         return None;
     }
-    let (pa, pb) = solids.pair((i, a.plate), (j, b.plate));
-    let mut points = Vec::new();
-    let (mut depth, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
-    for p in pa {
-        for q in pb {
-            if !p.bounds.overlaps(&q.bounds) {
-                continue;
-            }
-            points.clear();
-            crossing_points(p, q, &mut points);
-            let d = width(p, q, &points);
-            if d > ON {
-                depth = depth.max(d);
-                for x in &points {
-                    let h = na.dot(&x.coords);
-                    lo = lo.min(h);
-                    hi = hi.max(h);
-                }
-            }
-        }
-    }
+    let (depth, lo, hi) = crossing_extent(solids, a, b, (i, j));
     if depth.is_nan() || depth <= lim.distance {
         return None;
     }
+    let (_, pb) = solids.pair((i, a.plate), (j, b.plate));
     let h = (lo + hi) / 2.0;
     let frame = section_frame(a, h);
     ws.x.clear();
@@ -99,6 +80,42 @@ pub(super) fn intersecting(
         line: line.try_normalize(0.0),
         in_plane: None,
     })
+}
+
+/// How deep the volumes of `a` and `b` cross, mm (the largest, over their
+/// convex pieces, of the smallest width of a piece-piece crossing across
+/// the plates' faces and sides; 0 when they only touch), with the extent
+/// of the crossing along `a`'s normal, `(lo, hi)`. Parallel plates too:
+/// the crossing of two convex prisms does not depend on their angle.
+pub(super) fn crossing_extent(
+    solids: &mut Cache,
+    a: &Prepared<'_>,
+    b: &Prepared<'_>,
+    (i, j): (PlateId, PlateId),
+) -> (f64, f64, f64) {
+    let na = a.plate.normal;
+    let (pa, pb) = solids.pair((i, a.plate), (j, b.plate));
+    let mut points = Vec::new();
+    let (mut depth, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
+    for p in pa {
+        for q in pb {
+            if !p.bounds.overlaps(&q.bounds) {
+                continue;
+            }
+            points.clear();
+            crossing_points(p, q, &mut points);
+            let d = width(p, q, &points);
+            if d > ON {
+                depth = depth.max(d);
+                for x in &points {
+                    let h = na.dot(&x.coords);
+                    lo = lo.min(h);
+                    hi = hi.max(h);
+                }
+            }
+        }
+    }
+    (depth, lo, hi)
 }
 
 /// The vertices of the convex polyhedron `p ∩ q` (with repeats).

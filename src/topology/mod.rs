@@ -32,10 +32,12 @@ mod broad;
 mod classify;
 mod crossing;
 mod faces;
+mod overlap;
 mod solid;
 pub mod sweep;
 
 pub use classify::IN_PLANE_DIHEDRAL;
+pub use overlap::{Overlap, overlaps};
 #[cfg(test)]
 mod tests;
 mod zone;
@@ -260,4 +262,13 @@ fn pair_contact(
 /// two plates meant to touch are not in contact.
 pub fn plate_distance(a: &PlateGeometry, b: &PlateGeometry) -> f64 {
     solid::distance(a, b)
+}
+
+/// How long the line is along which two plates touch without a common
+/// face, mm: the longest stretch of an edge of one that lies on the other's
+/// solid within `tol.distance`; 0 when they touch at a point or not at all.
+/// For the message that two plates meant to be in contact only meet along
+/// a line (a ridge, a corner).
+pub fn touching_length(a: &PlateGeometry, b: &PlateGeometry, tol: &Tolerance) -> f64 {
+    solid::touching_length(a, b, zone::Limits::new(tol).distance)
 }

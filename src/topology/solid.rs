@@ -264,3 +264,51 @@ fn box_gap(a: &Bounds, b: &Bounds) -> f64 {
     let v = Vector3::from_fn(|k, _| (a.min[k] - b.max[k]).max(b.min[k] - a.max[k]).max(0.0));
     v.norm()
 }
+
+/// The length of the longest stretch of an edge of either plate that lies
+/// on the other plate's solid, within `eps` mm: how long the line is along
+/// which two plates that touch without a common face meet (0 for a point).
+pub(super) fn touching_length(a: &PlateGeometry, b: &PlateGeometry, eps: f64) -> f64 {
+    if !is_sound(a) || !is_sound(b) {
+        return 0.0;
+    }
+    let pa = pieces(a, &Rings::of(a));
+    let pb = pieces(b, &Rings::of(b));
+    let mut best = 0.0f64;
+    for (edges, solid) in [(&pa, &pb), (&pb, &pa)] {
+        for p in edges {
+            for (u, w) in p.edges() {
+                for q in solid {
+                    best = best.max(clipped_length(p.points[u], p.points[w], q, eps));
+                }
+            }
+        }
+    }
+    best
+}
+
+/// The length of the part of the segment `u w` inside the convex piece `q`
+/// grown by `eps` (Cyrus–Beck clipping against its planes).
+fn clipped_length(u: Point3, w: Point3, q: &Piece, eps: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let dir = w - u;
+    for (n, d, _) in &q.planes {
+        let (su, sd) = (n.dot(&u.coords) - d - eps, n.dot(&dir));
+        if sd.abs() < 1e-15 {
+            if su > 0.0 {
+                return 0.0;
+            }
+            continue;
+        }
+        let t = -su / sd;
+        if sd > 0.0 {
+            hi = hi.min(t);
+        } else {
+            lo = lo.max(t);
+        }
+        if lo >= hi {
+            return 0.0;
+        }
+    }
+    (hi - lo) * dir.norm()
+}
