@@ -321,8 +321,15 @@ impl Watch<'_> {
         };
         let start = Instant::now();
         let before = self.engine.counters();
+        // `PLATESD_LOG=debug`: every solve's stage timings and cache line,
+        // as `--timings` prints them.
+        let debug = engine::debug_log();
+        let printer = &Printer {
+            timings: printer.timings || debug,
+            ..*printer
+        };
         let outcome = console::solve(&mut self.engine, &source, printer, &mode, timings);
-        if engine::debug_log() {
+        if debug {
             let _ = writeln!(
                 std::io::stderr().lock(),
                 "debug: solved `{}` in {:.1} ms: {}",

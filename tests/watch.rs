@@ -24,7 +24,13 @@ struct Watching {
 
 impl Watching {
     fn start(dir: &Path, args: &[&str]) -> Watching {
+        Watching::start_with(dir, args, &[])
+    }
+
+    /// [`Watching::start`] with environment variables set.
+    fn start_with(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Watching {
         let mut child = Command::new(env!("CARGO_BIN_EXE_platesd"))
+            .envs(env.iter().copied())
             .arg("watch")
             .args(args)
             .current_dir(dir)
@@ -190,4 +196,19 @@ fn a_new_source_in_a_watched_directory_is_built() {
         watch.stderr()
     );
     assert_eq!(watch.stop().code(), Some(0));
+}
+
+#[test]
+fn debug_logging_prints_the_stage_timings_of_every_solve() {
+    let p = Project::new(&[(
+        "one.plates",
+        "plate a = extrude(outline: [(0, 0, 0), (100, 0, 0), (100, 100, 0), (0, 100, 0)], thickness: 20);\n",
+    )]);
+    let watch = Watching::start_with(p.dir.path(), &["one.plates"], &[("PLATESD_LOG", "debug")]);
+    watch.wait_for("debug: solved `", 1);
+    let stderr = watch.stderr();
+    for line in ["timing: parse ", "timing: topology ", "timing: assembly ", "timing: cache "] {
+        assert!(stderr.contains(line), "no `{line}` in:\n{stderr}");
+    }
+    watch.stop();
 }

@@ -8,7 +8,7 @@ use crate::diagnostics::Diagnostic;
 use crate::joints::{ContourEdit, Joints};
 use crate::line_index::LineIndex;
 use crate::model::units::Kind;
-use crate::model::{Joint, Model};
+use crate::model::{ContactAction, Constraint, Joint, Model};
 use crate::output::model_json::written_contacts;
 use crate::topology::Contact;
 
@@ -70,7 +70,7 @@ pub fn report(
     let _ = writeln!(out, "## Plates\n");
     let _ = writeln!(
         out,
-        "| plate | thickness (mm) | area (m²) | holes | contacts | inserted at step |"
+        "| plate | thickness (mm) | area (mm²) | holes | contacts | inserted at step |"
     );
     let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|");
     for (p, plate) in model.plates.iter().enumerate() {
@@ -81,7 +81,7 @@ pub fn report(
             "| `{}` | {} | {} | {} | {} | {} |",
             plate.name,
             fixed(g.thickness, 1),
-            fixed(g.area / 1e6, 4),
+            fixed(g.area, 0),
             g.holes.len(),
             contacts_of[p],
             step
@@ -141,6 +141,7 @@ pub fn report(
             "| step | module | moving | into | contacts | insertion | margin |"
         );
         let _ = writeln!(out, "|---:|---|---|---|---:|---|---:|");
+        let mut at_zero = false;
         let list = |ps: &[usize]| {
             const SHOWN: usize = 8;
             let mut names: Vec<String> = ps
@@ -165,10 +166,16 @@ pub fn report(
                 s.insertion
                     .as_ref()
                     .map_or("—".to_string(), |i| vector(&i.vector)),
-                s.insertion.as_ref().map_or("—".to_string(), |i| format!(
-                    "{}°",
-                    fixed(i.margin.to_degrees(), 1)
-                )),
+                margin_cell(model, contacts, s, &mut at_zero),
+            );
+        }
+        if at_zero {
+            let _ = writeln!(
+                out,
+                "\n⚠ margin 0°: the insertion vector lies on the edge of a contact's insertion domain. \
+                 The element must slide exactly along a face of the plates it joins; an error towards \
+                 the other side blocks it. \"fixed\" is a step held to one vector by `direction(…)`; \
+                 \"no bound\" a step whose contacts allow a whole circle or sphere of vectors."
             );
         }
     }
@@ -194,6 +201,45 @@ pub fn report(
         }
     }
     out
+}
+
+/// The margin of a step (section 4.2: the angle by which its insertion
+/// vector could turn before leaving a contact's domain): "fixed" when a
+/// `direction(…)` holds the step to one vector, "no bound" when no
+/// inequality bounds it, "0.0° ⚠" on the edge of a domain (`at_zero` set).
+fn margin_cell(
+    model: &Model,
+    contacts: &[Contact],
+    s: &crate::assembly::SolvedStep,
+    at_zero: &mut bool,
+) -> String {
+    let Some(i) = s.insertion.as_ref() else {
+        return "—".to_string();
+    };
+    let directed = s.contacts.iter().any(|&k| {
+        let c = &contacts[k];
+        model.contacts.iter().any(|d| {
+            (d.a.min(d.b), d.a.max(d.b)) == (c.a, c.b)
+                && matches!(
+                    d.action,
+                    ContactAction::Keep {
+                        insertion: Some((Constraint::Direction(_), _)),
+                        ..
+                    }
+                )
+        })
+    });
+    let degrees = i.margin.to_degrees();
+    if directed {
+        "fixed (`direction`)".to_string()
+    } else if i.margin >= std::f64::consts::PI - 1e-9 {
+        "no bound".to_string()
+    } else if degrees < 0.05 {
+        *at_zero = true;
+        "0.0° ⚠".to_string()
+    } else {
+        format!("{}°", fixed(degrees, 1))
+    }
 }
 
 /// A joint's parameters as resolved (given or default), in schema order.
@@ -251,7 +297,7 @@ fn joints_section(
         "| # | a | b | joint | parameters | solids (add / subtract / parts) |"
     );
     let _ = writeln!(out, "|---:|---|---|---|---|---|");
-    let mut per_plate = vec![(0usize, 0usize, 0usize, 0usize, 0usize); model.plates.len()];
+    let mut per_plate = vec![Parts::default(); model.plates.len()];
     for &(i, k) in &built {
         let Some(j) = joints.joints[i].as_ref() else {
             continue;
@@ -270,38 +316,71 @@ fn joints_section(
             g.independent.len()
         );
         for p in [c.a, c.b] {
-            per_plate[p].0 += 1;
+            per_plate[p].joints += 1;
         }
-        for (p, _) in &g.add {
-            per_plate[*p].1 += 1;
+        for (p, solid) in &g.add {
+            per_plate[*p].added += 1;
+            per_plate[*p].gained += solid.volume().abs();
+        }
+        for (p, solid) in &g.subtract {
+            per_plate[*p].cut += 1;
+            per_plate[*p].lost += solid.volume().abs();
         }
         for (p, e) in &g.edits {
             match e {
-                ContourEdit::Hole(_) => per_plate[*p].2 += 1,
-                ContourEdit::Pocket(_) => per_plate[*p].3 += 1,
+                ContourEdit::Hole(_) => per_plate[*p].holes += 1,
+                ContourEdit::Pocket(_) => per_plate[*p].pockets += 1,
                 ContourEdit::Outline { .. } => {}
             }
         }
         if !g.independent.is_empty() {
             // A dowel joins both plates: list it with the first.
-            per_plate[c.a].4 += g.independent.len();
+            per_plate[c.a].dowels += g.independent.len();
         }
     }
     let _ = writeln!(out, "\n## Parts per plate\n");
     let _ = writeln!(
         out,
-        "| plate | joints | added solids | through holes | blind cuts | dowels |"
+        "Cut solids are every solid a plate's joints remove from it (notches, slots, \
+         mortises, holes, pockets); of them, through holes and blind cuts are counted apart.\n"
     );
-    let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|");
+    let _ = writeln!(
+        out,
+        "| plate | joints | added solids | cut solids | through holes | blind cuts | dowels | added (mm³) | removed (mm³) |"
+    );
+    let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for (p, plate) in model.plates.iter().enumerate() {
-        let (n, add, holes, pockets, dowels) = per_plate[p];
-        if n == 0 {
+        let n = &per_plate[p];
+        if n.joints == 0 {
             continue;
         }
         let _ = writeln!(
             out,
-            "| `{}` | {n} | {add} | {holes} | {pockets} | {dowels} |",
-            plate.name
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} |",
+            plate.name,
+            n.joints,
+            n.added,
+            n.cut,
+            n.holes,
+            n.pockets,
+            n.dowels,
+            fixed(n.gained, 0),
+            fixed(n.lost, 0)
         );
     }
+}
+
+/// What a plate's joints do to it, for "Parts per plate".
+#[derive(Clone, Default)]
+struct Parts {
+    joints: usize,
+    added: usize,
+    cut: usize,
+    holes: usize,
+    pockets: usize,
+    dowels: usize,
+    /// Volume of the added solids, mm³.
+    gained: f64,
+    /// Volume of the cut solids, mm³.
+    lost: f64,
 }
