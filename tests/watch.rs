@@ -207,7 +207,12 @@ fn debug_logging_prints_the_stage_timings_of_every_solve() {
     let watch = Watching::start_with(p.dir.path(), &["one.plates"], &[("PLATESD_LOG", "debug")]);
     watch.wait_for("debug: solved `", 1);
     let stderr = watch.stderr();
-    for line in ["timing: parse ", "timing: topology ", "timing: assembly ", "timing: cache "] {
+    for line in [
+        "timing: parse ",
+        "timing: topology ",
+        "timing: assembly ",
+        "timing: cache ",
+    ] {
         assert!(stderr.contains(line), "no `{line}` in:\n{stderr}");
     }
     watch.stop();

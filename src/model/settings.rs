@@ -23,7 +23,15 @@ pub const TOLERANCE: &[Param] = &[
     p(
         "distance",
         Kind::Length,
-        Range::NonNegative,
+        // At most 10 mm: a gap wider than a plate is thick is no contact,
+        // and a huge tolerance makes every pair a candidate and every
+        // measure overflow.
+        Range::Between {
+            min: 0.0,
+            min_inclusive: true,
+            max: MAX_DISTANCE,
+            max_inclusive: true,
+        },
         Some(0.1),
         "0.1mm",
         "largest gap between two faces still in contact",
@@ -58,6 +66,9 @@ pub const TOLERANCE: &[Param] = &[
         "largest distance of a vertex from its face's plane",
     ),
 ];
+
+/// The largest `tolerance(distance: …)`, mm.
+pub const MAX_DISTANCE: f64 = 10.0;
 
 /// Default planarity tolerance of plate faces, mm.
 pub const DEFAULT_PLANARITY: f64 = 0.1;

@@ -8,7 +8,7 @@ use crate::diagnostics::Diagnostic;
 use crate::joints::{ContourEdit, Joints};
 use crate::line_index::LineIndex;
 use crate::model::units::Kind;
-use crate::model::{ContactAction, Constraint, Joint, Model};
+use crate::model::{Constraint, ContactAction, Joint, Model};
 use crate::output::model_json::written_contacts;
 use crate::topology::Contact;
 

@@ -149,7 +149,14 @@ pub(super) fn validate(
     Ok(normal)
 }
 
-/// At least three finite, distinct, non-collinear vertices (P0407).
+/// How far from the origin a vertex may lie, mm (1,000 km): at 1e9 mm a
+/// double's spacing is 1.2e-7 mm, about the rounding the contact tests
+/// allow (`topology::NOISE`); beyond it, coordinates are coarser than the
+/// tolerances and contacts are silently missed (P0901).
+pub(crate) const FARTHEST: f64 = 1e9;
+
+/// At least three finite, distinct, non-collinear vertices (P0407), within
+/// [`FARTHEST`] of the origin (P0901).
 fn well_formed_loop(
     name: &str,
     ring: Ring,
@@ -165,6 +172,19 @@ fn well_formed_loop(
         return Err(degenerate(format!(
             "vertex {i} of {what} of `{name}` has a coordinate that is not a finite number"
         )));
+    }
+    if let Some(i) = points
+        .iter()
+        .position(|p| p.coords.iter().any(|c| c.abs() > FARTHEST))
+    {
+        let far = points[i].coords.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+        return Err(err(
+            code::LIMIT_EXCEEDED,
+            format!(
+                "vertex {i} of {what} of `{name}` lies {far:.3e} mm from the origin; platesd computes within {FARTHEST:.0e} mm (1,000 km) of it, \
+                 beyond which coordinates are coarser than the contact tolerances: move the model near the origin"
+            ),
+        ));
     }
     if points.len() < 3 {
         return Err(degenerate(format!(
