@@ -876,3 +876,257 @@ async fn the_server_itself_notices_a_geometry_file_replaced_on_disk() {
     assert_eq!(e[0]["code"], "P0407");
     assert!(client.shutdown().await);
 }
+
+#[tokio::test]
+async fn the_binary_survives_bad_frames_and_answers_the_next_request() {
+    let text = stack();
+    let p = Project::new(&[("m.plates", &text)]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::process(p.dir.path());
+    client.initialize(json!({}), Value::Null).await;
+    // Each bad frame is answered with an error whose id cannot be known.
+    let bad: [(&[u8], i64); 5] = [
+        (b"Content-Length: 9\r\n\r\n{not json", -32700),
+        (b"Content-Length: 7\r\n\r\n[1,2,3]", -32600),
+        (
+            b"Content-Length: 10\r\n\r\n\"caf\xe9 \xff\xfe\xfd\"",
+            -32700,
+        ),
+        (b"Content-Length: nine\r\n\r\n{not json", -32700),
+        (b"Content-Length: 99999999999999999999\r\n\r\n", -32700),
+    ];
+    for (frame, code) in bad {
+        client.send_raw(frame).await;
+        let answer = client.response(Value::Null).await;
+        assert_eq!(answer["error"]["code"], code, "{answer}");
+    }
+    // A length that runs into the next frame: the request it framed is
+    // answered with an error, by its id, and the next frame is read.
+    let request = r#"{"jsonrpc":"2.0","id":99,"method":"textDocument/hover","params":{}}"#;
+    client
+        .send_raw(format!("Content-Length: 4000\r\n\r\n{request}").as_bytes())
+        .await;
+    open(&mut client, &uri, &text).await;
+    let answer = client.response(json!(99)).await;
+    assert_eq!(answer["error"]["code"], -32600, "{answer}");
+    // The server still works: diagnostics, and an answer to a request.
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+    let plate = hover(&mut client, &uri, position(&text, "b, c]", "utf-16")).await;
+    assert!(plate.contains("**plate `b`**"), "{plate}");
+    assert!(client.shutdown().await, "exit code 0");
+}
+
+async fn all_hints(client: &mut LspClient, uri: &str) -> Value {
+    let whole = json!({"start": {"line": 0, "character": 0}, "end": {"line": 99, "character": 0}});
+    client
+        .request(
+            "textDocument/inlayHint",
+            json!({"textDocument": {"uri": uri}, "range": whole}),
+        )
+        .await
+}
+
+async fn rename_to(client: &mut LspClient, uri: &str, at: Value, name: &str) -> Value {
+    let params = json!({"textDocument": {"uri": uri}, "position": at, "newName": name});
+    client.request_raw("textDocument/rename", params).await
+}
+
+#[tokio::test]
+async fn inlay_hints_wait_for_the_solve_of_the_current_text() {
+    let text = stack();
+    let p = Project::new(&[("m.plates", &text)]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    let mut caps = capabilities(&["utf-8"]);
+    caps["workspace"]["inlayHint"] = json!({"refreshSupport": true});
+    client.initialize(caps, Value::Null).await;
+    open(&mut client, &uri, &text).await;
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+    assert_eq!(
+        all_hints(&mut client, &uri).await.as_array().unwrap().len(),
+        2
+    );
+    // Typing `b` → `bx` in the sequence: asked at once, before the solve,
+    // the previous solve's hint would sit inside `bx`; the answer waits
+    // for the solve of `bx`, which has an unknown name and no steps.
+    let typed = text.replace("[a, b, c]", "[a, bx, c]");
+    replace(&mut client, &uri, 2, &typed).await;
+    let after = all_hints(&mut client, &uri).await;
+    let inside = position_at(&typed, typed.find("bx").unwrap() + 1, "utf-8");
+    assert!(
+        after
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|h| h["position"] != inside),
+        "a hint inside the word being typed: {after:#}"
+    );
+    let published = client.diagnostics(&uri).await;
+    assert_eq!(published["version"], 2);
+    assert!(codes(&published["diagnostics"]).contains(&"P0201".to_string()));
+    // And the client is asked to refresh its hints after each solve.
+    let refreshes = client
+        .server_requests
+        .iter()
+        .filter(|r| r["method"] == "workspace/inlayHint/refresh")
+        .count();
+    assert!(refreshes >= 1, "{:#?}", client.server_requests);
+    assert!(client.shutdown().await);
+}
+
+/// Applies an LSP `WorkspaceEdit` for `uri` to `text` (UTF-8 positions).
+fn apply(text: &str, edit: &Value, uri: &str) -> String {
+    let offset = |p: &Value| {
+        let line = p["line"].as_u64().unwrap() as usize;
+        let start: usize = text.split_inclusive('\n').take(line).map(str::len).sum();
+        start + p["character"].as_u64().unwrap() as usize
+    };
+    let mut edits: Vec<(usize, usize, &str)> = edit["changes"][uri]
+        .as_array()
+        .expect("edits for the document")
+        .iter()
+        .map(|e| {
+            (
+                offset(&e["range"]["start"]),
+                offset(&e["range"]["end"]),
+                e["newText"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    edits.sort_by_key(|e| std::cmp::Reverse(e.0));
+    let mut out = text.to_string();
+    for (start, end, new) in edits {
+        out.replace_range(start..end, new);
+    }
+    out
+}
+
+#[tokio::test]
+async fn rename_plates_modules_and_imports_and_refuse_bad_names() {
+    let text = format!(
+        "import \"g.json\" as g;\n{}",
+        stack().replace(
+            "sequence [a, b, c];",
+            "module ab = [a, b];\nsequence [ab, c, g.*];\ncontact(a, b): dowel;"
+        )
+    );
+    let p = Project::new(&[("m.plates", &text), ("g.json", &geometry(60.0))]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-8"]), Value::Null)
+        .await;
+    open(&mut client, &uri, &text).await;
+    client.diagnostics(&uri).await;
+
+    let at = position(&text, "a, b]", "utf-8");
+    let prepared = client
+        .request(
+            "textDocument/prepareRename",
+            json!({"textDocument": {"uri": uri}, "position": at}),
+        )
+        .await;
+    let end = position_at(&text, text.rfind("a, b]").unwrap() + 1, "utf-8");
+    assert_eq!(prepared, json!({"start": at, "end": end}));
+    let edit = rename_to(&mut client, &uri, at.clone(), "floor").await["result"].clone();
+    let renamed = apply(&text, &edit, &uri);
+    contains_all(
+        &renamed,
+        &[
+            "plate floor = ",
+            "module ab = [floor, b];",
+            "contact(floor, b)",
+        ],
+    );
+    let edit =
+        rename_to(&mut client, &uri, position(&text, "ab, c", "utf-8"), "pair").await["result"]
+            .clone();
+    contains_all(
+        &apply(&text, &edit, &uri),
+        &["module pair = [a, b];", "sequence [pair, c, g.*];"],
+    );
+    let edit =
+        rename_to(&mut client, &uri, position(&text, "g.*", "utf-8"), "shell").await["result"]
+            .clone();
+    contains_all(
+        &apply(&text, &edit, &uri),
+        &["import \"g.json\" as shell;", "sequence [ab, c, shell.*];"],
+    );
+    // Refused, with the reason: a keyword, no name, a name taken.
+    for (name, why) in [
+        ("plate", "keyword"),
+        ("2a", "not a name"),
+        ("b", "already names a plate"),
+        ("ab", "already names a module"),
+    ] {
+        let answer = rename_to(&mut client, &uri, at.clone(), name).await;
+        assert_eq!(answer["error"]["code"], -32803, "{answer}");
+        let message = answer["error"]["message"].as_str().unwrap();
+        assert!(message.contains(why), "{message}");
+    }
+    // Only names are renamed.
+    let answer = client
+        .request_raw(
+            "textDocument/prepareRename",
+            json!({"textDocument": {"uri": uri}, "position": position(&text, "dowel;", "utf-8")}),
+        )
+        .await;
+    assert_eq!(answer["error"]["code"], -32803, "{answer}");
+    assert!(client.shutdown().await);
+}
+
+/// The code actions for the first diagnostic with `code`.
+async fn fixes_for(
+    client: &mut LspClient,
+    uri: &str,
+    diagnostics: &Value,
+    code: &str,
+) -> Vec<Value> {
+    let d = diagnostics
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|d| d["code"] == code)
+        .unwrap_or_else(|| panic!("no {code} in {diagnostics:#}"));
+    let actions = client
+        .request(
+            "textDocument/codeAction",
+            json!({"textDocument": {"uri": uri}, "range": d["range"], "context": {"diagnostics": [d]}}),
+        )
+        .await;
+    actions
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|a| a["diagnostics"][0]["code"] == code)
+        .cloned()
+        .collect()
+}
+
+#[tokio::test]
+async fn quick_fixes_for_misspelt_names_missing_arguments_and_constraints() {
+    let text = stack()
+        .replace("[a, b, c]", "[a, b, cc]")
+        .replacen(", thickness: 10)", ")", 1);
+    let p = Project::new(&[("m.plates", &text)]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-8"]), Value::Null)
+        .await;
+    open(&mut client, &uri, &text).await;
+    let diagnostics = client.diagnostics(&uri).await["diagnostics"].clone();
+
+    // P0201: the suggestion, preferred.
+    let fixes = fixes_for(&mut client, &uri, &diagnostics, "P0201").await;
+    assert_eq!(fixes.len(), 1, "{fixes:#?}");
+    assert_eq!(fixes[0]["title"], "Change to `c`");
+    assert_eq!(fixes[0]["isPreferred"], true);
+    assert!(apply(&text, &fixes[0]["edit"], &uri).contains("[a, b, c]"));
+    // P0213: the missing key, at the end of the arguments.
+    let fixes = fixes_for(&mut client, &uri, &diagnostics, "P0213").await;
+    assert_eq!(fixes[0]["title"], "Add the argument `thickness`");
+    let fixed = apply(&text, &fixes[0]["edit"], &uri);
+    assert!(fixed.contains("(0, 100, 0)], thickness: )"), "{fixed}");
+    assert!(client.shutdown().await);
+}

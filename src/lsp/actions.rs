@@ -1,12 +1,24 @@
 //! `textDocument/codeAction`: quick fixes for the diagnostics under the
 //! cursor, from the latest solve (the one whose diagnostics the editor shows).
 //!
+//! - every diagnostic with a "did you mean `X`?" note on a misspelt name
+//!   (`P0201`, `P0209`, `P0210`, `P0216`, …): "Change to `X`";
 //! - `P0301` (infeasible step): "discard contact (A, B)" for each contact of
 //!   the minimal conflict, as `contact(A, B): none;` at the end of the file
-//!   (or in place of the pair's existing `contact` statement); the ones the
-//!   diagnostic's notes say make the step feasible are preferred;
+//!   (or in place of the pair's existing `contact` statement), and, for each
+//!   written insertion constraint the notes say is in the way, "Use the
+//!   default insertion of contact (A, B)", which drops the constraint and
+//!   keeps the joint;
 //! - `P0206` (plate missing from the sequence): add every missing plate at
-//!   the end of the sequence.
+//!   the end of the sequence;
+//! - `P0213` (missing argument): add `NAME: ` for each missing argument, at
+//!   the end of the call's arguments.
+//!
+//! Of the fixes of one diagnostic, only the single best is preferred (the
+//! one an editor applies on "fix all" or a single key): the least change
+//! that works, i.e. a relaxed constraint before a discarded contact, and of
+//! those the one with the largest margin. A new family of fixes is one
+//! function from a diagnostic to [`Fix`]es, called from [`code_actions`].
 
 use std::collections::HashMap;
 
@@ -17,8 +29,17 @@ use tower_lsp_server::ls_types::{
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::lsp::analysis::{Analysis, View};
 use crate::lsp::diagnostics::to_lsp;
-use crate::lsp::resolve::{contact_decl, plate_ref_text};
-use crate::syntax::ast::Statement;
+use crate::lsp::resolve::{contact_decl, is_identifier, plate_ref_text};
+use crate::syntax::ast::{Call, ContactSpec, JointSpec, Statement};
+
+/// A candidate fix of one diagnostic, before the best one is chosen.
+struct Fix {
+    title: String,
+    edit: TextEdit,
+    /// How good a fix it is: the largest wins the preference; `None` for a
+    /// fix that is never preferred.
+    rank: Option<(u8, f64)>,
+}
 
 /// The quick fixes for the diagnostics that touch `range`.
 pub fn code_actions(a: &Analysis, range: Range) -> Vec<CodeActionOrCommand> {
@@ -32,8 +53,22 @@ pub fn code_actions(a: &Analysis, range: Range) -> Vec<CodeActionOrCommand> {
     let mut out = Vec::new();
     let diagnostics = &view.solution().diagnostics;
     for d in diagnostics.iter().filter(|d| touches(d)) {
+        let mut fixes = did_you_mean(a, view, d);
         if d.code == code::INFEASIBLE_STEP {
-            out.extend(discard(a, view, d));
+            fixes.extend(default_insertion(a, view, d));
+            fixes.extend(discard(a, view, d));
+        }
+        if d.code == code::MISSING_ARGUMENT {
+            fixes.extend(missing_arguments(a, view, d));
+        }
+        let best = fixes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, f)| Some((i, f.rank?)))
+            .max_by(|(_, x), (_, y)| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)))
+            .map(|(i, _)| i);
+        for (i, f) in fixes.into_iter().enumerate() {
+            out.push(fix(a, view, f.title, f.edit, &[d], best == Some(i)));
         }
     }
     if diagnostics
@@ -45,6 +80,168 @@ pub fn code_actions(a: &Analysis, range: Range) -> Vec<CodeActionOrCommand> {
     out.into_iter()
         .map(CodeActionOrCommand::CodeAction)
         .collect()
+}
+
+/// "did you mean `X`?" on a diagnostic whose span is the misspelt name:
+/// the name replaced by `X`. A suggestion that is not a plain name
+/// (`box.lid` for an id) is left to the user.
+fn did_you_mean(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
+    let written = view.text().get(d.span.start..d.span.end).unwrap_or("");
+    let word = |s: &str| {
+        !s.is_empty()
+            && s.chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    };
+    if !word(written) {
+        return Vec::new();
+    }
+    d.notes
+        .iter()
+        .filter_map(|n| n.strip_prefix("did you mean `")?.strip_suffix("`?"))
+        .filter(|s| word(s) && *s != written)
+        .filter_map(|s| {
+            Some(Fix {
+                title: format!("Change to `{s}`"),
+                edit: TextEdit::new(a.range_of(view, d.span)?, s.to_string()),
+                rank: Some((1, 0.0)),
+            })
+        })
+        .collect()
+}
+
+/// The margin a note of the assembly stage promises, in degrees:
+/// `… makes the step feasible (margin 12.5°)`.
+fn margin_of(note: &str) -> Option<f64> {
+    let tail = note.rsplit_once("(margin ")?.1;
+    tail.strip_suffix("°)")?.parse().ok()
+}
+
+/// P0301's note "replacing the insertion constraint of contact (A, B) by
+/// its default makes the step feasible": the contact statement without its
+/// `insertion …`, its joint kept.
+fn default_insertion(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
+    let s = view.solution();
+    let mut out = Vec::new();
+    for note in &d.notes {
+        let Some(rest) = note.strip_prefix("replacing the insertion constraint of contact ") else {
+            continue;
+        };
+        let Some((pair, _)) = rest.split_once(" by its default") else {
+            continue;
+        };
+        let Some((pa, pb)) = pair
+            .strip_prefix('(')
+            .and_then(|p| p.strip_suffix(')'))
+            .and_then(|p| p.split_once(", "))
+        else {
+            continue;
+        };
+        let (Some(x), Some(y)) = (s.model.plate_by_name(pa), s.model.plate_by_name(pb)) else {
+            continue;
+        };
+        let Some(k) = contact_decl(&s.model, x, y) else {
+            continue;
+        };
+        let span = s.model.contacts[k].span;
+        let Some((joint_end, insertion)) = s.file.statements.iter().find_map(|st| match st {
+            Statement::Contact {
+                spec:
+                    ContactSpec::Joint {
+                        joint,
+                        insertion: Some(c),
+                    },
+                span: sp,
+                ..
+            } if *sp == span => Some((
+                match joint {
+                    JointSpec::Default(j) => j.end,
+                    JointSpec::Joint(j) => j.span.end,
+                },
+                c.span,
+            )),
+            _ => None,
+        }) else {
+            continue;
+        };
+        let Some(range) = a.range_of(view, Span::new(joint_end, insertion.end)) else {
+            continue;
+        };
+        out.push(Fix {
+            title: format!("Use the default insertion of contact {pair}, keeping its joint"),
+            edit: TextEdit::new(range, String::new()),
+            rank: margin_of(note).map(|m| (3, m)),
+        });
+    }
+    out
+}
+
+/// P0213: the missing arguments' keys, at the end of the call's arguments,
+/// for the user to give their values.
+fn missing_arguments(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
+    let s = view.solution();
+    let Some(call) = calls(&s.file.statements).find(|c| c.name.span == d.span) else {
+        return Vec::new();
+    };
+    let Some(args) = &call.args else {
+        return Vec::new();
+    };
+    // The label lists them: "missing `a`" or "missing `a` and `b`".
+    let names: Vec<&str> = d
+        .label
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|n| is_identifier(n))
+        .collect();
+    if names.is_empty() {
+        return Vec::new();
+    }
+    let Some(at) = args.span.end.checked_sub(1) else {
+        return Vec::new();
+    };
+    let empty = args.named.is_empty() && args.positional.is_empty();
+    let keys: Vec<String> = names.iter().map(|n| format!("{n}: ")).collect();
+    let insert = if empty {
+        keys.join(", ")
+    } else {
+        format!(", {}", keys.join(", "))
+    };
+    let Some(range) = a.range_of(view, Span::new(at, at)) else {
+        return Vec::new();
+    };
+    vec![Fix {
+        title: match names.as_slice() {
+            [one] => format!("Add the argument `{one}`"),
+            _ => format!("Add the arguments {}", keys.join(", ").trim_end()),
+        },
+        edit: TextEdit::new(range, insert),
+        rank: Some((1, 0.0)),
+    }]
+}
+
+/// Every call of the file: plates' shapes, joints, constraints.
+fn calls(statements: &[Statement]) -> impl Iterator<Item = &Call> {
+    statements.iter().flat_map(|st| {
+        let mut out: Vec<&Call> = Vec::new();
+        match st {
+            Statement::Plate {
+                value: crate::syntax::ast::PlateExpr::Call(c),
+                ..
+            } => out.push(c),
+            Statement::Joints { entries, .. } => out.extend(entries.iter().map(|e| &e.joint)),
+            Statement::Contact {
+                spec: ContactSpec::Joint { joint, insertion },
+                ..
+            } => {
+                if let JointSpec::Joint(c) = joint {
+                    out.push(c);
+                }
+                out.extend(insertion.iter());
+            }
+            _ => {}
+        }
+        out
+    })
 }
 
 fn fix(
@@ -87,7 +284,7 @@ fn append(a: &Analysis, line: &str) -> TextEdit {
     TextEdit::new(Range::new(end, end), format!("{sep}{line}\n"))
 }
 
-fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<CodeAction> {
+fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
     let s = view.solution();
     let (Some(assembly), Some(contacts)) = (&s.assembly, &s.contacts) else {
         return Vec::new();
@@ -117,10 +314,11 @@ fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<CodeAction> {
         if !d.label.contains(&pair) {
             continue;
         }
-        let preferred = d
+        let margin = d
             .notes
             .iter()
-            .any(|n| n.starts_with(&format!("discarding contact {pair} makes")));
+            .filter(|n| n.starts_with(&format!("discarding contact {pair} makes")))
+            .find_map(|n| margin_of(n));
         let statement = format!(
             "contact({}, {}): none;",
             plate_ref_text(model, moving),
@@ -135,14 +333,11 @@ fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<CodeAction> {
             },
             None => append(a, &statement),
         };
-        out.push(fix(
-            a,
-            view,
-            format!("Discard contact {pair}"),
+        out.push(Fix {
+            title: format!("Discard contact {pair}"),
             edit,
-            &[d],
-            preferred,
-        ));
+            rank: margin.map(|m| (2, m)),
+        });
     }
     out
 }

@@ -137,3 +137,30 @@ impl Analysis {
             .map(|range| Location::new(self.uri.clone(), range))
     }
 }
+
+#[cfg(test)]
+impl Analysis {
+    /// A snapshot of an untitled document holding `text`, solved once
+    /// (for the tests of the request handlers).
+    pub fn of_text(text: &str) -> Analysis {
+        let mut solver = crate::lsp::solver::Solver::new();
+        let path = PathBuf::from("untitled.plates");
+        let snapshot = solver.solve(
+            &path,
+            text,
+            &crate::lsp::files::Overlay::default(),
+            &mut crate::solve::Timings::default(),
+        );
+        let source = Arc::new(SourceText::new(text.into()));
+        let solved = Arc::new(Solved {
+            revision: 1,
+            version: 1,
+            source: source.clone(),
+            snapshot,
+        });
+        let uri = "file:///untitled.plates"
+            .parse()
+            .expect("the URI is well formed");
+        Analysis::new(uri, path, source, Encoding::Utf8, solved, None)
+    }
+}

@@ -14,7 +14,8 @@ use crate::lsp::convert::{Encoding, SourceText};
 /// Someone waiting for a solve of the document's current revision.
 #[derive(Debug)]
 pub enum Waiter {
-    /// A read-only request on a document that has never been solved.
+    /// A read-only request on a document that has never been solved, or
+    /// one that needs the solve of the current revision.
     Analyze(oneshot::Sender<Option<Analysis>>),
     /// `platesd.build`: it must build what the editor shows now.
     Build(oneshot::Sender<Value>),

@@ -23,9 +23,11 @@ pub fn arrow(v: &Vector3) -> char {
     }
 }
 
-/// The hints inside `range` of the current text.
+/// The hints inside `range` of the current text, from the latest solve
+/// (the server asks for one of the current text): never the last good
+/// model's, whose vectors would not be those of the text shown.
 pub fn inlay_hints(a: &Analysis, range: Range) -> Vec<InlayHint> {
-    let view = &a.model;
+    let view = &a.latest;
     let Some(assembly) = &view.solution().assembly else {
         return Vec::new();
     };

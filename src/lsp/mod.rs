@@ -52,11 +52,13 @@ pub mod formatting;
 pub mod hover;
 pub mod inlay;
 pub mod navigation;
+pub mod rename;
 pub mod resolve;
 pub mod server;
 pub mod settings;
 pub mod solver;
 pub mod state;
+pub mod transport;
 pub mod watching;
 
 use std::sync::Arc;
@@ -68,15 +70,34 @@ use tower_lsp_server::{LspService, Server};
 /// Serves one client over `input`/`output` until it sends `exit` (or closes
 /// `input`). Returns whether the exit was clean, i.e. came after `shutdown`
 /// (the protocol's exit code: 0 if so, 1 otherwise).
+///
+/// The client's bytes reach tower-lsp through [`transport`], which answers
+/// bad frames itself, so that none can end the session.
 pub async fn serve<I, O>(input: I, output: O) -> bool
 where
-    I: AsyncRead + Unpin,
-    O: AsyncWrite,
+    I: AsyncRead + Unpin + Send + 'static,
+    O: AsyncWrite + Unpin + Send + 'static,
 {
     let shut_down = Arc::new(AtomicBool::new(false));
     let flag = shut_down.clone();
     let (service, socket) = LspService::new(move |client| server::Server::new(client, flag));
-    Server::new(input, output, socket).serve(service).await;
+    // Room for a few frames each way; a full pipe holds the sender back,
+    // as a full stdout would.
+    let (to_service, service_input) = tokio::io::duplex(1 << 16);
+    let (service_output, from_service) = tokio::io::duplex(1 << 16);
+    let (frames, outgoing) = tokio::sync::mpsc::channel(16);
+    let writer = tokio::spawn(transport::write_output(output, outgoing));
+    let reader = tokio::spawn(transport::read_input(input, to_service, frames.clone()));
+    let relay = tokio::spawn(transport::relay(from_service, frames));
+    Server::new(service_input, service_output, socket)
+        .serve(service)
+        .await;
+    // tower-lsp has returned (after `exit`, or at the end of the input) and
+    // dropped its output: the relay ends once it has passed on the last
+    // frame, and the writer once it has written it.
+    reader.abort();
+    let _ = relay.await;
+    let _ = writer.await;
     shut_down.load(Ordering::SeqCst)
 }
 

@@ -15,10 +15,14 @@ use crate::lsp::analysis::Analysis;
 use crate::lsp::convert::{Encoding, uri_to_path};
 use crate::lsp::settings::{self, Artefacts};
 use crate::lsp::state::{self, Handle, Message};
-use crate::lsp::{actions, completion, formatting, hover, inlay, navigation};
+use crate::lsp::{actions, completion, formatting, hover, inlay, navigation, rename};
 
 /// The command that builds a document's artefacts.
 pub const BUILD_COMMAND: &str = "platesd.build";
+
+/// LSP's `RequestFailed`: a valid request the server declines, with the
+/// reason in the message.
+const REQUEST_FAILED: i64 = -32803;
 
 /// The files whose changes matter: sources and the geometry formats.
 const WATCHED: &str = "**/*.{xml,obj,json,plates}";
@@ -58,7 +62,23 @@ impl Server {
         T: Send + 'static,
         F: FnOnce(Analysis) -> Option<T> + Send + 'static,
     {
-        let Some(analysis) = self.session.analysis(uri).await else {
+        self.read_solved(uri, false, what, f).await
+    }
+
+    /// [`Server::read`], on a snapshot whose latest solve is of the current
+    /// revision when `fresh`: the answer waits for the solve.
+    async fn read_solved<T, F>(
+        &self,
+        uri: Uri,
+        fresh: bool,
+        what: &'static str,
+        f: F,
+    ) -> Result<Option<T>>
+    where
+        T: Send + 'static,
+        F: FnOnce(Analysis) -> Option<T> + Send + 'static,
+    {
+        let Some(analysis) = self.session.analysis(uri, fresh).await else {
             return Ok(None);
         };
         match tokio::task::spawn_blocking(move || f(analysis)).await {
@@ -73,6 +93,30 @@ impl Server {
                     data: None,
                 })
             }
+        }
+    }
+
+    /// [`Server::read_solved`] for a handler that may refuse: its message
+    /// becomes the error answer the editor shows (LSP's RequestFailed).
+    async fn read_or_refuse<T, F>(
+        &self,
+        uri: Uri,
+        fresh: bool,
+        what: &'static str,
+        f: F,
+    ) -> Result<Option<T>>
+    where
+        T: Send + 'static,
+        F: FnOnce(Analysis) -> std::result::Result<T, String> + Send + 'static,
+    {
+        match self.read_solved(uri, fresh, what, |a| Some(f(a))).await? {
+            None => Ok(None),
+            Some(Ok(answer)) => Ok(Some(answer)),
+            Some(Err(message)) => Err(Error {
+                code: ErrorCode::ServerError(REQUEST_FAILED),
+                message: message.into(),
+                data: None,
+            }),
         }
     }
 
@@ -102,6 +146,10 @@ fn capabilities(encoding: Encoding) -> ServerCapabilities {
         hover_provider: Some(HoverProviderCapability::Simple(true)),
         definition_provider: Some(OneOf::Left(true)),
         references_provider: Some(OneOf::Left(true)),
+        rename_provider: Some(OneOf::Right(RenameOptions {
+            prepare_provider: Some(true),
+            work_done_progress_options: WorkDoneProgressOptions::default(),
+        })),
         document_symbol_provider: Some(OneOf::Left(true)),
         completion_provider: Some(CompletionOptions {
             trigger_characters: Some(["(", ",", "[", ".", ":"].map(String::from).to_vec()),
@@ -333,8 +381,12 @@ impl LanguageServer for Server {
     }
 
     async fn inlay_hint(&self, p: InlayHintParams) -> Result<Option<Vec<InlayHint>>> {
+        // Hints are held until the current text is solved: mapped from the
+        // previous solve they would be stale (a hint inside the identifier
+        // being typed). The client is asked to refresh them after each
+        // solve, so waiting loses nothing.
         let range = p.range;
-        self.read(p.text_document.uri, "inlay hints", move |a| {
+        self.read_solved(p.text_document.uri, true, "inlay hints", move |a| {
             Some(inlay::inlay_hints(&a, range))
         })
         .await
@@ -351,6 +403,28 @@ impl LanguageServer for Server {
         let range = p.range;
         self.read(p.text_document.uri, "code actions", move |a| {
             Some(actions::code_actions(&a, range))
+        })
+        .await
+    }
+
+    async fn prepare_rename(
+        &self,
+        p: TextDocumentPositionParams,
+    ) -> Result<Option<PrepareRenameResponse>> {
+        // Fresh: a rename edits the current text, so it is computed from
+        // the solve of that text (or the last good model mapped onto it).
+        let at = p.position;
+        self.read_or_refuse(p.text_document.uri, true, "prepare rename", move |a| {
+            rename::prepare(&a, at).map(PrepareRenameResponse::Range)
+        })
+        .await
+    }
+
+    async fn rename(&self, p: RenameParams) -> Result<Option<WorkspaceEdit>> {
+        let at = p.text_document_position;
+        let new_name = p.new_name;
+        self.read_or_refuse(at.text_document.uri, true, "rename", move |a| {
+            rename::rename(&a, at.position, &new_name)
         })
         .await
     }

@@ -153,6 +153,37 @@ impl LspClient {
             .expect("the server reads its input");
     }
 
+    /// Sends bytes as they are, framed or not (for tests of bad frames).
+    pub async fn send_raw(&mut self, bytes: &[u8]) {
+        self.writer
+            .write_all(bytes)
+            .await
+            .expect("the server reads its input");
+        self.writer
+            .flush()
+            .await
+            .expect("the server reads its input");
+    }
+
+    /// The next response with `id` (`null` for the answers to messages
+    /// whose id could not be read), one read earlier first.
+    pub async fn response(&mut self, id: Value) -> Value {
+        let matches = |m: &Value| m.get("method").is_none() && m["id"] == id;
+        if let Some(i) = self.unread.iter().position(matches) {
+            return self.unread.remove(i).expect("the index is in range");
+        }
+        loop {
+            let message = self
+                .read(WAIT)
+                .await
+                .unwrap_or_else(|| panic!("no response with id {id}; unread: {:#?}", self.unread));
+            if matches(&message) {
+                return message;
+            }
+            self.unread.push_back(message);
+        }
+    }
+
     /// Sends a notification.
     pub async fn notify(&mut self, method: &str, params: Value) {
         self.write(json!({"jsonrpc": "2.0", "method": method, "params": params}))

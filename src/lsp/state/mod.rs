@@ -93,6 +93,10 @@ pub enum Message {
     Analyze {
         /// The document.
         uri: Uri,
+        /// Whether the snapshot must be of the current revision (inlay
+        /// hints: mapped from an older solve, they would sit inside the
+        /// text being typed); else any solve will do.
+        fresh: bool,
         /// `None` if the document is not open.
         reply: oneshot::Sender<Option<Analysis>>,
     },
@@ -138,11 +142,12 @@ impl Handle {
         let _ = self.tx.send(message);
     }
 
-    /// A snapshot of `uri`, once it has been solved at least once; `None`
-    /// if it is not open.
-    pub async fn analysis(&self, uri: Uri) -> Option<Analysis> {
+    /// A snapshot of `uri`, once it has been solved at least once (with
+    /// `fresh`, once its current revision has been solved); `None` if it is
+    /// not open.
+    pub async fn analysis(&self, uri: Uri, fresh: bool) -> Option<Analysis> {
         let (reply, rx) = oneshot::channel();
-        self.send(Message::Analyze { uri, reply });
+        self.send(Message::Analyze { uri, fresh, reply });
         rx.await.ok().flatten()
     }
 
@@ -276,7 +281,7 @@ impl Session {
             }
             Message::Artefacts(mode) => self.artefacts = mode,
             Message::FilesChanged(paths) => self.files_changed(&paths),
-            Message::Analyze { uri, reply } => {
+            Message::Analyze { uri, fresh, reply } => {
                 let encoding = self.encoding;
                 match self.docs.get_mut(&uri) {
                     Some(doc) if !doc.source_file => {
@@ -284,6 +289,11 @@ impl Session {
                     }
                     None => {
                         let _ = reply.send(None);
+                    }
+                    // Answered by the solve of this revision (or, if the
+                    // solver fails, with what there is).
+                    Some(doc) if fresh && !doc.is_fresh() => {
+                        doc.waiters.push(Waiter::Analyze(reply));
                     }
                     Some(doc) => match analysis(&uri, doc, encoding) {
                         Some(a) => {
