@@ -159,7 +159,12 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
         ));
     }
     if let Some(meshes) = &solution.meshes {
-        files.extend(mesh_files(&solution.model, &meshes.meshes));
+        // The dowels are parts: one node each in the model's glb.
+        let parts = match (&solution.contacts, &solution.joints) {
+            (Some(c), Some(j)) => crate::mesh::dowels(&solution.model, c, j),
+            _ => Vec::new(),
+        };
+        files.extend(mesh_files(&solution.model, &meshes.meshes, &parts));
     }
     files.sort_by(|a, b| a.0.cmp(&b.0));
     files
@@ -171,6 +176,7 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
 fn mesh_files(
     model: &crate::model::Model,
     meshes: &[Option<std::sync::Arc<crate::mesh::Mesh>>],
+    parts: &[(String, crate::mesh::Mesh)],
 ) -> Vec<(String, Vec<u8>)> {
     let mut taken = std::collections::BTreeSet::new();
     let mut files = Vec::new();
@@ -186,6 +192,7 @@ fn mesh_files(
         files.push((name, output::stl::stl(mesh, &plate.name)));
         all.push((plate.name.as_str(), &**mesh));
     }
+    all.extend(parts.iter().map(|(name, mesh)| (name.as_str(), mesh)));
     files.push(("mesh/model.glb".to_string(), output::glb::glb(&all)));
     files
 }

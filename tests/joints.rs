@@ -11,37 +11,20 @@ use std::path::Path;
 use common::datasets;
 use platesd::assembly::{domains::default_domain, solve};
 use platesd::engine::{DiskFiles, Engine};
-use platesd::joints::{ContourEdit, JointContext, PlateContours, PlateEdit, generate};
-use platesd::mesh::plate_solid;
-use platesd::model::params::{Checked, ParamValue};
-use platesd::model::{ContactType, Joint, JointKind, PlateGeometry};
-use platesd::solve::Timings;
+use std::collections::BTreeMap;
 
-/// One small piece per joint: 20 mm wide, for contacts too short for the
-/// defaults.
-fn small(kind: JointKind) -> Joint {
-    let mut args = Checked::default();
-    let pick: &[(&'static str, f64)] = match kind {
-        JointKind::Tenon => &[("width", 20.0)],
-        JointKind::Dovetail => &[("count", 1.0), ("width", 20.0)],
-        JointKind::Finger => &[("count", 1.0), ("width", 20.0)],
-        JointKind::Dowel => &[("radius", 3.0)],
-        JointKind::Halflap => &[],
-    };
-    for (name, v) in pick {
-        let name = kind.schema().iter().find(|p| p.name == *name).unwrap().name;
-        args.values
-            .insert(name, (ParamValue::Number(*v), Default::default()));
-        args.given.insert(name);
-    }
-    Joint { kind, args }
-}
+use platesd::joints::{Closure, ContourEdit, build_closing};
+use platesd::mesh::plate_solid;
+use platesd::model::PlateGeometry;
+use platesd::solve::Timings;
 
 struct Outcome {
     plates: usize,
     contacts: usize,
     joints: usize,
-    /// (contact, code, message) of the joints that did not fit.
+    /// The default joints that adapted to fit.
+    adapted: usize,
+    /// (code, message) of the joints that could not be built.
     refused: Vec<(String, String)>,
 }
 
@@ -61,104 +44,79 @@ fn run(file: &str) -> Outcome {
     let contacts = s.contacts.as_ref().expect("contacts");
     let plates: Vec<Option<&PlateGeometry>> =
         model.plates.iter().map(|p| p.geometry.as_ref()).collect();
-    let mut edits = Vec::new();
-    let mut joints = 0;
-    let mut refused = Vec::new();
-    // The crossing plates first: where they link two plates, their
-    // half-laps are the joint, and a finger on the same side is refused.
-    let mut order: Vec<usize> = (0..contacts.len()).collect();
-    order.sort_by_key(|&i| contacts[i].kind != ContactType::Intersecting);
-    for index in order {
-        let c = &contacts[index];
-        let insertion = solve(&default_domain(c, c.b, &plates))
-            .expect("a default domain is never empty")
-            .vector;
-        let name = || {
-            format!(
-                "{} {}–{}",
-                c.kind.as_str(),
-                model.plates[c.a].name,
-                model.plates[c.b].name
-            )
-        };
-        let default = Joint {
-            kind: c.kind.default_joint(),
-            args: Checked::default(),
-        };
-        let make = |joint: &Joint| {
-            generate(&JointContext {
-                index,
-                contact: c,
-                joint,
-                a: plates[c.a].unwrap(),
-                b: plates[c.b].unwrap(),
-                moving: c.b,
-                insertion,
-                first: c.a,
-                tolerance: &model.tolerance,
-            })
-        };
-        // The defaults are absolute sizes (a 200 mm finger pattern): on a
-        // shorter edge the joint is refused as too large, and retried as a
-        // designer would, with one small piece.
-        let mut built = make(&default);
-        if let Err(e) = &built
-            && matches!(e.code.0, "P0601" | "P0602")
-        {
-            refused.push((
-                name(),
-                format!("{}: {} (retried smaller)", e.code, e.message),
-            ));
-            built = make(&small(c.kind.default_joint()));
-        }
-        match built {
-            Ok(g) => {
-                let mut tried = edits.clone();
-                tried.extend(g.edits.into_iter().map(|(plate, edit)| PlateEdit {
-                    plate,
-                    contact: index,
-                    edit,
-                }));
-                // A joint that cuts into one built before it is refused (as
-                // the stage reports it, P0606) and left out.
-                let clash = [c.a, c.b]
-                    .into_iter()
-                    .find_map(|p| PlateContours::with_edits(plates[p].unwrap(), p, &tried).err());
-                match clash {
-                    None => {
-                        joints += 1;
-                        edits = tried;
-                    }
-                    Some(o) => refused.push((name(), format!("P0606: {o:?}"))),
-                }
-            }
-            Err(e) => refused.push((name(), format!("{}: {}", e.code, e.message))),
-        }
-    }
+    // Every contact closed with an insertion its own default domain
+    // allows, the later plate of the pair moving.
+    let closures: Vec<Closure> = contacts
+        .iter()
+        .enumerate()
+        .map(|(index, c)| Closure {
+            contact: index,
+            moving: c.b,
+            insertion: solve(&default_domain(c, c.b, &plates))
+                .expect("a default domain is never empty")
+                .vector,
+            span: model.plates[c.b].span,
+        })
+        .collect();
+    let (joints, diagnostics) = build_closing(model, contacts, &closures, None);
+    let refused: Vec<(String, String)> = diagnostics
+        .iter()
+        .map(|d| (d.code.0.to_string(), d.message.clone()))
+        .collect();
     for (p, plate) in model.plates.iter().enumerate() {
         let g = plate.geometry.as_ref().unwrap();
-        let c = PlateContours::with_edits(g, p, &edits)
-            .unwrap_or_else(|o| panic!("{file}: joints overlap on {}: {o:?}", plate.name));
-        let m = plate_solid(&c).unwrap_or_else(|e| panic!("{file}: {}: {e:?}", plate.name));
+        let Some(c) = joints.contours[p].as_ref() else {
+            assert!(
+                refused.iter().any(|(code, m)| code == "P0606"
+                    && m.contains(&format!("`{}`", plate.name))),
+                "{file}: {} has no contours and no overlap error",
+                plate.name
+            );
+            continue;
+        };
+        let m = plate_solid(c).unwrap_or_else(|e| panic!("{file}: {}: {e:?}", plate.name));
         assert!(
             m.is_closed(),
             "{file}: the solid of {} is not closed",
             plate.name
         );
         assert!(m.volume() > 0.0, "{file}: {} is inside out", plate.name);
-        let holes = edits
+        let holes = joints
+            .joints
             .iter()
-            .filter(|e| e.plate == p && matches!(e.edit, ContourEdit::Hole(_)))
+            .flatten()
+            .flat_map(|j| &j.geometry.edits)
+            .filter(|(q, e)| *q == p && matches!(e, ContourEdit::Hole(_)))
             .count();
         assert_eq!(c.holes.len(), g.holes.len() + holes);
     }
     Outcome {
         plates: model.plates.len(),
         contacts: contacts.len(),
-        joints,
+        joints: joints.joints.iter().flatten().count(),
+        adapted: joints
+            .joints
+            .iter()
+            .flatten()
+            .filter(|j| j.adapted.is_some())
+            .count(),
         refused,
     }
 }
+
+/// Of the 588 contacts of the datasets: the joints built, of which adapted
+/// (59 default fingers and tenons made fewer or narrower), and the refusals
+/// by code. What is left are geometric impossibilities, each an error with
+/// a way out: P0605, half-lap slots that would leave a plate across a
+/// corner or cut it in two (`cross_corners`, `cross_square_reciprocal`) and
+/// a crossing line outside a plate (`vidychapel` 36–39); P0606, fingers of
+/// the "cross" shells on the stretch of a side where a crossing plate's
+/// half-lap already links the pair (101 on `cross_vda_hexshell`, way out:
+/// `contact(A, B): none;`), and 11 overlaps on `cross_square_reciprocal`,
+/// where its crossing plates' half-laps meet other joints on one side.
+const JOINTS_BUILT: usize = 478;
+const JOINTS_ADAPTED: usize = 59;
+const REFUSED: &[(&str, usize)] = &[("P0605", 9), ("P0606", 112)];
 
 #[test]
 fn every_dataset_plate_becomes_a_closed_solid_with_its_joints() {
@@ -169,15 +127,31 @@ fn every_dataset_plate_becomes_a_closed_solid_with_its_joints() {
         .collect();
     files.sort();
     let mut summary = Vec::new();
+    let (mut contacts, mut joints, mut adapted) = (0, 0, 0);
+    let mut refused: BTreeMap<String, usize> = BTreeMap::new();
     for file in &files {
         let o = run(file);
         assert!(o.joints > 0, "{file}: no joint was built");
+        contacts += o.contacts;
+        joints += o.joints;
+        adapted += o.adapted;
+        for (code, _) in &o.refused {
+            *refused.entry(code.clone()).or_default() += 1;
+        }
         summary.push(format!(
-            "{file}: {} plates, {} contacts, {} joints, refused: {:?}",
-            o.plates, o.contacts, o.joints, o.refused
+            "{file}: {} plates, {} contacts, {} joints ({} adapted), refused: {:?}",
+            o.plates, o.contacts, o.joints, o.adapted, o.refused
         ));
     }
     insta::assert_snapshot!(summary.join("\n"));
+    // Defaults that fit (issue 9): only the geometric impossibilities are
+    // left, each an error with a way out.
+    assert_eq!(
+        (contacts, joints, adapted),
+        (588, JOINTS_BUILT, JOINTS_ADAPTED),
+        "{refused:?}"
+    );
+    assert_eq!(refused, REFUSED.iter().map(|(c, n)| (c.to_string(), *n)).collect());
 }
 
 // End to end: the fit checks are diagnostics at the statement that asked for
@@ -236,16 +210,56 @@ fn p0601_from_the_joints_block_is_reported_at_its_entry() {
 }
 
 #[test]
-fn a_default_joint_that_does_not_fit_is_reported_at_the_step_with_a_way_out() {
-    // A 40 mm wall: the default 50 mm tenon cannot fit.
+fn a_default_joint_that_does_not_fit_adapts_and_the_report_says_how() {
+    // A 40 mm wall: the default 50 mm tenon cannot fit; it narrows to 40 mm
+    // (0.8 of the default), and report.md and model.json say so.
     let src = "\
 plate floor = extrude(outline: [(0,0,0), (600,0,0), (600,400,0), (0,400,0)], thickness: 20);
 plate wall = extrude(outline: [(100,200,20), (140,200,20), (140,200,300), (100,200,300)], thickness: 20);
 sequence [floor, wall];
 ";
+    let p = Project::new(&[("main.plates", src)]);
+    p.platesd(&["build", "main.plates"]).success();
+    let out = p.path("main.out");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let section = &report[report.find("## Adapted joints").expect("an adapted section")..];
+    assert!(
+        section.contains("| 0 | `floor` | `wall` | width 50 mm → 40 mm | `tenon(width: 40mm)` |")
+            && section.contains("too large by"),
+        "{section}"
+    );
+    let model: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("model.json")).unwrap()).unwrap();
+    let adapted = &model["contacts"][0]["joint_adapted"];
+    assert_eq!(adapted["as_written"], "tenon(width: 40mm)", "{model}");
+    // The adapted width is no written parameter: not in bold.
+    assert!(report.contains("width 40.0 mm"), "{report}");
+}
+
+#[test]
+fn a_default_joint_that_fits_in_no_size_is_reported_at_the_step_with_a_way_out() {
+    // An 8 mm wall: no tenon of the defaults' ladder fits (the narrowest
+    // is 10 mm).
+    let src = "\
+plate floor = extrude(outline: [(0,0,0), (600,0,0), (600,400,0), (0,400,0)], thickness: 20);
+plate wall = extrude(outline: [(100,200,20), (108,200,20), (108,200,300), (100,200,300)], thickness: 20);
+sequence [floor, wall];
+";
     let d = error_at(src, "P0601", "wall]");
     let notes = d["notes"].to_string();
     assert!(notes.contains("contact(floor, wall): tenon("), "{notes}");
+    assert!(notes.contains("do not fit either"), "{notes}");
+}
+
+#[test]
+fn a_written_joint_that_does_not_fit_keeps_its_error() {
+    let src = "\
+plate floor = extrude(outline: [(0,0,0), (600,0,0), (600,400,0), (0,400,0)], thickness: 20);
+plate wall = extrude(outline: [(100,200,20), (140,200,20), (140,200,300), (100,200,300)], thickness: 20);
+sequence [floor, wall];
+contact(floor, wall): tenon(width: 50mm);
+";
+    error_at(src, "P0601", "50mm");
 }
 
 #[test]
@@ -327,15 +341,16 @@ contact(a, b): dowel(count: 4, circle: 95);
 
 #[test]
 fn p0606_two_dowels_in_one_hole_of_the_middle_plate() {
-    // Three stacked plates, one central dowel per contact: both through `b`
-    // at the same place. Reported at the second contact's statement.
+    // Three stacked plates, one central dowel per contact, both written:
+    // both through `b` at the same place. Reported at the second contact's
+    // statement.
     let slab = |name: &str, z: u32| {
         format!(
             "plate {name} = extrude(outline: [(0,0,{z}), (100,0,{z}), (100,100,{z}), (0,100,{z})], thickness: 10);\n"
         )
     };
     let src = format!(
-        "{}{}{}sequence [a, b, c];\ncontact(a, b): dowel;\ncontact(b, c): dowel(radius: 5);\n",
+        "{}{}{}sequence [a, b, c];\ncontact(a, b): dowel(radius: 6);\ncontact(b, c): dowel(radius: 5);\n",
         slab("a", 0),
         slab("b", 10),
         slab("c", 20)
@@ -402,3 +417,77 @@ contact(a, b): finger(count: 2, width: 50);
     p.platesd(&["build", "main.plates"]).success();
     assert!(p.path("main.out/mesh/a.stl").exists());
 }
+
+/// A stack of square plates, `name` at height `10·i`, with `tail` after.
+fn stack(names: &[&str], tail: &str) -> String {
+    let mut src = String::new();
+    for (i, name) in names.iter().enumerate() {
+        let z = 10 * i;
+        src += &format!(
+            "plate {name} = extrude(outline: [(0,0,{z}), (100,0,{z}), (100,100,{z}), (0,100,{z})], thickness: 10);\n"
+        );
+    }
+    src + tail
+}
+
+/// The rows of `report.md`'s "Adapted joints" table.
+fn adapted_rows(report: &str) -> Vec<String> {
+    report
+        .find("## Adapted joints")
+        .map(|at| {
+            report[at..]
+                .lines()
+                .skip_while(|l| !l.starts_with("|---"))
+                .skip(1)
+                .take_while(|l| l.starts_with('|'))
+                .map(str::to_string)
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+#[test]
+fn three_stacked_plates_build_with_default_dowels_staggered_in_the_middle_plate() {
+    let src = stack(&["a", "b", "c"], "sequence [a, b, c];\n");
+    let p = Project::new(&[("main.plates", &src)]);
+    p.platesd(&["build", "main.plates"]).success();
+    let report = std::fs::read_to_string(p.path("main.out/report.md")).unwrap();
+    let rows = adapted_rows(&report);
+    assert_eq!(rows.len(), 1, "{report}");
+    assert!(
+        rows[0].starts_with("| 1 | `b` | `c` | count 1 → 2, circle 0 mm → 36 mm | `dowel(count: 2, circle: 36mm)` |")
+            && rows[0].contains("cut into each other in `b`"),
+        "{}",
+        rows[0]
+    );
+}
+
+#[test]
+fn the_papers_fig_11_sequence_builds_with_default_joints() {
+    // Ten stacked plates assembled in the modules of the paper's Fig. 11:
+    // every middle plate holds two dowel contacts.
+    let names = ["p0", "p1", "p2", "p3", "p4", "p5", "p6", "p7", "p8", "p9"];
+    let src = stack(
+        &names,
+        "sequence [[p0, [p1, p2, p3], p4], [[p5, [p6, p7]], [p8, p9]]];\n",
+    );
+    let p = Project::new(&[("main.plates", &src)]);
+    p.platesd(&["build", "main.plates"]).success();
+    let model: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(p.path("main.out/model.json")).unwrap()).unwrap();
+    let contacts = model["contacts"].as_array().unwrap();
+    assert_eq!(contacts.len(), 9);
+    assert!(contacts.iter().all(|c| c["joint"] == "dowel"), "{model}");
+    let adapted = contacts
+        .iter()
+        .filter(|c| c.get("joint_adapted").is_some())
+        .count();
+    assert_eq!(adapted, ADAPTED_IN_FIG_11);
+    for name in names {
+        assert!(p.path(&format!("main.out/mesh/{name}.stl")).exists());
+    }
+}
+
+/// Of the stack's nine contacts, every second one staggers its dowels
+/// (p1-p2, p3-p4, p5-p6, p7-p8).
+const ADAPTED_IN_FIG_11: usize = 4;

@@ -63,6 +63,7 @@ pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError>
             })
         } else {
             Err(PlateError {
+                notes: Vec::new(),
                 code: code::VERTEX_CORRESPONDENCE,
                 message: format!(
                     "plate {k}: its bottom outline (polyline {}) has {} vertices but its top outline (polyline {}) has {}: each top vertex must be joined to exactly one bottom vertex",

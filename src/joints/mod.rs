@@ -8,6 +8,7 @@
 //! [`JointError`], reported at the statement that asked for it, never a
 //! silently clipped joint.
 
+pub mod adapt;
 pub mod construct;
 pub mod contours;
 mod key;
@@ -192,6 +193,20 @@ pub struct BuiltJoint {
     /// Its geometry (shared with the solve it was first built in, when an
     /// edit left its inputs unchanged).
     pub geometry: Arc<JointGeometry>,
+    /// How the default joint was adapted to fit, when it was (see
+    /// [`adapt`]).
+    pub adapted: Option<Arc<Adapted>>,
+}
+
+/// A default joint that did not fit its contact, and what it became.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Adapted {
+    /// What changed: "count 2 → 1, width 50 mm → 40 mm".
+    pub changed: String,
+    /// The joint as the designer would write it: `finger(count: 1, width: 40mm)`.
+    pub written: String,
+    /// Why the default did not fit.
+    pub because: String,
 }
 
 /// The result of the joints stage.
@@ -330,6 +345,51 @@ pub fn build_reusing(
     assembly: &Assembly,
     previous: Option<&Joints>,
 ) -> (Joints, Vec<Diagnostic>) {
+    let closures: Vec<Closure> = contacts
+        .iter()
+        .enumerate()
+        .filter_map(|(index, contact)| {
+            let step = assembly.contact_step.get(index).copied().flatten()?;
+            let solved = &assembly.steps[step];
+            let insertion = solved.insertion.as_ref()?;
+            Some(Closure {
+                contact: index,
+                moving: if solved.step.moving.contains(&contact.a) {
+                    contact.a
+                } else {
+                    contact.b
+                },
+                insertion: insertion.vector,
+                span: solved.step.span,
+            })
+        })
+        .collect();
+    build_closing(model, contacts, &closures, previous)
+}
+
+/// How one contact is closed: the assembly step's moving plate and
+/// insertion vector.
+#[derive(Clone, Copy, Debug)]
+pub struct Closure {
+    /// The contact (index into the contacts).
+    pub contact: usize,
+    /// Its plate that belongs to the moving element.
+    pub moving: PlateId,
+    /// The step's insertion vector.
+    pub insertion: Vector3,
+    /// The step's statement, where a default joint's error is reported.
+    pub span: Span,
+}
+
+/// The joints stage on contacts closed as `closures` say (the assembly's
+/// steps, or any insertions a caller chose): [`build_reusing`] without
+/// the assembly.
+pub fn build_closing(
+    model: &Model,
+    contacts: &[Contact],
+    closures: &[Closure],
+    previous: Option<&Joints>,
+) -> (Joints, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
     let mut out = Joints {
         joints: vec![None; contacts.len()],
@@ -347,12 +407,11 @@ pub fn build_reusing(
         vec![Vec::new(); model.plates.len()];
     let statements = statements_by_pair(model);
     let mut shared = HashMap::new();
-    for (index, contact) in contacts.iter().enumerate() {
-        let Some(step) = assembly.contact_step.get(index).copied().flatten() else {
-            continue;
-        };
-        let solved = &assembly.steps[step];
-        let Some(insertion) = solved.insertion else {
+    // Every contact closed by a solved step, with its joint.
+    let mut pending = Vec::new();
+    for closure in closures {
+        let index = closure.contact;
+        let Some(contact) = contacts.get(index) else {
             continue;
         };
         let (Some(a), Some(b), Some(ka), Some(kb)) = (
@@ -367,65 +426,172 @@ pub fn build_reusing(
             .get(&(contact.a.min(contact.b), contact.a.max(contact.b)))
             .map(|&i| &model.contacts[i]);
         let Some((joint, bare, first, origin)) =
-            resolve(model, decl, contact, solved.step.span, &mut shared)
+            resolve(model, decl, contact, closure.span, &mut shared)
         else {
             continue;
         };
-        let moving = if solved.step.moving.contains(&contact.a) {
-            contact.a
-        } else {
-            contact.b
-        };
-        let k = key::joint(
+        let moving = closure.moving;
+        pending.push(Pending {
+            index,
             contact,
-            &joint,
-            (ka, kb),
-            moving,
-            &insertion.vector,
+            joint,
+            bare,
             first,
-            &model.tolerance,
-        );
-        let outcome = match previous.and_then(|p| p.built.get(&k)) {
-            Some(done) => {
-                out.work.hits += 1;
-                done.clone()
-            }
-            None => {
-                out.work.runs += 1;
-                generate(&JointContext {
-                    index,
-                    contact,
-                    joint: &joint,
-                    a,
-                    b,
-                    moving,
-                    insertion: insertion.vector,
-                    first,
-                    tolerance: &model.tolerance,
-                })
-                .map(Arc::new)
-            }
+            origin,
+            moving,
+            insertion: closure.insertion,
+            a,
+            b,
+            keys: (ka, kb),
+        });
+    }
+    // The designer's joints first, then the defaults, which adapt to them
+    // (each in contact order).
+    pending.sort_by_key(|p| (!adapt::candidates(&p.joint).is_empty(), p.index));
+    // Per plate: the edits of the joints accepted so far, for the defaults'
+    // fit checks.
+    let mut accepted: Vec<Vec<PlateEdit>> = vec![Vec::new(); model.plates.len()];
+    for p in &pending {
+        let (index, contact) = (p.index, p.contact);
+        let mut attempt = |joint: &Joint| -> (u128, Result<Arc<JointGeometry>, JointError>) {
+            let k = key::joint(
+                contact,
+                joint,
+                p.keys,
+                p.moving,
+                &p.insertion,
+                p.first,
+                &model.tolerance,
+            );
+            let outcome = match out
+                .built
+                .get(&k)
+                .or_else(|| previous.and_then(|prev| prev.built.get(&k)))
+            {
+                Some(done) => {
+                    out.work.hits += 1;
+                    done.clone()
+                }
+                None => {
+                    out.work.runs += 1;
+                    generate(&JointContext {
+                        index,
+                        contact,
+                        joint,
+                        a: p.a,
+                        b: p.b,
+                        moving: p.moving,
+                        insertion: p.insertion,
+                        first: p.first,
+                        tolerance: &model.tolerance,
+                    })
+                    .map(Arc::new)
+                }
+            };
+            out.built.insert(k, outcome.clone());
+            (k, outcome)
         };
+        let candidates = adapt::candidates(&p.joint);
+        let (mut k, mut outcome) = attempt(&p.joint);
+        let mut chosen: (Arc<Joint>, Option<Arc<Adapted>>) = (Arc::clone(&p.bare), None);
+        if !candidates.is_empty() {
+            // A default that does not fit, or that cuts into a joint
+            // accepted before it, adapts.
+            let because = match &outcome {
+                Ok(g) => clash(model, contacts, index, g, &accepted).err(),
+                Err(e) if adapt::ADAPTS.contains(&e.code.0) => Some(e.message.clone()),
+                Err(_) => None,
+            };
+            if let Some(because) = because {
+                // The clash of the last candidate that could be built.
+                let mut clashed = None;
+                let found = candidates.iter().find_map(|(joint, changes)| {
+                    let (k, o) = attempt(joint);
+                    let g = o.as_ref().ok()?;
+                    if let Err(c) = clash(model, contacts, index, g, &accepted) {
+                        clashed = Some(c);
+                        return None;
+                    }
+                    Some((k, o, joint, changes))
+                });
+                match found {
+                    Some((ck, o, joint, changes)) => {
+                        k = ck;
+                        outcome = o;
+                        chosen = (
+                            Arc::new(without_spans(joint)),
+                            Some(Arc::new(Adapted {
+                                changed: adapt::describe(joint.kind, changes),
+                                written: adapt::written(joint.kind, changes),
+                                because,
+                            })),
+                        );
+                    }
+                    None => {
+                        let smallest = candidates
+                            .last()
+                            .map(|(j, ch)| adapt::written(j.kind, ch))
+                            .unwrap_or_default();
+                        match (clashed, &mut outcome) {
+                            // Smaller, it fits its contact but not beside
+                            // another joint: that is the error.
+                            (Some(c), _) => {
+                                outcome = Err(JointError::new(
+                                    code::JOINTS_OVERLAP,
+                                    format!("no size of the default fits: {c}"),
+                                )
+                                .note(format!(
+                                    "where another joint already links the plates (a crossing plate's half-lap), discard this contact with `contact({}, {}): none;`; else write both joints with sizes that fit side by side",
+                                    model.plates[contact.a].name, model.plates[contact.b].name
+                                )));
+                            }
+                            (None, Err(e)) => {
+                                e.notes.push(format!(
+                                    "smaller versions of the default (down to `{smallest}`) do not fit either"
+                                ));
+                            }
+                            (None, Ok(_)) => {}
+                        }
+                    }
+                }
+            }
+        }
         match &outcome {
             Ok(geometry) => {
-                for (plate, _) in &geometry.edits {
+                // The fit checks see only joints that fit together: one that
+                // cuts into another (an error at the end) is left out of
+                // them, so that it does not refuse every default after it.
+                let fits = clash(model, contacts, index, geometry, &accepted).is_ok();
+                for (plate, edit) in &geometry.edits {
                     if let Some(list) = editors.get_mut(*plate)
                         && list.last().is_none_or(|(i, _, _)| *i != index)
                     {
                         list.push((index, k, Arc::clone(geometry)));
                     }
+                    if let Some(list) = accepted.get_mut(*plate).filter(|_| fits) {
+                        list.push(PlateEdit {
+                            plate: *plate,
+                            contact: index,
+                            edit: edit.clone(),
+                        });
+                    }
                 }
                 out.joints[index] = Some(BuiltJoint {
-                    joint: bare,
+                    joint: chosen.0,
                     geometry: Arc::clone(geometry),
+                    adapted: chosen.1,
                 });
             }
             Err(e) => {
                 out.failed = true;
-                diagnostics.push(diagnostic(model, contact, &joint, origin, e.clone()));
+                diagnostics.push(diagnostic(model, contact, &p.joint, p.origin, e.clone()));
             }
         }
-        out.built.insert(k, outcome);
+    }
+    // In contact order, whatever order they were built in: an overlap
+    // blames the later contact.
+    for list in &mut editors {
+        list.sort_by_key(|(i, _, _)| *i);
     }
     out.plate_keys = plate_keys
         .iter()
@@ -478,6 +644,54 @@ pub fn build_reusing(
         })
         .collect();
     (out, diagnostics)
+}
+
+/// A contact closed by a solved step, with its joint, waiting to be built.
+struct Pending<'a> {
+    index: usize,
+    contact: &'a Contact,
+    joint: Arc<Joint>,
+    bare: Arc<Joint>,
+    first: PlateId,
+    origin: Origin,
+    moving: PlateId,
+    insertion: Vector3,
+    a: &'a PlateGeometry,
+    b: &'a PlateGeometry,
+    keys: (u128, u128),
+}
+
+/// Whether the joint `g` of contact `index` fits beside the joints
+/// `accepted` so far: `Err` says what it cuts into.
+fn clash(
+    model: &Model,
+    contacts: &[Contact],
+    index: usize,
+    g: &JointGeometry,
+    accepted: &[Vec<PlateEdit>],
+) -> Result<(), String> {
+    let mut plates: Vec<PlateId> = g.edits.iter().map(|(p, _)| *p).collect();
+    plates.dedup();
+    for p in plates {
+        let Some(geometry) = model.plates.get(p).and_then(|x| x.geometry.as_ref()) else {
+            continue;
+        };
+        let mut edits = accepted.get(p).cloned().unwrap_or_default();
+        edits.extend(
+            g.edits
+                .iter()
+                .filter(|(q, _)| *q == p)
+                .map(|(plate, edit)| PlateEdit {
+                    plate: *plate,
+                    contact: index,
+                    edit: edit.clone(),
+                }),
+        );
+        if let Err(o) = PlateContours::with_edits(geometry, p, &edits) {
+            return Err(overlap_message(model, contacts, &o));
+        }
+    }
+    Ok(())
 }
 
 /// `j` with every argument's span emptied.
@@ -571,8 +785,22 @@ fn overlap_diagnostic(model: &Model, contacts: &[Contact], o: &Overlap) -> Diagn
     let span = statement(blamed)
         .or_else(|| statement(&contacts[i]))
         .unwrap_or(model.plates[o.plate].span);
+    let message = overlap_message(model, contacts, o);
+    let mut d = Diagnostic::error(code::JOINTS_OVERLAP, span, message)
+        .with_note("make the joints smaller or shift one of them (`shift`, fewer or narrower pieces, stub tenons with `length`), or discard one contact with `contact(A, B): none;`");
+    if let (Some(_), Some(other)) = (j, statement(&contacts[i]))
+        && other != span
+    {
+        d = d.with_related(other, "the other joint is given here");
+    }
+    d
+}
+
+/// What an overlap cuts into, for people.
+fn overlap_message(model: &Model, contacts: &[Contact], o: &Overlap) -> String {
+    let (i, j) = o.contacts;
     let plate = &model.plates[o.plate].name;
-    let message = match (j, o.side) {
+    match (j, o.side) {
         (Some(j), Some(side)) => format!(
             "the joints of {} and of {} overlap on side {side} of `{plate}`",
             pair(model, &contacts[i]),
@@ -587,13 +815,5 @@ fn overlap_diagnostic(model: &Model, contacts: &[Contact], o: &Overlap) -> Diagn
             "the joint of {} breaks the outline or a hole of `{plate}`",
             pair(model, &contacts[i]),
         ),
-    };
-    let mut d = Diagnostic::error(code::JOINTS_OVERLAP, span, message)
-        .with_note("make the joints smaller or shift one of them (`shift`, fewer or narrower pieces, stub tenons with `length`), or discard one contact with `contact(A, B): none;`");
-    if let (Some(_), Some(other)) = (j, statement(&contacts[i]))
-        && other != span
-    {
-        d = d.with_related(other, "the other joint is given here");
     }
-    d
 }

@@ -368,11 +368,13 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         // Outward normals: towards −â at the start, +â at the end.
         let l0 = lateral(u0, delta, -1.0)?;
         let l1 = lateral(u1, -delta, 1.0)?;
-        // Clearance: the tenon's lateral faces move inwards by c/2, the
-        // mortise's four sides outwards by c/2.
+        // Clearance opens every pair of mating faces by c: the tenon's
+        // lateral faces move inwards by c/2 and the mortise's ends outwards
+        // by c/2; the tenon keeps its plate's faces, so the mortise's sides
+        // along them move outwards by the whole c.
         let (t_l0, t_l1) = (offset(&l0, -half), offset(&l1, -half));
         let (m_l0, m_l1) = (offset(&l0, half), offset(&l1, half));
-        let (m_top, m_bot) = (offset(&top_face, half), offset(&bottom_face, half));
+        let (m_top, m_bot) = (offset(&top_face, clearance), offset(&bottom_face, clearance));
         // Corners: a lateral face, a face of M, a face of F. Where M leans
         // on F at the dihedral angle φ (appendix B step 4), M's top and
         // bottom faces cut F's face t₁ / sin φ apart, offset by
@@ -941,22 +943,25 @@ mod tests {
         let j = tenon(&[("count", 2.0), ("width", 50.0), ("clearance", c)]);
         let b = on_floor(&wall(50.0, 250.0), &j, -Vector3::z());
         assert_closed(&b);
-        // The tenons lose c/2 on each lateral face; the mortises grow by
-        // c/2 on all four sides.
+        // The tenons lose c/2 on each lateral face, the mortises' ends grow
+        // by c/2 and their sides along the wall's faces by c: a gap of c
+        // between every pair of mating faces.
         let tenons = 2.0 * (50.0 - c) * T_WALL * T_FLOOR;
-        let mortises = 2.0 * (50.0 + c) * (T_WALL + c) * T_FLOOR;
+        let mortises = 2.0 * (50.0 + c) * (T_WALL + 2.0 * c) * T_FLOOR;
         assert!((gain(&b, 1) - tenons).abs() < 1e-6);
         assert!((gain(&b, 0) + mortises).abs() < 1e-6);
-        // What the clearance explains: 2 · t_F · ((W + c)(t + c) − (W − c) t).
+        // What the clearance explains: 2 · t_F · ((W + c)(t + 2c) − (W − c) t),
+        // every gap c wide.
         let explained = mortises - tenons;
         assert!((gain(&b, 0) + gain(&b, 1) + explained).abs() < 1e-6);
-        assert!(explained < 2.0 * T_FLOOR * (2.0 * c * T_WALL + 50.0 * c + c * c) + 1e-6);
+        let gaps = 2.0 * T_FLOOR * (2.0 * c * T_WALL + 2.0 * c * (50.0 + c));
+        assert!((explained - gaps).abs() < 1e-6);
         let h = &holes(&b)[0];
         let ys = h.top.iter().map(|p| p.y);
         let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| {
             (l.min(y), h.max(y))
         });
-        assert!((lo - (90.0 - c / 2.0)).abs() < 1e-9 && (hi - (110.0 + c / 2.0)).abs() < 1e-9);
+        assert!((lo - (90.0 - c)).abs() < 1e-9 && (hi - (110.0 + c)).abs() < 1e-9);
         assert!(sweep(&b, -Vector3::z()) < 1e-6);
     }
 

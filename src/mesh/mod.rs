@@ -375,6 +375,41 @@ pub struct Meshes {
     built: KeyMap<Result<Arc<Mesh>, MeshError>>,
 }
 
+/// The dowels (the independent solids of the paper's Fig. 16) as parts:
+/// one closed mesh per dowel, its `n_p`-gon prism between its two end cuts
+/// (the planes where its holes end), named `dowel <a>-<b> <k>` after the
+/// contact's plates, in contact order.
+pub fn dowels(
+    model: &Model,
+    contacts: &[crate::topology::Contact],
+    joints: &Joints,
+) -> Vec<(String, Mesh)> {
+    let mut out = Vec::new();
+    for (c, j) in contacts.iter().zip(&joints.joints) {
+        let Some(j) = j else { continue };
+        for (k, solid) in j.geometry.independent.iter().enumerate() {
+            out.push((
+                format!(
+                    "dowel {}-{} {}",
+                    model.plates[c.a].name,
+                    model.plates[c.b].name,
+                    k + 1
+                ),
+                solid_mesh(solid),
+            ));
+        }
+    }
+    out
+}
+
+/// A joint solid as a triangle mesh (its faces fanned).
+pub fn solid_mesh(s: &crate::joints::Solid) -> Mesh {
+    Mesh {
+        vertices: s.vertices.clone(),
+        triangles: s.triangles().collect(),
+    }
+}
+
 /// Every plate's final solid from its contours (the mesh stage), in plate
 /// order; a plate whose solid cannot be built is `None`, with a P0608 error
 /// at its declaration.
@@ -471,6 +506,47 @@ pub fn normal_sum(m: &Mesh) -> Vector3 {
 mod tests {
     use super::*;
     use crate::model::PlateGeometry;
+
+    #[test]
+    fn each_dowel_is_a_closed_part_as_long_as_its_holes() {
+        // Two 10 mm plates, one central dowel of r = 6 mm, 16 sides: a
+        // prism 20 mm long, its ends cut by the plates' far faces.
+        let src = "\
+plate a = extrude(outline: [(0,0,0), (100,0,0), (100,100,0), (0,100,0)], thickness: 10);
+plate b = extrude(outline: [(0,0,10), (100,0,10), (100,100,10), (0,100,10)], thickness: 10);
+sequence [a, b];
+contact(a, b): dowel(count: 2, circle: 40, angle: 10deg);
+";
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/dowels.plates");
+        let s = crate::engine::Engine::new()
+            .solve(
+                &path,
+                src,
+                &crate::engine::DiskFiles,
+                &mut crate::solve::Timings::default(),
+            )
+            .solution;
+        let joints = s.joints.as_deref().expect("joints");
+        let parts = dowels(&s.model, s.contacts.as_deref().unwrap(), joints);
+        let names: Vec<&str> = parts.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["dowel a-b 1", "dowel a-b 2"]);
+        let (n, r, alpha) = (16.0, 6.0, 10f64.to_radians());
+        // The section across the axis is the 16-gon circumscribing r; the
+        // axis runs 20 mm along the normal, 20 / cos α along itself; the
+        // end cuts are parallel, so the volume is the section times the
+        // axial length.
+        let section = n * r * r * (std::f64::consts::PI / n).tan();
+        for (name, m) in &parts {
+            assert!(m.is_closed(), "{name}");
+            let v = m.volume();
+            assert!(
+                (v - section * 20.0 / alpha.cos()).abs() < 1e-6 * v,
+                "{name}: {v}"
+            );
+            let (lo, hi) = bounds(m).unwrap();
+            assert!(lo.z.abs() < 1e-9 && (hi.z - 20.0).abs() < 1e-9, "{name}");
+        }
+    }
     use crate::model::plate::{GeometryTolerance, extrude};
 
     fn plate(holes: &[Vec<Point3>]) -> PlateGeometry {

@@ -554,6 +554,9 @@ impl Lowering<'_> {
                     if invalid <= PLATE_ERRORS_PER_IMPORT {
                         let mut d = Diagnostic::error(e.code, path.span, e.message)
                             .with_label(format!("plate `{plate_name}` comes from here"));
+                        for note in e.notes {
+                            d = d.with_note(note);
+                        }
                         if let Some(line) = r.line {
                             d = d.with_note(format!(
                                 "the plate starts at line {line} of `{}`",
@@ -684,10 +687,12 @@ impl Lowering<'_> {
                 Some(g)
             }
             Err(e) => {
-                self.diagnostics.push(
-                    Diagnostic::error(e.code, call.span, e.message)
-                        .with_label(format!("plate `{name}` is made here")),
-                );
+                let mut d = Diagnostic::error(e.code, call.span, e.message)
+                    .with_label(format!("plate `{name}` is made here"));
+                for note in e.notes {
+                    d = d.with_note(note);
+                }
+                self.diagnostics.push(d);
                 None
             }
         }

@@ -49,6 +49,9 @@ pub struct PlateError {
     /// of `vault.12` is not planar: its vertex 3 lies 2.4 mm off the face's
     /// plane (tolerance 0.1 mm)".
     pub message: String,
+    /// Ways out (P0403: the `tolerance(planarity: …)` line that accepts
+    /// the plate).
+    pub notes: Vec<String>,
 }
 
 impl PlateError {
@@ -56,6 +59,7 @@ impl PlateError {
         PlateError {
             code,
             message: message.into(),
+            notes: Vec::new(),
         }
     }
 }
@@ -78,7 +82,21 @@ pub struct GeometryTolerance {
 }
 
 impl GeometryTolerance {
-    /// Default planarity: 0.1 mm, the default of `tolerance(planarity: …)`.
+    /// Default planarity: 0.3 mm, the default of `tolerance(planarity: …)`,
+    /// tied to what fabrication makes of a face, not to the float precision.
+    /// A side is milled as the ruled surface between its top and bottom
+    /// edges (the tool axis joins `top[i]` to `bottom[i]`, FABRICATION.md),
+    /// so a twisted side is cut as it is: a twist is no error of the cut,
+    /// only of the plate's description as planar faces. 0.3 mm is three
+    /// times the fabrication stage's own accuracy (the simulated cut matches
+    /// the solid within 0.1 mm) and of the order of what timber itself
+    /// moves: tangential shrinkage of about 0.25% per percent of moisture
+    /// content is 0.1 mm across a 40 mm plate per percent. Real shells are
+    /// drawn with sides twisted by 0.11–0.25 mm (the 1,516-plate VDA shell
+    /// of the IBOIS collection, issue 9), which a 0.1 mm default rejected
+    /// whole. Beyond it, P0403's note gives the `tolerance(planarity: …)`
+    /// line that accepts the plate.
+    ///
     /// Measured on the IBOIS datasets (test `import::tests::dataset_planarity`):
     /// every face of 13 of the 14 files is planar to 3.3e-5 mm, but plate 36
     /// of `vidychapel_one_layer` has a bottom face 2.18 mm out of its fitted

@@ -54,13 +54,15 @@ pub const TOLERANCE: &[Param] = &[
         Kind::Length,
         Range::NonNegative,
         Some(DEFAULT_PLANARITY),
-        "0.1mm",
+        "0.3mm",
         "largest distance of a vertex from its face's plane",
     ),
 ];
 
-/// Default planarity tolerance of plate faces, mm.
-pub const DEFAULT_PLANARITY: f64 = 0.1;
+/// Default planarity tolerance of plate faces, mm: a fabrication tolerance,
+/// not a float precision (issue 9; reasoning at
+/// [`GeometryTolerance::DEFAULT_PLANARITY`](crate::model::plate::GeometryTolerance::DEFAULT_PLANARITY)).
+pub const DEFAULT_PLANARITY: f64 = 0.3;
 
 /// Contact detection and validation tolerances, internal units.
 #[derive(Clone, Copy, Debug, PartialEq)]

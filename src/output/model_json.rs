@@ -93,6 +93,16 @@ pub fn model_json(
                 fields.push(("step", Json::Int(step.step.index as i64)));
                 if let Some(j) = joints.and_then(|j| j.joints[i].as_ref()) {
                     fields.push(("joint", Json::String(j.joint.kind.as_str().into())));
+                    if let Some(a) = &j.adapted {
+                        fields.push((
+                            "joint_adapted",
+                            Json::Object(vec![
+                                ("changed", Json::String(a.changed.clone())),
+                                ("as_written", Json::String(a.written.clone())),
+                                ("because", Json::String(a.because.clone())),
+                            ]),
+                        ));
+                    }
                 }
                 if let Some(ins) = &step.insertion {
                     fields.push(("insertion", vector(&ins.vector)));

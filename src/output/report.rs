@@ -203,7 +203,7 @@ fn parameters(joint: &Joint) -> String {
         .schema()
         .iter()
         .map(|p| {
-            let given = joint.args.number(p.name).is_some();
+            let given = joint.args.given.contains(p.name);
             let value = match (joint.value(p.name), p.kind) {
                 (None, _) => p.default_text.to_string(),
                 (Some(v), Kind::Length) => format!("{} mm", fixed(v, 1)),
@@ -219,6 +219,43 @@ fn parameters(joint: &Joint) -> String {
         })
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// The "Adapted joints" section: every default joint that did not fit its
+/// contact and was made smaller (issue 9), with what changed and why.
+fn adapted_section(
+    out: &mut String,
+    model: &Model,
+    contacts: &[Contact],
+    built: &[(usize, usize)],
+    joints: &Joints,
+) {
+    let adapted: Vec<_> = built
+        .iter()
+        .filter_map(|&(i, k)| Some((i, k, joints.joints[i].as_ref()?.adapted.as_ref()?)))
+        .collect();
+    if adapted.is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "\n## Adapted joints\n");
+    let _ = writeln!(
+        out,
+        "Default joints that did not fit their contact, made smaller; write the joint to choose otherwise.\n"
+    );
+    let _ = writeln!(out, "| # | a | b | changed | as written | because |");
+    let _ = writeln!(out, "|---:|---|---|---|---|---|");
+    for (i, k, a) in adapted {
+        let c = &contacts[i];
+        let _ = writeln!(
+            out,
+            "| {k} | `{}` | `{}` | {} | `{}` | {} |",
+            model.plates[c.a].name,
+            model.plates[c.b].name,
+            a.changed,
+            a.written,
+            a.because.replace('|', "\\|")
+        );
+    }
 }
 
 /// The "Joints" and "Parts" sections: every contact's joint with its
@@ -287,6 +324,7 @@ fn joints_section(
             per_plate[c.a].4 += g.independent.len();
         }
     }
+    adapted_section(out, model, contacts, &built, joints);
     let _ = writeln!(out, "\n## Parts per plate\n");
     let _ = writeln!(
         out,

@@ -62,6 +62,52 @@ pub(super) fn validate(
     loops: &Loops,
     tol: &GeometryTolerance,
 ) -> Result<Vector3, PlateError> {
+    checked(name, loops, tol).map_err(|mut e| {
+        if e.code == code::FACE_NOT_PLANAR
+            && let Some(d) = planarity_needed(loops)
+        {
+            // Rounded up to the next 0.01 mm, so that the line written
+            // accepts every face of the plate.
+            let limit = (d * 100.0).ceil() / 100.0;
+            e.notes.push(format!(
+                "its faces lie up to {} off their planes: `tolerance(planarity: {}mm);` accepts it, if a deviation that large is acceptable",
+                mm(d),
+                limit
+            ));
+        }
+        e
+    })
+}
+
+/// The largest distance of a vertex from its face's fitted plane, over the
+/// top, the bottom, every side quad and every hole loop (against the
+/// outline's face planes): the smallest planarity tolerance that accepts
+/// the plate. `None` for a face with no plane.
+fn planarity_needed(loops: &Loops) -> Option<f64> {
+    let top = fit_plane(&loops.top)?;
+    let bottom = fit_plane(&loops.bottom)?;
+    let mut worst = max_deviation(&top, &loops.top)
+        .0
+        .max(max_deviation(&bottom, &loops.bottom).0);
+    let rings = std::iter::once((&loops.top, &loops.bottom))
+        .chain(loops.holes.iter().map(|h| (&h.top, &h.bottom)));
+    for (t, b) in rings {
+        if t.len() != b.len() {
+            return None;
+        }
+        for (_, quad) in side_quads(t, b) {
+            worst = worst.max(max_deviation(&fit_plane(&quad)?, &quad).0);
+        }
+    }
+    for h in &loops.holes {
+        worst = worst
+            .max(max_deviation(&top, &h.top).0)
+            .max(max_deviation(&bottom, &h.bottom).0);
+    }
+    Some(worst)
+}
+
+fn checked(name: &str, loops: &Loops, tol: &GeometryTolerance) -> Result<Vector3, PlateError> {
     let mut rings: Vec<(Ring, &[Point3], &[Point3])> =
         vec![(Ring::Outer, &loops.top[..], &loops.bottom[..])];
     rings.extend(

@@ -332,3 +332,42 @@ fn errors_display_with_their_code() {
     let e = PlateError::new(code::BAD_HOLE, "x");
     assert_eq!(e.to_string(), "P0408: x");
 }
+
+/// A 100 × 100 × 20 plate whose top vertex 2 is moved by `dx` along x:
+/// its side 1 twists (the top stays planar).
+fn twisted(dx: f64) -> Loops {
+    let mut top = rect(0.0, 0.0, 100.0, 100.0, 20.0);
+    top[2].x += dx;
+    loft(top, rect(0.0, 0.0, 100.0, 100.0, 0.0))
+}
+
+#[test]
+fn the_default_planarity_accepts_sides_twisted_as_real_shells_are() {
+    // Top vertex 2 moved by 1 mm along side 1: side 2 twists, its vertices
+    // lying 0.25 mm off its fitted plane, as the VDA shell's worst sides.
+    let loops = twisted(1.0);
+    let e = PlateGeometry::new("t.0", loops.clone(), &tol()).unwrap_err();
+    assert!(e.message.contains("0.25 mm off its plane"), "{}", e.message);
+    PlateGeometry::new("t.0", loops, &GeometryTolerance::default()).unwrap();
+}
+
+#[test]
+fn p0403_says_which_planarity_accepts_the_plate() {
+    let loops = twisted(2.0);
+    let e = PlateGeometry::new("t.0", loops.clone(), &GeometryTolerance::default()).unwrap_err();
+    assert_eq!(e.code, code::FACE_NOT_PLANAR);
+    assert_eq!(
+        e.notes,
+        ["its faces lie up to 0.499 mm off their planes: `tolerance(planarity: 0.5mm);` accepts it, if a deviation that large is acceptable"]
+    );
+    let accepting = GeometryTolerance {
+        planarity: 0.5,
+        ..GeometryTolerance::default()
+    };
+    PlateGeometry::new("t.0", loops.clone(), &accepting).unwrap();
+    let below = GeometryTolerance {
+        planarity: 0.49,
+        ..GeometryTolerance::default()
+    };
+    assert!(PlateGeometry::new("t.0", loops, &below).is_err());
+}
