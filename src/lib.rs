@@ -24,3 +24,6 @@ pub mod solve;
 pub mod syntax;
 pub mod topology;
 pub mod watch;
+
+#[cfg(test)]
+mod proptest_support;

@@ -224,6 +224,7 @@ fn check_answer(cs: &[Constraint], ans: &Insertion) -> Result<(), TestCaseError>
 }
 
 proptest! {
+    #![proptest_config(crate::proptest_support::default())]
     // 256 cases each by default; PROPTEST_CASES=20000 for a long soak.
     #[test]
     fn answer_satisfies_and_is_optimal(cs in constraints(), seed in any::<u64>()) {

@@ -247,7 +247,7 @@ fn layout(statements: &[Toks], trivia: &[usize]) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(crate::proptest_support::config(256))]
 
     #[test]
     fn generated_files(

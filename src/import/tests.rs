@@ -375,7 +375,7 @@ mod never_panics {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+        #![proptest_config(crate::proptest_support::config(200))]
 
         #[test]
         fn on_random_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..400), k in 0usize..3) {

@@ -130,7 +130,7 @@ fn apply(src: &str, edits: &[Edit]) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(crate::proptest_support::config(256))]
 
     #[test]
     fn random_text(src in "\\PC{0,200}") {

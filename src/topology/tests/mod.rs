@@ -366,7 +366,7 @@ mod never_panics {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(64))]
+        #![proptest_config(crate::proptest_support::config(64))]
         #[test]
         fn contacts_are_well_formed(plates in prop::collection::vec(plate(), 0..6)) {
             let refs: Vec<&PlateGeometry> = plates.iter().collect();
