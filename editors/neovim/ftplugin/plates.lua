@@ -10,9 +10,16 @@ vim.bo.commentstring = '// %s'
 vim.bo.comments = 's1:/*,mb:*,ex:*/,://'
 vim.opt_local.formatoptions:remove('t')
 vim.opt_local.formatoptions:append('croql')
+-- Completion as you type (vim.lsp.completion with autotrigger) under
+-- Neovim's default 'completeopt' (`menu,popup`) selects the first item and
+-- inserts it as you keep typing: `contact(lid, ` became
+-- `contact(box.1lid, box.1`. With `noselect` nothing is inserted until an
+-- item is chosen; `menuone` shows a single match too. Local to the buffer
+-- (Neovim 0.11 has a buffer-local 'completeopt').
+vim.opt_local.completeopt = 'menuone,noselect,popup'
 
 vim.b.undo_ftplugin = table.concat({
-  'setlocal commentstring< comments< formatoptions<',
+  'setlocal commentstring< comments< formatoptions< completeopt<',
   'silent! delcommand -buffer PlatesdBuild',
   'silent! delcommand -buffer PlatesdArtefacts',
 }, ' | ')

@@ -55,14 +55,15 @@ until_true 'vim.lsp.get_clients({ bufnr = 0 })[1] ~= nil and vim.lsp.get_clients
 if [ "$mode" = default ]; then
     remote "execute('setlocal completeopt<')" >/dev/null
 fi
-remote "&completeopt" >&2
+echo "completeopt=$(remote "&completeopt")" >&2
 
 nvim --server "$sock" --remote-send 'Go' >/dev/null
 typed='contact(lid, '
 for (( i = 0; i < ${#typed}; i++ )); do
     nvim --server "$sock" --remote-send "${typed:i:1}" >/dev/null
-    sleep 0.4
+    sleep 0.3
 done
 nvim --server "$sock" --remote-send '<C-e><Esc>' >/dev/null
 sleep 0.3
-remote "getline('.')"
+line=$(remote "getline('.')")
+echo "$line"
