@@ -1,13 +1,18 @@
 //! What `check`, `build` and `watch` print: each diagnostic in the chosen
 //! format, the stage timings, and one summary line per solved source.
 
+use std::cell::RefCell;
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
+use crate::diagnostics::code;
 use crate::driver::{self, Source};
 use crate::engine::{Counters, DiskFiles, Engine, Snapshot};
 use crate::line_index::LineIndex;
 use crate::output::WriteOutcome;
+use crate::output::publish::{PublishError, identity};
 use crate::render::{self, MessageFormat};
 use crate::solve::{Solution, Timings};
 
@@ -117,14 +122,62 @@ pub fn written(dir: &Path, written: &[(String, WriteOutcome)]) -> String {
     )
 }
 
-/// Prints `error: cannot write artefacts to DIR: reason`.
-fn write_failed_message(dir: &Path, e: &std::io::Error) {
-    let _ = writeln!(
-        std::io::stderr().lock(),
-        "error: cannot write artefacts to `{}`: {}",
+/// Prints why the artefacts of `source` were not (all) written into `dir`:
+/// `error[P10xx]: …`, what was and was not written, the way out.
+fn write_failed_message(source: &Source, dir: &Path, e: &PublishError) {
+    let mut out = format!(
+        "error[{}]: cannot write the artefacts of `{}` to `{}`: {}\n",
+        e.code,
+        source.display,
         dir.display(),
-        driver::io_reason(e)
+        e.message
     );
+    if !e.written.is_empty() {
+        out.push_str(&format!("  = note: up to date: {}\n", listed(&e.written)));
+    }
+    if !e.not_written.is_empty() {
+        let what = if e.written.is_empty() {
+            "nothing written"
+        } else {
+            "not written"
+        };
+        out.push_str(&format!("  = note: {what}: {}\n", listed(&e.not_written)));
+    }
+    out.push_str(&format!("  = help: {}\n", e.help));
+    let _ = write!(std::io::stderr().lock(), "{out}");
+}
+
+/// `a, b, c and 4 more`.
+fn listed(files: &[String]) -> String {
+    const SHOWN: usize = 8;
+    let mut s = files[..files.len().min(SHOWN)].join(", ");
+    if files.len() > SHOWN {
+        s.push_str(&format!(" and {} more", files.len() - SHOWN));
+    }
+    s
+}
+
+/// The output directories the sources of one run build into, so that two
+/// of them cannot overwrite each other's artefacts (P1002). Shared by the
+/// modes of one run (a `watch` keeps one for its whole life); a source may
+/// build into its own directory again.
+#[derive(Clone, Debug, Default)]
+pub struct OutputClaims(Rc<RefCell<BTreeMap<PathBuf, PathBuf>>>);
+
+impl OutputClaims {
+    /// Claims `dir` for `source`; the source that holds it if another does.
+    pub fn claim(&self, dir: &Path, source: &Path) -> Result<(), PathBuf> {
+        let dir = identity(dir);
+        let source_id = identity(source);
+        let mut claims = self.0.borrow_mut();
+        match claims.get(&dir) {
+            Some(other) if *other != source_id => Err(other.clone()),
+            _ => {
+                claims.insert(dir, source_id);
+                Ok(())
+            }
+        }
+    }
 }
 
 /// What a command does with a solved source.
@@ -140,6 +193,8 @@ pub enum Mode {
         output: Option<PathBuf>,
         /// Whether this is `watch`.
         watch: bool,
+        /// The directories the run's other sources build into.
+        claims: OutputClaims,
     },
 }
 
@@ -172,7 +227,11 @@ pub fn solve(
     let mut write_failed = false;
     let line = match mode {
         Mode::Check => Some(summary("checked", source, solution, counts)),
-        Mode::Build { output, watch } => {
+        Mode::Build {
+            output,
+            watch,
+            claims,
+        } => {
             let dir = driver::output_dir(
                 &source.path,
                 solution.model.output.as_deref(),
@@ -191,13 +250,30 @@ pub fn solve(
                     source.display,
                     plural(counts.errors, "error", "errors")
                 ))
+            } else if let Err(other) = claims.claim(&dir, &source.path) {
+                write_failed_message(
+                    source,
+                    &dir,
+                    &PublishError {
+                        code: code::OUTPUT_SHARED,
+                        message: format!(
+                            "`{}` already built into it in this run",
+                            other.display()
+                        ),
+                        help: "give each source its own `output` (or build them one at a time with their own `--output`)".into(),
+                        written: Vec::new(),
+                        not_written: Vec::new(),
+                    },
+                );
+                write_failed = true;
+                None
             } else {
                 match timings.time("write", || driver::write_artefacts(solution, source, &dir)) {
                     Ok(files) => {
                         Some(summary("built", source, solution, counts) + &written(&dir, &files))
                     }
                     Err(e) => {
-                        write_failed_message(&dir, &e);
+                        write_failed_message(source, &dir, &e);
                         write_failed = true;
                         None
                     }

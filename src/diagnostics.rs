@@ -176,7 +176,8 @@ macro_rules! codes {
 }
 
 /// The codes, by stage: P01xx syntax, P02xx names and values, P03xx
-/// assembly, P04xx geometry, P05xx contacts, P06xx joints, P09xx limits.
+/// assembly, P04xx geometry, P05xx contacts, P06xx joints, P09xx limits,
+/// P10xx output files.
 pub mod code {
     use super::Code;
 
@@ -189,6 +190,7 @@ pub mod code {
         KEYWORD_AS_NAME = "P0106", "a reserved keyword is used as a name", "pick another name; keywords such as `plate` or `module` are reserved";
         BAD_ESCAPE = "P0107", "a string contains an escape other than `\\\"` or `\\\\`", "write the character itself, or escape only `\"` and `\\`";
         TOO_MANY_ERRORS = "P0108", "the error limit was reached and later problems are not reported", "fix the errors shown first, then check again";
+        NOT_UTF8 = "P0109", "a `.plates` source is not UTF-8 text", "save the file as UTF-8; the message gives the line and column of the first bad byte";
         UNKNOWN_NAME = "P0201", "a name does not refer to any plate, module or import", "declare it, fix its spelling (see the suggestion), or import the file that defines it";
         DUPLICATE_NAME = "P0202", "a name is declared twice", "rename one of the two declarations";
         PLATE_TWICE_IN_SEQUENCE = "P0203", "a plate appears more than once in the sequence and its modules", "keep one occurrence: a plate is inserted exactly once";
@@ -226,6 +228,7 @@ pub mod code {
         BAD_HOLE = "P0408", "a hole is not a simple loop inside the plate's outline", "put the hole strictly inside the outline, in the outline's plane";
         SIDE_LARGER_THAN_FACE = "P0410", "a side of a plate is larger than its top face, so top and bottom are not its two largest faces (a warning)", "check the loops: a beam thicker than wide is not a plate, and a loop given as a side makes a wrong plate";
         EMPTY_GEOMETRY = "P0409", "a geometry file contains no plate", "check that the file is the one meant, and that it holds polyline pairs, objects or plates";
+        NOT_A_REGULAR_FILE = "P0411", "a source or geometry path is a device, FIFO or socket, not a regular file", "give the path of a file: a device never ends and a FIFO blocks, so platesd reads neither";
         NOT_IN_CONTACT = "P0501", "a `contact` statement names two plates that are not in contact", "check the plate names; the note gives the distance between the plates";
         JOINT_TOO_LARGE = "P0601", "a joint is larger than its contact zone", "make the joint smaller (fewer or narrower pieces, less spacing); the message says by how much it is too large";
         FINGERS_DO_NOT_FIT = "P0602", "the fingers of a finger joint do not fit the shared edge", "use fewer or narrower fingers, or less spacing; the message gives the length they need and the edge's";
@@ -236,5 +239,25 @@ pub mod code {
         INSERTION_NOT_FOLLOWED = "P0607", "a joint cannot be shaped to follow its step's insertion vector", "use the contact type's default insertion, or constrain the step to a direction the joint can slide along";
         MESH_FAILED = "P0608", "a plate's solid could not be built from its contours", "check the joints of the plate named; the message says which cut failed";
         LIMIT_EXCEEDED = "P0901", "a size limit was exceeded (file size, plate count, vertex count)", "split the model, or simplify the geometry; the limits are listed in the language reference";
+        FOREIGN_FILES = "P1001", "the output directory holds files platesd did not write, with the names of the build's artefacts", "give the build an output directory of its own (`--output`, or `output \"…\";`), or move those files away";
+        OUTPUT_SHARED = "P1002", "two sources of one run build into the same output directory", "give each source its own `output`, or build them one at a time";
+        OVERWRITES_INPUT = "P1003", "an artefact would overwrite the source or a geometry file the build reads", "give the build another output directory; the default `<stem>.out` never holds inputs";
+        WRITE_FAILED = "P1004", "writing the artefacts failed partway; the message lists what was and was not written", "fix the cause (permissions, a full disk) and build again: the manifest marks the set incomplete until then";
+    }
+
+    /// A reason for the user that may start with its own code
+    /// (`P0411: it is a FIFO, …`), as the file readers give it through the
+    /// string-typed [`Files`](crate::engine::Files) boundary: that code and
+    /// the rest, or `default` and the whole reason.
+    pub fn split_reason(reason: &str, default: Code) -> (Code, &str) {
+        for (code, _, _) in REGISTRY {
+            if let Some(rest) = reason
+                .strip_prefix(code.0)
+                .and_then(|r| r.strip_prefix(": "))
+            {
+                return (*code, rest);
+            }
+        }
+        (default, reason)
     }
 }

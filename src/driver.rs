@@ -3,11 +3,14 @@
 //! output directory, writing the artefacts of an error-free solution.
 
 use std::fs;
-use std::io;
+use std::io::{self, Read};
 use std::path::{Path, PathBuf};
 
+use crate::diagnostics::{Code, code};
+use crate::line_index::LineIndex;
 use crate::model::GeometryBytes;
-use crate::output::{self, ArtefactWriter, WriteOutcome};
+use crate::output::publish::PublishError;
+use crate::output::{self, WriteOutcome};
 use crate::solve::{Parsed, Solution};
 
 /// The largest geometry file read. A real building's geometry is a few
@@ -29,34 +32,163 @@ pub struct Source {
     pub text: String,
 }
 
-/// Reads a source file; the error is a sentence for the user.
-pub fn read_source(path: &Path) -> Result<Source, String> {
+/// Why a source could not be read: a coded message for the user, located
+/// where a place in the file is to blame (a byte that is not UTF-8).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ReadError {
+    /// P0401 (missing, unreadable, a directory), P0411 (not a regular
+    /// file), P0109 (not UTF-8) or P0901 (too large).
+    pub code: Code,
+    /// What is wrong.
+    pub message: String,
+    /// 1-based line and column (in characters) of the culprit, if any.
+    pub at: Option<(u32, u32)>,
+    /// The way out.
+    pub help: &'static str,
+}
+
+impl std::fmt::Display for ReadError {
+    /// `P0411: message (line L, column C)`, on one line.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.code, self.message)?;
+        if let Some((line, column)) = self.at {
+            write!(f, " (line {line}, column {column})")?;
+        }
+        Ok(())
+    }
+}
+
+impl ReadError {
+    /// The terminal form: `error[CODE]: message`, then `  --> file:L:C`
+    /// where located, then the way out.
+    pub fn human(&self, display: &str) -> String {
+        let mut out = format!("error[{}]: {}\n", self.code, self.message);
+        if let Some((line, column)) = self.at {
+            out.push_str(&format!("  --> {display}:{line}:{column}\n"));
+        }
+        out.push_str(&format!("  = help: {}\n", self.help));
+        out
+    }
+}
+
+/// Reads a source file: a regular file (not a device or FIFO, which would
+/// never end or block), at most [`MAX_SOURCE_BYTES`] long, UTF-8.
+pub fn read_source(path: &Path) -> Result<Source, ReadError> {
     let display = path.display().to_string();
-    let meta =
-        fs::metadata(path).map_err(|e| format!("cannot read `{display}`: {}", io_reason(&e)))?;
-    if meta.is_dir() {
-        return Err(format!("`{display}` is a directory, not a `.plates` file"));
-    }
-    if meta.len() > MAX_SOURCE_BYTES {
-        return Err(format!(
-            "`{display}` is {} MiB; the largest source platesd reads is {} MiB",
-            meta.len() / (1024 * 1024),
-            MAX_SOURCE_BYTES / (1024 * 1024)
-        ));
-    }
-    let bytes =
-        fs::read(path).map_err(|e| format!("cannot read `{display}`: {}", io_reason(&e)))?;
+    let unreadable = |message: String| ReadError {
+        code: code::GEOMETRY_UNREADABLE,
+        message,
+        at: None,
+        help: "check the path",
+    };
+    let bytes = read_regular_file(path, MAX_SOURCE_BYTES).map_err(|e| match e {
+        FileError::Io(e) => unreadable(format!("cannot read `{display}`: {}", io_reason(&e))),
+        FileError::Directory => {
+            unreadable(format!("`{display}` is a directory, not a `.plates` file"))
+        }
+        FileError::NotRegular(kind) => ReadError {
+            code: code::NOT_A_REGULAR_FILE,
+            message: format!("`{display}` is {kind}, not a regular file"),
+            at: None,
+            help: "give the path of a `.plates` file; devices, FIFOs and sockets are never read",
+        },
+        FileError::TooLarge => ReadError {
+            code: code::LIMIT_EXCEEDED,
+            message: format!(
+                "`{display}` is larger than {} MiB, the largest source platesd reads",
+                MAX_SOURCE_BYTES / (1024 * 1024)
+            ),
+            at: None,
+            help: "split the model into several files that import the same geometry",
+        },
+    })?;
     let text = String::from_utf8(bytes).map_err(|e| {
-        format!(
-            "`{display}` is not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        )
+        let bytes = e.as_bytes();
+        let valid = e.utf8_error().valid_up_to();
+        // The prefix is valid UTF-8 by definition of `valid_up_to`.
+        let good = std::str::from_utf8(&bytes[..valid]).unwrap_or_default();
+        let pos = LineIndex::new(good).line_col(good, good.len());
+        ReadError {
+            code: code::NOT_UTF8,
+            message: format!(
+                "`{display}` is not UTF-8 text: byte {valid} (0x{:02X}) is not valid UTF-8",
+                bytes[valid]
+            ),
+            at: Some((pos.line + 1, pos.col + 1)),
+            help: "save the file as UTF-8 (most editors offer it under \"encoding\")",
+        }
     })?;
     Ok(Source {
         path: path.to_path_buf(),
         display,
         text,
     })
+}
+
+/// Why [`read_regular_file`] read nothing.
+#[derive(Debug)]
+pub enum FileError {
+    /// The OS refused or the file is missing.
+    Io(io::Error),
+    /// The path is a directory.
+    Directory,
+    /// The path is a device, FIFO or socket; the words say which ("a
+    /// character device").
+    NotRegular(&'static str),
+    /// The file is longer than the limit (found while reading, so that a
+    /// file that grows, or lies about its size, is caught as well).
+    TooLarge,
+}
+
+/// Reads a regular file of at most `limit` bytes. Anything else is refused
+/// before it is opened: a device (`/dev/zero` never ends), a FIFO (blocks
+/// until a writer comes) or a socket; a symbolic link is judged by what it
+/// points to. The limit is enforced while reading, not only by the
+/// metadata, which says 0 for many special files.
+pub fn read_regular_file(path: &Path, limit: u64) -> Result<Vec<u8>, FileError> {
+    let meta = fs::metadata(path).map_err(FileError::Io)?;
+    if meta.is_dir() {
+        return Err(FileError::Directory);
+    }
+    if !meta.is_file() {
+        return Err(FileError::NotRegular(special_kind(&meta)));
+    }
+    if meta.len() > limit {
+        return Err(FileError::TooLarge);
+    }
+    let file = fs::File::open(path).map_err(FileError::Io)?;
+    let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    // One byte past the limit tells a file at the limit from a longer one.
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(FileError::Io)?;
+    if bytes.len() as u64 > limit {
+        return Err(FileError::TooLarge);
+    }
+    Ok(bytes)
+}
+
+/// What a path that is neither a file nor a directory is, in words.
+fn special_kind(meta: &fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    let _ = meta;
+    "a special file"
 }
 
 /// A short reason for an I/O error, without the OS error number.
@@ -94,19 +226,25 @@ pub fn read_geometry(base: &Path, parsed: &Parsed) -> GeometryBytes {
     out
 }
 
-/// Reads one geometry file, refusing directories and files over
-/// [`MAX_GEOMETRY_BYTES`]; the error is a reason for the user.
+/// Reads one geometry file, refusing directories, devices, FIFOs and
+/// files over [`MAX_GEOMETRY_BYTES`]; the error is a reason for the user.
+/// A file that is not regular starts its reason with `P0411`, which
+/// lowering turns into that code.
 pub fn read_geometry_file(path: &Path) -> Result<Vec<u8>, String> {
-    match fs::metadata(path) {
-        Err(e) => Err(io_reason(&e)),
-        Ok(m) if m.is_dir() => Err("it is a directory".into()),
-        Ok(m) if m.len() > MAX_GEOMETRY_BYTES => Err(format!(
-            "it is {} MiB, more than the {} MiB platesd reads",
-            m.len() / (1024 * 1024),
+    read_regular_file(path, MAX_GEOMETRY_BYTES).map_err(|e| match e {
+        FileError::Io(e) => io_reason(&e),
+        FileError::Directory => "it is a directory".into(),
+        FileError::NotRegular(kind) => {
+            format!(
+                "{}: it is {kind}, not a regular file",
+                code::NOT_A_REGULAR_FILE
+            )
+        }
+        FileError::TooLarge => format!(
+            "it is larger than the {} MiB platesd reads",
             MAX_GEOMETRY_BYTES / (1024 * 1024)
-        )),
-        Ok(_) => fs::read(path).map_err(|e| io_reason(&e)),
-    }
+        ),
+    })
 }
 
 /// The output directory: `--output` if given, else the file's `output`
@@ -166,43 +304,87 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
 }
 
 /// `mesh/<plate>.stl` for every plate with a solid and `mesh/model.glb` for
-/// all of them. Two plates whose sanitised names clash get their index
-/// appended (`a_b.stl`, `a_b.2.stl`), so that no file overwrites another.
+/// all of them. See [`mesh_names`] for plates whose names clash.
 fn mesh_files(
     model: &crate::model::Model,
     meshes: &[Option<std::sync::Arc<crate::mesh::Mesh>>],
 ) -> Vec<(String, Vec<u8>)> {
-    let mut taken = std::collections::BTreeSet::new();
+    let with_mesh: Vec<(usize, &crate::model::Plate, &crate::mesh::Mesh)> = model
+        .plates
+        .iter()
+        .zip(meshes)
+        .enumerate()
+        .filter_map(|(p, (plate, mesh))| Some((p, plate, &**mesh.as_ref()?)))
+        .collect();
+    let names = mesh_names(
+        with_mesh
+            .iter()
+            .map(|(p, plate, _)| (*p, plate.name.as_str())),
+    );
     let mut files = Vec::new();
     let mut all = Vec::new();
-    for (p, (plate, mesh)) in model.plates.iter().zip(meshes).enumerate() {
-        let Some(mesh) = mesh else { continue };
-        let base = output::files::sanitize_file_name(&plate.name);
-        let mut name = format!("mesh/{base}.stl");
-        if !taken.insert(name.clone()) {
-            name = format!("mesh/{base}.{p}.stl");
-            taken.insert(name.clone());
-        }
-        files.push((name, output::stl::stl(mesh, &plate.name)));
-        all.push((plate.name.as_str(), &**mesh));
+    for ((_, plate, mesh), name) in with_mesh.iter().zip(names) {
+        files.push((
+            format!("mesh/{name}.stl"),
+            output::stl::stl(mesh, &plate.name),
+        ));
+        all.push((plate.name.as_str(), *mesh));
     }
     files.push(("mesh/model.glb".to_string(), output::glb::glb(&all)));
     files
 }
 
-/// Writes the artefacts of `solution` into `dir`. Refuses (and writes
-/// nothing) when the solution has errors, so that a stale or half-made
-/// artefact can never look current.
+/// The file stems of plates' meshes, one per `(index, name)`, distinct even
+/// where sanitising makes names equal (`a_`, `a `, `a?`) and compared
+/// without case (`A` and `a` are one file on macOS and Windows). Each
+/// plate whose sanitised name is free (first come, in plate order) keeps
+/// it; every other one gets its plate index appended (`a_.2`), then a
+/// counter too if even that is taken (`a_.2.1`), never the name another
+/// plate has. Deterministic: the same plates give the same names.
+pub fn mesh_names<'a>(plates: impl IntoIterator<Item = (usize, &'a str)>) -> Vec<String> {
+    let bases: Vec<(usize, String)> = plates
+        .into_iter()
+        .map(|(p, name)| (p, output::files::sanitize_file_name(name)))
+        .collect();
+    let key = |s: &str| s.to_lowercase();
+    let mut taken = std::collections::BTreeSet::new();
+    // Natural names first, so that a fallback never takes a plate's own.
+    let natural: Vec<bool> = bases.iter().map(|(_, b)| taken.insert(key(b))).collect();
+    bases
+        .iter()
+        .zip(natural)
+        .map(|((p, base), natural)| {
+            if natural {
+                return base.clone();
+            }
+            let mut name = format!("{base}.{p}");
+            let mut n = 1;
+            while !taken.insert(key(&name)) {
+                name = format!("{base}.{p}.{n}");
+                n += 1;
+            }
+            name
+        })
+        .collect()
+}
+
+/// Writes the artefacts of `solution` into `dir` (see
+/// [`publish`](output::publish)). Refuses (and writes nothing) when the
+/// solution has errors, so that a stale or half-made artefact can never
+/// look current.
 pub fn write_artefacts(
     solution: &Solution,
     source: &Source,
     dir: &Path,
-) -> io::Result<Vec<(String, WriteOutcome)>> {
+) -> Result<Vec<(String, WriteOutcome)>, PublishError> {
     if solution.has_errors() {
-        return Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            "the model has errors; no artefact is written",
-        ));
+        return Err(PublishError {
+            code: code::WRITE_FAILED,
+            message: "the model has errors; no artefact is written".into(),
+            help: "fix the errors first".into(),
+            written: Vec::new(),
+            not_written: Vec::new(),
+        });
     }
     let name = source
         .path
@@ -210,13 +392,57 @@ pub fn write_artefacts(
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let files = artefacts(solution, &name, &source.text);
-    let writer = ArtefactWriter::new(dir)?;
-    let written = files
-        .iter()
-        .map(|(rel, bytes)| writer.write(rel, bytes).map(|o| (rel.clone(), o)))
-        .collect::<io::Result<Vec<_>>>()?;
-    // The meshes of plates that were renamed or removed would look current.
-    let keep = files.iter().map(|(rel, _)| rel.clone()).collect();
-    writer.prune("mesh", "stl", &keep)?;
-    Ok(written)
+    let base = base_dir(&source.path);
+    let inputs: Vec<PathBuf> = std::iter::once(source.path.clone())
+        .chain(solution.model.imports.iter().map(|i| base.join(&i.path)))
+        .collect();
+    output::publish::publish(dir, &name, &files, &inputs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_limit_holds_while_reading() {
+        // `/proc` files say they are empty and are not.
+        let path = Path::new("/proc/self/status");
+        if !path.exists() {
+            eprintln!("skipped: no /proc");
+            return;
+        }
+        assert_eq!(fs::metadata(path).unwrap().len(), 0);
+        assert!(matches!(
+            read_regular_file(path, 16),
+            Err(FileError::TooLarge)
+        ));
+        assert!(read_regular_file(path, 1 << 20).is_ok_and(|b| b.len() > 16));
+    }
+
+    #[test]
+    fn a_file_at_the_limit_is_read_and_one_byte_more_is_not() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f");
+        fs::write(&path, b"12345").unwrap();
+        assert_eq!(read_regular_file(&path, 5).unwrap(), b"12345");
+        assert!(matches!(
+            read_regular_file(&path, 4),
+            Err(FileError::TooLarge)
+        ));
+        assert!(matches!(
+            read_regular_file(dir.path(), 4),
+            Err(FileError::Directory)
+        ));
+    }
+
+    #[test]
+    fn mesh_names_are_distinct_and_natural_names_win() {
+        let names = mesh_names([(0, "a_.2"), (1, "a_"), (2, "a "), (3, "A_"), (4, "b")]);
+        assert_eq!(names, ["a_.2", "a_", "a_.2.1", "A_.3", "b"]);
+        // Deterministic.
+        assert_eq!(
+            names,
+            mesh_names([(0, "a_.2"), (1, "a_"), (2, "a "), (3, "A_"), (4, "b")])
+        );
+    }
 }

@@ -138,6 +138,7 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
         Mode::Build {
             output,
             watch: false,
+            claims: console::OutputClaims::default(),
         }
     } else {
         Mode::Check
@@ -150,8 +151,12 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
         let mut timings = Timings::default();
         let source = match timings.time("read", || driver::read_source(path)) {
             Ok(s) => s,
-            Err(message) => {
-                let _ = writeln!(std::io::stderr().lock(), "error: {message}");
+            Err(e) => {
+                let _ = write!(
+                    std::io::stderr().lock(),
+                    "{}",
+                    e.human(&path.display().to_string())
+                );
                 exit = exit.max(EXIT_FAILURE);
                 continue;
             }
@@ -174,8 +179,8 @@ fn fmt(args: &FmtArgs) -> u8 {
     for path in &args.files {
         let source = match driver::read_source(path) {
             Ok(s) => s,
-            Err(message) => {
-                let _ = writeln!(stderr.lock(), "error: {message}");
+            Err(e) => {
+                let _ = write!(stderr.lock(), "{}", e.human(&path.display().to_string()));
                 exit = exit.max(EXIT_FAILURE);
                 continue;
             }

@@ -26,10 +26,50 @@ fn note_text(note: &str) -> String {
     }
 }
 
+/// `text` with its control characters escaped (`\n`, `\u{1b}`): a plate
+/// name from a geometry file may hold a newline or an ANSI escape, which a
+/// terminal would obey (clear the screen, forge a line) rather than show.
+pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
+        return text.into();
+    }
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect::<String>()
+        .into()
+}
+
 /// Renders one diagnostic in the human format. `file` is the name shown
-/// after `-->`; `source` the text the spans point into.
+/// after `-->`; `source` the text the spans point into. What the
+/// diagnostic says is shown with its control characters escaped.
 pub fn human(d: &Diagnostic, file: &str, source: &str) -> String {
-    let files = SimpleFile::new(file, source);
+    let escaped = Diagnostic {
+        message: escape_controls(&d.message).into_owned(),
+        label: escape_controls(&d.label).into_owned(),
+        related: d
+            .related
+            .iter()
+            .map(|r| crate::diagnostics::Related {
+                span: r.span,
+                message: escape_controls(&r.message).into_owned(),
+            })
+            .collect(),
+        notes: d
+            .notes
+            .iter()
+            .map(|n| escape_controls(n).into_owned())
+            .collect(),
+        ..d.clone()
+    };
+    let d = &escaped;
+    let file = escape_controls(file);
+    let files = SimpleFile::new(file.as_ref(), source);
     let clamp = |s: crate::diagnostics::Span| {
         let start = s.start.min(source.len());
         start..s.end.clamp(start, source.len())
@@ -118,6 +158,25 @@ mod tests {
         assert!(out.contains("x.plates:2:14"), "{out}");
         assert!(out.contains("^^ not found"), "{out}");
         assert!(out.contains("= help: did you mean `b`?"), "{out}");
+    }
+
+    #[test]
+    fn human_escapes_control_characters() {
+        let src = "import \"a.obj\" as a;\n";
+        let d = Diagnostic::error(
+            code::DEGENERATE_PLATE,
+            Span::new(7, 14),
+            "plate `a.x\u{1b}[2J\ny`",
+        )
+        .with_label("\u{7}")
+        .with_note("`\r`");
+        let out = human(&d, "x.plates", src);
+        assert!(out.contains("plate `a.x\\u{1b}[2J\\ny`"), "{out}");
+        assert!(out.contains("\\u{7}") && out.contains("`\\r`"), "{out}");
+        assert!(
+            !out.contains('\u{1b}') && !out.contains('\u{7}') && !out.contains('\r'),
+            "{out}"
+        );
     }
 
     #[test]

@@ -78,6 +78,8 @@ struct Watch<'a> {
     watcher: RecommendedWatcher,
     /// Directories watched by themselves (not under a root).
     watched: BTreeSet<PathBuf>,
+    /// Which source builds into which output directory (P1002).
+    claims: crate::console::OutputClaims,
 }
 
 /// Runs until `stop` is set; an error is a setup failure (a PATH that does
@@ -96,6 +98,7 @@ pub fn run(options: &Options, stop: &AtomicBool) -> Result<(), String> {
         roots: Vec::new(),
         watcher,
         watched: BTreeSet::new(),
+        claims: Default::default(),
     };
     for path in &options.paths {
         w.add_path(path)?;
@@ -301,7 +304,7 @@ impl Watch<'_> {
         let mut timings = Timings::default();
         let source = match timings.time("read", || driver::read_source(&watched.path)) {
             Ok(source) => source,
-            Err(message) => {
+            Err(e) => {
                 if !watched.explicit && !watched.path.exists() {
                     printer.status(&format!(
                         "`{}` is gone: no longer watched",
@@ -310,7 +313,8 @@ impl Watch<'_> {
                     self.engine.forget(id);
                     self.sources.remove(id);
                 } else {
-                    let _ = writeln!(std::io::stderr().lock(), "error: {message}");
+                    let display = watched.path.display().to_string();
+                    let _ = write!(std::io::stderr().lock(), "{}", e.human(&display));
                 }
                 return;
             }
@@ -318,6 +322,7 @@ impl Watch<'_> {
         let mode = Mode::Build {
             output: self.options.output.clone(),
             watch: true,
+            claims: self.claims.clone(),
         };
         let start = Instant::now();
         let before = self.engine.counters();

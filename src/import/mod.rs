@@ -185,7 +185,30 @@ pub fn import_with_tolerance(
             format!("the {} file contains no plate", format.extension()),
         ));
     }
+    unique_ids(&plates)?;
     Ok(plates)
+}
+
+/// P0402 if two plates of a file share an id (OBJ object or group, JSON
+/// `name`): `IMPORT.ID` would name two plates, and the second would shadow
+/// the first without a word.
+fn unique_ids(plates: &[RawPlate]) -> Result<(), ImportError> {
+    let mut seen: std::collections::HashMap<&str, Option<u32>> = Default::default();
+    for p in plates {
+        let Some(id) = p.id.as_deref() else { continue };
+        if let Some(first) = seen.insert(id, p.line) {
+            let first = first.map_or(String::new(), |l| format!(" (first at line {l})"));
+            let e = ImportError::malformed(format!(
+                "two plates are named `{}`{first}; a plate's name must be unique in its file",
+                xml::shorten(id)
+            ));
+            return Err(match p.line {
+                Some(l) => e.at_line(l),
+                None => e,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The text of a file that must be UTF-8; the error points at the first bad

@@ -137,6 +137,15 @@ fn polyline(
         }
         let mut xyz = [0.0; 3];
         for (slot, axis) in xyz.iter_mut().zip(["x", "y", "z"]) {
+            let mut found = point.children().filter(|n| is(n, axis));
+            if let (Some(_), Some(again)) = (found.next(), found.next()) {
+                return Err(at(
+                    &again,
+                    ImportError::malformed(format!(
+                        "point {i} of polyline {index} has <{axis}> twice; a point has one of each coordinate"
+                    )),
+                ));
+            }
             let Some(c) = point.children().find(|n| is(n, axis)) else {
                 return Err(at(
                     &point,

@@ -195,10 +195,12 @@ enum Turn {
     Corner,
 }
 
-fn turn(p: &[Point3], k: usize) -> Turn {
+/// `scale` is the loop's size, for a relative tolerance; the caller
+/// measures it once per loop, since measuring it here, at every vertex,
+/// made the fold removal quadratic (a 40k-vertex circle took 10 s).
+fn turn(p: &[Point3], k: usize, scale: f64) -> Turn {
     let n = p.len();
     let b = p[k];
-    let scale = p.iter().map(|q| (q - p[0]).norm()).fold(1.0, f64::max);
     let apart = |q: &Point3| (q - b).norm() > 1e-9 * scale;
     // The nearest distinct neighbours (a coincident one is no direction).
     let Some(a) = (1..n).map(|d| p[(k + n - d) % n]).find(apart) else {
@@ -248,11 +250,16 @@ fn remove_folds(top: &mut Vec<Point3>, bottom: &mut Vec<Point3>, owner: &mut Vec
             i += 1;
         }
     }
+    // Measured once, before removing folds: removing a vertex leaves the
+    // loop's size within a factor of two of this (it is measured from the
+    // first vertex), which is all a relative tolerance needs.
+    let loop_scale = |p: &[Point3]| p.iter().map(|q| (q - p[0]).norm()).fold(1.0, f64::max);
+    let (top_scale, bottom_scale) = (loop_scale(top), loop_scale(bottom));
     let mut k = 0;
     let mut since_change = 0;
     while top.len() > 3 && since_change < top.len() {
         let i = k % top.len();
-        let (t, b) = (turn(top, i), turn(bottom, i));
+        let (t, b) = (turn(top, i, top_scale), turn(bottom, i, bottom_scale));
         let fold = (t == Turn::Fold && b != Turn::Corner) || (b == Turn::Fold && t != Turn::Corner);
         if fold {
             top.remove(i);
@@ -380,6 +387,28 @@ mod tests {
             side: 0,
             points: vec![p(x0, 0.0), p(x0, 5.0), p(x1, 5.0), p(x1, 0.0)],
         }
+    }
+
+    #[test]
+    fn folds_are_found_in_linear_time() {
+        // A 40k-vertex circle (issue 14): measuring the loop at every vertex
+        // took 10 s here; once per loop, milliseconds.
+        let n = 40_000;
+        let circle = |z: f64| -> Vec<Point3> {
+            (0..n)
+                .map(|i| {
+                    let a = std::f64::consts::TAU * i as f64 / n as f64;
+                    Point3::new(1000.0 * a.cos(), 1000.0 * a.sin(), z)
+                })
+                .collect()
+        };
+        let (mut top, mut bottom) = (circle(10.0), circle(0.0));
+        let mut owner = vec![None; n];
+        let start = std::time::Instant::now();
+        remove_folds(&mut top, &mut bottom, &mut owner);
+        let took = start.elapsed();
+        assert_eq!(top.len(), n, "a circle has no fold");
+        assert!(took.as_secs_f64() < 2.0, "{took:?} for {n} vertices");
     }
 
     #[test]

@@ -116,9 +116,8 @@ pub fn write(solution: &Solution, path: &Path, text: &str) -> Outcome {
             }
         }
         Err(e) => Outcome::Failed(format!(
-            "cannot write the artefacts of `{name}` to `{}`: {}",
+            "cannot write the artefacts of `{name}` to `{}`: {e}",
             dir.display(),
-            driver::io_reason(&e)
         )),
     }
 }

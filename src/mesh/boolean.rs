@@ -8,8 +8,6 @@
 //! that the same input gives the same bytes whatever order the library
 //! produced them in.
 
-use std::panic::{AssertUnwindSafe, catch_unwind};
-
 use boolmesh::prelude::{Manifold, OpType, compute_boolean};
 
 use super::{Mesh, MeshError, plate_mesh};
@@ -63,17 +61,7 @@ fn to_manifold(m: &Mesh, what: &str) -> Result<Manifold, MeshError> {
 
 /// Runs `f`, turning a panic inside the library into an error.
 fn guarded<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(payload) => {
-            let msg = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown cause".into());
-            Err(format!("it failed internally ({msg})"))
-        }
-    }
+    super::caught::catch(f).unwrap_or_else(|msg| Err(format!("it failed internally ({msg})")))
 }
 
 /// The library's mesh as ours, in canonical order: vertices sorted by

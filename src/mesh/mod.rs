@@ -5,6 +5,7 @@
 //! the plate (pockets) need a mesh Boolean.
 
 pub mod boolean;
+mod caught;
 
 pub use boolean::plate_solid;
 
@@ -112,7 +113,7 @@ fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<[(usize, usize); 3]>, MeshEr
     }
     // The library asserts (and may panic) on contours that cross; those are
     // a joint's defect, reported as this plate's error, never a crash.
-    let t = std::panic::catch_unwind(|| shape.unchecked_triangulate().to_triangulation::<u32>())
+    let t = caught::catch(|| shape.unchecked_triangulate().to_triangulation::<u32>())
         .map_err(|_| MeshError("a face's contours cross each other or themselves".into()))?;
     // The points come back rounded to the library's grid; match each to the
     // input vertex it came from.

@@ -157,15 +157,17 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
                 path, name, args, ..
             } => {
                 let index = imports.len();
-                if !lw.declare(&mut scope, name, Symbol::Import(index)) {
-                    // A duplicate name: the import is still loaded so that its
-                    // own errors show, but it cannot be referred to.
-                }
+                // A duplicate name: the file is still read so that its own
+                // errors show, but its plates join no model (nothing can
+                // refer to them, and 400 copies of one file would each be
+                // solved: 58 s and 2.4 GB in issue 14).
+                let declared = lw.declare(&mut scope, name, Symbol::Import(index));
                 let broken = lw.import(
                     path,
                     name,
                     args.as_ref(),
                     &geometry_tolerance,
+                    declared,
                     &mut plates,
                     &mut imports,
                 );
@@ -177,8 +179,13 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
                 ..
             } => {
                 let id = plates.len();
-                lw.declare(&mut scope, name, Symbol::Plate(id));
+                let declared = lw.declare(&mut scope, name, Symbol::Plate(id));
                 let geometry = lw.inline_plate(&name.name, call, &geometry_tolerance);
+                if !declared {
+                    // Checked for its own errors, but a plate whose name is
+                    // taken is no plate of the model (see imports above).
+                    continue;
+                }
                 plates.push(Plate {
                     name: name.name.clone(),
                     origin: PlateOrigin::Inline,
@@ -431,6 +438,7 @@ impl Lowering<'_> {
         name: &ast::Ident,
         args: Option<&Args>,
         tol: &GeometryTolerance,
+        declared: bool,
         plates: &mut Vec<Plate>,
         imports: &mut Vec<Import>,
     ) -> bool {
@@ -492,9 +500,10 @@ impl Lowering<'_> {
         let raw = match self.geometry.import(&path.value, format, scale, tol) {
             Imported::Plates(raw) => raw,
             Imported::Unreadable(reason) => {
+                let (code, reason) = code::split_reason(&reason, code::GEOMETRY_UNREADABLE);
                 self.diagnostics.push(
                     Diagnostic::error(
-                        code::GEOMETRY_UNREADABLE,
+                        code,
                         path.span,
                         format!("cannot read `{}`: {reason}", path.value),
                     )
@@ -531,6 +540,9 @@ impl Lowering<'_> {
                 return true;
             }
         };
+        if !declared {
+            return true;
+        }
         let mut invalid = 0usize;
         let mut beams: Vec<String> = Vec::new();
         for (i, r) in raw.iter().enumerate() {
@@ -831,8 +843,12 @@ impl Lowering<'_> {
         }
         let key = if form == "cone" { "axis" } else { "vector" };
         let v = c.vector(key)?;
-        let norm = v.norm();
-        if norm.is_nan() || norm <= 1e-12 || !norm.is_finite() {
+        // Scaled by its largest component first, so that the norm of
+        // `(1e308, 1e308, 1e308)` does not overflow into "no direction".
+        let largest = v.amax();
+        let scaled = if largest > 0.0 { v / largest } else { v };
+        let norm = largest * scaled.norm();
+        if norm.is_nan() || norm <= 1e-12 {
             self.diagnostics.push(
                 Diagnostic::error(
                     code::BAD_CONSTRAINT,
@@ -843,7 +859,7 @@ impl Lowering<'_> {
             );
             return None;
         }
-        let unit = v / norm;
+        let unit = scaled / scaled.norm();
         Some(match form {
             "cone" => Constraint::Cone {
                 axis: unit,

@@ -135,18 +135,31 @@ pub fn describe_value(value: &Value) -> String {
 impl Units {
     /// A length in millimetres. Bare numbers are in the file's unit.
     pub fn length(&self, value: &Value, what: &str) -> Result<f64, Diagnostic> {
-        match value {
+        let mm = match value {
             Value::Number(Number { value: v, unit, .. }) => match unit {
-                None => Ok(v * self.length.to_mm()),
-                Some(UnitSuffix::Mm) => Ok(*v),
-                Some(UnitSuffix::Cm) => Ok(v * 10.0),
-                Some(UnitSuffix::M) => Ok(v * 1000.0),
+                None => v * self.length.to_mm(),
+                Some(UnitSuffix::Mm) => *v,
+                Some(UnitSuffix::Cm) => v * 10.0,
+                Some(UnitSuffix::M) => v * 1000.0,
                 Some(UnitSuffix::Deg | UnitSuffix::Rad) => {
-                    Err(wrong_kind(value, Kind::Length, what))
+                    return Err(wrong_kind(value, Kind::Length, what));
                 }
             },
-            _ => Err(wrong_kind(value, Kind::Length, what)),
+            _ => return Err(wrong_kind(value, Kind::Length, what)),
+        };
+        if !mm.is_finite() {
+            // `1e306m`: a finite number whose millimetres are not.
+            return Err(Diagnostic::error(
+                code::OUT_OF_RANGE,
+                value.span(),
+                format!("{} is too large for {what}", describe_value(value)),
+            )
+            .with_label("in millimetres, beyond the largest 64-bit float (about 1.8e308)")
+            .with_note(
+                "write the length in a unit platesd can hold; real plates are under a kilometre",
+            ));
         }
+        Ok(mm)
     }
 
     /// An angle in radians. Bare numbers are degrees.
@@ -181,6 +194,19 @@ impl Units {
                 unit: None,
                 ..
             }) if v.fract() == 0.0 && v.abs() < 1e15 => Ok(*v as i64),
+            // A whole number all the same (`18446744073709551617`); the
+            // bound keeps it exact in the f64 it was read as.
+            Value::Number(Number {
+                value: v,
+                unit: None,
+                ..
+            }) if v.fract() == 0.0 => Err(Diagnostic::error(
+                code::OUT_OF_RANGE,
+                value.span(),
+                format!("this whole number is too large for {what}"),
+            )
+            .with_label("counts stop below 10^15")
+            .with_note("use a count in the range the parameter's documentation gives")),
             _ => Err(wrong_kind(value, Kind::Count, what)),
         }
     }

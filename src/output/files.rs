@@ -1,5 +1,6 @@
 //! Writing artefacts: whole files only (temporary name, then rename), only
-//! when their content changed, and only below the output directory.
+//! when their content changed, and only below the output directory. What
+//! a build may replace or remove is [`publish`](super::publish)'s to say.
 
 use std::fs;
 use std::io::{self, Write};
@@ -73,13 +74,36 @@ impl ArtefactWriter {
         {
             return Ok(WriteOutcome::Unchanged);
         }
+        self.replace(relative, bytes)
+            .map(|()| WriteOutcome::Written)
+    }
+
+    /// Whether `relative` is missing or holds other bytes than `bytes`.
+    pub fn differs(&self, relative: &str, bytes: &[u8]) -> bool {
+        fs::read(self.root.join(relative)).map_or(true, |existing| existing != bytes)
+    }
+
+    /// Writes `bytes` to `relative` whole, whatever it holds now: to a
+    /// temporary name beside it, synced, then renamed over it. The path is
+    /// checked as by [`write`](Self::write).
+    pub fn replace(&self, relative: &str, bytes: &[u8]) -> io::Result<()> {
+        let rel = Path::new(relative);
+        if rel.as_os_str().is_empty()
+            || !rel.components().all(|c| matches!(c, Component::Normal(_)))
+        {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("refusing to write `{relative}` outside the output directory"),
+            ));
+        }
+        let target = self.root.join(rel);
         let dir = target.parent().unwrap_or(&self.root);
         fs::create_dir_all(dir)?;
         let file_name = target
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let temp = dir.join(format!(".{file_name}.tmp-{}", std::process::id()));
+        let temp = dir.join(temporary_name(&file_name, std::process::id()));
         let result = (|| {
             let mut f = fs::File::create(&temp)?;
             f.write_all(bytes)?;
@@ -89,39 +113,51 @@ impl ArtefactWriter {
         if result.is_err() {
             let _ = fs::remove_file(&temp);
         }
-        result.map(|()| WriteOutcome::Written)
+        result
+    }
+
+    /// Removes the temporaries (`.NAME.tmp-PID`) that a build killed while
+    /// writing `relatives` left behind: those of processes that are gone.
+    /// Another build writing now keeps its own. Best effort: a temporary
+    /// that cannot be removed is harmless.
+    pub fn clean_temporaries<'a>(&self, relatives: impl IntoIterator<Item = &'a String>) {
+        for relative in relatives {
+            let target = self.root.join(relative);
+            let (Some(dir), Some(name)) = (target.parent(), target.file_name()) else {
+                continue;
+            };
+            let prefix = format!(".{}.tmp-", name.to_string_lossy());
+            let Ok(entries) = fs::read_dir(dir) else {
+                continue;
+            };
+            for entry in entries.flatten() {
+                let file_name = entry.file_name();
+                let Some(pid) = file_name
+                    .to_str()
+                    .and_then(|n| n.strip_prefix(&prefix))
+                    .and_then(|p| p.parse::<u32>().ok())
+                else {
+                    continue;
+                };
+                if pid != std::process::id() && !process_alive(pid) {
+                    let _ = fs::remove_file(entry.path());
+                }
+            }
+        }
     }
 }
 
-impl ArtefactWriter {
-    /// Removes the files of `subdir` ending in `.ext` that are not in
-    /// `keep` (relative paths as given to [`write`](Self::write)): the
-    /// artefacts of plates that no longer exist. Returns the removed paths.
-    pub fn prune(
-        &self,
-        subdir: &str,
-        ext: &str,
-        keep: &std::collections::BTreeSet<String>,
-    ) -> io::Result<Vec<String>> {
-        let dir = self.root.join(subdir);
-        let Ok(entries) = fs::read_dir(&dir) else {
-            return Ok(Vec::new());
-        };
-        let mut removed = Vec::new();
-        let mut names: Vec<String> = entries
-            .filter_map(|e| e.ok()?.file_name().into_string().ok())
-            .filter(|n| n.ends_with(&format!(".{ext}")) && !n.starts_with('.'))
-            .collect();
-        names.sort();
-        for name in names {
-            let rel = format!("{subdir}/{name}");
-            if !keep.contains(&rel) {
-                fs::remove_file(dir.join(&name))?;
-                removed.push(rel);
-            }
-        }
-        Ok(removed)
-    }
+/// The temporary a write goes to before it is renamed over `file_name`.
+fn temporary_name(file_name: &str, pid: u32) -> String {
+    format!(".{file_name}.tmp-{pid}")
+}
+
+/// Whether process `pid` runs. Where that cannot be told (no `/proc`),
+/// every process is taken to run, so that no temporary of a live build is
+/// removed.
+fn process_alive(pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    !proc.join("self").exists() || proc.join(pid.to_string()).exists()
 }
 
 #[cfg(test)]
@@ -156,23 +192,25 @@ mod tests {
     }
 
     #[test]
-    fn prunes_only_stale_files_of_its_kind() {
+    fn cleans_the_temporaries_of_dead_builds_only() {
         let dir = tempfile::tempdir().unwrap();
         let w = ArtefactWriter::new(dir.path()).unwrap();
-        for f in [
-            "mesh/a.stl",
-            "mesh/b.stl",
-            "mesh/model.glb",
-            "mesh/notes.txt",
-        ] {
-            w.write(f, b"x").unwrap();
+        w.write("mesh/a.stl", b"x").unwrap();
+        // No process has a pid this large (Linux caps pids at 2^22).
+        let dead = dir
+            .path()
+            .join(format!("mesh/{}", temporary_name("a.stl", 4_000_000_000)));
+        let live = dir.path().join(format!(
+            "mesh/{}",
+            temporary_name("a.stl", std::process::id())
+        ));
+        let other = dir.path().join("mesh/.notes.tmp-1");
+        for f in [&dead, &live, &other] {
+            fs::write(f, b"half").unwrap();
         }
-        let keep = ["mesh/a.stl".to_string()].into_iter().collect();
-        assert_eq!(w.prune("mesh", "stl", &keep).unwrap(), vec!["mesh/b.stl"]);
-        assert!(dir.path().join("mesh/a.stl").exists());
-        assert!(dir.path().join("mesh/model.glb").exists());
-        assert!(dir.path().join("mesh/notes.txt").exists());
-        assert!(w.prune("nothing-here", "stl", &keep).unwrap().is_empty());
+        w.clean_temporaries(&["mesh/a.stl".to_string()]);
+        assert_eq!(dead.exists(), !Path::new("/proc/self").exists());
+        assert!(live.exists() && other.exists());
     }
 
     #[test]

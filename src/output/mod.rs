@@ -4,7 +4,9 @@
 pub mod files;
 pub mod glb;
 pub mod json;
+pub mod manifest;
 pub mod model_json;
+pub mod publish;
 pub mod report;
 pub mod stl;
 

@@ -108,7 +108,7 @@ impl Session {
             let outcome = tokio::task::spawn_blocking(move || {
                 let source = match driver::read_source(&path) {
                     Ok(s) => s,
-                    Err(e) => return Outcome::Failed(e),
+                    Err(e) => return Outcome::Failed(e.to_string()),
                 };
                 match solve_guarded(&solver, &path, &source.text, &buffers) {
                     Ok(s) => catch_unwind(AssertUnwindSafe(|| {
