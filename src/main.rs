@@ -138,6 +138,7 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
         Mode::Build {
             output,
             watch: false,
+            claims: console::OutputClaims::default(),
         }
     } else {
         Mode::Check
@@ -150,8 +151,8 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
         let mut timings = Timings::default();
         let source = match timings.time("read", || driver::read_source(path)) {
             Ok(s) => s,
-            Err(message) => {
-                unreadable(&printer, path, &message);
+            Err(e) => {
+                unreadable(&printer, path, &e);
                 exit = exit.max(EXIT_FAILURE);
                 continue;
             }
@@ -170,21 +171,32 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
 /// A source that cannot be read: `error: …` on stderr, or under
 /// `--message-format json` a diagnostic line (P0001) on stdout like every
 /// other, at line 1, column 1 of the file.
-fn unreadable(printer: &Printer, path: &Path, message: &str) {
+fn unreadable(printer: &Printer, path: &Path, e: &driver::ReadError) {
+    let file = path.display().to_string();
     match printer.format {
         MessageFormat::Json => {
+            // No source text to locate in: a text of the culprit's line and
+            // column stands in for it, so that the JSON has the same fields
+            // as every other diagnostic.
+            let (line, column) = e.at.unwrap_or((1, 1));
+            let stand_in = format!(
+                "{}{}",
+                "\n".repeat(line.saturating_sub(1) as usize),
+                " ".repeat(column.saturating_sub(1) as usize)
+            );
+            let at = stand_in.len();
             let d = platesd::diagnostics::Diagnostic::error(
-                platesd::diagnostics::code::SOURCE_UNREADABLE,
-                platesd::diagnostics::Span::new(0, 0),
-                message,
+                e.code,
+                platesd::diagnostics::Span::new(at, at),
+                e.message.clone(),
             )
-            .with_note("check the path and the file's permissions");
-            let file = path.display().to_string();
-            let line = render::json(&d, &file, "", &platesd::line_index::LineIndex::new(""));
+            .with_note(e.help);
+            let index = platesd::line_index::LineIndex::new(&stand_in);
+            let line = render::json(&d, &file, &stand_in, &index);
             let _ = writeln!(std::io::stdout().lock(), "{line}");
         }
         MessageFormat::Human => {
-            let _ = writeln!(std::io::stderr().lock(), "error: {message}");
+            let _ = write!(std::io::stderr().lock(), "{}", e.human(&file));
         }
     }
 }
@@ -196,8 +208,8 @@ fn fmt(args: &FmtArgs) -> u8 {
     for path in &args.files {
         let source = match driver::read_source(path) {
             Ok(s) => s,
-            Err(message) => {
-                let _ = writeln!(stderr.lock(), "error: {message}");
+            Err(e) => {
+                let _ = write!(stderr.lock(), "{}", e.human(&path.display().to_string()));
                 exit = exit.max(EXIT_FAILURE);
                 continue;
             }
