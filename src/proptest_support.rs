@@ -5,7 +5,7 @@
 use std::any::Any;
 
 use proptest::test_runner::{
-    FailurePersistence, FileFailurePersistence, PersistedSeed, ProptestConfig,
+    Config as ProptestConfig, FailurePersistence, FileFailurePersistence, PersistedSeed,
 };
 
 /// Replays the seeds recorded beside the sources, writes none.
