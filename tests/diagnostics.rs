@@ -481,6 +481,7 @@ fn every_registered_code_has_a_test_here() {
         include_str!("diagnostics.rs"),
         include_str!("assembly.rs"),
         include_str!("joints.rs"),
+        include_str!("newcomer.rs"),
     ]
     .concat();
     let missing: Vec<&str> = platesd::diagnostics::code::REGISTRY
