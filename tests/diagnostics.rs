@@ -497,3 +497,80 @@ fn p0410_a_side_larger_than_the_top_is_a_warning() {
     let src = "plate beam = extrude(outline: [(0,0,0), (100,0,0), (100,20,0), (0,20,0)], thickness: 50);\n";
     expect_at(src, &[], "P0410", "extrude(", 0, "warning");
 }
+
+/// `platesd ARGS` in `p`, its stderr.
+fn stderr_of(p: &Project, args: &[&str], exit: i32) -> String {
+    let out = p.platesd(args).code(exit);
+    String::from_utf8_lossy(&out.get_output().stderr).into_owned()
+}
+
+#[test]
+fn p0109_source_not_utf8() {
+    let p = Project::new(&[]);
+    std::fs::write(p.path("m.plates"), b"units mm;\n\xFF").unwrap();
+    let err = stderr_of(&p, &["check", "m.plates"], 2);
+    assert!(
+        err.contains(&format!("error[{}]", "P0109")) && err.contains("--> m.plates:2:1"),
+        "{err}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn p0411_not_a_regular_file() {
+    let p = Project::new(&[("main.plates", "import \"n.json\" as n;\n")]);
+    std::os::unix::fs::symlink("/dev/null", p.path("n.json")).unwrap();
+    let d = p.diagnostics("main.plates");
+    assert_eq!(d[0]["code"], "P0411", "{d:?}");
+    assert_eq!(
+        (d[0]["line"].as_u64(), d[0]["column"].as_u64()),
+        (Some(1), Some(8))
+    );
+}
+
+const TWO_PLATES: &str = "plate a = extrude(outline: [(0,0,0), (100,0,0), (100,100,0), (0,100,0)], thickness: 10);\nplate b = extrude(outline: [(0,0,10), (100,0,10), (100,100,10), (0,100,10)], thickness: 10);\n";
+
+#[test]
+fn p1001_foreign_files_in_the_output() {
+    let p = Project::new(&[("m.plates", TWO_PLATES), ("m.out/model.json", "{}")]);
+    let err = stderr_of(&p, &["build", "m.plates"], 2);
+    assert!(
+        err.contains(&format!("error[{}]", "P1001")) && err.contains("`model.json`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn p1002_two_sources_share_an_output() {
+    let p = Project::new(&[("a.plates", TWO_PLATES), ("b.plates", TWO_PLATES)]);
+    let err = stderr_of(&p, &["build", "a.plates", "b.plates", "--output", "o"], 2);
+    assert!(err.contains(&format!("error[{}]", "P1002")), "{err}");
+}
+
+#[test]
+fn p1003_an_artefact_overwrites_an_input() {
+    let src = format!("{TWO_PLATES}output \"mesh/..\";\n");
+    let p = Project::new(&[("report.md", &src)]);
+    let err = stderr_of(&p, &["build", "report.md"], 2);
+    assert!(
+        err.contains(&format!("error[{}]", "P1003")) && err.contains("`report.md`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn p1004_a_write_fails_partway() {
+    let p = Project::new(&[
+        ("m.plates", TWO_PLATES),
+        (
+            "m.out/platesd-manifest.json",
+            "{\"format\": \"platesd-manifest\", \"version\": 1, \"files\": [\"report.md\"]}",
+        ),
+        ("m.out/report.md/x", ""),
+    ]);
+    let err = stderr_of(&p, &["build", "m.plates"], 2);
+    assert!(
+        err.contains(&format!("error[{}]", "P1004")) && err.contains("not written: report.md"),
+        "{err}"
+    );
+}

@@ -17,7 +17,7 @@
 use std::collections::BTreeSet;
 use std::fs;
 use std::io;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 use super::files::{ArtefactWriter, WriteOutcome};
 use super::manifest::{self, Manifest};
@@ -70,20 +70,24 @@ pub fn identity(path: &Path) -> PathBuf {
         return c;
     }
     let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-    let mut rest = Vec::new();
-    let mut at = absolute.as_path();
-    loop {
-        if let Ok(c) = fs::canonicalize(at) {
-            return rest.iter().rev().fold(c, |p, name| p.join(name));
-        }
-        match (at.parent(), at.file_name()) {
-            (Some(parent), Some(name)) => {
-                rest.push(name.to_os_string());
-                at = parent;
-            }
-            _ => return absolute,
+    let parts: Vec<Component> = absolute.components().collect();
+    for k in (1..parts.len()).rev() {
+        let head: PathBuf = parts[..k].iter().collect();
+        if let Ok(c) = fs::canonicalize(&head) {
+            // What does not exist yet is no link: `..` in it is lexical.
+            return parts[k..].iter().fold(c, |mut p, part| {
+                match part {
+                    Component::ParentDir => {
+                        p.pop();
+                    }
+                    Component::Normal(name) => p.push(name),
+                    _ => {}
+                }
+                p
+            });
         }
     }
+    absolute
 }
 
 /// Writes `files` (relative path, bytes) into `dir` as the artefacts of
@@ -96,6 +100,11 @@ pub fn publish(
     files: &[(String, Vec<u8>)],
     inputs: &[PathBuf],
 ) -> Result<Vec<(String, WriteOutcome)>, PublishError> {
+    // Messages name the directory as given; files are reached through its
+    // identity, so that `mesh/..` cannot name another file than `.` does.
+    let given = dir;
+    let root = identity(dir);
+    let dir = root.as_path();
     refuse_inputs(dir, files, inputs)?;
     let previous = previous_manifest(dir, files)?;
     let owned: BTreeSet<String> = match &previous {
@@ -105,7 +114,7 @@ pub fn publish(
     refuse_foreign(dir, files, &owned)?;
     let io_error = |e: io::Error, written: &[String]| PublishError {
         code: code::WRITE_FAILED,
-        message: format!("cannot write into `{}`: {}", dir.display(), reason(&e)),
+        message: format!("cannot write into `{}`: {}", given.display(), reason(&e)),
         help: "check that the directory is writable and the disk not full, then build again".into(),
         written: written.to_vec(),
         not_written: files
@@ -278,5 +287,20 @@ fn reason(e: &io::Error) -> String {
     match s.find(" (os error") {
         Some(i) => s[..i].to_string(),
         None => s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identity_resolves_missing_parts_lexically() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = fs::canonicalize(dir.path()).unwrap();
+        fs::write(root.join("f"), "").unwrap();
+        assert_eq!(identity(&dir.path().join("missing/../f")), root.join("f"));
+        assert_eq!(identity(&dir.path().join("a/./b/../c")), root.join("a/c"));
+        assert_eq!(identity(&dir.path().join("f")), root.join("f"));
     }
 }
