@@ -30,10 +30,18 @@ pub struct LineIndex {
 }
 
 impl LineIndex {
-    /// Indexes `text`. Lines end at `\n` (a `\r` before it belongs to the line).
+    /// Indexes `text`. Lines end at `\n`, `\r\n` or a lone `\r`, as the
+    /// grammar's comments and the Language Server Protocol have them.
     pub fn new(text: &str) -> LineIndex {
+        let bytes = text.as_bytes();
         let mut starts = vec![0];
-        starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        starts.extend(
+            bytes
+                .iter()
+                .enumerate()
+                .filter(|&(i, &b)| b == b'\n' || (b == b'\r' && bytes.get(i + 1) != Some(&b'\n')))
+                .map(|(i, _)| i + 1),
+        );
         LineIndex {
             starts,
             len: text.len(),
@@ -89,12 +97,24 @@ impl LineIndex {
             .map_or(text.len(), |&e| e);
         let mut units = 0u32;
         for (i, ch) in text[start..end].char_indices() {
-            if units >= pos.col || ch == '\n' {
+            if units >= pos.col || ch == '\n' || ch == '\r' {
                 return start + i;
             }
             units += ch.len_utf16() as u32;
         }
         end
+    }
+
+    /// The byte range of 0-based `line`, its line break included; `None`
+    /// past the last line.
+    pub fn line_range(&self, line: usize) -> Option<std::ops::Range<usize>> {
+        let start = *self.starts.get(line)?;
+        Some(start..self.starts.get(line + 1).map_or(self.len, |&e| e))
+    }
+
+    /// How many lines the text has (one more than its line breaks).
+    pub fn line_count(&self) -> usize {
+        self.starts.len()
     }
 
     /// The byte offset of a UTF-8 position (line, column in bytes), clamped.
@@ -127,6 +147,20 @@ mod tests {
         assert_eq!(idx.wide_line_col(text, x), WideLineCol { line: 1, col: 6 });
         assert_eq!(idx.offset_of_wide(text, WideLineCol { line: 1, col: 6 }), x);
         assert_eq!(idx.line_col(text, text.len()), LineCol { line: 2, col: 1 });
+    }
+
+    #[test]
+    fn a_lone_cr_is_a_line_break_and_crlf_one() {
+        let text = "a\rb\r\nc\nd";
+        let idx = LineIndex::new(text);
+        let at = |c: char| idx.line_col(text, text.find(c).unwrap());
+        assert_eq!(at('b'), LineCol { line: 1, col: 0 });
+        assert_eq!(at('c'), LineCol { line: 2, col: 0 });
+        assert_eq!(at('d'), LineCol { line: 3, col: 0 });
+        assert_eq!(idx.line_count(), 4);
+        assert_eq!(idx.line_range(1), Some(2..5));
+        // A column past the end of a line stops before its `\r`.
+        assert_eq!(idx.offset_of_wide(text, WideLineCol { line: 0, col: 9 }), 1);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! and for programs (one JSON object per line), per INTERFACE.md.
 
 use codespan_reporting::diagnostic as cs;
-use codespan_reporting::files::SimpleFile;
+use codespan_reporting::files::{self, Files};
 use codespan_reporting::term;
 
 use crate::diagnostics::{Diagnostic, Severity};
@@ -69,7 +69,11 @@ pub fn human(d: &Diagnostic, file: &str, source: &str) -> String {
     };
     let d = &escaped;
     let file = escape_controls(file);
-    let files = SimpleFile::new(file.as_ref(), source);
+    let files = Indexed {
+        name: file.as_ref(),
+        source,
+        index: LineIndex::new(source),
+    };
     let clamp = |s: crate::diagnostics::Span| {
         let start = s.start.min(source.len());
         start..s.end.clamp(start, source.len())
@@ -96,6 +100,50 @@ pub fn human(d: &Diagnostic, file: &str, source: &str) -> String {
         // on them; fall back to the headline rather than lose the message.
         format!("{}[{}]: {}\n", d.severity.as_str(), d.code, d.message)
     })
+}
+
+/// One source for codespan, its lines those of [`LineIndex`] (a lone `\r`
+/// ends a line), so that `-->` says what the JSON output and the editor
+/// say; codespan's own `SimpleFile` breaks lines at `\n` only.
+struct Indexed<'a> {
+    name: &'a str,
+    source: &'a str,
+    index: LineIndex,
+}
+
+impl<'a> Files<'a> for Indexed<'a> {
+    type FileId = ();
+    type Name = &'a str;
+    type Source = &'a str;
+
+    fn name(&'a self, (): ()) -> Result<&'a str, files::Error> {
+        Ok(self.name)
+    }
+
+    fn source(&'a self, (): ()) -> Result<&'a str, files::Error> {
+        Ok(self.source)
+    }
+
+    fn line_index(&'a self, (): (), byte_index: usize) -> Result<usize, files::Error> {
+        Ok(self.index.line(byte_index) as usize)
+    }
+
+    fn line_range(
+        &'a self,
+        (): (),
+        line_index: usize,
+    ) -> Result<std::ops::Range<usize>, files::Error> {
+        // One past the last line is its end (codespan asks for it).
+        if line_index == self.index.line_count() {
+            return Ok(self.source.len()..self.source.len());
+        }
+        self.index
+            .line_range(line_index)
+            .ok_or(files::Error::LineTooLarge {
+                given: line_index,
+                max: self.index.line_count() - 1,
+            })
+    }
 }
 
 /// Renders one diagnostic as a line of JSON (without the newline).
@@ -158,6 +206,22 @@ mod tests {
         assert!(out.contains("x.plates:2:14"), "{out}");
         assert!(out.contains("^^ not found"), "{out}");
         assert!(out.contains("= help: did you mean `b`?"), "{out}");
+    }
+
+    #[test]
+    fn a_lone_cr_ends_a_line_in_both_formats() {
+        let src = "// one\rsequence [a, bb];\r";
+        let start = src.find("bb").unwrap();
+        let d = Diagnostic::error(code::UNKNOWN_NAME, Span::new(start, start + 2), "no `bb`");
+        let out = human(&d, "x.plates", src);
+        assert!(out.contains("x.plates:2:14"), "{out}");
+        assert!(out.contains("2 | sequence [a, bb];\n"), "{out}");
+        let v: serde_json::Value =
+            serde_json::from_str(&json(&d, "x.plates", src, &LineIndex::new(src))).unwrap();
+        assert_eq!(
+            (v["line"].as_u64(), v["column"].as_u64()),
+            (Some(2), Some(14))
+        );
     }
 
     #[test]

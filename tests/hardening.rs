@@ -255,3 +255,27 @@ fn overflowing_values_get_true_messages() {
         "{c:#?}"
     );
 }
+
+#[test]
+fn a_lone_cr_is_a_line_break() {
+    let text = "units mm;\r// a comment\rsequence [nowhere];\r";
+    let p = Project::new(&[("m.plates", text)]);
+    // The comment ends at its `\r`: the sequence is read, and its unknown
+    // name is placed on line 3 in both formats.
+    let d = diagnostics(&p, "m.plates");
+    assert_eq!(d[0]["code"], "P0201", "{d:#?}");
+    assert_eq!(
+        (d[0]["line"].as_u64(), d[0]["column"].as_u64()),
+        (Some(3), Some(11))
+    );
+    platesd(&p, &["check", "m.plates"])
+        .code(1)
+        .stderr(predicate::str::contains("--> m.plates:3:11"));
+    // The formatter keeps the comment and the statement after it.
+    platesd(&p, &["fmt", "m.plates"]).success();
+    let formatted = std::fs::read_to_string(p.path("m.plates")).unwrap();
+    assert!(
+        formatted.contains("// a comment") && formatted.contains("sequence [nowhere];"),
+        "{formatted:?}"
+    );
+}

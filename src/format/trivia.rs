@@ -191,14 +191,19 @@ fn gap<'a>(src: &'a str, from: usize, to: usize, out: &mut Vec<Raw<'a>>) -> usiz
     let mut i = 0;
     while i < bytes.len() {
         let (kind, len) = match (bytes[i], bytes.get(i + 1)) {
-            (b'\n', _) => {
+            // `\r\n` is one line break, a lone `\r` one too.
+            (b'\r', Some(b'\n')) => {
+                i += 1;
+                continue;
+            }
+            (b'\n' | b'\r', _) => {
                 newlines += 1;
                 i += 1;
                 continue;
             }
             (b'/', Some(b'/')) => (
                 CommentKind::Line,
-                text[i..].find('\n').unwrap_or(text.len() - i),
+                text[i..].find(['\n', '\r']).unwrap_or(text.len() - i),
             ),
             (b'/', Some(b'*')) => (
                 CommentKind::Block,

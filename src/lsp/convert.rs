@@ -106,7 +106,7 @@ impl Positions<'_> {
             return None;
         }
         let rest = &self.text[start..];
-        let end = start + rest.find('\n').unwrap_or(rest.len());
+        let end = start + rest.find(['\n', '\r']).unwrap_or(rest.len());
         Some((start, end))
     }
 

@@ -130,7 +130,8 @@ pub(crate) fn from_pest(error: &Error<Rule>, source: &str, chunk: &Chunk) -> Dia
     let missing = match (previous, found) {
         (Some(_), None) => true,
         (Some(prev), Some(tok)) => {
-            tok.span.start >= chunk.span.end || source[prev.span.end..tok.span.start].contains('\n')
+            tok.span.start >= chunk.span.end
+                || source[prev.span.end..tok.span.start].contains(['\n', '\r'])
         }
         _ => false,
     };

@@ -58,7 +58,8 @@ pub(crate) fn is_ident_char(b: u8) -> bool {
 impl<'a> Lexer<'a> {
     /// A lexer at byte `pos` of `src` (`pos` must be a char boundary).
     pub fn new(src: &'a str, pos: usize) -> Self {
-        let line_start = pos == 0 || src.as_bytes().get(pos.wrapping_sub(1)) == Some(&b'\n');
+        let line_start =
+            pos == 0 || matches!(src.as_bytes().get(pos.wrapping_sub(1)), Some(b'\n' | b'\r'));
         Lexer {
             src,
             pos,
@@ -76,14 +77,15 @@ impl<'a> Lexer<'a> {
         let bytes = self.src.as_bytes();
         loop {
             match self.peek(0) {
-                Some(b'\n') => {
+                // A lone `\r` is a line break too (as in the line index).
+                Some(b'\n' | b'\r') => {
                     self.line_start = true;
                     self.pos += 1;
                 }
-                Some(b' ' | b'\t' | b'\r') => self.pos += 1,
+                Some(b' ' | b'\t') => self.pos += 1,
                 Some(0xEF) if self.src[self.pos..].starts_with('\u{FEFF}') => self.pos += 3,
                 Some(b'/') if self.peek(1) == Some(b'/') => {
-                    while self.pos < bytes.len() && bytes[self.pos] != b'\n' {
+                    while self.pos < bytes.len() && !matches!(bytes[self.pos], b'\n' | b'\r') {
                         self.pos += 1;
                     }
                 }
@@ -91,7 +93,7 @@ impl<'a> Lexer<'a> {
                     match self.src[self.pos + 2..].find("*/") {
                         Some(end) => {
                             let body = &self.src[self.pos..self.pos + 2 + end];
-                            if body.contains('\n') {
+                            if body.contains(['\n', '\r']) {
                                 self.line_start = true;
                             }
                             self.pos += end + 4;
