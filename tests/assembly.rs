@@ -238,10 +238,11 @@ fn a_margin_under_one_degree_is_a_warning() {
 
 #[test]
 fn a_placed_plate_in_the_way_blocks_the_insertion() {
-    // `lid` floats above the table and is placed first; `top` then lands on
-    // the table straight down, through the lid.
+    // `lid` floats above the table and is placed first; `top` then must
+    // land on the table straight down, through the lid. (With its default
+    // hemisphere, `top` would slide in sideways under the lid instead.)
     let src = format!(
-        "{}{}{}sequence [table, lid, top];\n",
+        "{}{}{}sequence [table, lid, top];\ncontact(table, top): default insertion direction((0, 0, -1));\n",
         slab("table", 0.0, 0.0),
         slab("lid", 0.0, 100.0),
         slab("top", 0.0, 10.0)

@@ -279,3 +279,59 @@ fn a_lone_cr_is_a_line_break() {
         "{formatted:?}"
     );
 }
+
+#[test]
+fn a_blocked_best_direction_gives_way_to_a_free_one() {
+    // `m` lies on `floor` under `roof`, placed first; the contact allows
+    // every direction. The best-margin one (the cone's axis) is blocked;
+    // others of the domain are free, and one of them is taken.
+    let slab = |name: &str, z0: u32| {
+        format!(
+            "plate {name} = extrude(outline: [(0, 0, {z0}), (100, 0, {z0}), (100, 100, {z0}), (0, 100, {z0})], thickness: 10);\n"
+        )
+    };
+    let text = format!(
+        "{}{}{}contact(floor, m): default insertion cone((0, 0, 1), 180deg);\nsequence [floor, roof, m];\n",
+        slab("floor", 0),
+        slab("m", 10),
+        slab("roof", 30)
+    );
+    let p = Project::new(&[("m.plates", &text)]);
+    let d = diagnostics(&p, "m.plates");
+    assert!(d.iter().all(|d| d["code"] != "P0304"), "{d:#?}");
+    assert!(d.iter().all(|d| d["severity"] != "error"), "{d:#?}");
+}
+
+#[test]
+fn huge_plates_name_their_size_and_print_no_panic() {
+    let slab = |name: &str, z: u32| {
+        format!(
+            "plate {name} = extrude(outline: [(0, 0, {z}), (1e9, 0, {z}), (1e9, 1e9, {z}), (0, 1e9, {z})], thickness: 10);\n"
+        )
+    };
+    let text = format!("{}{}", slab("a", 0), slab("b", 10));
+    let p = Project::new(&[("m.plates", &text)]);
+    let out = platesd(&p, &["check", "m.plates"]).code(1);
+    let err = String::from_utf8_lossy(&out.get_output().stderr).into_owned();
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.contains("error[P0608]"), "{err}");
+    assert!(
+        err.contains("mm across") && err.contains("too large for its details"),
+        "{err}"
+    );
+    assert!(!err.contains("contours cross"), "{err}");
+}
+
+#[test]
+fn coordinates_that_overflow_are_refused_by_the_importers() {
+    let obj = "o slab\nv 0 0 0\nv 1e308 0 0\nv 1e308 1e308 0\nv 0 1e308 0\nv 0 0 20\nv 1e308 0 20\nv 1e308 1e308 20\nv 0 1e308 20\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+    let p = Project::new(&[("m.plates", "import \"g.obj\" as g;\n"), ("g.obj", obj)]);
+    let d = diagnostics(&p, "m.plates");
+    assert_eq!(d[0]["code"], "P0402", "{d:#?}");
+    let message = d[0]["message"].as_str().unwrap();
+    assert!(message.contains("`1e308` is beyond ±1e100 mm"), "{message}");
+    assert!(
+        !message.contains("inf") && !message.contains("NaN"),
+        "{message}"
+    );
+}

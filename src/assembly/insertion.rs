@@ -314,6 +314,41 @@ fn solve_step(
         ));
         return None;
     };
+    // Beyond the paper: the path in must be clear of the plates in place.
+    let moving: Vec<&PlateGeometry> = step.moving.iter().filter_map(|&p| plates[p]).collect();
+    let fixed_ids: Vec<PlateId> = step
+        .fixed
+        .iter()
+        .copied()
+        .filter(|&p| plates[p].is_some())
+        .collect();
+    let fixed: Vec<&PlateGeometry> = fixed_ids.iter().filter_map(|&p| plates[p]).collect();
+    let free = |v: Vector3| first_obstruction(&moving, &fixed, v, &model.tolerance).is_none();
+    let mut insertion = insertion;
+    if let Some(hit) = first_obstruction(&moving, &fixed, insertion.vector, &model.tolerance) {
+        // The best-margin direction may be blocked while another one of the
+        // domain is free (`cone((0, 0, 1), 180deg)` picks +z; −z is free):
+        // prefer a free direction to reporting the obstruction.
+        if let Some(other) = free_alternative(&all, insertion.vector, free) {
+            insertion = other;
+        } else {
+            let blocker = &model.plates[fixed_ids[hit]];
+            let v = insertion.vector;
+            diagnostics.push(
+            Diagnostic::error(
+                code::INSERTION_BLOCKED,
+                step.span,
+                format!(
+                    "step {}: {who} cannot travel to its place: `{}` is in the way",
+                    step.index, blocker.name
+                ),
+            )
+            .with_label(format!("inserted along ({:.3}, {:.3}, {:.3})", v.x, v.y, v.z))
+            .with_related(blocker.alias_span.unwrap_or(blocker.span), format!("`{}` is declared here", blocker.name))
+            .with_note("change the sequence so that this element comes before the plate in the way, or constrain its insertion"),
+        );
+        }
+    }
     // Fragile means close to a boundary the element cannot slide along: a
     // through-tenon's approach, or a constraint written in the file. The
     // faces of slidable contacts (face_to_face, edgewise, side_to_side)
@@ -338,33 +373,43 @@ fn solve_step(
             .with_note("the contacts' insertion domains barely overlap; a small fabrication error will jam the step"),
         );
     }
-    // Beyond the paper: the path in must be clear of the plates in place.
-    let moving: Vec<&PlateGeometry> = step.moving.iter().filter_map(|&p| plates[p]).collect();
-    let fixed_ids: Vec<PlateId> = step
-        .fixed
-        .iter()
-        .copied()
-        .filter(|&p| plates[p].is_some())
-        .collect();
-    let fixed: Vec<&PlateGeometry> = fixed_ids.iter().filter_map(|&p| plates[p]).collect();
-    if let Some(hit) = first_obstruction(&moving, &fixed, insertion.vector, &model.tolerance) {
-        let blocker = &model.plates[fixed_ids[hit]];
-        let v = insertion.vector;
-        diagnostics.push(
-            Diagnostic::error(
-                code::INSERTION_BLOCKED,
-                step.span,
-                format!(
-                    "step {}: {who} cannot travel to its place: `{}` is in the way",
-                    step.index, blocker.name
-                ),
-            )
-            .with_label(format!("inserted along ({:.3}, {:.3}, {:.3})", v.x, v.y, v.z))
-            .with_related(blocker.alias_span.unwrap_or(blocker.span), format!("`{}` is declared here", blocker.name))
-            .with_note("change the sequence so that this element comes before the plate in the way, or constrain its insertion"),
-        );
-    }
     Some(insertion)
+}
+
+/// How many more directions [`free_alternative`] tries.
+const ALTERNATIVES: usize = 4;
+
+/// A direction of the domain `all` other than the `blocked` one, for which
+/// `free` holds: each try is the best-margin direction of the domain in the
+/// hemisphere away from every direction found blocked so far. Its margin is
+/// measured against `all`. `None` if the domain holds no such direction
+/// within [`ALTERNATIVES`] tries.
+fn free_alternative(
+    all: &[Constraint],
+    blocked: Vector3,
+    free: impl Fn(Vector3) -> bool,
+) -> Option<Insertion> {
+    let domain = crate::assembly::domain::Domain::new(all)?;
+    let mut narrowed = all.to_vec();
+    let mut last = blocked;
+    for _ in 0..ALTERNATIVES {
+        narrowed.push(Constraint::HalfSpace { normal: -last });
+        let next = solve(&narrowed)?;
+        if free(next.vector) {
+            let margin = domain
+                .caps
+                .iter()
+                .map(|c| c.margin(&next.vector))
+                .reduce(f64::min)
+                .map_or(std::f64::consts::PI, |m| m.max(0.0));
+            return Some(Insertion {
+                vector: next.vector,
+                margin,
+            });
+        }
+        last = next.vector;
+    }
+    None
 }
 
 /// The constraints of a step from the `chosen` groups of its contacts: opposite half-spaces of contacts that may slide along their zone

@@ -187,8 +187,13 @@ fn points(value: Option<&Value>, path: &str, scale: f64) -> Result<Vec<Point3>, 
             Value::Array(c) if c.len() == 3 => {
                 let mut xyz = [0.0; 3];
                 for (slot, v) in xyz.iter_mut().zip(c) {
-                    *slot = v.as_f64().and_then(|v| scaled(v, scale)).ok_or_else(|| {
-                        structure(format!("{path}[{k}] must be an array of three numbers"))
+                    let Some(v) = v.as_f64() else {
+                        return Err(structure(format!(
+                            "{path}[{k}] must be an array of three numbers"
+                        )));
+                    };
+                    *slot = scaled(v, scale).map_err(|why| {
+                        structure(format!("a coordinate of {path}[{k}] is {v}: {why}"))
                     })?;
                 }
                 xyz

@@ -38,6 +38,11 @@ pub mod limits {
     /// Most faces in one OBJ object: a triangulated plate whose loops are at
     /// the vertex limit has about four faces per outline vertex.
     pub const MAX_OBJ_FACES: usize = 4 * MAX_LOOP_VERTICES;
+    /// The largest coordinate magnitude read, in millimetres. Far beyond
+    /// any building, and far below the square root of the largest float
+    /// (1.3e154), so that the areas, cross products and volumes of the
+    /// checks stay finite: `1e308` made them `inf` and `NaN` (issue 14).
+    pub const MAX_COORDINATE_MM: f64 = 1e100;
 }
 
 /// A geometry file format, chosen by the file's extension.
@@ -288,10 +293,16 @@ pub(crate) fn drop_repeated_pairs(
     *bottom = b;
 }
 
-/// A finite coordinate scaled to millimetres, or why not.
-pub(crate) fn scaled(value: f64, scale: f64) -> Option<f64> {
+/// A coordinate scaled to millimetres, or why it is refused.
+pub(crate) fn scaled(value: f64, scale: f64) -> Result<f64, &'static str> {
     let v = value * scale;
-    v.is_finite().then_some(v)
+    if !v.is_finite() {
+        Err("not a finite number")
+    } else if v.abs() > limits::MAX_COORDINATE_MM {
+        Err("beyond ±1e100 mm, where areas and volumes overflow")
+    } else {
+        Ok(v)
+    }
 }
 
 #[cfg(test)]

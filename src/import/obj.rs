@@ -52,14 +52,11 @@ pub(super) fn read(
                     };
                     *slot = t
                         .parse::<f64>()
-                        .ok()
+                        .map_err(|_| "not a finite number")
                         .and_then(|v| scaled(v, scale))
-                        .ok_or_else(|| {
-                            ImportError::malformed(format!(
-                                "`{}` is not a finite number",
-                                super::xml::shorten(t)
-                            ))
-                            .at(line_no, col(at))
+                        .map_err(|why| {
+                            ImportError::malformed(format!("`{}` is {why}", super::xml::shorten(t)))
+                                .at(line_no, col(at))
                         })?;
                 }
                 vertices.push(Point3::new(xyz[0], xyz[1], xyz[2]));

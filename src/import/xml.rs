@@ -155,12 +155,15 @@ fn polyline(
                 ));
             };
             let raw = c.text().unwrap_or("").trim();
-            let value = raw.parse::<f64>().ok().and_then(|v| scaled(v, scale));
-            *slot = value.ok_or_else(|| {
+            let value = raw
+                .parse::<f64>()
+                .map_err(|_| "not a finite number")
+                .and_then(|v| scaled(v, scale));
+            *slot = value.map_err(|why| {
                 at(
                     &c,
                     ImportError::malformed(format!(
-                        "<{axis}> of point {i} of polyline {index} is `{}`, not a finite number",
+                        "<{axis}> of point {i} of polyline {index} is `{}`, {why}",
                         shorten(raw)
                     )),
                 )

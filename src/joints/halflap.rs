@@ -155,6 +155,25 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         if share * length <= INSIDE {
             continue;
         }
+        // A slot shallower than the distance tolerance is below the model's
+        // resolution (plates that close count as touching): no tool cuts
+        // it and no mesh holds it, so `depth: 0.999999` is refused here
+        // rather than failing in meshing (issue 14).
+        let tol = ctx.tolerance.distance;
+        if share * length < tol {
+            return Err(JointError::new(
+                code::DEGENERATE_JOINT,
+                format!(
+                    "`depth` {depth} leaves {} a slot {:.2e} mm deep, under the distance tolerance of {tol} mm",
+                    label(ctx, p),
+                    share * length
+                ),
+            )
+            .at("depth")
+            .note(format!(
+                "write `depth: 0` or `depth: 1` to leave one plate uncut, or a depth that gives each plate a slot of {tol} mm or more of the {length:.1} mm crossing"
+            )));
+        }
         let open = if opens_high(p) { line } else { -line };
         let s = slot(
             ctx,
@@ -1051,6 +1070,23 @@ mod tests {
         assert!(close(removed(&built, 1), 0.0, 1e-6));
         assert_closed(&built);
         assert_slides(&built, 1, &-Vector3::z());
+    }
+
+    #[test]
+    fn a_depth_that_leaves_a_sliver_is_refused() {
+        let (a, b) = (a_plate(), b_plate(50.0, 300.0));
+        for depth in [0.999999, 0.000001] {
+            let e = build(&a, &b, &halflap(&[("depth", depth)]), 1, -Vector3::z())
+                .err()
+                .unwrap();
+            assert_eq!(e.code, code::DEGENERATE_JOINT, "{e:?}");
+            assert_eq!(e.parameter, Some("depth"));
+            assert!(
+                e.message.contains("under the distance tolerance"),
+                "{}",
+                e.message
+            );
+        }
     }
 
     #[test]

@@ -76,6 +76,28 @@ impl Mesh {
     }
 }
 
+/// Why the triangulation failed when the face is too large for its
+/// features: the library rounds to an integer grid of 2^29 cells across
+/// the face, less 3 bits of safety (i_float's adapter), so that a face
+/// 1e9 mm across has cells of about 15 mm and a dowel hole of 10 mm
+/// collapses. The contours crossed only on that grid; the size is to blame.
+fn grid_too_coarse(rings: &[Vec<Point2>], extent: f64) -> Option<MeshError> {
+    let cell = extent / f64::from(1u32 << 26);
+    let shortest = rings
+        .iter()
+        .flat_map(|r| {
+            r.iter()
+                .zip(r.iter().cycle().skip(1))
+                .map(|(a, b)| (b - a).norm())
+        })
+        .fold(f64::INFINITY, f64::min);
+    (shortest < 8.0 * cell).then(|| {
+        MeshError(format!(
+            "a face {extent:.3e} mm across has edges of {shortest:.3} mm, too short for the triangulation's grid at that size (cells of {cell:.3} mm): the plate is too large for its details"
+        ))
+    })
+}
+
 /// Triangles covering the planar face bounded by `rings` (the outline
 /// counter-clockwise, holes clockwise, in the plane's 2D coordinates), as
 /// (ring, vertex) pairs, counter-clockwise. Every input vertex is used, so
@@ -113,8 +135,13 @@ fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<[(usize, usize); 3]>, MeshEr
     }
     // The library asserts (and may panic) on contours that cross; those are
     // a joint's defect, reported as this plate's error, never a crash.
-    let t = caught::catch(|| shape.unchecked_triangulate().to_triangulation::<u32>())
-        .map_err(|_| MeshError("a face's contours cross each other or themselves".into()))?;
+    let t = caught::catch(|| shape.unchecked_triangulate().to_triangulation::<u32>()).map_err(
+        |_| {
+            grid_too_coarse(rings, extent).unwrap_or_else(|| {
+                MeshError("a face's contours cross each other or themselves".into())
+            })
+        },
+    )?;
     // The points come back rounded to the library's grid; match each to the
     // input vertex it came from.
     let reach = 1e-6 * extent;
