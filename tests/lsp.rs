@@ -1211,3 +1211,57 @@ fn neovim_completion_as_you_type_inserts_nothing_unasked() {
         "contact(lid, "
     );
 }
+
+#[tokio::test]
+async fn hover_names_contact_types_choices_keywords_machines_and_each_contacts_joint() {
+    let text = format!(
+        "{}joints {{ face_to_face: dowel(count: 3, circle: 20); }}\ncontact(a, b): dowel(count: 2) insertion cone((0, 0, -1), 30deg);\nmachine shop(post: fanuc);\nrobot arm(speed: 200);\n",
+        stack()
+    );
+    let p = Project::new(&[("m.plates", &text)]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-8"]), Value::Null)
+        .await;
+    open(&mut client, &uri, &text).await;
+    client.diagnostics(&uri).await;
+    let at = |needle: &str| position(&text, needle, "utf-8");
+
+    let plate = hover(&mut client, &uri, at("b, c]")).await;
+    contains_all(
+        &plate,
+        &[
+            "`a` face_to_face, zone 10000 mm², step 1 · joint `dowel(count: 2)`",
+            "`c` face_to_face, zone 2500 mm², step 2 · joint `dowel(count: 3, circle: 20mm)` (from `joints { … }`)",
+        ],
+    );
+    let kind = hover(&mut client, &uri, at("face_to_face:")).await;
+    contains_all(
+        &kind,
+        &[
+            "**contact type `face_to_face`**: a face of one plate lies on a face of the other",
+            "joint: `dowel(count: 3, circle: 20mm)` (from `joints { … }`)",
+            "2 of this model's contacts",
+        ],
+    );
+    let choice = hover(&mut client, &uri, at("fanuc")).await;
+    contains_all(
+        &choice,
+        &[
+            "**`fanuc`**: a value of `post` of `machine`",
+            "`linuxcnc`",
+            "`grbl`",
+        ],
+    );
+    let machine = hover(&mut client, &uri, at("shop")).await;
+    contains_all(&machine, &["**machine `shop`**", "post `fanuc`"]);
+    let robot = hover(&mut client, &uri, at("arm")).await;
+    contains_all(&robot, &["**robot `arm`**", "speed 200 mm/s"]);
+    for keyword in ["insertion", "sequence", "contact(a, b)", "joints"] {
+        let h = hover(&mut client, &uri, at(keyword)).await;
+        let word = keyword.split('(').next().unwrap();
+        assert!(h.starts_with(&format!("**keyword `{word}`**")), "{h}");
+    }
+    assert!(client.shutdown().await);
+}

@@ -1,6 +1,7 @@
-//! `textDocument/hover`: what the plate, module, import, contact, joint or
-//! parameter under the cursor is, from the model (the last one without
-//! syntax errors while the text has one).
+//! `textDocument/hover`: what the plate, module, import, contact, joint,
+//! parameter, contact type, choice value, keyword, machine or robot under
+//! the cursor is, from the model (the last one without syntax errors while
+//! the text has one).
 
 use std::fmt::Write;
 
@@ -9,6 +10,7 @@ use tower_lsp_server::ls_types::{Hover, HoverContents, MarkupContent, MarkupKind
 use crate::assembly::SolvedStep;
 use crate::lsp::analysis::Analysis;
 use crate::lsp::describe::{area, constraint_text, joint, joint_values, parameter, step_summary};
+use crate::lsp::glossary;
 use crate::lsp::resolve::{self, Entity, Hit};
 use crate::model::params;
 use crate::model::{ContactAction, ContactType, ElementKind, PlateId, PlateOrigin};
@@ -19,7 +21,21 @@ pub fn hover(a: &Analysis, position: Position) -> Option<Hover> {
     let view = &a.model;
     let offset = a.offset_in(view, position)?;
     let s = view.solution();
-    let (text, span) = match resolve::hit(&s.file, &s.model, offset)? {
+    let hit = resolve::hit(&s.file, &s.model, offset);
+    // A keyword wins over the statement around it (`contact`, `insertion`
+    // and `none` lie inside a contact statement), but not outside any
+    // statement, where it is in a comment.
+    if matches!(hit, None | Some(Hit::Contact { .. }))
+        && s.file.statements.iter().any(|st| {
+            let sp = st.span();
+            sp.start <= offset && offset <= sp.end
+        })
+        && let Some((word, span)) = glossary::keyword_at(view.text(), offset)
+        && let Some(text) = glossary::keyword(word)
+    {
+        return Some(markdown(text, a.range_of(view, span)));
+    }
+    let (text, span) = match hit? {
         Hit::Name(o) => {
             let text = match &o.entity {
                 Entity::Plate(p) => plate(s, *p),
@@ -32,14 +48,29 @@ pub fn hover(a: &Analysis, position: Position) -> Option<Hover> {
         Hit::Param { form, param, span } => (parameter(&form, param), span),
         Hit::Joint { kind, span } => (joint(kind), span),
         Hit::Contact { decl, span } => (contact(s, decl), span),
+        Hit::ContactType { kind, span } => (
+            glossary::contact_type(&s.model, s.contacts.as_deref(), kind),
+            span,
+        ),
+        Hit::Choice {
+            form,
+            param,
+            value,
+            span,
+        } => (glossary::choice(&form, param, &value), span),
+        Hit::Setup { form, span } => (glossary::setup(&s.model, form), span),
     };
-    Some(Hover {
+    Some(markdown(text, a.range_of(view, span)))
+}
+
+fn markdown(value: String, range: Option<tower_lsp_server::ls_types::Range>) -> Hover {
+    Hover {
         contents: HoverContents::Markup(MarkupContent {
             kind: MarkupKind::Markdown,
-            value: text,
+            value,
         }),
-        range: a.range_of(view, span),
-    })
+        range,
+    }
 }
 
 /// The step in which element `element` of module `module` is inserted.
@@ -114,6 +145,7 @@ fn plate(s: &Solution, p: PlateId) -> String {
                         let _ = write!(out, ", step {}", a.steps[k].step.index);
                     }
                 }
+                let _ = write!(out, " · joint {}", contact_joint(s, c));
                 out.push('\n');
             }
         }
@@ -300,6 +332,17 @@ fn contact(s: &Solution, decl: usize) -> String {
         }
     }
     out
+}
+
+/// The joint of a contact: written in its `contact` statement, or its
+/// type's default; `none` for a discarded contact.
+fn contact_joint(s: &Solution, c: &crate::topology::Contact) -> String {
+    let decl = resolve::contact_decl(&s.model, c.a, c.b).map(|k| &s.model.contacts[k].action);
+    match decl {
+        Some(ContactAction::Discard) => "none (discarded)".into(),
+        Some(ContactAction::Keep { joint: Some(j), .. }) => joint_values(j),
+        _ => default_joint(s, c.kind),
+    }
 }
 
 fn default_joint(s: &Solution, t: ContactType) -> String {

@@ -49,6 +49,7 @@ pub mod diagnostics;
 pub mod document;
 pub mod files;
 pub mod formatting;
+pub mod glossary;
 pub mod hover;
 pub mod inlay;
 pub mod navigation;

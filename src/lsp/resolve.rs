@@ -6,9 +6,11 @@
 
 use crate::diagnostics::Span;
 use crate::model::params::Param;
-use crate::model::{self, JointKind, Model, PlateId, PlateOrigin, settings};
+use crate::model::units::Kind;
+use crate::model::{self, ContactType, JointKind, Model, PlateId, PlateOrigin, settings};
 use crate::syntax::ast::{
-    self, Args, Call, ContactSpec, Ident, Item, ItemList, JointSpec, PlateExpr, PlateRef, Statement,
+    self, Args, Call, ContactSpec, Ident, Item, ItemList, JointSpec, PlateExpr, PlateRef,
+    Statement, Value,
 };
 
 /// A thing a name can refer to.
@@ -201,6 +203,31 @@ pub enum Hit {
         /// The name.
         span: Span,
     },
+    /// A contact type keyword (`face_to_face: …` in `joints { }`).
+    ContactType {
+        /// Which type.
+        kind: ContactType,
+        /// The keyword.
+        span: Span,
+    },
+    /// The value of a choice parameter (`linuxcnc` in `post: linuxcnc`).
+    Choice {
+        /// The form (`machine`, …).
+        form: String,
+        /// The parameter.
+        param: &'static Param,
+        /// The value as written.
+        value: String,
+        /// The value.
+        span: Span,
+    },
+    /// The name of the `machine` or `robot` statement.
+    Setup {
+        /// `machine` or `robot`.
+        form: &'static str,
+        /// The name.
+        span: Span,
+    },
     /// Anywhere else in a `contact` statement.
     Contact {
         /// Index into `Model::contacts`.
@@ -238,12 +265,32 @@ pub fn hit(file: &ast::File, model: &Model, offset: usize) -> Option<Hit> {
             ..
         } => call_hit(c, offset),
         Statement::Tolerance { args, .. } => args_hit("tolerance", args, offset),
+        Statement::Machine { name, .. } | Statement::Robot { name, .. }
+            if on(name.span, offset) =>
+        {
+            Some(Hit::Setup {
+                form: if matches!(statement, Statement::Machine { .. }) {
+                    "machine"
+                } else {
+                    "robot"
+                },
+                span: name.span,
+            })
+        }
         Statement::Machine { args, .. } => args_hit("machine", args, offset),
         Statement::Robot { args, .. } => args_hit("robot", args, offset),
-        Statement::Joints { entries, .. } => entries
-            .iter()
-            .find(|e| on(e.span, offset))
-            .and_then(|e| call_hit(&e.joint, offset)),
+        Statement::Joints { entries, .. } => {
+            let entry = entries.iter().find(|e| on(e.span, offset))?;
+            if on(entry.contact_type.span, offset) {
+                return ContactType::from_name(&entry.contact_type.name).map(|kind| {
+                    Hit::ContactType {
+                        kind,
+                        span: entry.contact_type.span,
+                    }
+                });
+            }
+            call_hit(&entry.joint, offset)
+        }
         Statement::Contact { spec, span, .. } => {
             let inner = match spec {
                 ContactSpec::Joint { joint, insertion } => {
@@ -276,13 +323,24 @@ fn call_hit(call: &Call, offset: usize) -> Option<Hit> {
 
 fn args_hit(form: &str, args: &Args, offset: usize) -> Option<Hit> {
     let schema = schema_of(form)?;
-    let arg = args.named.iter().find(|a| on(a.key.span, offset))?;
+    let arg = args.named.iter().find(|a| on(a.span, offset))?;
     let param = schema.iter().find(|p| p.name == arg.key.name)?;
-    Some(Hit::Param {
-        form: form.to_string(),
-        param,
-        span: arg.key.span,
-    })
+    if on(arg.key.span, offset) {
+        return Some(Hit::Param {
+            form: form.to_string(),
+            param,
+            span: arg.key.span,
+        });
+    }
+    match (&arg.value, param.kind) {
+        (Value::Ident(v), Kind::Choice(_)) if on(v.span, offset) => Some(Hit::Choice {
+            form: form.to_string(),
+            param,
+            value: v.name.clone(),
+            span: v.span,
+        }),
+        _ => None,
+    }
 }
 
 /// The `contact` statement that speaks of plates `a` and `b`, if any.
