@@ -1265,3 +1265,104 @@ async fn hover_names_contact_types_choices_keywords_machines_and_each_contacts_j
     }
     assert!(client.shutdown().await);
 }
+
+#[tokio::test]
+async fn semantic_tokens_signature_help_and_import_links() {
+    let text = format!(
+        "import \"g.json\" as g;\n{}",
+        stack().replace(
+            "sequence [a, b, c];",
+            "module ab = [a, b];\nsequence [ab, c, g.1, x];\ncontact(a, b): dowel(count: 2, );"
+        )
+    );
+    let p = Project::new(&[("m.plates", &text), ("g.json", &geometry(60.0))]);
+    let uri = uri(&p.path("m.plates"));
+    let mut client = LspClient::in_memory();
+    let init = client
+        .initialize(capabilities(&["utf-8"]), Value::Null)
+        .await;
+    let legend = &init["capabilities"]["semanticTokensProvider"]["legend"]["tokenTypes"];
+    assert_eq!(
+        legend,
+        &json!(["struct", "type", "namespace", "unresolvedReference"])
+    );
+    open(&mut client, &uri, &text).await;
+    client.diagnostics(&uri).await;
+
+    // Decode the tokens back into (text, type) pairs.
+    let tokens = client
+        .request(
+            "textDocument/semanticTokens/full",
+            json!({"textDocument": {"uri": uri}}),
+        )
+        .await;
+    let data: Vec<u64> = tokens["data"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    let lines: Vec<&str> = text.lines().collect();
+    let (mut line, mut col) = (0, 0);
+    let mut named = Vec::new();
+    for t in data.chunks(5) {
+        if t[0] > 0 {
+            col = 0;
+        }
+        line += t[0] as usize;
+        col += t[1] as usize;
+        let word = &lines[line][col..col + t[2] as usize];
+        named.push(format!(
+            "{word}:{}",
+            legend[t[3] as usize].as_str().unwrap()
+        ));
+    }
+    // Declarations, the module, the sequence (with an imported plate,
+    // `g.1`, and a name that refers to nothing), the contact.
+    assert_eq!(
+        named,
+        [
+            "g:namespace",
+            "a:struct",
+            "b:struct",
+            "c:struct",
+            "ab:type",
+            "a:struct",
+            "b:struct",
+            "ab:type",
+            "c:struct",
+            "g:namespace",
+            "1:struct",
+            "x:unresolvedReference",
+            "a:struct",
+            "b:struct"
+        ]
+    );
+
+    // Signature help in a joint's parentheses: the next parameter.
+    let at = position_at(
+        &text,
+        text.find("count: 2, ").unwrap() + "count: 2, ".len(),
+        "utf-8",
+    );
+    let help = client
+        .request(
+            "textDocument/signatureHelp",
+            json!({"textDocument": {"uri": uri}, "position": at}),
+        )
+        .await;
+    let label = help["signatures"][0]["label"].as_str().unwrap();
+    assert!(label.starts_with("dowel(count: "), "{label}");
+    assert_eq!(help["activeParameter"], 1, "{help:#}");
+
+    // The import's path links to the file.
+    let links = client
+        .request(
+            "textDocument/documentLink",
+            json!({"textDocument": {"uri": uri}}),
+        )
+        .await;
+    assert_eq!(links[0]["target"], lsp_client::uri(&p.path("g.json")));
+    assert_eq!(links[0]["range"], range(&text, "g.json", "utf-8"));
+    assert!(client.shutdown().await);
+}

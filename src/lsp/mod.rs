@@ -57,8 +57,10 @@ pub mod rename;
 pub mod resolve;
 pub mod server;
 pub mod settings;
+pub mod signature;
 pub mod solver;
 pub mod state;
+pub mod tokens;
 pub mod transport;
 pub mod watching;
 

@@ -2,7 +2,9 @@
 //! `textDocument/documentSymbol`: plates, modules and imports, from the
 //! model (the last one without syntax errors while the text has one).
 
-use tower_lsp_server::ls_types::{DocumentSymbol, Location, Position, Range, SymbolKind};
+use tower_lsp_server::ls_types::{
+    DocumentLink, DocumentSymbol, Location, Position, Range, SymbolKind,
+};
 
 use crate::diagnostics::Span;
 use crate::driver;
@@ -186,4 +188,52 @@ pub fn symbols(a: &Analysis) -> Vec<DocumentSymbol> {
 /// The text of a span (empty if it is not one of `text`'s).
 fn slice(text: &str, span: Span) -> &str {
     text.get(span.start..span.end).unwrap_or("")
+}
+
+/// `textDocument/documentLink`: each import's path opens its geometry file.
+pub fn document_links(a: &Analysis) -> Vec<DocumentLink> {
+    let view = &a.model;
+    let s = view.solution();
+    s.model
+        .imports
+        .iter()
+        .filter_map(|import| {
+            // Inside the quotes.
+            let literal = import.path_span;
+            let inner = Span::new(
+                (literal.start + 1).min(literal.end),
+                literal.end.saturating_sub(1).max(literal.start),
+            );
+            let path = normalize(&driver::base_dir(&a.path).join(&import.path));
+            Some(DocumentLink {
+                range: a.range_of(view, inner)?,
+                target: Some(path_to_uri(&path)?),
+                tooltip: Some(format!("open {}", path.display())),
+                data: None,
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_import_path_links_to_its_file() {
+        let text = "import \"parts/g.json\" as g;\n";
+        let a = Analysis::of_text(text);
+        let links = document_links(&a);
+        assert_eq!(links.len(), 1);
+        let target = links[0].target.as_ref().unwrap().as_str();
+        assert!(
+            target.starts_with("file://") && target.ends_with("/parts/g.json"),
+            "{target}"
+        );
+        let start = text.find("parts").unwrap();
+        assert_eq!(
+            a.positions().span(links[0].range),
+            Span::new(start, start + "parts/g.json".len())
+        );
+    }
 }

@@ -15,7 +15,9 @@ use crate::lsp::analysis::Analysis;
 use crate::lsp::convert::{Encoding, uri_to_path};
 use crate::lsp::settings::{self, Artefacts};
 use crate::lsp::state::{self, Handle, Message};
-use crate::lsp::{actions, completion, formatting, hover, inlay, navigation, rename};
+use crate::lsp::{
+    actions, completion, formatting, hover, inlay, navigation, rename, signature, tokens,
+};
 
 /// The command that builds a document's artefacts.
 pub const BUILD_COMMAND: &str = "platesd.build";
@@ -156,6 +158,24 @@ fn capabilities(encoding: Encoding) -> ServerCapabilities {
             ..CompletionOptions::default()
         }),
         inlay_hint_provider: Some(OneOf::Left(true)),
+        semantic_tokens_provider: Some(
+            SemanticTokensOptions {
+                legend: tokens::legend(),
+                full: Some(SemanticTokensFullOptions::Bool(true)),
+                range: None,
+                work_done_progress_options: WorkDoneProgressOptions::default(),
+            }
+            .into(),
+        ),
+        signature_help_provider: Some(SignatureHelpOptions {
+            trigger_characters: Some(["(", ","].map(String::from).to_vec()),
+            retrigger_characters: Some(vec![":".to_string()]),
+            work_done_progress_options: WorkDoneProgressOptions::default(),
+        }),
+        document_link_provider: Some(DocumentLinkOptions {
+            resolve_provider: Some(false),
+            work_done_progress_options: WorkDoneProgressOptions::default(),
+        }),
         document_formatting_provider: Some(OneOf::Left(true)),
         code_action_provider: Some(CodeActionProviderCapability::Options(CodeActionOptions {
             code_action_kinds: Some(vec![CodeActionKind::QUICKFIX]),
@@ -425,6 +445,31 @@ impl LanguageServer for Server {
         let new_name = p.new_name;
         self.read_or_refuse(at.text_document.uri, true, "rename", move |a| {
             rename::rename(&a, at.position, &new_name)
+        })
+        .await
+    }
+
+    async fn semantic_tokens_full(
+        &self,
+        p: SemanticTokensParams,
+    ) -> Result<Option<SemanticTokensResult>> {
+        self.read(p.text_document.uri, "semantic tokens", |a| {
+            Some(SemanticTokensResult::Tokens(tokens::semantic_tokens(&a)))
+        })
+        .await
+    }
+
+    async fn signature_help(&self, p: SignatureHelpParams) -> Result<Option<SignatureHelp>> {
+        let at = p.text_document_position_params;
+        self.read(at.text_document.uri, "signature help", move |a| {
+            signature::signature_help(&a, at.position)
+        })
+        .await
+    }
+
+    async fn document_link(&self, p: DocumentLinkParams) -> Result<Option<Vec<DocumentLink>>> {
+        self.read(p.text_document.uri, "document links", |a| {
+            Some(navigation::document_links(&a))
         })
         .await
     }
