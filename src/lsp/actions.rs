@@ -215,7 +215,9 @@ fn missing_arguments(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
             _ => format!("Add the arguments {}", keys.join(", ").trim_end()),
         },
         edit: TextEdit::new(range, insert),
-        rank: Some((1, 0.0)),
+        // The value is still to be written: a scaffold, never applied
+        // unasked.
+        rank: None,
     }]
 }
 

@@ -262,6 +262,18 @@ fn header_end(buf: &[u8]) -> Option<(usize, Result<usize, ()>)> {
     Some((end, length))
 }
 
+/// What tower-lsp decodes a message into: the same shape as its
+/// crate-private `jsonrpc::Message`, so that a body this accepts is one it
+/// accepts (down to details such as a duplicate key, which `serde` refuses
+/// in a struct).
+#[derive(Deserialize)]
+#[serde(untagged)]
+#[allow(dead_code)] // Only whether it decodes matters.
+enum Shape {
+    Response(Response),
+    Request(Request),
+}
+
 /// Whether tower-lsp decodes `body`; if not, the id to answer (when it can
 /// be known), the error code and why.
 fn check(body: &[u8]) -> Result<(), (Option<Value>, i64, String)> {
@@ -272,34 +284,27 @@ fn check(body: &[u8]) -> Result<(), (Option<Value>, i64, String)> {
             format!("the message is not UTF-8 (byte {})", e.valid_up_to()),
         )
     })?;
-    let value: Value = serde_json::from_str(text)
-        .map_err(|e| (None, PARSE_ERROR, format!("the message is not JSON: {e}")))?;
-    let Value::Object(object) = &value else {
+    let error = match serde_json::from_str::<Shape>(text) {
+        Ok(_) => return Ok(()),
+        Err(e) => e,
+    };
+    if !error.is_data() {
+        return Err((None, PARSE_ERROR, format!("the message is not JSON: {error}")));
+    }
+    // Valid JSON, so this parses; only on this error path.
+    let value: Value = serde_json::from_str(text).unwrap_or(Value::Null);
+    if !value.is_object() {
         return Err((
             None,
             INVALID_REQUEST,
             "a message is a JSON object (batches are not part of LSP)".into(),
         ));
-    };
-    let id = id_of(&value);
-    // The shapes tower-lsp decodes, tried on the message without its
-    // parameters (any JSON value is valid there, and they may be large).
-    let decodes = if object.contains_key("method") {
-        let mut head = object.clone();
-        head.remove("params");
-        Request::deserialize(&Value::Object(head)).is_ok()
-    } else {
-        Response::deserialize(&value).is_ok()
-    };
-    if decodes {
-        Ok(())
-    } else {
-        Err((
-            id,
-            INVALID_REQUEST,
-            "not a JSON-RPC 2.0 request, notification or response".into(),
-        ))
     }
+    Err((
+        id_of(&value),
+        INVALID_REQUEST,
+        "not a JSON-RPC 2.0 request, notification or response".into(),
+    ))
 }
 
 /// A message's id, if it has one of a valid type.
@@ -442,7 +447,7 @@ mod tests {
 
     #[test]
     fn bad_bodies_are_answered_and_the_next_frame_is_read() {
-        let cases: [(&[u8], i64, Value); 5] = [
+        let cases: [(&[u8], i64, Value); 6] = [
             (b"{not json", PARSE_ERROR, Value::Null),
             (b"[1,2,3]", INVALID_REQUEST, Value::Null),
             (b"{\"id\": 3, \"x\": \xff}", PARSE_ERROR, Value::Null),
