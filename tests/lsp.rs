@@ -1126,7 +1126,11 @@ async fn quick_fixes_for_misspelt_names_missing_arguments_and_constraints() {
     // P0213: the missing key, at the end of the arguments.
     let fixes = fixes_for(&mut client, &uri, &diagnostics, "P0213").await;
     assert_eq!(fixes[0]["title"], "Add the argument `thickness`");
-    assert_eq!(fixes[0].get("isPreferred"), None, "the value is still to write");
+    assert_eq!(
+        fixes[0].get("isPreferred"),
+        None,
+        "the value is still to write"
+    );
     let fixed = apply(&text, &fixes[0]["edit"], &uri);
     assert!(fixed.contains("(0, 100, 0)], thickness: )"), "{fixed}");
 

@@ -289,7 +289,11 @@ fn check(body: &[u8]) -> Result<(), (Option<Value>, i64, String)> {
         Err(e) => e,
     };
     if !error.is_data() {
-        return Err((None, PARSE_ERROR, format!("the message is not JSON: {error}")));
+        return Err((
+            None,
+            PARSE_ERROR,
+            format!("the message is not JSON: {error}"),
+        ));
     }
     // Valid JSON, so this parses; only on this error path.
     let value: Value = serde_json::from_str(text).unwrap_or(Value::Null);
@@ -460,6 +464,12 @@ mod tests {
                 br#"{"jsonrpc":"1.0","id":"a","method":"x"}"#,
                 INVALID_REQUEST,
                 json!("a"),
+            ),
+            // serde refuses a duplicate field in a struct: so would tower-lsp.
+            (
+                br#"{"jsonrpc":"2.0","jsonrpc":"2.0","id":4,"method":"x"}"#,
+                INVALID_REQUEST,
+                json!(4),
             ),
         ];
         for (body, code, id) in cases {
