@@ -49,6 +49,7 @@ pub mod diagnostics;
 pub mod document;
 pub mod files;
 pub mod formatting;
+pub mod glossary;
 pub mod hover;
 pub mod inlay;
 pub mod navigation;
@@ -56,8 +57,10 @@ pub mod rename;
 pub mod resolve;
 pub mod server;
 pub mod settings;
+pub mod signature;
 pub mod solver;
 pub mod state;
+pub mod tokens;
 pub mod transport;
 pub mod watching;
 
