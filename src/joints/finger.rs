@@ -107,6 +107,9 @@ enum Stop {
     Side,
     /// Where the line meets this plane.
     At(Plane),
+    /// Where the face plane (the mating plate's, at a fold) meets this
+    /// plane: an in-plane finger's tip in the other plate's slab.
+    Into(Plane, Plane),
 }
 
 /// The stops of a plate's (top, bottom) lines at its fingers and at its
@@ -221,6 +224,8 @@ impl<'g> Side<'g> {
             Stop::Side => self.on_side(line, lat),
             Stop::At(plane) => three_planes(&self.faces[line], plane, lat)
                 .ok_or_else(|| degenerate("a finger's end plane is parallel to the plate's face")),
+            Stop::Into(plane, face) => three_planes(face, plane, lat)
+                .ok_or_else(|| degenerate("a finger's end plane is parallel to the plate's face")),
         }
     }
 
@@ -244,7 +249,7 @@ impl<'g> Side<'g> {
         let (t0, b0) = self.pair_on_side(lat)?;
         let mut out = vec![t0];
         for (line, stop) in stops.iter().enumerate() {
-            if matches!(stop, Stop::At(_)) {
+            if matches!(stop, Stop::At(_) | Stop::Into(..)) {
                 out.push(self.point(line, stop, lat)?);
             }
         }
@@ -631,13 +636,31 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     let (stops_a, stops_b) = if in_plane {
         let t = ctx.a.thickness.max(ctx.b.thickness);
         let (tip_a, tip_b) = (in_plane_tip(&sa, t), in_plane_tip(&sb, t));
+        // At a fold, a finger built in its own plate's plane would stick
+        // out of the other plate's faces by about t·tan(fold) and leave an
+        // equal void: its top and bottom follow the mating plate's faces
+        // instead (the face on the same side), so that the finger is the
+        // notch it fills and what one plate gains the other loses.
+        let folded = ctx.a.normal.cross(&ctx.b.normal).norm() > sin_tol;
+        let finger = |tip: Plane, own: &Side, mate: &Side| {
+            if !folded {
+                return [Stop::At(tip); 2];
+            }
+            let same = own.g.normal.dot(&mate.g.normal) >= 0.0;
+            let faces = if same {
+                mate.faces
+            } else {
+                [mate.faces[1], mate.faces[0]]
+            };
+            [Stop::Into(tip, faces[0]), Stop::Into(tip, faces[1])]
+        };
         (
             Stops {
-                finger: [Stop::At(tip_a); 2],
+                finger: finger(tip_a, &sa, &sb),
                 notch: [Stop::At(tip_b); 2],
             },
             Stops {
-                finger: [Stop::At(tip_b); 2],
+                finger: finger(tip_b, &sb, &sa),
                 notch: [Stop::At(tip_a); 2],
             },
         )
@@ -1114,8 +1137,10 @@ mod tests {
     #[test]
     fn kinked_in_plane_plates() {
         // 165°: in plane (the wood library's type 12); the fingers are 20 mm
-        // long in their own plate's plane, their tips and the notch floors
-        // they fill in one plane parallel to the mitre.
+        // long, their tips and the notch floors they fill in one plane
+        // parallel to the mitre, their faces beyond the mitre the other
+        // plate's: a's finger ends on b's bottom face, 20·cos 15° from the
+        // edge along x.
         let (a, b, _) = corner(165f64.to_radians(), 20.0, 20.0, 300.0);
         let args = [("count", 2.0), ("width", 60.0)];
         // Along the mitre's normal (the bisector), b travelling towards a.
@@ -1132,9 +1157,54 @@ mod tests {
             .iter()
             .map(|p| p.x)
             .fold(f64::NEG_INFINITY, f64::max);
-        assert!(close(tip, 20.0, 1e-9), "{tip}");
+        assert!(close(tip, 20.0 * 15f64.to_radians().cos(), 1e-9), "{tip}");
         let p = sweep(&built, 1, &insertion);
         assert!(p < 1e-6, "{p}");
+    }
+
+    #[test]
+    fn fingers_on_a_fold_follow_the_mating_plates_faces() {
+        // Two 40 mm plates folded by 10° (interior angle 170°, in plane),
+        // mitred: each finger is exactly the notch it fills, so that what
+        // one plate gains the other loses. Built in their own plate's
+        // plane, the fingers stuck out of the other plate's faces and left
+        // as much void (issue 9).
+        let (a, b, _) = corner(170f64.to_radians(), 40.0, 40.0, 300.0);
+        let args = [("count", 2.0), ("width", 60.0)];
+        let insertion = dir(-(85f64.to_radians().sin()), 0.0, 85f64.to_radians().cos());
+        let built = build(&a, &b, &finger(&args), 1, insertion).unwrap();
+        assert_eq!(built.contact.in_plane, Some(true));
+        assert_closed(&built);
+        let g = &built.geometry;
+        let volumes = |v: &[(usize, Solid)], p: usize| -> Vec<f64> {
+            let mut x: Vec<f64> = v
+                .iter()
+                .filter(|(q, _)| *q == p)
+                .map(|(_, s)| s.volume())
+                .collect();
+            x.sort_by(f64::total_cmp);
+            x
+        };
+        // Every finger of one plate has the volume of a notch of the other,
+        // and the same corners.
+        for (p, q) in [(built.contact.a, built.contact.b), (built.contact.b, built.contact.a)] {
+            let (fingers, notches) = (volumes(&g.add, p), volumes(&g.subtract, q));
+            assert_eq!(fingers.len(), notches.len());
+            for (f, n) in fingers.iter().zip(&notches) {
+                assert!(close(*f, *n, 1e-6), "{f} vs {n}");
+            }
+            for (_, f) in g.add.iter().filter(|(x, _)| *x == p) {
+                let fits = g.subtract.iter().filter(|(x, _)| *x == q).any(|(_, n)| {
+                    f.vertices
+                        .iter()
+                        .all(|v| n.vertices.iter().any(|w| (v - w).norm() < 1e-6))
+                });
+                assert!(fits, "a finger of plate {p} is no notch of plate {q}");
+            }
+        }
+        let [ga, gb] = gains(&built);
+        assert!(close(ga + gb, 0.0, 1e-6), "{ga} + {gb}");
+        assert!(sweep(&built, 1, &insertion) < 1e-6);
     }
 
     #[test]
@@ -1406,6 +1476,11 @@ mod tests {
                 46,
                 4,
             ),
+            (
+                "type_plates_name_side_to_side_edge_inplane_hilti_9_quads.xml",
+                HILTI_BUILT,
+                0,
+            ),
         ] {
             let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
                 .join("tests/data/ibois")
@@ -1421,7 +1496,7 @@ mod tests {
                 .collect();
             let refs: Vec<Option<&PlateGeometry>> = plates.iter().map(Some).collect();
             let contacts = crate::topology::detect(&refs, &crate::model::Tolerance::default());
-            let (mut built, mut refused) = (0, 0);
+            let (mut built, mut refused, mut in_plane) = (0, 0, 0);
             for c in contacts
                 .iter()
                 .filter(|c| c.kind == ContactType::SideToSide)
@@ -1432,6 +1507,41 @@ mod tests {
                 match build(a, b, &j, 1, -c.normal) {
                     Ok(joint) => {
                         assert_closed(&joint);
+                        // In plane, folded or not (the hexshell kinks by up
+                        // to 25°, the hilti shell by 6.7°), what one plate
+                        // gains the other loses, pair by pair.
+                        if joint.contact.in_plane == Some(true) {
+                            let (g, k) = (&joint.geometry, &joint.contact);
+                            let sum = |v: &[(PlateId, Solid)], p: PlateId| -> f64 {
+                                v.iter()
+                                    .filter(|(q, _)| *q == p)
+                                    .map(|(_, s)| s.volume())
+                                    .sum()
+                            };
+                            for (p, q) in [(k.a, k.b), (k.b, k.a)] {
+                                let (gained, lost) = (sum(&g.add, p), sum(&g.subtract, q));
+                                assert!(
+                                    (gained - lost).abs() <= 1e-6 * gained.max(1.0),
+                                    "{file} {}-{}: plate {p} gains {gained} mm³, plate {q} loses {lost} mm³",
+                                    c.a,
+                                    c.b
+                                );
+                                // Not only as much: the very notch (a finger
+                                // in its own plate's plane has the volume of
+                                // the notch at a mitred fold, not its shape).
+                                for (_, f) in g.add.iter().filter(|(x, _)| *x == p) {
+                                    let fits = g.subtract.iter().filter(|(x, _)| *x == q).any(
+                                        |(_, n)| {
+                                            f.vertices.iter().all(|v| {
+                                                n.vertices.iter().any(|w| (v - w).norm() < 1e-6)
+                                            })
+                                        },
+                                    );
+                                    assert!(fits, "{file} {}-{}: a finger is no notch", c.a, c.b);
+                                }
+                            }
+                            in_plane += 1;
+                        }
                         if built == 0 {
                             let t = 2.0 * a.thickness.max(b.thickness);
                             let p = sweep_penetration(
@@ -1459,6 +1569,10 @@ mod tests {
                 }
             }
             assert_eq!((built, refused), (built_want, refused_want), "{file}");
+            assert_eq!(in_plane > 0, file.contains("inplane"), "{file}");
         }
     }
+
+    /// The hilti shell's side_to_side contacts.
+    const HILTI_BUILT: usize = 12;
 }
