@@ -218,7 +218,7 @@ pub mod code {
         INSERTION_BLOCKED = "P0304", "a placed plate lies in the path of the moving element", "insert the element before the plate in the way, or constrain its insertion to another direction";
         GEOMETRY_UNREADABLE = "P0401", "a geometry file is missing or cannot be read", "check the path: it is relative to the `.plates` file";
         GEOMETRY_MALFORMED = "P0402", "a geometry file is not valid in its format (truncated, bad number, wrong structure)", "fix or re-export the file; the message gives the place in it";
-        FACE_NOT_PLANAR = "P0403", "a face of a plate is not planar within the tolerance", "flatten the face, or raise `tolerance(planarity: …)` if the deviation is acceptable";
+        FACE_NOT_PLANAR = "P0403", "a face of a plate is not planar within the tolerance (default 0.3 mm)", "flatten the face, or raise `tolerance(planarity: …)` if the deviation is acceptable: the note gives the exact line that accepts the plate";
         FACES_NOT_PARALLEL = "P0404", "a plate has no two parallel largest faces (top and bottom)", "make the top and bottom faces parallel and larger than every side";
         VERTEX_CORRESPONDENCE = "P0405", "a top vertex is not joined to exactly one bottom vertex (or loops differ in length)", "give top and bottom the same number of vertices, `top[i]` above `bottom[i]`";
         NOT_CLOSED = "P0406", "a plate is not a closed, consistently oriented polyhedron", "close the solid: every edge must be shared by exactly two faces";
@@ -232,7 +232,7 @@ pub mod code {
         DOWEL_OUTSIDE_OVERLAP = "P0603", "a dowel hole lies outside the overlap of the two plates", "reduce `circle` or `radius`, or the `angle` that moves the holes outwards";
         TENON_TOO_LONG = "P0604", "a tenon is longer than the mortise plate is thick along the insertion", "shorten `length`, or leave it out for a through-tenon";
         DEGENERATE_JOINT = "P0605", "the joint's parameters make a degenerate or impossible solid (no width left after the clearance, a tenon wider at its end, …)", "change the parameter the message names";
-        JOINTS_OVERLAP = "P0606", "two joints ask for the same stretch of a plate's side", "make the joints narrower or shift one of them, or discard one of the contacts";
+        JOINTS_OVERLAP = "P0606", "two joints ask for the same stretch of a plate's side (for a default joint: in no size of its adaptation)", "make the joints narrower or shift one of them, or discard one of the contacts";
         INSERTION_NOT_FOLLOWED = "P0607", "a joint cannot be shaped to follow its step's insertion vector", "use the contact type's default insertion, or constrain the step to a direction the joint can slide along";
         MESH_FAILED = "P0608", "a plate's solid could not be built from its contours", "check the joints of the plate named; the message says which cut failed";
         LIMIT_EXCEEDED = "P0901", "a size limit was exceeded (file size, plate count, vertex count)", "split the model, or simplify the geometry; the limits are listed in the language reference";

@@ -67,8 +67,9 @@ fn run(file: &str) -> Outcome {
         let g = plate.geometry.as_ref().unwrap();
         let Some(c) = joints.contours[p].as_ref() else {
             assert!(
-                refused.iter().any(|(code, m)| code == "P0606"
-                    && m.contains(&format!("`{}`", plate.name))),
+                refused
+                    .iter()
+                    .any(|(code, m)| code == "P0606" && m.contains(&format!("`{}`", plate.name))),
                 "{file}: {} has no contours and no overlap error",
                 plate.name
             );
@@ -151,7 +152,10 @@ fn every_dataset_plate_becomes_a_closed_solid_with_its_joints() {
         (588, JOINTS_BUILT, JOINTS_ADAPTED),
         "{refused:?}"
     );
-    assert_eq!(refused, REFUSED.iter().map(|(c, n)| (c.to_string(), *n)).collect());
+    assert_eq!(
+        refused,
+        REFUSED.iter().map(|(c, n)| (c.to_string(), *n)).collect()
+    );
 }
 
 // End to end: the fit checks are diagnostics at the statement that asked for
@@ -222,7 +226,9 @@ sequence [floor, wall];
     p.platesd(&["build", "main.plates"]).success();
     let out = p.path("main.out");
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
-    let section = &report[report.find("## Adapted joints").expect("an adapted section")..];
+    let section = &report[report
+        .find("## Adapted joints")
+        .expect("an adapted section")..];
     assert!(
         section.contains("| 0 | `floor` | `wall` | width 50 mm → 40 mm | `tenon(width: 40mm)` |")
             && section.contains("too large by"),
@@ -455,8 +461,9 @@ fn three_stacked_plates_build_with_default_dowels_staggered_in_the_middle_plate(
     let rows = adapted_rows(&report);
     assert_eq!(rows.len(), 1, "{report}");
     assert!(
-        rows[0].starts_with("| 1 | `b` | `c` | count 1 → 2, circle 0 mm → 36 mm | `dowel(count: 2, circle: 36mm)` |")
-            && rows[0].contains("cut into each other in `b`"),
+        rows[0].starts_with(
+            "| 1 | `b` | `c` | count 1 → 2, circle 0 mm → 36 mm | `dowel(count: 2, circle: 36mm)` |"
+        ) && rows[0].contains("cut into each other in `b`"),
         "{}",
         rows[0]
     );

@@ -696,8 +696,13 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
                 lateral(&origin, &axis, st.lo),
                 lateral(&origin, &axis, st.hi),
             );
-            let after_previous = k > 0 && list[k - 1].hi == st.lo;
-            let before_next = list.get(k + 1).is_some_and(|n| n.lo == st.hi);
+            // A finger that ends on the mating plate's faces (at a fold)
+            // leaves its own plate's faces at the side: its top and bottom
+            // are faces of their own from the side on, so its outline
+            // points start and end on the side.
+            let leaves_faces = matches!(ends[0], Stop::Into(..));
+            let after_previous = k > 0 && list[k - 1].hi == st.lo && !leaves_faces;
+            let before_next = list.get(k + 1).is_some_and(|n| n.lo == st.hi) && !leaves_faces;
             if !after_previous {
                 points.push(side.pair_on_side(&lat0)?);
             }
@@ -1187,7 +1192,10 @@ mod tests {
         };
         // Every finger of one plate has the volume of a notch of the other,
         // and the same corners.
-        for (p, q) in [(built.contact.a, built.contact.b), (built.contact.b, built.contact.a)] {
+        for (p, q) in [
+            (built.contact.a, built.contact.b),
+            (built.contact.b, built.contact.a),
+        ] {
             let (fingers, notches) = (volumes(&g.add, p), volumes(&g.subtract, q));
             assert_eq!(fingers.len(), notches.len());
             for (f, n) in fingers.iter().zip(&notches) {
@@ -1530,13 +1538,12 @@ mod tests {
                                 // in its own plate's plane has the volume of
                                 // the notch at a mitred fold, not its shape).
                                 for (_, f) in g.add.iter().filter(|(x, _)| *x == p) {
-                                    let fits = g.subtract.iter().filter(|(x, _)| *x == q).any(
-                                        |(_, n)| {
+                                    let fits =
+                                        g.subtract.iter().filter(|(x, _)| *x == q).any(|(_, n)| {
                                             f.vertices.iter().all(|v| {
                                                 n.vertices.iter().any(|w| (v - w).norm() < 1e-6)
                                             })
-                                        },
-                                    );
+                                        });
                                     assert!(fits, "{file} {}-{}: a finger is no notch", c.a, c.b);
                                 }
                             }

@@ -374,7 +374,10 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         // along them move outwards by the whole c.
         let (t_l0, t_l1) = (offset(&l0, -half), offset(&l1, -half));
         let (m_l0, m_l1) = (offset(&l0, half), offset(&l1, half));
-        let (m_top, m_bot) = (offset(&top_face, clearance), offset(&bottom_face, clearance));
+        let (m_top, m_bot) = (
+            offset(&top_face, clearance),
+            offset(&bottom_face, clearance),
+        );
         // Corners: a lateral face, a face of M, a face of F. Where M leans
         // on F at the dihedral angle φ (appendix B step 4), M's top and
         // bottom faces cut F's face t₁ / sin φ apart, offset by

@@ -358,7 +358,9 @@ fn p0403_says_which_planarity_accepts_the_plate() {
     assert_eq!(e.code, code::FACE_NOT_PLANAR);
     assert_eq!(
         e.notes,
-        ["its faces lie up to 0.499 mm off their planes: `tolerance(planarity: 0.5mm);` accepts it, if a deviation that large is acceptable"]
+        [
+            "its faces lie up to 0.499 mm off their planes: `tolerance(planarity: 0.5mm);` accepts it, if a deviation that large is acceptable"
+        ]
     );
     let accepting = GeometryTolerance {
         planarity: 0.5,
