@@ -167,8 +167,7 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
                     name,
                     args.as_ref(),
                     &geometry_tolerance,
-                    declared,
-                    &mut plates,
+                    declared.then_some(&mut plates),
                     &mut imports,
                 );
                 scope.broken_imports.push(broken);
@@ -431,15 +430,16 @@ impl Lowering<'_> {
         tol
     }
 
-    /// Loads one import; returns whether it is broken (no plates to refer to).
+    /// Loads one import, its plates into `plates` (`None` for an import
+    /// whose name is taken: its file is checked, its plates dropped);
+    /// returns whether it is broken (no plates to refer to).
     fn import(
         &mut self,
         path: &ast::StringLit,
         name: &ast::Ident,
         args: Option<&Args>,
         tol: &GeometryTolerance,
-        declared: bool,
-        plates: &mut Vec<Plate>,
+        plates: Option<&mut Vec<Plate>>,
         imports: &mut Vec<Import>,
     ) -> bool {
         let mut scale = self.units.length.to_mm();
@@ -540,9 +540,10 @@ impl Lowering<'_> {
                 return true;
             }
         };
-        if !declared {
+        // `None`: the import's name is a duplicate, its plates join no model.
+        let Some(plates) = plates else {
             return true;
-        }
+        };
         let mut invalid = 0usize;
         let mut beams: Vec<String> = Vec::new();
         for (i, r) in raw.iter().enumerate() {
