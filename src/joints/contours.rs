@@ -391,24 +391,37 @@ mod tests {
 
     #[test]
     fn folds_are_found_in_linear_time() {
-        // A 40k-vertex circle (issue 14): measuring the loop at every vertex
-        // took 10 s here; once per loop, milliseconds.
-        let n = 40_000;
-        let circle = |z: f64| -> Vec<Point3> {
-            (0..n)
-                .map(|i| {
-                    let a = std::f64::consts::TAU * i as f64 / n as f64;
-                    Point3::new(1000.0 * a.cos(), 1000.0 * a.sin(), z)
+        // Circles of 10k and 40k vertices (issue 14): measuring the loop at
+        // every vertex made this quadratic (a 40k circle took 10 s), so four
+        // times the vertices took sixteen times as long. Compared by ratio,
+        // each the best of three runs, so that a loaded machine does not
+        // decide.
+        let best = |n: usize| {
+            let circle = |z: f64| -> Vec<Point3> {
+                (0..n)
+                    .map(|i| {
+                        let a = std::f64::consts::TAU * i as f64 / n as f64;
+                        Point3::new(1000.0 * a.cos(), 1000.0 * a.sin(), z)
+                    })
+                    .collect()
+            };
+            (0..3)
+                .map(|_| {
+                    let (mut top, mut bottom) = (circle(10.0), circle(0.0));
+                    let mut owner = vec![None; n];
+                    let start = std::time::Instant::now();
+                    remove_folds(&mut top, &mut bottom, &mut owner);
+                    let took = start.elapsed().as_secs_f64();
+                    assert_eq!(top.len(), n, "a circle has no fold");
+                    took
                 })
-                .collect()
+                .fold(f64::INFINITY, f64::min)
         };
-        let (mut top, mut bottom) = (circle(10.0), circle(0.0));
-        let mut owner = vec![None; n];
-        let start = std::time::Instant::now();
-        remove_folds(&mut top, &mut bottom, &mut owner);
-        let took = start.elapsed();
-        assert_eq!(top.len(), n, "a circle has no fold");
-        assert!(took.as_secs_f64() < 2.0, "{took:?} for {n} vertices");
+        let (small, large) = (best(10_000), best(40_000));
+        assert!(
+            large < 10.0 * small,
+            "10k vertices: {small:.4} s, 40k: {large:.4} s (linear is 4×, quadratic 16×)"
+        );
     }
 
     #[test]
