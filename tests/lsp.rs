@@ -1263,11 +1263,13 @@ async fn hover_names_contact_types_choices_keywords_machines_and_each_contacts_j
     contains_all(&machine, &["**machine `shop`**", "post `fanuc`"]);
     let robot = hover(&mut client, &uri, at("arm")).await;
     contains_all(&robot, &["**robot `arm`**", "speed 200 mm/s"]);
-    for keyword in ["insertion", "sequence", "contact(a, b)", "joints"] {
+    for keyword in ["insertion", "sequence", "joints", "machine", "robot"] {
         let h = hover(&mut client, &uri, at(keyword)).await;
-        let word = keyword.split('(').next().unwrap();
-        assert!(h.starts_with(&format!("**keyword `{word}`**")), "{h}");
+        assert!(h.starts_with(&format!("**keyword `{keyword}`**")), "{h}");
     }
+    // A contact statement's own keyword keeps the contact's hover.
+    let contact = hover(&mut client, &uri, at("contact(a, b)")).await;
+    assert!(contact.starts_with("**contact `(a, b)`**"), "{contact}");
     assert!(client.shutdown().await);
 }
 

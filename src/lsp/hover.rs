@@ -22,15 +22,17 @@ pub fn hover(a: &Analysis, position: Position) -> Option<Hover> {
     let offset = a.offset_in(view, position)?;
     let s = view.solution();
     let hit = resolve::hit(&s.file, &s.model, offset);
-    // A keyword wins over the statement around it (`contact`, `insertion`
-    // and `none` lie inside a contact statement), but not outside any
-    // statement, where it is in a comment.
+    // A keyword wins over the statement around it (`insertion`, `none` and
+    // `default` lie inside a contact statement), but not outside any
+    // statement, where it is in a comment. A contact statement's own
+    // `contact` keeps the contact's hover: that is where one looks for it.
     if matches!(hit, None | Some(Hit::Contact { .. }))
         && s.file.statements.iter().any(|st| {
             let sp = st.span();
             sp.start <= offset && offset <= sp.end
         })
         && let Some((word, span)) = glossary::keyword_at(view.text(), offset)
+        && !(word == "contact" && hit.is_some())
         && let Some(text) = glossary::keyword(word)
     {
         return Some(markdown(text, a.range_of(view, span)));
