@@ -225,6 +225,16 @@ fn turn(p: &[Point3], k: usize, scale: f64) -> Turn {
     }
 }
 
+/// A loop's size for relative tolerances: the largest distance from its
+/// first vertex (at least 1). It reads every vertex, so it is measured once
+/// per loop, never per vertex (issue 14: per vertex, a 40k-vertex circle
+/// took 10 s).
+fn loop_scale(p: &[Point3]) -> f64 {
+    #[cfg(test)]
+    tests::SCALES_MEASURED.with(|c| c.set(c.get() + 1));
+    p.iter().map(|q| (q - p[0]).norm()).fold(1.0, f64::max)
+}
+
 /// Removes the vertices where an edit leaves the outline folding back on
 /// itself (a notch flush with a corner keeps the corner's vertex, and the
 /// loop runs out to it and back): a vertex goes when one loop folds there
@@ -233,7 +243,7 @@ fn turn(p: &[Point3], k: usize, scale: f64) -> Turn {
 fn remove_folds(top: &mut Vec<Point3>, bottom: &mut Vec<Point3>, owner: &mut Vec<Option<usize>>) {
     // A vertex repeated in both loops is one vertex (an edit that starts
     // at the side's own end).
-    let scale = top.iter().map(|q| (q - top[0]).norm()).fold(1.0, f64::max);
+    let scale = loop_scale(top);
     let mut i = 0;
     while top.len() > 3 && i < top.len() {
         let j = (i + 1) % top.len();
@@ -253,7 +263,6 @@ fn remove_folds(top: &mut Vec<Point3>, bottom: &mut Vec<Point3>, owner: &mut Vec
     // Measured once, before removing folds: removing a vertex leaves the
     // loop's size within a factor of two of this (it is measured from the
     // first vertex), which is all a relative tolerance needs.
-    let loop_scale = |p: &[Point3]| p.iter().map(|q| (q - p[0]).norm()).fold(1.0, f64::max);
     let (top_scale, bottom_scale) = (loop_scale(top), loop_scale(bottom));
     let mut k = 0;
     let mut since_change = 0;
@@ -389,39 +398,32 @@ mod tests {
         }
     }
 
+    thread_local! {
+        /// How many times [`loop_scale`] read a whole loop on this thread.
+        pub(super) static SCALES_MEASURED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    }
+
     #[test]
     fn folds_are_found_in_linear_time() {
-        // Circles of 10k and 40k vertices (issue 14): measuring the loop at
-        // every vertex made this quadratic (a 40k circle took 10 s), so four
-        // times the vertices took sixteen times as long. Compared by ratio,
-        // each the best of three runs, so that a loaded machine does not
-        // decide.
-        let best = |n: usize| {
-            let circle = |z: f64| -> Vec<Point3> {
-                (0..n)
-                    .map(|i| {
-                        let a = std::f64::consts::TAU * i as f64 / n as f64;
-                        Point3::new(1000.0 * a.cos(), 1000.0 * a.sin(), z)
-                    })
-                    .collect()
-            };
-            (0..3)
-                .map(|_| {
-                    let (mut top, mut bottom) = (circle(10.0), circle(0.0));
-                    let mut owner = vec![None; n];
-                    let start = std::time::Instant::now();
-                    remove_folds(&mut top, &mut bottom, &mut owner);
-                    let took = start.elapsed().as_secs_f64();
-                    assert_eq!(top.len(), n, "a circle has no fold");
-                    took
+        // A 40k-vertex circle (issue 14): measuring the loop's size at every
+        // vertex made fold removal quadratic (10 s). Counted, not timed: the
+        // loops are measured a fixed number of times, whatever their size.
+        let n = 40_000;
+        let circle = |z: f64| -> Vec<Point3> {
+            (0..n)
+                .map(|i| {
+                    let a = std::f64::consts::TAU * i as f64 / n as f64;
+                    Point3::new(1000.0 * a.cos(), 1000.0 * a.sin(), z)
                 })
-                .fold(f64::INFINITY, f64::min)
+                .collect()
         };
-        let (small, large) = (best(10_000), best(40_000));
-        assert!(
-            large < 10.0 * small,
-            "10k vertices: {small:.4} s, 40k: {large:.4} s (linear is 4×, quadratic 16×)"
-        );
+        let (mut top, mut bottom) = (circle(10.0), circle(0.0));
+        let mut owner = vec![None; n];
+        SCALES_MEASURED.with(|c| c.set(0));
+        remove_folds(&mut top, &mut bottom, &mut owner);
+        assert_eq!(top.len(), n, "a circle has no fold");
+        let measured = SCALES_MEASURED.with(|c| c.get());
+        assert!(measured <= 3, "the loops were measured {measured} times");
     }
 
     #[test]
