@@ -216,6 +216,8 @@ pub mod code {
         NEEDS_SUPPORT = "P0302", "the moving element of a step touches nothing already placed (a warning)", "plan a temporary support, or reorder the sequence so that it lands on a placed plate";
         FRAGILE_STEP = "P0303", "a step is feasible by a margin under 1° (a warning)", "widen the insertion constraints of its contacts or change the sequence; a small error will jam it";
         INSERTION_BLOCKED = "P0304", "a placed plate lies in the path of the moving element", "insert the element before the plate in the way, or constrain its insertion to another direction";
+        PLAN_DISCARDED = "P0305", "`auto` found an assembly order only by discarding contacts (a warning)", "accept the quick fix that writes them as `contact(A, B): none;`, or write the order and constraints yourself";
+        NO_ASSEMBLY_ORDER = "P0306", "`auto` found no assembly order: some plates cannot be placed", "follow the related notes: discard or constrain the contacts named, or write the order yourself";
         GEOMETRY_UNREADABLE = "P0401", "a geometry file is missing or cannot be read", "check the path: it is relative to the `.plates` file";
         GEOMETRY_MALFORMED = "P0402", "a geometry file is not valid in its format (truncated, bad number, wrong structure)", "fix or re-export the file; the message gives the place in it";
         FACE_NOT_PLANAR = "P0403", "a face of a plate is not planar within the tolerance", "flatten the face, or raise `tolerance(planarity: …)` if the deviation is acceptable";

@@ -3,15 +3,21 @@
 //! largest margin, and the diagnostics that explain a step that cannot be
 //! made.
 
+use std::borrow::Cow;
+
 use crate::assembly::conflict::deletion_filter;
 use crate::assembly::domain::Constraint;
 use crate::assembly::domains::{default_domain, reconcile_equalities, written_domain};
+use crate::assembly::plan::{self, Plan};
 use crate::assembly::solver::{Insertion, solve};
-use crate::assembly::steps::{Step, module_label, steps};
+use crate::assembly::steps::{Step, Steps, module_label, steps};
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::geometry::Vector3;
-use crate::model::{ContactAction, ContactType, ElementKind, Model, PlateGeometry, PlateId};
-use crate::topology::{Contact, plate_distance, sweep::first_obstruction};
+use crate::model::{
+    ContactAction, ContactType, ElementKind, Model, PlateGeometry, PlateId, Sequence,
+};
+use crate::topology::sweep::{Pieces, first_obstruction, first_obstruction_cached};
+use crate::topology::{Contact, plate_distance};
 
 /// Below this margin a step is feasible but fragile: a joint cut a little
 /// off, or a plate a little warped, makes it jam. Warned about (P0303).
@@ -36,12 +42,122 @@ pub struct SolvedStep {
 pub struct Assembly {
     /// Steps in assembly order.
     pub steps: Vec<SolvedStep>,
+    /// The plates the steps name (see [`Steps::placed`]): a step's moving
+    /// element and fixed group are ranges of this list.
+    pub placed: Vec<PlateId>,
     /// For each contact: the index (into `steps`) of the step that closes
     /// it; `None` when a plate of it is not in the sequence, or it is
     /// discarded.
     pub contact_step: Vec<Option<usize>>,
-    /// For each contact: whether a `contact(A, B): none;` discards it.
+    /// For each contact: whether a `contact(A, B): none;` discards it, or
+    /// the assembly planner did (see `plans`).
     pub discarded: Vec<bool>,
+    /// The orders found for the modules written `auto`, in module order.
+    pub plans: Vec<Plan>,
+}
+
+impl Assembly {
+    /// The plates of a step's moving element.
+    pub fn moving(&self, step: &SolvedStep) -> &[PlateId] {
+        &self.placed[step.step.moving.clone()]
+    }
+
+    /// The plates of a step's fixed group.
+    pub fn fixed(&self, step: &SolvedStep) -> &[PlateId] {
+        &self.placed[step.step.fixed.clone()]
+    }
+}
+
+/// What every step of a model shares: the model, its contacts and
+/// plates, and which `contact` statement speaks of each contact.
+pub(super) struct Context<'a> {
+    pub model: &'a Model,
+    pub contacts: &'a [Contact],
+    pub plates: Vec<Option<&'a PlateGeometry>>,
+    pub decl_of: Vec<Option<usize>>,
+}
+
+impl Context<'_> {
+    /// The constraint groups of a step's `closed` contacts (each with its
+    /// moving plate) and whether each may slide along its zone.
+    fn groups(&self, closed: &[(usize, PlateId)]) -> (Vec<(Vec<Constraint>, bool)>, Vec<bool>) {
+        let groups: Vec<(Vec<Constraint>, bool)> = closed
+            .iter()
+            .map(|&(c, moving)| domain(self, c, moving))
+            .collect();
+        let slidable = closed
+            .iter()
+            .zip(&groups)
+            .map(|(&(c, _), (_, written))| {
+                !written && self.contacts[c].kind != ContactType::SideToFace
+            })
+            .collect();
+        (groups, slidable)
+    }
+
+    /// The insertion vector of a step closing `closed` (each contact with
+    /// its moving plate), as the stage computes it; `None` when there is
+    /// none.
+    pub fn insertion(&self, closed: &[(usize, PlateId)]) -> Option<Insertion> {
+        let (groups, slidable) = self.groups(closed);
+        let only: Vec<Vec<Constraint>> = groups.into_iter().map(|(g, _)| g).collect();
+        feasible(
+            &only,
+            &slidable,
+            &all_but(only.len(), None),
+            self.model.tolerance.angle,
+        )
+    }
+
+    /// The contacts of `closed` (indices into it) that conflict, as a
+    /// minimal set: dropping any one of them leaves a direction.
+    pub fn conflict(&self, closed: &[(usize, PlateId)]) -> Vec<usize> {
+        let (groups, slidable) = self.groups(closed);
+        let only: Vec<Vec<Constraint>> = groups.into_iter().map(|(g, _)| g).collect();
+        let angle = self.model.tolerance.angle;
+        deletion_filter(only.len(), |chosen| {
+            feasible(&only, &slidable, chosen, angle).is_some()
+        })
+    }
+
+    /// [`Context::obstruction`] with the plates' convex pieces kept in
+    /// `pieces` across calls.
+    pub fn obstruction_cached(
+        &self,
+        moving: &[PlateId],
+        fixed: &[PlateId],
+        v: Vector3,
+        pieces: &mut Pieces,
+    ) -> Option<usize> {
+        let with = |ps: &[PlateId]| -> Vec<(usize, &PlateGeometry)> {
+            ps.iter()
+                .filter_map(|&p| self.plates[p].map(|g| (p, g)))
+                .collect()
+        };
+        let fixed_geoms = with(fixed);
+        first_obstruction_cached(
+            &with(moving),
+            &fixed_geoms,
+            v,
+            &self.model.tolerance,
+            pieces,
+        )
+        .and_then(|hit| fixed.iter().position(|&p| p == fixed_geoms[hit].0))
+    }
+
+    /// The first plate of `fixed` (its index there) that `moving` passes
+    /// through on its way in along `v`.
+    pub fn obstruction(&self, moving: &[PlateId], fixed: &[PlateId], v: Vector3) -> Option<usize> {
+        let fixed_ids: Vec<usize> = (0..fixed.len())
+            .filter(|&k| self.plates[fixed[k]].is_some())
+            .collect();
+        let moving: Vec<&PlateGeometry> = moving.iter().filter_map(|&p| self.plates[p]).collect();
+        let geoms: Vec<&PlateGeometry> = fixed_ids
+            .iter()
+            .filter_map(|&k| self.plates[fixed[k]])
+            .collect();
+        first_obstruction(&moving, &geoms, v, &self.model.tolerance).map(|hit| fixed_ids[hit])
+    }
 }
 
 fn names(model: &Model, plates: &[PlateId]) -> String {
@@ -57,15 +173,15 @@ fn names(model: &Model, plates: &[PlateId]) -> String {
     format!("[{}]", parts.join(", "))
 }
 
-fn moving_name(model: &Model, step: &Step) -> String {
-    let module = &model.sequence.modules[step.module];
+fn moving_name(model: &Model, sequence: &Sequence, step: &Step, moving: &[PlateId]) -> String {
+    let module = &sequence.modules[step.module];
     match module.elements.get(step.element).map(|e| e.kind) {
         Some(ElementKind::Plate(p)) => format!("`{}`", model.plates[p].name),
-        Some(ElementKind::Module(m)) => match &model.sequence.modules[m].name {
+        Some(ElementKind::Module(m)) => match &sequence.modules[m].name {
             Some(name) => format!("module `{name}`"),
-            None => format!("module {}", names(model, &step.moving)),
+            None => format!("module {}", names(model, moving)),
         },
-        None => names(model, &step.moving),
+        None => names(model, moving),
     }
 }
 
@@ -83,8 +199,6 @@ fn pair(model: &Model, c: &Contact, moving_first: PlateId) -> String {
 /// sorted by (a, b).
 pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
-    let plates: Vec<Option<&PlateGeometry>> =
-        model.plates.iter().map(|p| p.geometry.as_ref()).collect();
     let index_of = |a: PlateId, b: PlateId| {
         let key = (a.min(b), a.max(b));
         contacts.binary_search_by(|c| (c.a, c.b).cmp(&key)).ok()
@@ -145,6 +259,27 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
         }
     }
 
+    let ctx = Context {
+        model,
+        contacts,
+        plates: model.plates.iter().map(|p| p.geometry.as_ref()).collect(),
+        decl_of,
+    };
+    // `auto` modules: their order is planned first, and the contacts the
+    // planner gives up are discarded as if written `none`.
+    let (plans, planned) = plan::plan(&ctx, &model.sequence, &discarded);
+    diagnostics.extend(planned);
+    for p in &plans {
+        for &c in &p.discarded {
+            discarded[c] = true;
+        }
+    }
+    let sequence = if plans.is_empty() {
+        Cow::Borrowed(&model.sequence)
+    } else {
+        Cow::Owned(plan::apply(&model.sequence, &plans))
+    };
+
     // Adjacency of kept contacts, per plate.
     let mut touching: Vec<Vec<usize>> = vec![Vec::new(); model.plates.len()];
     for (i, c) in contacts.iter().enumerate() {
@@ -157,71 +292,84 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
     let mut contact_step = vec![None; contacts.len()];
     let mut solved = Vec::new();
     // Which side of the current step a plate is on: 1 moving, 2 fixed.
-    let mut side = vec![0u8; model.plates.len()];
-    for step in steps(&model.sequence) {
-        for &p in &step.moving {
-            side[p] = 1;
+    let Steps { placed, steps } = steps(&sequence);
+    // Each plate's position in its module's part of `placed`, set module
+    // by module: a contact is closed by a step when one plate is in the
+    // moving range and the other in the fixed range. Marking the fixed
+    // group at every step instead would take time growing with the
+    // square of the plates.
+    let mut module_ends = vec![0; steps.len()];
+    for i in (0..steps.len()).rev() {
+        module_ends[i] = match steps.get(i + 1) {
+            Some(next) if next.module == steps[i].module => module_ends[i + 1],
+            _ => steps[i].moving.end,
+        };
+    }
+    let mut position = vec![usize::MAX; model.plates.len()];
+    let mut module_plates = 0..0;
+    let mut module = usize::MAX;
+    for (i, step) in steps.into_iter().enumerate() {
+        if step.module != module {
+            module = step.module;
+            for &p in &placed[module_plates.clone()] {
+                position[p] = usize::MAX;
+            }
+            module_plates = step.fixed.start..module_ends[i];
+            for k in module_plates.clone() {
+                position[placed[k]] = k;
+            }
         }
-        for &p in &step.fixed {
-            side[p] = 2;
-        }
-        let mut closed: Vec<usize> = step
-            .moving
+        let (moving, fixed) = (&placed[step.moving.clone()], &placed[step.fixed.clone()]);
+        let in_fixed = |p: PlateId| step.fixed.contains(&position[p]);
+        // Each closed contact with its moving plate.
+        let mut closed: Vec<(usize, PlateId)> = moving
             .iter()
-            .flat_map(|&p| touching[p].iter().copied())
-            .filter(|&c| side[contacts[c].a] + side[contacts[c].b] == 3)
+            .flat_map(|&p| touching[p].iter().map(move |&c| (c, p)))
+            .filter(|&(c, p)| {
+                in_fixed(if contacts[c].a == p {
+                    contacts[c].b
+                } else {
+                    contacts[c].a
+                })
+            })
             .collect();
         closed.sort_unstable();
         closed.dedup();
-        for &p in step.moving.iter().chain(&step.fixed) {
-            side[p] = 0;
-        }
         let k = solved.len();
-        for &c in &closed {
+        for &(c, _) in &closed {
             contact_step[c] = Some(k);
         }
         let insertion = solve_step(
-            model,
-            contacts,
-            &plates,
-            &step,
+            &ctx,
+            &sequence,
+            (&step, moving, fixed),
             &closed,
-            &decl_of,
             &mut diagnostics,
         );
         solved.push(SolvedStep {
-            module: module_label(&model.sequence, step.module),
+            module: module_label(&sequence, step.module),
             step,
-            contacts: closed,
+            contacts: closed.into_iter().map(|(c, _)| c).collect(),
             insertion,
         });
     }
     (
         Assembly {
             steps: solved,
+            placed,
             contact_step,
             discarded,
+            plans,
         },
         diagnostics,
     )
 }
 
-/// The moving plate of `contact` in `step`.
-fn moving_plate(step: &Step, c: &Contact) -> PlateId {
-    if step.moving.contains(&c.a) { c.a } else { c.b }
-}
-
-/// The domain of one contact in one step: its written constraint, or its
-/// type's default.
-fn domain(
-    model: &Model,
-    contacts: &[Contact],
-    plates: &[Option<&PlateGeometry>],
-    step: &Step,
-    c: usize,
-    decl_of: &[Option<usize>],
-) -> (Vec<Constraint>, bool) {
-    let written = decl_of[c].and_then(|d| match &model.contacts[d].action {
+/// The domain of one contact in one step, given its moving plate: its
+/// written constraint, or its type's default.
+fn domain(ctx: &Context<'_>, c: usize, moving: PlateId) -> (Vec<Constraint>, bool) {
+    let (model, contacts, plates) = (ctx.model, ctx.contacts, &ctx.plates);
+    let written = ctx.decl_of[c].and_then(|d| match &model.contacts[d].action {
         ContactAction::Keep {
             insertion: Some((w, _)),
             ..
@@ -230,17 +378,19 @@ fn domain(
     });
     match written {
         Some(w) => (written_domain(w), true),
-        None => (
-            default_domain(&contacts[c], moving_plate(step, &contacts[c]), plates),
-            false,
-        ),
+        None => (default_domain(&contacts[c], moving, plates), false),
     }
 }
 
 /// Where a contact's constraint comes from: its `contact` statement's
 /// constraint (or statement); for a default domain, the declaration of the
 /// contact's fixed plate (the moving one is the diagnostic's own place).
-fn sources(model: &Model, step: &Step, c: &Contact, decl: Option<usize>) -> Vec<(Span, String)> {
+fn sources(
+    model: &Model,
+    moving: PlateId,
+    c: &Contact,
+    decl: Option<usize>,
+) -> Vec<(Span, String)> {
     if let Some(d) = decl {
         let decl = &model.contacts[d];
         let span = match &decl.action {
@@ -252,11 +402,7 @@ fn sources(model: &Model, step: &Step, c: &Contact, decl: Option<usize>) -> Vec<
         };
         return vec![(span, "its insertion constraint is given here".into())];
     }
-    let fixed = if moving_plate(step, c) == c.a {
-        c.b
-    } else {
-        c.a
-    };
+    let fixed = if moving == c.a { c.b } else { c.a };
     let plate = &model.plates[fixed];
     vec![(
         plate.alias_span.unwrap_or(plate.span),
@@ -268,18 +414,18 @@ fn sources(model: &Model, step: &Step, c: &Contact, decl: Option<usize>) -> Vec<
     )]
 }
 
-#[allow(clippy::too_many_arguments)]
+/// Solves one step, given as (step, moving plates, fixed plates), closing
+/// `closed` (each contact with its moving plate).
 fn solve_step(
-    model: &Model,
-    contacts: &[Contact],
-    plates: &[Option<&PlateGeometry>],
-    step: &Step,
-    closed: &[usize],
-    decl_of: &[Option<usize>],
+    ctx: &Context<'_>,
+    sequence: &Sequence,
+    (step, moving, fixed): (&Step, &[PlateId], &[PlateId]),
+    closed: &[(usize, PlateId)],
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<Insertion> {
-    let who = moving_name(model, step);
-    let group = names(model, &step.fixed);
+    let model = ctx.model;
+    let who = moving_name(model, sequence, step, moving);
+    let group = names(model, fixed);
     if closed.is_empty() {
         diagnostics.push(
             Diagnostic::warning(
@@ -292,16 +438,8 @@ fn solve_step(
         );
         return None;
     }
-    let groups: Vec<(Vec<Constraint>, bool)> = closed
-        .iter()
-        .map(|&c| domain(model, contacts, plates, step, c, decl_of))
-        .collect();
+    let (groups, slidable) = ctx.groups(closed);
     let only: Vec<Vec<Constraint>> = groups.iter().map(|(g, _)| g.clone()).collect();
-    let slidable: Vec<bool> = closed
-        .iter()
-        .zip(&groups)
-        .map(|(&c, (_, written))| !written && contacts[c].kind != ContactType::SideToFace)
-        .collect();
     let all = prepared(
         &only,
         &slidable,
@@ -310,7 +448,7 @@ fn solve_step(
     );
     let Some(insertion) = solve(&all) else {
         diagnostics.push(infeasible(
-            model, contacts, plates, step, closed, decl_of, &groups, &slidable, &who, &group,
+            ctx, step, closed, &groups, &slidable, &who, &group,
         ));
         return None;
     };
@@ -339,16 +477,8 @@ fn solve_step(
         );
     }
     // Beyond the paper: the path in must be clear of the plates in place.
-    let moving: Vec<&PlateGeometry> = step.moving.iter().filter_map(|&p| plates[p]).collect();
-    let fixed_ids: Vec<PlateId> = step
-        .fixed
-        .iter()
-        .copied()
-        .filter(|&p| plates[p].is_some())
-        .collect();
-    let fixed: Vec<&PlateGeometry> = fixed_ids.iter().filter_map(|&p| plates[p]).collect();
-    if let Some(hit) = first_obstruction(&moving, &fixed, insertion.vector, &model.tolerance) {
-        let blocker = &model.plates[fixed_ids[hit]];
+    if let Some(hit) = ctx.obstruction(moving, fixed, insertion.vector) {
+        let blocker = &model.plates[fixed[hit]];
         let v = insertion.vector;
         diagnostics.push(
             Diagnostic::error(
@@ -462,19 +592,16 @@ fn has_inequality(constraints: &[Constraint]) -> bool {
         .any(|c| matches!(c, Constraint::HalfSpace { .. } | Constraint::Cone { .. }))
 }
 
-#[allow(clippy::too_many_arguments)]
 fn infeasible(
-    model: &Model,
-    contacts: &[Contact],
-    plates: &[Option<&PlateGeometry>],
+    ctx: &Context<'_>,
     step: &Step,
-    closed: &[usize],
-    decl_of: &[Option<usize>],
+    closed: &[(usize, PlateId)],
     groups: &[(Vec<Constraint>, bool)],
     slidable: &[bool],
     who: &str,
     group: &str,
 ) -> Diagnostic {
+    let (model, contacts, plates) = (ctx.model, ctx.contacts, &ctx.plates);
     let only: Vec<Vec<Constraint>> = groups.iter().map(|(g, _)| g.clone()).collect();
     let angle = model.tolerance.angle;
     // Feasibility as for the step itself (equalities reconciled, facing
@@ -483,12 +610,9 @@ fn infeasible(
         feasible(&only, slidable, chosen, angle).is_some()
     });
     let describe = |i: usize| {
-        let c = &contacts[closed[i]];
-        format!(
-            "{} {}",
-            pair(model, c, moving_plate(step, c)),
-            c.kind.as_str()
-        )
+        let (c, moving) = closed[i];
+        let c = &contacts[c];
+        format!("{} {}", pair(model, c, moving), c.kind.as_str())
     };
     let listed: Vec<String> = conflict.iter().map(|&i| describe(i)).collect();
     let label = match listed.len() {
@@ -513,24 +637,26 @@ fn infeasible(
     )
     .with_label(label);
     for &i in &conflict {
-        let c = &contacts[closed[i]];
-        for (span, message) in sources(model, step, c, decl_of[closed[i]]) {
+        let (k, moving) = closed[i];
+        let c = &contacts[k];
+        for (span, message) in sources(model, moving, c, ctx.decl_of[k]) {
             d = d.with_related(span, format!("{}: {message}", describe(i)));
         }
     }
     // The way out: one contact discarded, or one written constraint relaxed
     // back to its type's default.
     for &i in &conflict {
-        let c = &contacts[closed[i]];
+        let (c, moving) = closed[i];
+        let c = &contacts[c];
         if groups[i].1 {
             let mut with_default = only.clone();
-            with_default[i] = default_domain(c, moving_plate(step, c), plates);
+            with_default[i] = default_domain(c, moving, plates);
             let mut flags = slidable.to_vec();
             flags[i] = c.kind != ContactType::SideToFace;
             if let Some(ins) = feasible(&with_default, &flags, &all_but(only.len(), None), angle) {
                 d = d.with_note(format!(
                     "replacing the insertion constraint of contact {} by its default makes the step feasible (margin {:.1}°)",
-                    pair(model, c, moving_plate(step, c)),
+                    pair(model, c, moving),
                     ins.margin.to_degrees()
                 ));
             }
@@ -538,7 +664,7 @@ fn infeasible(
         if let Some(ins) = feasible(&only, slidable, &all_but(only.len(), Some(i)), angle) {
             d = d.with_note(format!(
                 "discarding contact {} makes the step feasible (margin {:.1}°)",
-                pair(model, c, moving_plate(step, c)),
+                pair(model, c, moving),
                 ins.margin.to_degrees()
             ));
         }

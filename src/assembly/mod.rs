@@ -7,6 +7,8 @@
 //! - [`solver`]: the exact insertion vector of a step, with its margin;
 //! - [`conflict`]: why a step has no insertion vector, as a minimal set of
 //!   conflicting contacts and the relaxations that would fix it;
+//! - [`plan`]: the order of the modules written `auto` (disassembly
+//!   planning);
 //! - [`insertion`]: the stage itself, and its diagnostics.
 //!
 //! The solver, its constraints and the conflict search are pure math: they
@@ -18,6 +20,7 @@ pub mod conflict;
 pub mod domain;
 pub mod domains;
 pub mod insertion;
+pub mod plan;
 mod select;
 pub mod solver;
 mod sphere;

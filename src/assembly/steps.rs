@@ -2,6 +2,14 @@
 //! assembled deepest first, modules at the same depth from left to right;
 //! inside a module of k elements, element i is inserted into the group
 //! formed by elements 0..i−1, which makes k−1 steps.
+//!
+//! A module's plates are listed once, in the order they are placed
+//! ([`Steps::placed`]); a step names its moving element and its fixed group
+//! as ranges of that list. The fixed group of step i is the module's
+//! plates placed before it, so storing it whole in every step would take
+//! memory growing with the square of the plates (10,000 plates, 400 MB).
+
+use std::ops::Range;
 
 use crate::diagnostics::Span;
 use crate::model::{ElementKind, PlateId, Sequence};
@@ -15,12 +23,36 @@ pub struct Step {
     pub module: usize,
     /// The moving element's position in its module (1..k).
     pub element: usize,
-    /// The plates of the moving element (a plate, or a whole module).
-    pub moving: Vec<PlateId>,
-    /// The plates of the group it is inserted into.
-    pub fixed: Vec<PlateId>,
+    /// The plates of the moving element (a plate, or a whole module): a
+    /// range of [`Steps::placed`].
+    pub moving: Range<usize>,
+    /// The plates of the group it is inserted into: the range of
+    /// [`Steps::placed`] just before `moving`.
+    pub fixed: Range<usize>,
     /// Where the moving element is written.
     pub span: Span,
+}
+
+/// The steps of a sequence, with the plates they name.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Steps {
+    /// Each module's plates in the order they are placed, module after
+    /// module in assembly order.
+    pub placed: Vec<PlateId>,
+    /// Every step, in assembly order.
+    pub steps: Vec<Step>,
+}
+
+impl Steps {
+    /// The plates of a step's moving element.
+    pub fn moving(&self, step: &Step) -> &[PlateId] {
+        &self.placed[step.moving.clone()]
+    }
+
+    /// The plates of a step's fixed group.
+    pub fn fixed(&self, step: &Step) -> &[PlateId] {
+        &self.placed[step.fixed.clone()]
+    }
 }
 
 /// Modules in assembly order: deepest first, then left to right (a
@@ -51,27 +83,27 @@ pub fn module_order(sequence: &Sequence) -> Vec<usize> {
 }
 
 /// Every step, in assembly order.
-pub fn steps(sequence: &Sequence) -> Vec<Step> {
-    let mut out = Vec::new();
+pub fn steps(sequence: &Sequence) -> Steps {
+    let mut out = Steps::default();
     for m in module_order(sequence) {
         let module = &sequence.modules[m];
-        let mut fixed: Vec<PlateId> = Vec::new();
+        let start = out.placed.len();
         for (i, e) in module.elements.iter().enumerate() {
-            let plates = match e.kind {
-                ElementKind::Plate(p) => vec![p],
-                ElementKind::Module(c) => sequence.plates_of(c),
-            };
+            let at = out.placed.len();
+            match e.kind {
+                ElementKind::Plate(p) => out.placed.push(p),
+                ElementKind::Module(c) => out.placed.extend(sequence.plates_of(c)),
+            }
             if i > 0 {
-                out.push(Step {
-                    index: out.len() + 1,
+                out.steps.push(Step {
+                    index: out.steps.len() + 1,
                     module: m,
                     element: i,
-                    moving: plates.clone(),
-                    fixed: fixed.clone(),
+                    moving: at..out.placed.len(),
+                    fixed: start..at,
                     span: e.span,
                 });
             }
-            fixed.extend(plates);
         }
     }
     out
@@ -128,6 +160,7 @@ mod tests {
                 elements: Vec::new(),
                 span: Span::default(),
                 parent,
+                auto: None,
             });
             *at += 1; // '['
             loop {
@@ -175,8 +208,9 @@ mod tests {
         let s = tree("[[0,[1,2,3],4],[[5,[6,7]],[8,9]]]");
         let steps = steps(&s);
         let got: Vec<(Vec<usize>, Vec<usize>)> = steps
+            .steps
             .iter()
-            .map(|s| (s.moving.clone(), s.fixed.clone()))
+            .map(|s| (steps.moving(s).to_vec(), steps.fixed(s).to_vec()))
             .collect();
         assert_eq!(
             got,
@@ -193,7 +227,7 @@ mod tests {
             ]
         );
         assert_eq!(
-            steps.iter().map(|s| s.index).collect::<Vec<_>>(),
+            steps.steps.iter().map(|s| s.index).collect::<Vec<_>>(),
             (1..=9).collect::<Vec<_>>()
         );
         let labels: Vec<String> = module_order(&s)
@@ -216,8 +250,21 @@ mod tests {
 
     #[test]
     fn a_module_of_k_elements_has_k_minus_one_steps() {
-        assert_eq!(steps(&tree("[0]")).len(), 0);
-        assert_eq!(steps(&tree("[0,1,2,3,4]")).len(), 4);
-        assert_eq!(steps(&tree("[[0,1],[2,3]]")).len(), 3);
+        assert_eq!(steps(&tree("[0]")).steps.len(), 0);
+        assert_eq!(steps(&tree("[0,1,2,3,4]")).steps.len(), 4);
+        assert_eq!(steps(&tree("[[0,1],[2,3]]")).steps.len(), 3);
+    }
+
+    #[test]
+    fn the_plates_of_a_flat_sequence_are_listed_once() {
+        // Storage linear in the plates: a flat sequence of n plates lists n
+        // plates, however many steps share them (a copy of each fixed group
+        // would list n(n−1)/2 more).
+        let n = 300;
+        let list: Vec<String> = (0..n).map(|i| i.to_string()).collect();
+        let s = steps(&tree(&format!("[{}]", list.join(","))));
+        assert_eq!(s.steps.len(), n - 1);
+        assert_eq!(s.placed.len(), n);
+        assert_eq!(s.fixed(&s.steps[n - 2]).len(), n - 1);
     }
 }

@@ -278,6 +278,8 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
         }
         spans.push(m.span);
         h.u64(m.parent.map_or(u64::MAX, |p| p as u64));
+        h.tag(u8::from(m.auto.is_some()));
+        spans.extend(m.auto);
     }
     h.u64(seq.root.map_or(u64::MAX, |r| r as u64));
     h.tag(u8::from(seq.explicit));

@@ -371,7 +371,7 @@ pub fn build_reusing(
         else {
             continue;
         };
-        let moving = if solved.step.moving.contains(&contact.a) {
+        let moving = if assembly.moving(solved).contains(&contact.a) {
             contact.a
         } else {
             contact.b

@@ -6,7 +6,10 @@
 //!   (or in place of the pair's existing `contact` statement); the ones the
 //!   diagnostic's notes say make the step feasible are preferred;
 //! - `P0206` (plate missing from the sequence): add every missing plate at
-//!   the end of the sequence.
+//!   the end of the sequence;
+//! - `P0305` (`auto` discarded contacts): write them as
+//!   `contact(A, B): none;`;
+//! - on an `auto`: write the planned order out as an explicit list.
 
 use std::collections::HashMap;
 
@@ -14,10 +17,12 @@ use tower_lsp_server::ls_types::{
     CodeAction, CodeActionKind, CodeActionOrCommand, Range, TextEdit, WorkspaceEdit,
 };
 
+use crate::assembly::plan;
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::lsp::analysis::{Analysis, View};
 use crate::lsp::diagnostics::to_lsp;
 use crate::lsp::resolve::{contact_decl, plate_ref_text};
+use crate::model::{ElementKind, Model, Sequence};
 use crate::syntax::ast::Statement;
 
 /// The quick fixes for the diagnostics that touch `range`.
@@ -42,6 +47,7 @@ pub fn code_actions(a: &Analysis, range: Range) -> Vec<CodeActionOrCommand> {
     {
         out.extend(add_missing(a, view));
     }
+    out.extend(plan_actions(a, view, wanted));
     out.into_iter()
         .map(CodeActionOrCommand::CodeAction)
         .collect()
@@ -103,7 +109,7 @@ fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<CodeAction> {
     let mut out = Vec::new();
     for &ci in &step.contacts {
         let c = &contacts[ci];
-        let (moving, other) = if step.step.moving.contains(&c.a) {
+        let (moving, other) = if assembly.moving(step).contains(&c.a) {
             (c.a, c.b)
         } else {
             (c.b, c.a)
@@ -166,7 +172,7 @@ fn add_missing(a: &Analysis, view: &View) -> Option<CodeAction> {
         return None;
     }
     let items = s.file.statements.iter().find_map(|st| match st {
-        Statement::Sequence { items, .. } => Some(items),
+        Statement::Sequence { items, .. } => items.as_ref(),
         _ => None,
     })?;
     let text = view.text();
@@ -194,4 +200,125 @@ fn add_missing(a: &Analysis, view: &View) -> Option<CodeAction> {
     };
     let ds: Vec<&Diagnostic> = missing.iter().map(|(d, _)| *d).collect();
     Some(fix(a, view, title, TextEdit::new(at, insert), &ds, true))
+}
+
+/// How each element of `module` is written in a list, in its order in
+/// `sequence`: a plate by its reference, a named module by its name, a
+/// bracket as its own list.
+pub fn planned_items(model: &Model, sequence: &Sequence, module: usize) -> Vec<String> {
+    fn item(model: &Model, sequence: &Sequence, kind: ElementKind, depth: usize) -> String {
+        match kind {
+            ElementKind::Plate(p) => plate_ref_text(model, p),
+            ElementKind::Module(m) => match &sequence.modules[m].name {
+                Some(name) => name.clone(),
+                // Depth bounds the walk even if a cycle slipped through.
+                None if depth < sequence.modules.len() => format!(
+                    "[{}]",
+                    sequence.modules[m]
+                        .elements
+                        .iter()
+                        .map(|e| item(model, sequence, e.kind, depth + 1))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                None => String::new(),
+            },
+        }
+    }
+    sequence.modules[module]
+        .elements
+        .iter()
+        .map(|e| item(model, sequence, e.kind, 0))
+        .collect()
+}
+
+/// For each `auto` under the cursor: write its order out as a list; and
+/// for its P0305 warning, write the discarded contacts as `none`.
+fn plan_actions(a: &Analysis, view: &View, wanted: Span) -> Vec<CodeAction> {
+    let s = view.solution();
+    let (Some(assembly), Some(contacts)) = (&s.assembly, &s.contacts) else {
+        return Vec::new();
+    };
+    let model = &s.model;
+    let sequence = plan::apply(&model.sequence, &assembly.plans);
+    let mut out = Vec::new();
+    for p in &assembly.plans {
+        let Some(at) = view.rebase.to_new(p.span) else {
+            continue;
+        };
+        if at.start > wanted.end || wanted.start > at.end {
+            continue;
+        }
+        // `auto [items]`, or `auto` alone: replaced by the list.
+        let list_end = s.file.statements.iter().find_map(|st| match st {
+            Statement::Sequence {
+                auto: Some(x),
+                items,
+                ..
+            } if *x == p.span => Some(items.as_ref().map_or(x.end, |l| l.span.end)),
+            Statement::Module {
+                auto: Some(x),
+                items,
+                ..
+            } if *x == p.span => Some(items.span.end),
+            _ => None,
+        });
+        let Some(end) = list_end else { continue };
+        let list = format!("[{}]", planned_items(model, &sequence, p.module).join(", "));
+        if let Some(range) = a.range_of(view, Span::new(p.span.start, end)) {
+            let mut action = fix(
+                a,
+                view,
+                "Write the planned order out".to_string(),
+                TextEdit::new(range, list),
+                &[],
+                false,
+            );
+            action.kind = Some(CodeActionKind::REFACTOR_REWRITE);
+            out.push(action);
+        }
+        if p.discarded.is_empty() {
+            continue;
+        }
+        let mut edits = Vec::new();
+        let mut appended = Vec::new();
+        for &c in &p.discarded {
+            let (x, y) = (contacts[c].a, contacts[c].b);
+            let statement = format!(
+                "contact({}, {}): none;",
+                plate_ref_text(model, x),
+                plate_ref_text(model, y)
+            );
+            match contact_decl(model, x, y).and_then(|k| a.range_of(view, model.contacts[k].span)) {
+                Some(range) => edits.push(TextEdit::new(range, statement)),
+                None => appended.push(statement),
+            }
+        }
+        if !appended.is_empty() {
+            edits.push(append(a, &appended.join("\n")));
+        }
+        let warning: Vec<&Diagnostic> = s
+            .diagnostics
+            .iter()
+            .filter(|d| d.code == code::PLAN_DISCARDED && d.span == p.span)
+            .collect();
+        let mut action = fix(
+            a,
+            view,
+            format!(
+                "Write the {} discarded contacts as `none`",
+                p.discarded.len()
+            ),
+            edits.remove(0),
+            &warning,
+            true,
+        );
+        if let Some(changes) = action.edit.as_mut().and_then(|e| e.changes.as_mut())
+            && let Some(list) = changes.get_mut(&a.uri)
+        {
+            list.extend(edits);
+        }
+        out.push(action);
+    }
+    out
 }

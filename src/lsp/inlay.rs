@@ -30,26 +30,63 @@ pub fn inlay_hints(a: &Analysis, range: Range) -> Vec<InlayHint> {
         return Vec::new();
     };
     let wanted = a.positions().span(range);
+    let mut hints = plan_hints(a, wanted);
+    hints.extend(assembly.steps.iter().filter_map(|st| {
+        let insertion = st.insertion.as_ref()?;
+        let at = view.rebase.to_new(st.step.span)?;
+        if at.end < wanted.start || at.end > wanted.end {
+            return None;
+        }
+        Some(InlayHint {
+            position: a.positions().position(at.end),
+            label: InlayHintLabel::String(format!(
+                " {}{} {}",
+                arrow(&insertion.vector),
+                vector(&insertion.vector),
+                degrees(insertion.margin)
+            )),
+            kind: None,
+            text_edits: None,
+            tooltip: Some(InlayHintTooltip::String(step_summary(st))),
+            padding_left: None,
+            padding_right: None,
+            data: None,
+        })
+    }));
+    hints
+}
+
+/// After each `auto`, the order the planner found: ` [a, b, c, …]`.
+fn plan_hints(a: &Analysis, wanted: crate::diagnostics::Span) -> Vec<InlayHint> {
+    const SHOWN: usize = 8;
+    let view = &a.model;
+    let s = view.solution();
+    let Some(assembly) = &s.assembly else {
+        return Vec::new();
+    };
+    let sequence = crate::assembly::plan::apply(&s.model.sequence, &assembly.plans);
     assembly
-        .steps
+        .plans
         .iter()
-        .filter_map(|st| {
-            let insertion = st.insertion.as_ref()?;
-            let at = view.rebase.to_new(st.step.span)?;
+        .filter_map(|plan| {
+            let at = view.rebase.to_new(plan.span)?;
             if at.end < wanted.start || at.end > wanted.end {
                 return None;
             }
+            let names = crate::lsp::actions::planned_items(&s.model, &sequence, plan.module);
+            let mut shown: Vec<String> = names.iter().take(SHOWN).cloned().collect();
+            if names.len() > SHOWN {
+                shown.push(format!("… ({} in all)", names.len()));
+            }
             Some(InlayHint {
                 position: a.positions().position(at.end),
-                label: InlayHintLabel::String(format!(
-                    " {}{} {}",
-                    arrow(&insertion.vector),
-                    vector(&insertion.vector),
-                    degrees(insertion.margin)
-                )),
+                label: InlayHintLabel::String(format!(" [{}]", shown.join(", "))),
                 kind: None,
                 text_edits: None,
-                tooltip: Some(InlayHintTooltip::String(step_summary(st))),
+                tooltip: Some(InlayHintTooltip::String(format!(
+                    "the assembly order `auto` found ({} discarded contacts)",
+                    plan.discarded.len()
+                ))),
                 padding_left: None,
                 padding_right: None,
                 data: None,

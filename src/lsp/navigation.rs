@@ -118,9 +118,12 @@ pub fn symbols(a: &Analysis) -> Vec<DocumentSymbol> {
                 SymbolKind::MODULE,
                 name.span,
             ),
-            Statement::Sequence { items, span } => (
+            Statement::Sequence { items, span, .. } => (
                 "sequence".into(),
-                Some(format!("{} elements", items.items.len())),
+                Some(match items {
+                    Some(items) => format!("{} elements", items.items.len()),
+                    None => "auto".into(),
+                }),
                 SymbolKind::ARRAY,
                 *span,
             ),

@@ -68,7 +68,9 @@ pub fn occurrences(file: &ast::File, model: &Model) -> Vec<Occurrence> {
                 push(Entity::Module(name.name.clone()), name.span, true, false);
                 list(model, &modules, items, &mut push);
             }
-            Statement::Sequence { items, .. } => list(model, &modules, items, &mut push),
+            Statement::Sequence {
+                items: Some(items), ..
+            } => list(model, &modules, items, &mut push),
             Statement::Contact { a, b, .. } => {
                 reference(model, &modules, a, &mut push);
                 reference(model, &modules, b, &mut push);

@@ -10,7 +10,7 @@ use crate::model::names::{Symbol, suggest};
 use crate::model::params::{self, require};
 use crate::model::plate::{self, GeometryTolerance, Loops, PlateGeometry};
 use crate::model::refs::{Scope, Target};
-use crate::model::sequence::{self, NamedModuleDecl};
+use crate::model::sequence::{self, NamedModuleDecl, SequenceDecl};
 use crate::model::settings::{self, Constraint, Machine, Robot, Tolerance};
 use crate::model::units::{LengthUnit, Units, list_names};
 use crate::model::{
@@ -187,12 +187,15 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
                     geometry,
                 });
             }
-            Statement::Module { name, items, .. } => {
+            Statement::Module {
+                name, auto, items, ..
+            } => {
                 let index = named_modules.len();
                 if lw.declare(&mut scope, name, Symbol::Module(index)) {
                     named_modules.push(NamedModuleDecl {
                         name: &name.name,
                         name_span: name.span,
+                        auto: *auto,
                         items,
                     });
                 }
@@ -262,9 +265,13 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
     // The sequence and its modules.
     let mut sequence_stmt = None;
     for s in statements {
-        if let Statement::Sequence { items, span } = s {
+        if let Statement::Sequence { auto, items, span } = s {
+            let decl = SequenceDecl {
+                auto: *auto,
+                items: items.as_ref(),
+            };
             match sequence_stmt {
-                None => sequence_stmt = Some((items, *span)),
+                None => sequence_stmt = Some((decl, *span)),
                 Some((_, first)) => lw.diagnostics.push(
                     Diagnostic::error(
                         code::DUPLICATE_STATEMENT,
@@ -283,7 +290,7 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
         &imports,
         &plates,
         &named_modules,
-        sequence_stmt.map(|(items, _)| items),
+        sequence_stmt.map(|(decl, _)| decl),
     );
     lw.diagnostics.extend(seq_diags);
 

@@ -41,6 +41,10 @@ pub struct Module {
     /// The module this one is an element of; `None` for the model and for
     /// named modules that are never used.
     pub parent: Option<usize>,
+    /// Where `auto` is written when platesd orders the elements (the
+    /// assembly planner, `crate::assembly::plan`); `None` when the order is
+    /// the one written.
+    pub auto: Option<Span>,
 }
 
 /// The whole assembly.
@@ -81,7 +85,17 @@ impl Sequence {
 pub(crate) struct NamedModuleDecl<'a> {
     pub name: &'a str,
     pub name_span: Span,
+    pub auto: Option<Span>,
     pub items: &'a ItemList,
+}
+
+/// The `sequence` statement, as the builder needs it.
+#[derive(Clone, Copy)]
+pub(crate) struct SequenceDecl<'a> {
+    /// Where `auto` is written, if it is.
+    pub auto: Option<Span>,
+    /// The list; `None` for `sequence auto;` (every plate).
+    pub items: Option<&'a ItemList>,
 }
 
 struct Builder<'a> {
@@ -102,6 +116,7 @@ impl Builder<'_> {
             elements: Vec::new(),
             span: list.span,
             parent: None,
+            auto: None,
         });
         self.fill(index, list);
         index
@@ -158,8 +173,9 @@ pub(crate) fn build(
     imports: &[Import],
     plates: &[Plate],
     named: &[NamedModuleDecl<'_>],
-    sequence: Option<&ItemList>,
+    statement: Option<SequenceDecl<'_>>,
 ) -> (Sequence, Vec<Diagnostic>) {
+    let sequence = statement.and_then(|s| s.items);
     let mut b = Builder {
         scope,
         imports,
@@ -176,6 +192,7 @@ pub(crate) fn build(
             elements: Vec::new(),
             span: decl.items.span,
             parent: None,
+            auto: decl.auto,
         });
     }
     for (i, decl) in named.iter().enumerate() {
@@ -183,6 +200,8 @@ pub(crate) fn build(
     }
     let root = match sequence {
         Some(list) => b.list(list, None),
+        // No list: every plate, in declaration/file order (`sequence auto;`
+        // then orders them).
         None => {
             let index = b.modules.len();
             b.modules.push(Module {
@@ -197,10 +216,12 @@ pub(crate) fn build(
                     .collect(),
                 span: Span::default(),
                 parent: None,
+                auto: None,
             });
             index
         }
     };
+    b.modules[root].auto = statement.and_then(|s| s.auto);
     let mut diagnostics = std::mem::take(&mut b.diagnostics);
     let mut modules = b.modules;
 
@@ -214,7 +235,7 @@ pub(crate) fn build(
                 format!("module `{}` is never used", decl.name),
             )
             .with_label("declared here");
-            d = if sequence.is_some() {
+            d = if statement.is_some() {
                 d.with_note("add it to the `sequence` or to another module")
             } else {
                 d.with_note("there is no `sequence`: every plate is one step, in declaration order")
@@ -331,7 +352,7 @@ pub(crate) fn build(
         Sequence {
             modules,
             root: Some(root),
-            explicit: sequence.is_some(),
+            explicit: statement.is_some(),
         },
         diagnostics,
     )

@@ -1,6 +1,6 @@
 //! `model.json` (INTERFACE.md): the solved model, deterministic.
 
-use crate::assembly::Assembly;
+use crate::assembly::{Assembly, SolvedStep};
 use crate::joints::Joints;
 use crate::model::Model;
 use crate::output::json::{self, Json, xyz};
@@ -116,8 +116,8 @@ pub fn model_json(
                     Json::Object(vec![
                         ("index", Json::Int(s.step.index as i64)),
                         ("module", Json::String(s.module.clone())),
-                        ("moving", names(&s.step.moving)),
-                        ("fixed", names(&s.step.fixed)),
+                        ("moving", names(a.moving(s))),
+                        ("fixed", fixed_group(a, s, model)),
                         (
                             "contacts",
                             Json::Array(
@@ -147,4 +147,27 @@ pub fn model_json(
         }
     }
     json::to_string(&Json::Object(doc))
+}
+
+/// A fixed group of at most this many plates is written as their names;
+/// a larger one as `{"module": M, "first": N}`, the first N plates placed
+/// in module M (its first element's plates, then each of its steps'
+/// moving plates in order). Names in every step would make model.json
+/// grow with the square of the plates (3,000 plates, 39 MB).
+pub const FIXED_NAMES_LISTED: usize = 16;
+
+fn fixed_group(a: &Assembly, s: &SolvedStep, model: &Model) -> Json {
+    let fixed = a.fixed(s);
+    if fixed.len() <= FIXED_NAMES_LISTED {
+        return Json::Array(
+            fixed
+                .iter()
+                .map(|p| Json::String(model.plates[*p].name.clone()))
+                .collect(),
+        );
+    }
+    Json::Object(vec![
+        ("module", Json::String(s.module.clone())),
+        ("first", Json::Int(fixed.len() as i64)),
+    ])
 }

@@ -56,7 +56,7 @@ pub fn report(
 
     let mut step_of_plate = vec![None; model.plates.len()];
     for s in &assembly.steps {
-        for &p in &s.step.moving {
+        for &p in assembly.moving(s) {
             step_of_plate[p].get_or_insert(s.step.index);
         }
     }
@@ -113,10 +113,15 @@ pub fn report(
             );
         }
     }
+    let by_plan: Vec<usize> = assembly
+        .plans
+        .iter()
+        .flat_map(|p| p.discarded.iter().copied())
+        .collect();
     let discarded: Vec<&Contact> = contacts
         .iter()
         .enumerate()
-        .filter(|(i, _)| assembly.discarded[*i])
+        .filter(|(i, _)| assembly.discarded[*i] && !by_plan.contains(i))
         .map(|(_, c)| c)
         .collect();
     if !discarded.is_empty() {
@@ -131,6 +136,8 @@ pub fn report(
             );
         }
     }
+
+    planned_orders(&mut out, model, contacts, assembly);
 
     let _ = writeln!(out, "\n## Assembly steps\n");
     if assembly.steps.is_empty() {
@@ -159,8 +166,8 @@ pub fn report(
                 "| {} | `{}` | {} | {} | {} | {} | {} |",
                 s.step.index,
                 s.module,
-                list(&s.step.moving),
-                list(&s.step.fixed),
+                list(assembly.moving(s)),
+                list(assembly.fixed(s)),
                 s.contacts.iter().filter(|c| index[**c].is_some()).count(),
                 s.insertion
                     .as_ref()
@@ -303,5 +310,58 @@ fn joints_section(
             "| `{}` | {n} | {add} | {holes} | {pockets} | {dowels} |",
             plate.name
         );
+    }
+}
+
+/// The orders `auto` planned: for each planned module, its elements in
+/// order and the contacts given up.
+fn planned_orders(out: &mut String, model: &Model, contacts: &[Contact], assembly: &Assembly) {
+    if assembly.plans.is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "\n## Planned order (`auto`)\n");
+    for plan in &assembly.plans {
+        let steps: Vec<&crate::assembly::SolvedStep> = assembly
+            .steps
+            .iter()
+            .filter(|s| s.step.module == plan.module)
+            .collect();
+        let label = steps.first().map_or("sequence", |s| s.module.as_str());
+        let first: Vec<String> = steps
+            .first()
+            .map(|s| assembly.fixed(s))
+            .unwrap_or_default()
+            .iter()
+            .take(8)
+            .map(|&p| format!("`{}`", model.plates[p].name))
+            .collect();
+        let _ = writeln!(
+            out,
+            "`{label}`: {} elements, {} steps, {} contacts discarded{}.\n",
+            plan.order.len(),
+            steps.len(),
+            plan.discarded.len(),
+            if plan.stuck.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    ", {} elements placed without a feasible order",
+                    plan.stuck.len()
+                )
+            }
+        );
+        if !first.is_empty() {
+            let _ = writeln!(out, "Placed first: {}.\n", first.join(", "));
+        }
+        for &c in &plan.discarded {
+            let c = &contacts[c];
+            let _ = writeln!(
+                out,
+                "- discarded: `{}` – `{}` ({})",
+                model.plates[c.a].name,
+                model.plates[c.b].name,
+                c.kind.as_str()
+            );
+        }
     }
 }

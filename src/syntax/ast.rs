@@ -301,19 +301,23 @@ pub enum Statement {
         /// The statement.
         span: Span,
     },
-    /// `module NAME = [ … ];`
+    /// `module NAME = [ … ];` or `module NAME = auto [ … ];`
     Module {
         /// The module's name.
         name: Ident,
+        /// The `auto` word: platesd orders the elements.
+        auto: Option<Span>,
         /// Its elements.
         items: ItemList,
         /// The statement.
         span: Span,
     },
-    /// `sequence [ … ];`
+    /// `sequence [ … ];`, `sequence auto [ … ];` or `sequence auto;`
     Sequence {
-        /// The whole assembly.
-        items: ItemList,
+        /// The `auto` word: platesd orders the elements.
+        auto: Option<Span>,
+        /// The whole assembly; `None` for `sequence auto;` (every plate).
+        items: Option<ItemList>,
         /// The statement.
         span: Span,
     },

@@ -375,6 +375,7 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::kw_machine => "`machine`",
         Rule::kw_robot => "`robot`",
         Rule::kw_output => "`output`",
+        Rule::kw_auto => "`auto`",
         Rule::semi | Rule::entry_semi => "`;`",
         Rule::comma => "`,`",
         Rule::colon => "`:`",

@@ -211,13 +211,32 @@ impl Builder {
             }
             Rule::module_stmt => {
                 let name = self.ident(&next("`module` has a name"));
-                let items = self.item_list(next("`module` has a list"));
-                Statement::Module { name, items, span }
+                let mut list = next("`module` has a list");
+                let mut auto = None;
+                if list.as_rule() == Rule::kw_auto {
+                    auto = Some(self.span(&list));
+                    list = next("`module … = auto` has a list");
+                }
+                let items = self.item_list(list);
+                Statement::Module {
+                    name,
+                    auto,
+                    items,
+                    span,
+                }
             }
-            Rule::sequence_stmt => Statement::Sequence {
-                items: self.item_list(next("`sequence` has a list")),
-                span,
-            },
+            Rule::sequence_stmt => {
+                let first = next("`sequence` has `auto` or a list");
+                let (auto, items) = if first.as_rule() == Rule::kw_auto {
+                    (
+                        Some(self.span(&first)),
+                        parts.next().map(|l| self.item_list(l)),
+                    )
+                } else {
+                    (None, Some(self.item_list(first)))
+                };
+                Statement::Sequence { auto, items, span }
+            }
             Rule::joints_stmt => Statement::Joints {
                 entries: parts.map(|e| self.joint_entry(e)).collect(),
                 span,

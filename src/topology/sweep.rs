@@ -30,6 +30,32 @@ pub fn first_obstruction(
     v: Vector3,
     tol: &Tolerance,
 ) -> Option<usize> {
+    let moving: Vec<(usize, &PlateGeometry)> = moving.iter().copied().enumerate().collect();
+    let fixed: Vec<(usize, &PlateGeometry)> = fixed.iter().copied().enumerate().collect();
+    first_obstruction_cached(&moving, &fixed, v, tol, &mut Pieces::default())
+}
+
+/// The convex pieces of plates, computed once per plate (`first_obstruction`
+/// builds them at every call): for a caller that asks about the same
+/// plates many times, as the assembly planner does. Keys are the caller's
+/// plate ids; one cache serves one set of plates and one tolerance.
+#[derive(Default)]
+pub struct Pieces {
+    /// Plates in place: their pieces as they are.
+    fixed: std::collections::HashMap<usize, Vec<Convex>>,
+    /// Moving plates: their pieces shrunk by the clearance.
+    moving: std::collections::HashMap<usize, Vec<Convex>>,
+}
+
+/// [`first_obstruction`] for plates given with ids, their pieces taken from
+/// (and added to) `pieces`. Returns the obstacle's index in `fixed`.
+pub fn first_obstruction_cached(
+    moving: &[(usize, &PlateGeometry)],
+    fixed: &[(usize, &PlateGeometry)],
+    v: Vector3,
+    tol: &Tolerance,
+    pieces: &mut Pieces,
+) -> Option<usize> {
     let v = v
         .try_normalize(0.0)
         .filter(|v| v.iter().all(|c| c.is_finite()))?;
@@ -39,19 +65,24 @@ pub fn first_obstruction(
         0.0
     } + super::NOISE * 10.0;
     // Degenerate plates (see `detect`) are skipped, as there.
-    let moving: Vec<Convex> = moving
+    for &(id, g) in moving {
+        if is_sound(g) {
+            pieces.moving.entry(id).or_insert_with(|| {
+                let d = clearance.min(g.thickness / 4.0);
+                let rings = solid::shrunk(g, d).unwrap_or_else(|| Rings::of(g));
+                solid::convex(&solid::pieces(g, &rings))
+            });
+        }
+    }
+    let moving: Vec<&Convex> = moving
         .iter()
-        .filter(|g| is_sound(g))
-        .flat_map(|g| {
-            let d = clearance.min(g.thickness / 4.0);
-            let rings = solid::shrunk(g, d).unwrap_or_else(|| Rings::of(g));
-            solid::convex(&solid::pieces(g, &rings))
-        })
+        .filter_map(|(id, _)| pieces.moving.get(id))
+        .flatten()
         .collect();
     let element = moving.iter().map(|c| c.bounds).reduce(|a, b| a.union(&b))?;
     let boxes: Vec<Option<Bounds>> = fixed
         .iter()
-        .map(|g| Bounds::of(g.top.iter().chain(&g.bottom)))
+        .map(|(_, g)| Bounds::of(g.top.iter().chain(&g.bottom)))
         .collect();
     let scene = boxes.iter().flatten().fold(element, |a, b| a.union(b));
     // Far enough that every moving piece starts clear of the whole scene.
@@ -66,14 +97,20 @@ pub fn first_obstruction(
     });
     // Only the plates near the path are cut into convex pieces: the others
     // cannot be met, and building hulls is the costly part.
-    let fixed: Vec<(usize, Convex)> = fixed
+    let near: Vec<usize> = (0..fixed.len())
+        .filter(|&k| boxes[k].is_some_and(|b| b.overlaps(&path)) && is_sound(fixed[k].1))
+        .collect();
+    for &k in &near {
+        let (id, g) = fixed[k];
+        pieces.fixed.entry(id).or_insert_with(|| {
+            let p: Vec<Piece> = solid::pieces(g, &Rings::of(g));
+            solid::convex(&p)
+        });
+    }
+    let fixed: Vec<(usize, &Convex)> = near
         .iter()
-        .enumerate()
-        .filter(|(k, g)| boxes[*k].is_some_and(|b| b.overlaps(&path)) && is_sound(g))
-        .flat_map(|(k, g)| {
-            let pieces: Vec<Piece> = solid::pieces(g, &Rings::of(g));
-            solid::convex(&pieces).into_iter().map(move |c| (k, c))
-        })
+        .filter_map(|&k| pieces.fixed.get(&fixed[k].0).map(|p| (k, p)))
+        .flat_map(|(k, p)| p.iter().map(move |c| (k, c)))
         .collect();
     // Plates the element crosses where it ends up are not obstacles.
     let crossed: Vec<bool> = {

@@ -21,9 +21,14 @@ impl Mover<'_> {
     pub fn assembly(&mut self, a: &mut Assembly) {
         let Assembly {
             steps,
+            placed: _,
             contact_step: _,
             discarded: _,
+            plans,
         } = a;
+        for plan in plans {
+            self.span(&mut plan.span);
+        }
         for SolvedStep {
             step,
             module: _,
@@ -77,12 +82,16 @@ impl Mover<'_> {
             elements,
             span,
             parent: _,
+            auto,
         } in &mut sequence.modules
         {
             for Element { kind: _, span } in elements {
                 self.span(span);
             }
             self.span(span);
+            if let Some(s) = auto {
+                self.span(s);
+            }
         }
         for JointDefault { joint, span } in joint_defaults.values_mut() {
             self.joint(joint);

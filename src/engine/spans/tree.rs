@@ -47,13 +47,26 @@ impl Mover<'_> {
                 }
                 self.span(span);
             }
-            Statement::Module { name, items, span } => {
+            Statement::Module {
+                name,
+                auto,
+                items,
+                span,
+            } => {
                 self.ident(name);
+                if let Some(auto) = auto {
+                    self.span(auto);
+                }
                 self.items(items);
                 self.span(span);
             }
-            Statement::Sequence { items, span } => {
-                self.items(items);
+            Statement::Sequence { auto, items, span } => {
+                if let Some(auto) = auto {
+                    self.span(auto);
+                }
+                if let Some(items) = items {
+                    self.items(items);
+                }
                 self.span(span);
             }
             Statement::Joints { entries, span } => {

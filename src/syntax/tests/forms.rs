@@ -202,7 +202,10 @@ fn the_box_example_spans() {
         )
     );
     assert_eq!(points[1].span(), find(src, "(500, 0, 400)", 0));
-    let Statement::Sequence { items, .. } = &s[5] else {
+    let Statement::Sequence {
+        items: Some(items), ..
+    } = &s[5]
+    else {
         panic!("statement 5 is the sequence");
     };
     assert_eq!(items.span, find(src, "[box.0, walls, lid]", 0));

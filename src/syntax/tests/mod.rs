@@ -64,8 +64,23 @@ pub(super) fn statement(s: &Statement) -> String {
             };
             format!("plate {} = {value};", name.name)
         }
-        Statement::Module { name, items: i, .. } => format!("module {} = {};", name.name, items(i)),
-        Statement::Sequence { items: i, .. } => format!("sequence {};", items(i)),
+        Statement::Module {
+            name,
+            auto,
+            items: i,
+            ..
+        } => format!(
+            "module {} = {}{};",
+            name.name,
+            if auto.is_some() { "auto " } else { "" },
+            items(i)
+        ),
+        Statement::Sequence { auto, items: i, .. } => match (auto, i) {
+            (Some(_), Some(i)) => format!("sequence auto {};", items(i)),
+            (Some(_), None) => "sequence auto;".to_string(),
+            (None, Some(i)) => format!("sequence {};", items(i)),
+            (None, None) => unreachable!("the grammar gives `sequence` `auto` or a list"),
+        },
         Statement::Joints { entries, .. } => {
             let entries: Vec<String> = entries
                 .iter()
@@ -234,11 +249,23 @@ impl Checker<'_> {
                     PlateExpr::Ref(r) => self.plate_ref(span, r),
                 }
             }
-            Statement::Module { name, items, .. } => {
+            Statement::Module {
+                name, auto, items, ..
+            } => {
                 self.ident(name);
+                if let Some(auto) = auto {
+                    self.within(span, *auto);
+                }
                 self.items(span, items);
             }
-            Statement::Sequence { items, .. } => self.items(span, items),
+            Statement::Sequence { auto, items, .. } => {
+                if let Some(auto) = auto {
+                    self.within(span, *auto);
+                }
+                if let Some(items) = items {
+                    self.items(span, items);
+                }
+            }
             Statement::Joints { entries, .. } => {
                 for e in entries {
                     self.within(span, e.span);

@@ -1,0 +1,68 @@
+//! Memory that grows linearly with the plates (issues 12 and 14): the
+//! assembly steps name their plates as ranges of one list, never a copy of
+//! the placed group per step.
+
+mod common;
+
+use std::fmt::Write as _;
+use std::process::Command;
+
+use common::Project;
+
+/// `n` separate 10 × 10 × 1 mm plates, 50 mm apart, and no sequence: every
+/// plate is one step, into a fixed group of all the plates before it.
+fn independent_plates(n: usize) -> String {
+    let mut s = String::new();
+    for i in 0..n {
+        let (x, y) = ((i % 200) as f64 * 50.0, (i / 200) as f64 * 50.0);
+        let _ = writeln!(
+            s,
+            "plate p{i} = extrude(outline: [({x}, {y}, 0), ({}, {y}, 0), ({}, {}, 0), ({x}, {}, 0)], thickness: 1);",
+            x + 10.0,
+            x + 10.0,
+            y + 10.0,
+            y + 10.0
+        );
+    }
+    s
+}
+
+#[test]
+fn twenty_thousand_independent_plates_check_within_a_linear_memory_bound() {
+    if !cfg!(target_os = "linux")
+        || Command::new("sh")
+            .arg("-c")
+            .arg("ulimit -v")
+            .output()
+            .is_err()
+    {
+        println!("skipped: needs a POSIX sh with `ulimit -v` (Linux)");
+        return;
+    }
+    let n = 20_000;
+    let p = Project::new(&[("m.plates", &independent_plates(n))]);
+    // Copies of the fixed group in each step would need n²/2 plate ids of
+    // 8 bytes: 1.6 GB. What the model needs is linear: its plates, 20,000
+    // warnings (each plate touches nothing placed, P0302) and the
+    // binary's own address space fit well in 1 GiB.
+    const LIMIT_KIB: u64 = 1024 * 1024;
+    let bin = assert_cmd::cargo::cargo_bin("platesd");
+    let out = Command::new("sh")
+        .current_dir(p.dir.path())
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v {LIMIT_KIB} && exec \"$0\" check m.plates --message-format json"
+        ))
+        .arg(&bin)
+        .output()
+        .expect("sh runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "status {:?}, stderr: {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let support = stdout.lines().filter(|l| l.contains("\"P0302\"")).count();
+    assert_eq!(support, n - 1, "every step but none touches nothing");
+}
