@@ -47,6 +47,9 @@ const LISTED: usize = 100;
 /// they are found greedily.
 const EXHAUSTIVE: usize = 8;
 
+/// A path check: the element and the bits of its vector.
+type PathKey = (usize, [u64; 3]);
+
 /// What an element would have to give up to leave the rest.
 #[derive(Clone, Debug)]
 enum Relax {
@@ -145,7 +148,7 @@ struct Planner<'c, 'a> {
     /// The element found in an element's path, until it leaves.
     blocked: Vec<Option<usize>>,
     /// The paths checked: (element, vector bits) → the element in the way.
-    paths: RefCell<HashMap<(usize, [u64; 3]), Option<usize>>>,
+    paths: RefCell<HashMap<PathKey, Option<usize>>>,
     /// The plates' convex pieces, built once for every path check.
     pieces: RefCell<Pieces>,
     /// Each element's relaxation, until its contacts with the rest change
