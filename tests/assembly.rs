@@ -335,3 +335,32 @@ sequence [a, b, c];
         "a forced direction: no inequality bounds it"
     );
 }
+
+#[test]
+fn auto_warns_of_discarded_contacts_and_errs_without_an_order() {
+    let ds = common::datasets();
+    let chapel = format!(
+        "tolerance(planarity: 2.5mm, angle: 1.5deg);\nimport \"{}\" as m;\nsequence auto;\n",
+        ds.join("type_plates_name_joint_linking_vidychapel_one_layer.xml")
+            .display()
+    );
+    let p = Project::new(&[("m.plates", &chapel)]);
+    let d = p.diagnostics("m.plates");
+    let w = find(&d, "P0305");
+    assert_eq!(w["severity"], "warning");
+    assert_eq!(
+        (w["line"].as_u64(), w["column"].as_u64()),
+        (Some(3), Some(10))
+    );
+    assert_eq!(w["related"].as_array().unwrap().len(), 20);
+    let ico = format!(
+        "import \"{}\" as m;\nsequence auto;\n",
+        ds.join("type_plates_name_side_to_side_edge_outofplane_icosahedron.xml")
+            .display()
+    );
+    let p = Project::new(&[("m.plates", &ico)]);
+    let d = p.diagnostics("m.plates");
+    let e = find(&d, "P0306");
+    assert_eq!(e["severity"], "error");
+    assert_eq!(e["related"].as_array().unwrap().len(), 20);
+}
