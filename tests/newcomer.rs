@@ -262,10 +262,10 @@ fn an_empty_file_and_a_model_without_contact_are_warned() {
         ),
     ]);
     let d = p.diagnostics("empty.plates");
-    assert_eq!(codes(&d), ["P0305"], "{d:#?}");
+    assert_eq!(codes(&d), ["P0307"], "{d:#?}");
     assert_eq!(d[0]["message"], "the file declares no plate");
     let d = p.diagnostics("apart.plates");
-    let w = find(&d, "P0305");
+    let w = find(&d, "P0307");
     assert_eq!(
         w["message"],
         "no two of the model's 2 plates are in contact"

@@ -354,7 +354,7 @@ pub fn build_reusing(
             let insertion = solved.insertion.as_ref()?;
             Some(Closure {
                 contact: index,
-                moving: if solved.step.moving.contains(&contact.a) {
+                moving: if assembly.moving(solved).contains(&contact.a) {
                     contact.a
                 } else {
                     contact.b
