@@ -71,7 +71,11 @@ pub fn overlaps(
             continue;
         }
         let (depth, _, _) = crossing_extent(&mut solids, a, b, (i, j));
-        if depth.is_finite() && depth > lim.distance {
+        // A face may stand off its plane by the planarity tolerance, so two
+        // plates that meet may cross by as much: only a deeper crossing is
+        // an overlap (the Vidy chapel's plate 36, warped by 2.18 mm and read
+        // with `planarity: 2.5mm`, crosses its neighbour by 2.3 mm).
+        if depth.is_finite() && depth > lim.distance.max(tol.planarity) {
             found.push(Overlap {
                 a: i,
                 b: j,
