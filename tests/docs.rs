@@ -12,7 +12,7 @@ fn expected() -> String {
          Every diagnostic platesd reports has a stable code: `P` and four digits.\n\
          P00xx the files given on the command line, P01xx syntax, P02xx names and\n\
          values, P03xx assembly, P04xx geometry, P05xx contacts, P06xx joints,\n\
-         P09xx limits. This list is generated from\n\
+         P09xx limits, P10xx output files. This list is generated from\n\
          the registry in `src/diagnostics.rs` (a test keeps the two equal).\n\n\
          | code | what it means | how to fix it |\n|---|---|---|\n",
     );
