@@ -50,12 +50,19 @@ pub(crate) fn config(cases: u32) -> ProptestConfig {
 }
 
 /// The default configuration (`PROPTEST_CASES` and the other variables
-/// honoured), with [`ReplayOnly`] persistence.
+/// honoured), with [`ReplayOnly`] persistence and, unless
+/// `PROPTEST_RNG_SEED` says otherwise, a fixed seed: a test run is the same
+/// run on every machine, so CI never fails on a case nobody can replay
+/// (`PROPTEST_RNG_SEED=N` explores other cases).
 pub(crate) fn default() -> ProptestConfig {
-    ProptestConfig {
+    let mut config = ProptestConfig {
         failure_persistence: Some(Box::new(ReplayOnly)),
         ..ProptestConfig::default()
+    };
+    if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+        config.rng_seed = proptest::test_runner::RngSeed::Fixed(0x706c_6174_6573);
     }
+    config
 }
 
 #[cfg(test)]
