@@ -111,18 +111,21 @@ pub fn candidates(joint: &Joint) -> Vec<(Joint, Vec<Change>)> {
     out
 }
 
+/// Whether `name` is a length parameter of the joint `kind`.
+fn is_length(kind: JointKind, name: &str) -> bool {
+    kind.schema()
+        .iter()
+        .find(|p| p.name == name)
+        .is_some_and(|p| p.kind == crate::model::units::Kind::Length)
+}
+
 /// What an adapted joint changed, for people: "count 2 → 1, width 50 mm →
 /// 40 mm".
 pub fn describe(kind: JointKind, changes: &[Change]) -> String {
     changes
         .iter()
         .map(|&(name, from, to)| {
-            let length = kind
-                .schema()
-                .iter()
-                .find(|p| p.name == name)
-                .is_some_and(|p| p.kind == crate::model::units::Kind::Length);
-            if length {
+            if is_length(kind, name) {
                 format!("{name} {} → {}", mm(from), mm(to))
             } else {
                 format!("{name} {from} → {to}")
@@ -138,12 +141,7 @@ pub fn written(kind: JointKind, changes: &[Change]) -> String {
     let args: Vec<String> = changes
         .iter()
         .map(|&(name, _, to)| {
-            let length = kind
-                .schema()
-                .iter()
-                .find(|p| p.name == name)
-                .is_some_and(|p| p.kind == crate::model::units::Kind::Length);
-            if length {
+            if is_length(kind, name) {
                 format!("{name}: {}mm", num(to))
             } else {
                 format!("{name}: {}", num(to))

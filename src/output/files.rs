@@ -55,10 +55,10 @@ impl ArtefactWriter {
         &self.root
     }
 
-    /// Writes `bytes` to `relative` (e.g. `model.json`, `mesh/a.stl`). The
-    /// path must be relative and made of normal components only: anything
-    /// else is refused, so that no name can lead outside the directory.
-    pub fn write(&self, relative: &str, bytes: &[u8]) -> io::Result<WriteOutcome> {
+    /// The path of `relative` in the directory; refused unless it is
+    /// relative and made of normal components only, so that no name can
+    /// lead outside the directory.
+    fn target(&self, relative: &str) -> io::Result<PathBuf> {
         let rel = Path::new(relative);
         if rel.as_os_str().is_empty()
             || !rel.components().all(|c| matches!(c, Component::Normal(_)))
@@ -68,7 +68,14 @@ impl ArtefactWriter {
                 format!("refusing to write `{relative}` outside the output directory"),
             ));
         }
-        let target = self.root.join(rel);
+        Ok(self.root.join(rel))
+    }
+
+    /// Writes `bytes` to `relative` (e.g. `model.json`, `mesh/a.stl`). The
+    /// path must be relative and made of normal components only: anything
+    /// else is refused, so that no name can lead outside the directory.
+    pub fn write(&self, relative: &str, bytes: &[u8]) -> io::Result<WriteOutcome> {
+        let target = self.target(relative)?;
         if let Ok(existing) = fs::read(&target)
             && existing == bytes
         {
@@ -87,16 +94,7 @@ impl ArtefactWriter {
     /// temporary name beside it, synced, then renamed over it. The path is
     /// checked as by [`write`](Self::write).
     pub fn replace(&self, relative: &str, bytes: &[u8]) -> io::Result<()> {
-        let rel = Path::new(relative);
-        if rel.as_os_str().is_empty()
-            || !rel.components().all(|c| matches!(c, Component::Normal(_)))
-        {
-            return Err(io::Error::new(
-                io::ErrorKind::InvalidInput,
-                format!("refusing to write `{relative}` outside the output directory"),
-            ));
-        }
-        let target = self.root.join(rel);
+        let target = self.target(relative)?;
         let dir = target.parent().unwrap_or(&self.root);
         fs::create_dir_all(dir)?;
         let file_name = target
