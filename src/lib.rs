@@ -16,6 +16,7 @@ pub mod import;
 pub mod joints;
 pub mod line_index;
 pub mod lsp;
+pub mod memo;
 pub mod mesh;
 pub mod model;
 pub mod output;
