@@ -2,6 +2,7 @@
 //! when their content changed, and only below the output directory. What
 //! a build may replace or remove is [`publish`](super::publish)'s to say.
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
 use std::io::{self, Write};
 use std::path::{Component, Path, PathBuf};
@@ -94,6 +95,39 @@ impl ArtefactWriter {
     /// temporary name beside it, synced, then renamed over it. The path is
     /// checked as by [`write`](Self::write).
     pub fn replace(&self, relative: &str, bytes: &[u8]) -> io::Result<()> {
+        self.put(relative, bytes, Sync::File)
+    }
+
+    /// Writes `bytes` to `relative` whole, as [`replace`](Self::replace)
+    /// does, but leaves flushing the content to the operating system, as
+    /// compilers do with their outputs: a reader sees the old file or the
+    /// new one, never a part, and no `fsync` per file is paid (1,500 of
+    /// them were most of a first build). A build that loses the content to
+    /// a power cut is repaired by the next, which compares every file's
+    /// bytes before it trusts it. Returns the directory the file went
+    /// into, for [`sync_directories`](Self::sync_directories).
+    pub fn replace_unsynced(&self, relative: &str, bytes: &[u8]) -> io::Result<PathBuf> {
+        self.put(relative, bytes, Sync::No)?;
+        let target = self.target(relative)?;
+        Ok(target.parent().unwrap_or(&self.root).to_path_buf())
+    }
+
+    /// Syncs each of `dirs` once, so that the renames into them are on
+    /// disk: one call per directory, not per file. Where a directory
+    /// cannot be opened for syncing (some platforms), nothing is done.
+    pub fn sync_directories<'a>(
+        &self,
+        dirs: impl IntoIterator<Item = &'a PathBuf>,
+    ) -> io::Result<()> {
+        for dir in dirs {
+            if let Ok(d) = fs::File::open(dir) {
+                d.sync_all()?;
+            }
+        }
+        Ok(())
+    }
+
+    fn put(&self, relative: &str, bytes: &[u8], sync: Sync) -> io::Result<()> {
         let target = self.target(relative)?;
         let dir = target.parent().unwrap_or(&self.root);
         fs::create_dir_all(dir)?;
@@ -105,7 +139,9 @@ impl ArtefactWriter {
         let result = (|| {
             let mut f = fs::File::create(&temp)?;
             f.write_all(bytes)?;
-            f.sync_all()?;
+            if sync == Sync::File {
+                f.sync_all()?;
+            }
             fs::rename(&temp, &target)
         })();
         if result.is_err() {
@@ -119,25 +155,28 @@ impl ArtefactWriter {
     /// Another build writing now keeps its own. Best effort: a temporary
     /// that cannot be removed is harmless.
     pub fn clean_temporaries<'a>(&self, relatives: impl IntoIterator<Item = &'a String>) {
+        // Each directory is listed once, whatever the number of its
+        // artefacts (listing it per artefact was quadratic).
+        let mut by_dir: BTreeMap<PathBuf, BTreeSet<String>> = BTreeMap::new();
         for relative in relatives {
             let target = self.root.join(relative);
-            let (Some(dir), Some(name)) = (target.parent(), target.file_name()) else {
-                continue;
-            };
-            let prefix = format!(".{}.tmp-", name.to_string_lossy());
-            let Ok(entries) = fs::read_dir(dir) else {
+            if let (Some(dir), Some(name)) = (target.parent(), target.file_name()) {
+                by_dir
+                    .entry(dir.to_path_buf())
+                    .or_default()
+                    .insert(name.to_string_lossy().into_owned());
+            }
+        }
+        for (dir, names) in by_dir {
+            let Ok(entries) = fs::read_dir(&dir) else {
                 continue;
             };
             for entry in entries.flatten() {
                 let file_name = entry.file_name();
-                let Some(pid) = file_name
-                    .to_str()
-                    .and_then(|n| n.strip_prefix(&prefix))
-                    .and_then(|p| p.parse::<u32>().ok())
-                else {
+                let Some((name, pid)) = file_name.to_str().and_then(temporary_of) else {
                     continue;
                 };
-                if pid != std::process::id() && !process_alive(pid) {
+                if names.contains(name) && pid != std::process::id() && !process_alive(pid) {
                     let _ = fs::remove_file(entry.path());
                 }
             }
@@ -145,9 +184,22 @@ impl ArtefactWriter {
     }
 }
 
+/// Whether a write syncs its file before the rename.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Sync {
+    File,
+    No,
+}
+
 /// The temporary a write goes to before it is renamed over `file_name`.
 fn temporary_name(file_name: &str, pid: u32) -> String {
     format!(".{file_name}.tmp-{pid}")
+}
+
+/// The file name and the process of a [`temporary_name`], if `name` is one.
+fn temporary_of(name: &str) -> Option<(&str, u32)> {
+    let (file, pid) = name.strip_prefix('.')?.rsplit_once(".tmp-")?;
+    Some((file, pid.parse().ok()?))
 }
 
 /// Whether process `pid` runs. Where that cannot be told (no `/proc`),

@@ -167,18 +167,26 @@ pub fn publish(
     writer
         .replace(manifest::FILE, under_way.to_json().as_bytes())
         .map_err(|e| io_error(e, &[]))?;
+    // The artefacts are left to the OS to flush (no fsync each: see
+    // `replace_unsynced`); their directories are synced once, before the
+    // complete manifest says they are there.
     let mut written = Vec::new();
+    let mut dirs = BTreeSet::new();
     for ((rel, bytes), c) in files.iter().zip(&changed) {
         if *c {
-            writer
-                .replace(rel, bytes)
+            let into = writer
+                .replace_unsynced(rel, bytes)
                 .map_err(|e| io_error(e, &written))?;
+            dirs.insert(into);
         }
         written.push(rel.clone());
     }
     for rel in stale {
         fs::remove_file(dir.join(rel)).map_err(|e| io_error(e, &written))?;
     }
+    writer
+        .sync_directories(&dirs)
+        .map_err(|e| io_error(e, &written))?;
     writer
         .replace(manifest::FILE, done.to_json().as_bytes())
         .map_err(|e| io_error(e, &written))?;
