@@ -488,3 +488,46 @@ fn the_engine_and_its_snapshots_cross_threads() {
     send::<Engine>();
     shared::<Snapshot>();
 }
+
+/// One contact's joint parameter on a grid of 968 plates: one joint and
+/// the solids of its two plates are rebuilt, everything else is taken
+/// again (the defaults of `joints {}`, which this contact's joint
+/// overrides, are not edited).
+#[test]
+fn one_contacts_joint_parameter_rebuilds_one_joint_and_two_solids_of_968_plates() {
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let written = "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);";
+    let text = format!("{}{written}\n", grid(22));
+    let mut t = Timings::default();
+    let first = engine.solve(&source(), &text, &files, &mut t);
+    assert!(
+        !first.solution.has_errors(),
+        "{:?}",
+        first.solution.diagnostics
+    );
+    let before = engine.counters();
+    let edit = text.replace(
+        written,
+        "contact(p0_0_0, p0_0_1): finger(count: 1, width: 25);",
+    );
+    let solved = engine.solve(&source(), &edit, &files, &mut t);
+    let c = engine.counters().since(&before);
+    assert!(
+        !solved.solution.has_errors(),
+        "{:?}",
+        solved.solution.diagnostics
+    );
+    let joints = solved
+        .solution
+        .joints
+        .as_ref()
+        .map_or(0, |j| j.joints.len());
+    let plates = solved.solution.model.plates.len();
+    assert_eq!(plates, 968);
+    assert!(joints > 1800, "{joints} joints");
+    assert_eq!(
+        (c.assembly_hits, c.joint_runs, c.solid_runs, c.solid_hits),
+        (1, 1, 2, 966),
+        "{c}"
+    );
+}
