@@ -157,3 +157,31 @@ fn comment_keystroke(bencher: divan::Bencher) {
     let b = a.replace("then the upper.", "then the upper..");
     alternate(bencher, &a, &b);
 }
+
+/// The two-layer grid with 71 × 71 plates per layer (10,082 plates), and
+/// one side-to-side contact given its own finger.
+fn model_10k() -> String {
+    model(71) + "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);\n"
+}
+
+/// At 10,082 plates: that one contact's finger width (only its joint and
+/// the solids of its two plates change). Target: under 100 ms after the
+/// debounce.
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn contact_finger_edit_10k(bencher: divan::Bencher) {
+    let a = model_10k();
+    let b = a.replace(
+        "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);",
+        "contact(p0_0_0, p0_0_1): finger(count: 1, width: 25);",
+    );
+    alternate(bencher, &a, &b);
+}
+
+/// At 10,082 plates: one character typed in a comment. Target: under
+/// 20 ms after the debounce.
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn comment_keystroke_10k(bencher: divan::Bencher) {
+    let a = model_10k();
+    let b = a.replace("then the upper.", "then the upper..");
+    alternate(bencher, &a, &b);
+}

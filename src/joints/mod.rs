@@ -231,6 +231,8 @@ pub struct Joints {
     built: key::KeyMap<Result<Arc<JointGeometry>, JointError>>,
     /// Each plate's contours under its key.
     outlined: key::KeyMap<Result<Arc<PlateContours>, Overlap>>,
+    /// The fit checks that passed, under the fingerprint of what they read.
+    fitted: key::KeyMap<()>,
 }
 
 /// How much of a stage was computed and how much reused: a measure of the
@@ -450,7 +452,18 @@ pub fn build_closing(
     pending.sort_by_key(|p| (!adapt::candidates(&p.joint).is_empty(), p.index));
     // Per plate: the edits of the joints accepted so far, for the defaults'
     // fit checks.
-    let mut accepted: Vec<Vec<PlateEdit>> = vec![Vec::new(); model.plates.len()];
+    let mut accepted = Accepted {
+        edits: vec![Vec::new(); model.plates.len()],
+        keys: vec![0; model.plates.len()],
+    };
+    // The fit checks that passed, by what they read: an edit far from a
+    // plate takes its verdicts again instead of checking every default of
+    // the model anew.
+    let mut fits = Fits {
+        now: key::KeyMap::default(),
+        earlier: previous.map(|prev| &prev.fitted),
+        plates: &plate_keys,
+    };
     for p in &pending {
         let (index, contact) = (p.index, p.contact);
         let mut attempt = |joint: &Joint| -> (u128, Result<Arc<JointGeometry>, JointError>) {
@@ -498,7 +511,7 @@ pub fn build_closing(
             // A default that does not fit, or that cuts into a joint
             // accepted before it, adapts.
             let because = match &outcome {
-                Ok(g) => clash(model, contacts, index, g, &accepted).err(),
+                Ok(g) => clash(model, contacts, index, (k, g), &accepted, &mut fits).err(),
                 Err(e) if adapt::ADAPTS.contains(&e.code.0) => Some(e.message.clone()),
                 Err(_) => None,
             };
@@ -508,7 +521,7 @@ pub fn build_closing(
                 let found = candidates.iter().find_map(|(joint, changes)| {
                     let (k, o) = attempt(joint);
                     let g = o.as_ref().ok()?;
-                    if let Err(c) = clash(model, contacts, index, g, &accepted) {
+                    if let Err(c) = clash(model, contacts, index, (k, g), &accepted, &mut fits) {
                         clashed = Some(c);
                         return None;
                     }
@@ -561,19 +574,28 @@ pub fn build_closing(
                 // The fit checks see only joints that fit together: one that
                 // cuts into another (an error at the end) is left out of
                 // them, so that it does not refuse every default after it.
-                let fits = clash(model, contacts, index, geometry, &accepted).is_ok();
+                let fit =
+                    clash(model, contacts, index, (k, geometry), &accepted, &mut fits).is_ok();
                 for (plate, edit) in &geometry.edits {
                     if let Some(list) = editors.get_mut(*plate)
                         && list.last().is_none_or(|(i, _, _)| *i != index)
                     {
                         list.push((index, k, Arc::clone(geometry)));
                     }
-                    if let Some(list) = accepted.get_mut(*plate).filter(|_| fits) {
+                    if let Some(list) = accepted.edits.get_mut(*plate).filter(|_| fit) {
                         list.push(PlateEdit {
                             plate: *plate,
                             contact: index,
                             edit: edit.clone(),
                         });
+                        let chain = &mut accepted.keys[*plate];
+                        let mut key = key::Key::new("accepted");
+                        key.u(*chain as u64)
+                            .u((*chain >> 64) as u64)
+                            .u(index as u64)
+                            .u(k as u64)
+                            .u((k >> 64) as u64);
+                        *chain = key.finish();
                     }
                 }
                 out.joints[index] = Some(BuiltJoint {
@@ -588,6 +610,7 @@ pub fn build_closing(
             }
         }
     }
+    out.fitted = fits.now;
     // In contact order, whatever order they were built in: an overlap
     // blames the later contact.
     for list in &mut editors {
@@ -667,16 +690,35 @@ fn clash(
     model: &Model,
     contacts: &[Contact],
     index: usize,
-    g: &JointGeometry,
-    accepted: &[Vec<PlateEdit>],
+    (k, g): (u128, &JointGeometry),
+    accepted: &Accepted,
+    fits: &mut Fits<'_>,
 ) -> Result<(), String> {
     let mut plates: Vec<PlateId> = g.edits.iter().map(|(p, _)| *p).collect();
     plates.dedup();
+    // Everything the verdict reads: the joint, and for each plate it edits
+    // the plate's geometry and the joints accepted on it, in order.
+    let mut key = key::Key::new("fit");
+    key.u(index as u64).u(k as u64).u((k >> 64) as u64);
+    for &p in &plates {
+        let geometry = fits.plates.get(p).copied().flatten().unwrap_or(0);
+        let chain = accepted.keys.get(p).copied().unwrap_or(0);
+        key.u(p as u64)
+            .u(geometry as u64)
+            .u((geometry >> 64) as u64)
+            .u(chain as u64)
+            .u((chain >> 64) as u64);
+    }
+    let key = key.finish();
+    if fits.now.contains_key(&key) || fits.earlier.is_some_and(|e| e.contains_key(&key)) {
+        fits.now.insert(key, ());
+        return Ok(());
+    }
     for p in plates {
         let Some(geometry) = model.plates.get(p).and_then(|x| x.geometry.as_ref()) else {
             continue;
         };
-        let mut edits = accepted.get(p).cloned().unwrap_or_default();
+        let mut edits = accepted.edits.get(p).cloned().unwrap_or_default();
         edits.extend(
             g.edits
                 .iter()
@@ -691,7 +733,25 @@ fn clash(
             return Err(overlap_message(model, contacts, &o));
         }
     }
+    // Only a fit is kept: a clash's message names plates, which an edit
+    // may rename without changing what the check reads.
+    fits.now.insert(key, ());
     Ok(())
+}
+
+/// Per plate, the edits of the joints accepted so far (what the defaults'
+/// fit checks cut beside), and a fingerprint of the chain of those joints.
+struct Accepted {
+    edits: Vec<Vec<PlateEdit>>,
+    keys: Vec<u128>,
+}
+
+/// The fit checks that passed in this solve (`now`) and in the earlier one,
+/// under the fingerprint of what each read; with the plates' geometry keys.
+struct Fits<'a> {
+    now: key::KeyMap<()>,
+    earlier: Option<&'a key::KeyMap<()>>,
+    plates: &'a [Option<u128>],
 }
 
 /// `j` with every argument's span emptied.
