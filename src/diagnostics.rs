@@ -180,7 +180,7 @@ macro_rules! codes {
 }
 
 /// The codes, by stage: P01xx syntax, P02xx names and values, P03xx
-/// assembly, P04xx geometry, P05xx contacts, P06xx joints, P09xx limits,
+/// assembly, P04xx geometry, P05xx contacts, P06xx joints, P07xx fabrication, P09xx limits,
 /// P10xx output files; P00xx the files given on the command line.
 pub mod code {
     use super::Code;
@@ -250,6 +250,15 @@ pub mod code {
         INSERTION_NOT_FOLLOWED = "P0607", "a joint cannot be shaped to follow its step's insertion vector", "use the contact type's default insertion, or constrain the step to a direction the joint can slide along";
         MESH_FAILED = "P0608", "a plate's solid could not be built from its contours", "check the joints of the plate named; the message says which cut failed";
         LIMIT_EXCEEDED = "P0901", "a size limit was exceeded (file size, plate count, vertex count)", "split the model, or simplify the geometry; the limits are listed in the language reference";
+        // Fabrication (FABRICATION.md).
+        NARROWER_THAN_TOOL = "P0701", "a slot, mortise, finger gap, notch or dowel hole is narrower than the machine's tool", "use a smaller `tool` in the `machine` statement, or widen the joint (the message gives the width and the tool diameter)";
+        SIDE_LEANS_3_AXIS = "P0702", "a side of a plate leans from vertical and a 3-axis machine cannot cut it", "set `axes: 5` in the `machine` statement, or make the side square to the plate";
+        TILT_BEYOND_MAX = "P0703", "a 5-axis cut needs the tool tilted beyond the machine's `max_tilt`", "raise `max_tilt` if the head allows it, or change the joint's angle";
+        LARGER_THAN_BED = "P0704", "a plate is larger than the machine's `bed`", "use a machine with a larger bed, or split the plate";
+        OPENS_ON_TABLE_FACE = "P0705", "a blind cut opens only on the face that lies on the table", "lay the plate the other face down: add it to `flip: [...]` in the `machine` statement";
+        POST_AXES_CONFLICT = "P0706", "the `post` dialect cannot drive the machine's number of axes (`grbl` is 3-axis only)", "use `post: linuxcnc` or `post: fanuc` for 5 axes, or `axes: 3`";
+        CORNERS_LEFT_ROUND = "P0707", "`notch: none` leaves a corner round where the mating part is sharp: it will not fit (a warning)", "use `notch: dogbone` or `notch: tbone`, or round the mating part's corner";
+        DEFAULT_MACHINE_REFUSES = "P0708", "without a `machine` statement, the default machine cannot cut a plate, which gets no program (a warning)", "write a `machine` statement whose tool and axes fit (the note gives the refusal)";
         FOREIGN_FILES = "P1001", "the output directory holds files platesd did not write, with the names of the build's artefacts", "give the build an output directory of its own (`--output`, or `output \"…\";`), or move those files away";
         OUTPUT_SHARED = "P1002", "two sources of one run build into the same output directory", "give each source its own `output`, or build them one at a time";
         OVERWRITES_INPUT = "P1003", "an artefact would overwrite the source or a geometry file the build reads", "give the build another output directory; the default `<stem>.out` never holds inputs";

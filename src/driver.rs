@@ -270,6 +270,7 @@ pub fn output_dir(source: &Path, declared: Option<&str>, overridden: Option<&Pat
 /// sorted by path. Pure: the same solution gives the same bytes.
 pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(String, Vec<u8>)> {
     let contacts = solution.contacts.as_deref();
+    let programs = program_names(solution);
     let mut files = vec![(
         "model.json".to_string(),
         output::model_json(
@@ -278,6 +279,7 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
             contacts,
             solution.assembly.as_ref(),
             solution.joints.as_deref(),
+            solution.fabrication.as_deref().map(|f| (f, &programs[..])),
         )
         .into_bytes(),
     )];
@@ -295,6 +297,13 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
             )
             .into_bytes(),
         ));
+        if let Some(f) = &solution.fabrication
+            && let Some((_, report)) = files.last_mut()
+        {
+            report.extend(
+                output::report::fabrication_section(&solution.model, f, &programs).into_bytes(),
+            );
+        }
     }
     if let Some(meshes) = &solution.meshes {
         // The dowels are parts: one node each in the model's glb.
@@ -302,10 +311,81 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
             (Some(c), Some(j)) => crate::mesh::dowels(&solution.model, c, j),
             _ => Vec::new(),
         };
-        files.extend(mesh_files(&solution.model, &meshes.meshes, &parts));
+        let solids = notched_solids(solution, &meshes.meshes);
+        files.extend(mesh_files(&solution.model, &solids, &parts));
     }
+    files.extend(gcode_files(solution, &programs, source_name));
     files.sort_by(|a, b| a.0.cmp(&b.0));
     files
+}
+
+/// `gcode/<plate>.nc` for every plate with a program (the fabrication
+/// stage's plan), by plate index; the stems as [`mesh_names`] gives them.
+fn program_names(solution: &Solution) -> Vec<Option<String>> {
+    let Some(f) = &solution.fabrication else {
+        return Vec::new();
+    };
+    let planned: Vec<(usize, &str)> = f
+        .plates
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.is_some())
+        .map(|(p, _)| (p, solution.model.plates[p].name.as_str()))
+        .collect();
+    let mut out = vec![None; f.plates.len()];
+    for ((p, _), name) in planned.iter().zip(mesh_names(planned.iter().copied())) {
+        out[*p] = Some(format!("gcode/{name}.nc"));
+    }
+    out
+}
+
+/// The programs, one per plate with a plan, in the file's dialect.
+fn gcode_files(
+    solution: &Solution,
+    programs: &[Option<String>],
+    source_name: &str,
+) -> Vec<(String, Vec<u8>)> {
+    let Some(f) = &solution.fabrication else {
+        return Vec::new();
+    };
+    let mut number = 0;
+    f.plates
+        .iter()
+        .zip(programs)
+        .enumerate()
+        .filter_map(|(p, (plan, path))| {
+            let (plan, path) = (plan.as_ref()?, path.as_ref()?);
+            number += 1;
+            let text = crate::fabrication::post::program(
+                plan,
+                &f.machine,
+                &solution.model.plates[p].name,
+                source_name,
+                number,
+            );
+            Some((path.clone(), text.into_bytes()))
+        })
+        .collect()
+}
+
+/// Every plate's solid, with the notches the tool cuts where its plan has
+/// any (FABRICATION.md: the solids in `mesh/` show the notched shape).
+fn notched_solids(
+    solution: &Solution,
+    meshes: &[Option<std::sync::Arc<crate::mesh::Mesh>>],
+) -> Vec<Option<std::sync::Arc<crate::mesh::Mesh>>> {
+    let plans = solution.fabrication.as_ref().map(|f| &f.plates);
+    meshes
+        .iter()
+        .enumerate()
+        .map(|(p, m)| {
+            let notched = plans
+                .and_then(|ps| ps.get(p))
+                .and_then(|plan| plan.as_ref()?.notched.as_ref())
+                .and_then(|c| crate::mesh::plate_solid(c).ok());
+            notched.map(std::sync::Arc::new).or_else(|| m.clone())
+        })
+        .collect()
 }
 
 /// `mesh/<plate>.stl` for every plate with a solid and `mesh/model.glb` for

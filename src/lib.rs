@@ -10,6 +10,7 @@ pub mod console;
 pub mod diagnostics;
 pub mod driver;
 pub mod engine;
+pub mod fabrication;
 pub mod format;
 pub mod geometry;
 pub mod import;

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use crate::assembly::{Assembly, assemble};
 use crate::diagnostics::{self, Diagnostic};
+use crate::fabrication::{self, Fabrication};
 use crate::joints::{self, Joints};
 use crate::mesh::{self, Meshes};
 use crate::model::{self, FromBytes, GeometryBytes, GeometryStage, Model, PlateGeometry};
@@ -74,6 +75,9 @@ pub struct Solution {
     /// Every plate's final solid (mesh stage), when the joints were built
     /// without error.
     pub meshes: Option<Arc<Meshes>>,
+    /// Every plate's toolpaths (fabrication stage), when the solids were
+    /// built without error.
+    pub fabrication: Option<Arc<Fabrication>>,
     /// Every diagnostic, sorted by position.
     pub diagnostics: Vec<Diagnostic>,
 }
@@ -97,7 +101,7 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
         }
         _ => None,
     };
-    finish(
+    let solution = finish(
         parsed,
         model,
         lowered,
@@ -105,7 +109,8 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
         assembly,
         Reuse::default(),
         timings,
-    )
+    );
+    fabricate(solution, &fabrication::Memo::default(), timings).0
 }
 
 /// Results of an earlier solve that the joints and mesh stages may take
@@ -186,6 +191,7 @@ pub fn finish(
             assembly,
             joints: Some(joints),
             meshes: Some(meshes),
+            fabrication: None,
             diagnostics,
         };
     }
@@ -217,6 +223,33 @@ pub fn finish(
         assembly,
         joints,
         meshes,
+        fabrication: None,
         diagnostics,
     }
+}
+
+/// The fabrication stage after [`finish`]: every plate's toolpaths, when
+/// the solids were built without error, its diagnostics merged and
+/// sorted. `earlier` holds the plans of an earlier solve (the engine's;
+/// `solve` passes an empty one); returned with this solve's memo and the
+/// work done.
+pub fn fabricate(
+    mut solution: Solution,
+    earlier: &fabrication::Memo,
+    timings: &mut Timings,
+) -> (Solution, fabrication::Memo, crate::memo::Work) {
+    let ready = solution.meshes.is_some() && !solution.has_errors();
+    let (Some(contacts), Some(joints)) = (&solution.contacts, &solution.joints) else {
+        return (solution, fabrication::Memo::default(), Default::default());
+    };
+    if !ready {
+        return (solution, fabrication::Memo::default(), Default::default());
+    }
+    let (fab, found, memo, work) = timings.time("fabrication", || {
+        fabrication::plan(&solution.model, contacts, joints, earlier)
+    });
+    solution.fabrication = Some(Arc::new(fab));
+    solution.diagnostics.extend(found);
+    diagnostics::sort(&mut solution.diagnostics);
+    (solution, memo, work)
 }

@@ -51,6 +51,10 @@ pub struct Counters {
     pub solid_runs: u64,
     /// Plate solids reused (same plate and joints).
     pub solid_hits: u64,
+    /// Plates planned by the fabrication stage.
+    pub fabrication_runs: u64,
+    /// Plates whose plan was taken from the last solve.
+    pub fabrication_hits: u64,
 }
 
 impl Counters {
@@ -76,6 +80,8 @@ impl Counters {
             joint_hits: d(self.joint_hits, earlier.joint_hits),
             solid_runs: d(self.solid_runs, earlier.solid_runs),
             solid_hits: d(self.solid_hits, earlier.solid_hits),
+            fabrication_runs: d(self.fabrication_runs, earlier.fabrication_runs),
+            fabrication_hits: d(self.fabrication_hits, earlier.fabrication_hits),
         }
     }
 }
@@ -94,7 +100,7 @@ impl fmt::Display for Counters {
         };
         write!(
             f,
-            "parse={} lower={} import={}/{} plates={}/{} broad={} pairs={}/{} assembly={} joints={}/{} solids={}/{}",
+            "parse={} lower={} import={}/{} plates={}/{} broad={} pairs={}/{} assembly={} joints={}/{} solids={}/{} fabrication={}/{}",
             one(self.parse_runs, self.parse_hits),
             one(self.lower_runs, self.lower_hits),
             self.import_runs,
@@ -109,6 +115,8 @@ impl fmt::Display for Counters {
             self.joint_hits,
             self.solid_runs,
             self.solid_hits,
+            self.fabrication_runs,
+            self.fabrication_hits,
         )
     }
 }
@@ -137,7 +145,7 @@ mod tests {
         };
         assert_eq!(
             c.to_string(),
-            "parse=run lower=hit import=0/1 plates=2/4 broad=hit pairs=0/9 assembly=skip joints=0/0 solids=0/0"
+            "parse=run lower=hit import=0/1 plates=2/4 broad=hit pairs=0/9 assembly=skip joints=0/0 solids=0/0 fabrication=0/0"
         );
         assert_eq!(c.since(&c), Counters::default());
     }

@@ -145,6 +145,7 @@ impl Engine {
             counters.solid_hits += p.solution.meshes.as_ref().map_or(0, |m| {
                 m.meshes.iter().filter(|m| m.is_some()).count() as u64
             });
+            counters.fabrication_hits += p.fabrication.len() as u64;
             let snapshot = Snapshot {
                 solution: Arc::clone(&p.solution),
                 dependencies: read.dependencies,
@@ -161,6 +162,10 @@ impl Engine {
                 meshes: p.solution.meshes.clone(),
                 unchanged: false,
             });
+        let earlier_plans = prev
+            .as_mut()
+            .map(|p| std::mem::take(&mut p.fabrication))
+            .unwrap_or_default();
         let (prior, mut previous) = match prev {
             Some(p) => (Some(p.prior), Previous::new(p.solution)),
             None => (None, Previous::None),
@@ -253,7 +258,7 @@ impl Engine {
         earlier.unchanged =
             counters.lower_hits > start.lower_hits && counters.assembly_hits > start.assembly_hits;
         let parse_diagnostics = parsed.diagnostics.clone();
-        let solution = Arc::new(solve::finish(
+        let finished = solve::finish(
             parsed,
             lowered.model,
             lowered.diagnostics.clone(),
@@ -261,7 +266,11 @@ impl Engine {
             solved,
             earlier,
             timings,
-        ));
+        );
+        let (solution, fabrication, planned) = solve::fabricate(finished, &earlier_plans, timings);
+        counters.fabrication_runs += planned.runs;
+        counters.fabrication_hits += planned.hits;
+        let solution = Arc::new(solution);
         if earlier_whole(&solution, &earlier_ptrs) {
             // Taken whole: every joint and solid is a hit.
             counters.joint_hits += solution.joints.as_ref().map_or(0, |j| {
@@ -299,6 +308,7 @@ impl Engine {
                     assembly,
                 },
                 solution,
+                fabrication,
             },
         );
         snapshot

@@ -26,6 +26,8 @@ pub(super) struct SourceState {
     pub parse_diagnostics: Vec<Diagnostic>,
     pub prior: Prior,
     pub solution: Arc<Solution>,
+    /// The fabrication stage's plans of this solve, by their inputs.
+    pub fabrication: crate::fabrication::Memo,
 }
 
 /// The stage results a solve keeps besides its solution.

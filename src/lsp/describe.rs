@@ -107,6 +107,8 @@ pub fn kind_text(kind: Kind) -> String {
         ),
         Kind::Points => "list of points `[(x, y, z), …]`".into(),
         Kind::Loops => "list of loops `[[(x, y, z), …], …]`".into(),
+        Kind::Size => "size `(length, width)`".into(),
+        Kind::PlateList => "list of plates".into(),
     }
 }
 

@@ -308,12 +308,6 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
         _ => None,
     });
     let machine = machine.map(|(name, args, span)| {
-        lw.diagnostics.push(not_used_yet(
-            "machine",
-            &name.name,
-            span,
-            "fabrication stage (toolpaths, G-code)",
-        ));
         let c = params::check(
             args,
             settings::MACHINE,
@@ -322,7 +316,10 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
             &lw.units,
             &mut lw.diagnostics,
         );
-        Machine::from_checked(name.name.clone(), &c)
+        let mut machine = Machine::from_checked(name.name.clone(), &c);
+        machine.spans.statement = span;
+        machine.flip = flip_plates(&c, &scope, &imports, &plates, &mut lw.diagnostics);
+        machine
     });
     let robot = lw.once_any(statements, "robot", |s| match s {
         Statement::Robot { name, args, span } => Some((name, args, *span)),
@@ -1084,6 +1081,50 @@ fn larger_side(g: &PlateGeometry) -> Option<(usize, f64)> {
     let (side, area) = g.largest_side()?;
     // Within a millionth they are equal (a cube is a plate and a beam).
     (top > 0.0 && area > top * (1.0 + 1e-6)).then(|| (side, (area / top - 1.0) * 100.0))
+}
+
+/// The plates of `machine(flip: [...])`: names, or `"IMPORT.INDEX"` /
+/// `"IMPORT.ID"` written as strings (a list value has no dotted form).
+fn flip_plates(
+    c: &params::Checked,
+    scope: &Scope,
+    imports: &[Import],
+    plates: &[Plate],
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Vec<usize> {
+    let mut out = Vec::new();
+    for (text, span) in c.plate_list("flip") {
+        let ident = |name: &str| crate::syntax::ast::Ident {
+            name: name.to_string(),
+            span: *span,
+        };
+        let r = match text.split_once('.') {
+            None => crate::syntax::ast::PlateRef::Name(ident(text)),
+            Some((import, tail)) => match tail.parse::<u64>() {
+                Ok(index) => crate::syntax::ast::PlateRef::Index {
+                    import: ident(import),
+                    index,
+                    index_span: *span,
+                    span: *span,
+                },
+                Err(_) => crate::syntax::ast::PlateRef::Id {
+                    import: ident(import),
+                    id: tail.to_string(),
+                    id_span: *span,
+                    span: *span,
+                },
+            },
+        };
+        match scope.resolve(&r, imports, plates, false, false) {
+            Ok(Target::Plates(ps)) => out.extend(ps),
+            Ok(_) => {}
+            Err(Some(d)) => diagnostics.push(d),
+            Err(None) => {}
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 /// The warning for a `machine` or `robot` statement: its arguments are

@@ -106,6 +106,10 @@ pub enum ParamValue {
     Points(Vec<Point3>),
     /// Several loops.
     Loops(Vec<Vec<Point3>>),
+    /// `(length, width)`, mm.
+    Size(f64, f64),
+    /// Plate references as written, with their spans.
+    PlateList(Vec<(String, Span)>),
 }
 
 /// The arguments that passed their checks, by parameter name.
@@ -160,6 +164,22 @@ impl Checked {
         match self.values.get(name) {
             Some((ParamValue::Loops(l), _)) => Some(l),
             _ => None,
+        }
+    }
+
+    /// A size's two lengths.
+    pub fn size(&self, name: &str) -> Option<(f64, f64)> {
+        match self.values.get(name) {
+            Some((ParamValue::Size(l, w), _)) => Some((*l, *w)),
+            _ => None,
+        }
+    }
+
+    /// A list of plate references as written.
+    pub fn plate_list(&self, name: &str) -> &[(String, Span)] {
+        match self.values.get(name) {
+            Some((ParamValue::PlateList(l), _)) => l,
+            _ => &[],
         }
     }
 
@@ -250,6 +270,19 @@ fn check_value(
         Kind::Vector => return units.vector(value, &what).map(ParamValue::Vector),
         Kind::Points => return units.points(value, &what).map(ParamValue::Points),
         Kind::Loops => return units.loops(value, &what).map(ParamValue::Loops),
+        Kind::Size => {
+            let (l, w) = units.size(value, &what)?;
+            if !(l > 0.0 && w > 0.0) {
+                return Err(Diagnostic::error(
+                    code::OUT_OF_RANGE,
+                    value.span(),
+                    format!("{what} is out of range"),
+                )
+                .with_label("both lengths must be greater than 0"));
+            }
+            return Ok(ParamValue::Size(l, w));
+        }
+        Kind::PlateList => return units.plate_list(value, &what).map(ParamValue::PlateList),
         Kind::Choice(choices) => {
             return units
                 .choice(value, choices, &format!("value for {what}"))

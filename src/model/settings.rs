@@ -198,6 +198,43 @@ pub const MACHINE: &[Param] = &[
         "dogbone",
         "corner notch of inner corners",
     ),
+    p(
+        "overcut",
+        Kind::Length,
+        Range::NonNegative,
+        Some(1.0),
+        "1mm",
+        "depth of the last pass below the face on the table",
+    ),
+    p(
+        "max_tilt",
+        Kind::Angle,
+        Range::Between {
+            min: 0.0,
+            min_inclusive: true,
+            max: std::f64::consts::FRAC_PI_2,
+            max_inclusive: true,
+        },
+        Some(std::f64::consts::FRAC_PI_3),
+        "60deg",
+        "largest tilt of the tool from vertical (5 axes)",
+    ),
+    p(
+        "bed",
+        Kind::Size,
+        Range::Any,
+        None,
+        "none",
+        "largest plate the machine takes, (length, width)",
+    ),
+    p(
+        "flip",
+        Kind::PlateList,
+        Range::Any,
+        None,
+        "[]",
+        "plates laid top face down on the table",
+    ),
 ];
 
 /// `robot NAME(…)` keys.
@@ -312,6 +349,37 @@ pub struct Machine {
     pub safe_height: f64,
     /// Corner notch.
     pub notch: &'static str,
+    /// Depth of the last pass below the face on the table, mm.
+    pub overcut: f64,
+    /// Largest tilt of the tool from vertical, radians.
+    pub max_tilt: f64,
+    /// The bed, (length, width) mm, if limited.
+    pub bed: Option<(f64, f64)>,
+    /// The plates laid top face down (indices into the model's plates).
+    pub flip: Vec<usize>,
+    /// Where the statement and its keys are written (P07xx diagnostics).
+    pub spans: MachineSpans,
+}
+
+/// Where a `machine` statement and its keys are written.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MachineSpans {
+    /// The statement.
+    pub statement: crate::diagnostics::Span,
+    /// `axes: …`, if given.
+    pub axes: Option<crate::diagnostics::Span>,
+    /// `post: …`, if given.
+    pub post: Option<crate::diagnostics::Span>,
+    /// `tool: …`, if given.
+    pub tool: Option<crate::diagnostics::Span>,
+}
+
+impl Default for Machine {
+    /// The machine of a file without a `machine` statement (LANGUAGE.md's
+    /// defaults).
+    fn default() -> Machine {
+        Machine::from_checked("default".into(), &Checked::default())
+    }
 }
 
 impl Machine {
@@ -329,6 +397,16 @@ impl Machine {
             stepdown: c.number_or("stepdown", 10.0),
             safe_height: c.number_or("safe_height", 30.0),
             notch: c.choice("notch").unwrap_or("dogbone"),
+            overcut: c.number_or("overcut", 1.0),
+            max_tilt: c.number_or("max_tilt", std::f64::consts::FRAC_PI_3),
+            bed: c.size("bed"),
+            flip: Vec::new(),
+            spans: MachineSpans {
+                statement: crate::diagnostics::Span::default(),
+                axes: c.span("axes"),
+                post: c.span("post"),
+                tool: c.span("tool"),
+            },
         }
     }
 }

@@ -70,6 +70,11 @@ pub enum Kind {
     Points,
     /// A list of loops `[[(x, y, z), …], …]`.
     Loops,
+    /// Two lengths `(length, width)`: a size in a plane (a machine's bed).
+    Size,
+    /// A list of plate references `[lid, "box.3"]`: names, or `IMPORT.INDEX`
+    /// and `IMPORT.ID` references written as strings.
+    PlateList,
 }
 
 impl Kind {
@@ -86,6 +91,8 @@ impl Kind {
             Kind::Choice(names) => format!("one of {}", list_names(names)),
             Kind::Points => "a list of points `[(x, y, z), …]`".into(),
             Kind::Loops => "a list of loops `[[(x, y, z), …], …]`".into(),
+            Kind::Size => "two lengths `(length, width)`".into(),
+            Kind::PlateList => "a list of plates `[lid, \"box.3\"]`".into(),
         }
     }
 }
@@ -275,6 +282,44 @@ impl Units {
             return Err(wrong_kind(value, Kind::Loops, what));
         };
         items.iter().map(|l| self.points(l, what)).collect()
+    }
+
+    /// Two lengths `(length, width)`.
+    pub fn size(&self, value: &Value, what: &str) -> Result<(f64, f64), Diagnostic> {
+        let Value::Tuple(items, span) = value else {
+            return Err(wrong_kind(value, Kind::Size, what));
+        };
+        if items.len() != 2 {
+            return Err(Diagnostic::error(
+                code::WRONG_KIND,
+                *span,
+                format!("a size has two lengths, this one has {}", items.len()),
+            )
+            .with_label(format!("expected `(length, width)` for {what}")));
+        }
+        Ok((
+            self.length(&items[0], "a length")?,
+            self.length(&items[1], "a width")?,
+        ))
+    }
+
+    /// A list of plate references as written (resolved by the lowering).
+    pub fn plate_list(
+        &self,
+        value: &Value,
+        what: &str,
+    ) -> Result<Vec<(String, crate::diagnostics::Span)>, Diagnostic> {
+        let Value::List(items, _) = value else {
+            return Err(wrong_kind(value, Kind::PlateList, what));
+        };
+        items
+            .iter()
+            .map(|item| match item {
+                Value::Ident(i) => Ok((i.name.clone(), i.span)),
+                Value::String(s) => Ok((s.value.clone(), s.span)),
+                _ => Err(wrong_kind(item, Kind::PlateList, what)),
+            })
+            .collect()
     }
 
     /// One name of `choices`.

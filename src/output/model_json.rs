@@ -1,6 +1,7 @@
 //! `model.json` (INTERFACE.md): the solved model, deterministic.
 
 use crate::assembly::{Assembly, SolvedStep};
+use crate::fabrication::Fabrication;
 use crate::joints::Joints;
 use crate::model::Model;
 use crate::output::json::{self, Json, xyz};
@@ -47,13 +48,15 @@ pub fn model_json(
     contacts: Option<&[Contact]>,
     assembly: Option<&Assembly>,
     joints: Option<&Joints>,
+    fabrication: Option<(&Fabrication, &[Option<String>])>,
 ) -> String {
     let plates = model
         .plates
         .iter()
-        .filter_map(|p| {
+        .enumerate()
+        .filter_map(|(i, p)| {
             let g = p.geometry.as_ref()?;
-            Some(Json::Object(vec![
+            let mut fields = vec![
                 ("name", Json::String(p.name.clone())),
                 ("thickness", Json::Number(g.thickness)),
                 ("normal", vector(&g.normal)),
@@ -61,7 +64,12 @@ pub fn model_json(
                 ("bottom", points(&g.bottom)),
                 ("holes", Json::Int(g.holes.len() as i64)),
                 ("area", Json::Number(g.area)),
-            ]))
+            ];
+            if let Some(f) = fabrication.and_then(|(f, programs)| plate_fabrication(f, programs, i))
+            {
+                fields.push(("fabrication", f));
+            }
+            Some(Json::Object(fields))
         })
         .collect();
     let mut doc = vec![
@@ -180,4 +188,23 @@ fn fixed_group(a: &Assembly, s: &SolvedStep, model: &Model) -> Json {
         ("module", Json::String(s.module.clone())),
         ("first", Json::Int(fixed.len() as i64)),
     ])
+}
+
+/// A plate's `fabrication` entry (FABRICATION.md): its program, stock,
+/// passes, notches, toolpath length and machining time; `None` for a plate
+/// without a program.
+fn plate_fabrication(f: &Fabrication, programs: &[Option<String>], plate: usize) -> Option<Json> {
+    let plan = f.plates.get(plate)?.as_ref()?;
+    let program = programs.get(plate)?.as_ref()?;
+    Some(Json::Object(vec![
+        ("program", Json::String(program.clone())),
+        (
+            "stock",
+            Json::Array(plan.stock.iter().map(|v| Json::Number(*v)).collect()),
+        ),
+        ("passes", Json::Int(plan.passes as i64)),
+        ("notches", Json::Int(plan.notches as i64)),
+        ("length_mm", Json::Number(plan.length_mm)),
+        ("time_s", Json::Number(plan.time_s)),
+    ]))
 }

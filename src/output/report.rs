@@ -482,3 +482,85 @@ fn planned_orders(out: &mut String, model: &Model, contacts: &[Contact], assembl
         }
     }
 }
+
+/// The "Fabrication" section (FABRICATION.md): the machine, then per plate
+/// its program, cuts, notches, toolpath length and machining time, and the
+/// totals. Appended to the report by the driver.
+pub fn fabrication_section(
+    model: &Model,
+    fabrication: &crate::fabrication::Fabrication,
+    programs: &[Option<String>],
+) -> String {
+    let mut out = String::new();
+    let m = &fabrication.machine;
+    let _ = writeln!(out, "\n## Fabrication\n");
+    let _ = writeln!(
+        out,
+        "Machine `{}`{}: `{}`, {} axes, tool ⌀ {} mm, notch `{}`, feed {} mm/min, plunge {} mm/min, \
+         stepdown {} mm, overcut {} mm; times from the feeds, rapids at {} mm/min.\n",
+        m.name,
+        if fabrication.declared {
+            ""
+        } else {
+            " (no `machine` statement: the defaults)"
+        },
+        m.post,
+        m.axes,
+        fixed(m.tool, 1),
+        m.notch,
+        fixed(m.feed, 0),
+        fixed(m.plunge, 0),
+        fixed(m.stepdown, 1),
+        fixed(m.overcut, 1),
+        fixed(crate::fabrication::RAPID_MM_PER_MIN, 0)
+    );
+    let _ = writeln!(
+        out,
+        "| plate | program | stock (mm) | cuts | passes | notches | toolpath (mm) | time (s) |"
+    );
+    let _ = writeln!(out, "|---|---|---|---:|---:|---:|---:|---:|");
+    let (mut cuts, mut passes, mut notches, mut length, mut time) = (0, 0, 0, 0.0, 0.0);
+    let mut missing = Vec::new();
+    for (p, plate) in model.plates.iter().enumerate() {
+        let plan = fabrication.plates.get(p).and_then(Option::as_ref);
+        let program = programs.get(p).and_then(Option::as_ref);
+        let (Some(plan), Some(program)) = (plan, program) else {
+            missing.push(format!("`{}`", plate.name));
+            continue;
+        };
+        let [l, w, t] = plan.stock;
+        let _ = writeln!(
+            out,
+            "| `{}` | `{}` | {} × {} × {} | {} | {} | {} | {} | {} |",
+            plate.name,
+            program,
+            fixed(l, 1),
+            fixed(w, 1),
+            fixed(t, 1),
+            plan.cuts.len(),
+            plan.passes,
+            plan.notches,
+            fixed(plan.length_mm, 0),
+            fixed(plan.time_s, 0)
+        );
+        cuts += plan.cuts.len();
+        passes += plan.passes;
+        notches += plan.notches;
+        length += plan.length_mm;
+        time += plan.time_s;
+    }
+    let _ = writeln!(
+        out,
+        "| **total** | | | {cuts} | {passes} | {notches} | {} | {} |",
+        fixed(length, 0),
+        fixed(time, 0)
+    );
+    if !missing.is_empty() {
+        let _ = writeln!(
+            out,
+            "\nWithout a program (see the warnings): {}.",
+            missing.join(", ")
+        );
+    }
+    out
+}
