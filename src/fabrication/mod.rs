@@ -32,7 +32,7 @@ pub use toolpath::{Cut, CutKind, Move, Notch, Pose};
 pub const RAPID_MM_PER_MIN: f64 = 15000.0;
 
 /// Chords of a notch's arc in the notched solids.
-const NOTCH_CHORDS: usize = 8;
+const NOTCH_CHORDS: usize = 16;
 
 /// One plate's plan: set-up, stock, cuts and their totals.
 #[derive(Clone, Debug, PartialEq)]
@@ -112,6 +112,8 @@ pub struct PlateKey {
     joints: Vec<(usize, JointKind, Same<JointGeometry>, String)>,
     machine: MachineKey,
     flipped: bool,
+    /// The face on the table as the input gives it (the set-up's x).
+    face: Vec<[Bits; 3]>,
     angle_tolerance: Bits,
 }
 
@@ -172,18 +174,7 @@ pub fn plan(
             memo::Work::default(),
         );
     }
-    let mkey = MachineKey {
-        axes: machine.axes,
-        tool: Bits(machine.tool),
-        stepdown: Bits(machine.stepdown),
-        safe_height: Bits(machine.safe_height),
-        overcut: Bits(machine.overcut),
-        max_tilt: Bits(machine.max_tilt),
-        feed: Bits(machine.feed),
-        plunge: Bits(machine.plunge),
-        notch: Notch::from_name(machine.notch),
-        bed: machine.bed.map(|(l, w)| (Bits(l), Bits(w))),
-    };
+    let mkey = machine_key(&machine);
     // The joints that touch each plate.
     let mut touching: Vec<Vec<usize>> = vec![Vec::new(); model.plates.len()];
     for (i, c) in contacts.iter().enumerate() {
@@ -215,6 +206,14 @@ pub fn plan(
                     .collect(),
                 machine: mkey.clone(),
                 flipped: machine.flip.contains(&p),
+                face: model.plates[p]
+                    .geometry
+                    .as_ref()
+                    .map(|g| {
+                        let face = if machine.flip.contains(&p) { &g.top } else { &g.bottom };
+                        face.iter().map(|q| [Bits(q.x), Bits(q.y), Bits(q.z)]).collect()
+                    })
+                    .unwrap_or_default(),
                 angle_tolerance: Bits(model.tolerance.angle),
             })
         })
@@ -273,6 +272,48 @@ pub fn plan(
         next,
         work,
     )
+}
+
+/// The plans of plates given by their final contours alone (no joint
+/// names their cuts, so every hole is an inner loop), each laid on its
+/// bottom face: the stage's work without a model, for benchmarks and
+/// tools.
+pub fn plan_contours(
+    contours: &[Arc<PlateContours>],
+    machine: &Machine,
+    angle_tolerance: f64,
+) -> Vec<Arc<Planned>> {
+    let mkey = machine_key(machine);
+    contours
+        .iter()
+        .enumerate()
+        .map(|(p, c)| {
+            Arc::new(plan_plate(&PlateKey {
+                plate: p,
+                contours: Same(c.clone()),
+                joints: Vec::new(),
+                machine: mkey.clone(),
+                flipped: false,
+                face: c.bottom.iter().map(|q| [Bits(q.x), Bits(q.y), Bits(q.z)]).collect(),
+                angle_tolerance: Bits(angle_tolerance),
+            }))
+        })
+        .collect()
+}
+
+fn machine_key(machine: &Machine) -> MachineKey {
+    MachineKey {
+        axes: machine.axes,
+        tool: Bits(machine.tool),
+        stepdown: Bits(machine.stepdown),
+        safe_height: Bits(machine.safe_height),
+        overcut: Bits(machine.overcut),
+        max_tilt: Bits(machine.max_tilt),
+        feed: Bits(machine.feed),
+        plunge: Bits(machine.plunge),
+        notch: Notch::from_name(machine.notch),
+        bed: machine.bed.map(|(l, w)| (Bits(l), Bits(w))),
+    }
 }
 
 fn plate_span(model: &Model, p: usize) -> Span {
@@ -637,7 +678,8 @@ impl Planner<'_> {
 /// One plate's plan (or refusals) from its key.
 pub fn plan_plate(key: &PlateKey) -> Planned {
     let c = &*key.contours.0;
-    let Some(setup) = Setup::of(c, key.flipped) else {
+    let face: Vec<Point3> = key.face.iter().map(|q| Point3::new(q[0].0, q[1].0, q[2].0)).collect();
+    let Some(setup) = Setup::of(c, &face, key.flipped) else {
         return Planned {
             plan: None,
             findings: Vec::new(),

@@ -21,14 +21,12 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// The set-up of a plate with `contours`, top face down when `flipped`;
-    /// `None` for a degenerate outline (no edge longer than zero).
-    pub fn of(c: &PlateContours, flipped: bool) -> Option<Setup> {
-        let (face, z) = if flipped {
-            (&c.top, -c.normal)
-        } else {
-            (&c.bottom, c.normal)
-        };
+    /// The set-up of a plate with `contours`, top face down when `flipped`,
+    /// x along the longest edge of `face` (the face on the table as
+    /// model.json gives it: the input's loop, before joints); `None` for a
+    /// degenerate outline (no edge longer than zero).
+    pub fn of(c: &PlateContours, face: &[Point3], flipped: bool) -> Option<Setup> {
+        let z = if flipped { -c.normal } else { c.normal };
         let z = z.try_normalize(1e-12)?;
         let n = face.len();
         // The longest edge, the first one on a tie (within a micrometre).
@@ -106,7 +104,8 @@ mod tests {
     fn the_face_on_the_table_is_at_zero_and_the_box_starts_at_the_origin() {
         let c = square_plate();
         for flipped in [false, true] {
-            let s = Setup::of(&c, flipped).unwrap();
+            let face = if flipped { &c.top } else { &c.bottom };
+            let s = Setup::of(&c, face, flipped).unwrap();
             let q: Vec<Point3> = all_points(&c).map(|p| s.to_setup(p)).collect();
             let min = |f: fn(&Point3) -> f64| q.iter().map(f).fold(f64::INFINITY, f64::min);
             let max = |f: fn(&Point3) -> f64| q.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
