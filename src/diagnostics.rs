@@ -258,7 +258,6 @@ pub mod code {
         OPENS_ON_TABLE_FACE = "P0705", "a blind cut opens only on the face that lies on the table", "lay the plate the other face down: add it to `flip: [...]` in the `machine` statement";
         POST_AXES_CONFLICT = "P0706", "the `post` dialect cannot drive the machine's number of axes (`grbl` is 3-axis only)", "use `post: linuxcnc` or `post: fanuc` for 5 axes, or `axes: 3`";
         CORNERS_LEFT_ROUND = "P0707", "`notch: none` leaves a corner round where the mating part is sharp: it will not fit (a warning)", "use `notch: dogbone` or `notch: tbone`, or round the mating part's corner";
-        DEFAULT_MACHINE_REFUSES = "P0708", "without a `machine` statement, the default machine cannot cut a plate, which gets no program (a warning)", "write a `machine` statement whose tool and axes fit (the note gives the refusal)";
         FOREIGN_FILES = "P1001", "the output directory holds files platesd did not write, with the names of the build's artefacts", "give the build an output directory of its own (`--output`, or `output \"…\";`), or move those files away";
         OUTPUT_SHARED = "P1002", "two sources of one run build into the same output directory", "give each source its own `output`, or build them one at a time";
         OVERWRITES_INPUT = "P1003", "an artefact would overwrite the source or a geometry file the build reads", "give the build another output directory; the default `<stem>.out` never holds inputs";

@@ -118,6 +118,7 @@ fn a_comment_or_blank_line_between_statements_recomputes_nothing_after_parsing()
             assembly_hits: 1,
             joint_hits: c.joint_hits,
             solid_hits: 18,
+            fabrication_hits: 18,
             ..Counters::default()
         },
         "{c}"
@@ -487,4 +488,29 @@ fn the_engine_and_its_snapshots_cross_threads() {
     fn shared<T: Send + Sync>() {}
     send::<Engine>();
     shared::<Snapshot>();
+}
+
+#[test]
+fn an_edit_of_one_joint_replans_only_the_plates_it_touched() {
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let text = format!("{}machine router(tool: 6mm);\n", grid(3)).replace(
+        "default insertion cone",
+        "dowel(count: 2, circle: 20) insertion cone",
+    );
+    let (solved, c) = step(&mut engine, &source(), &text, &files);
+    assert!(!solved.has_errors(), "{:?}", solved.diagnostics);
+    let planned = solved.fabrication.as_ref().unwrap();
+    assert_eq!(planned.plates.iter().filter(|p| p.is_some()).count(), 18);
+    assert_eq!((c.fabrication_runs, c.fabrication_hits), (18, 0), "{c}");
+    // That contact's joint: its two plates are planned again.
+    let edited = text.replace("dowel(count: 2, circle: 20) insertion", "dowel(count: 3, circle: 20) insertion");
+    let (_, c) = step(&mut engine, &source(), &edited, &files);
+    assert_eq!((c.fabrication_runs, c.fabrication_hits), (2, 16), "{c}");
+    // A comment: nothing.
+    let (_, c) = step(&mut engine, &source(), &format!("{edited}// done\n"), &files);
+    assert_eq!((c.fabrication_runs, c.fabrication_hits), (0, 18), "{c}");
+    // The machine's tool: every plate.
+    let tool = edited.replace("tool: 6mm", "tool: 5mm");
+    let (_, c) = step(&mut engine, &source(), &tool, &files);
+    assert_eq!((c.fabrication_runs, c.fabrication_hits), (18, 0), "{c}");
 }

@@ -100,6 +100,10 @@ pub struct Fabrication {
     pub declared: bool,
     /// Every plate's plan, in plate order (`None`: refused, or no solid).
     pub plates: Vec<Option<Arc<PlatePlan>>>,
+    /// Without a `machine` statement: the plates the default machine
+    /// cannot cut, with the first refusal (no diagnostic is raised for a
+    /// machine nobody declared; the report lists them).
+    pub unplanned: Vec<(usize, String)>,
 }
 
 /// What a plate's plan reads: its key in the [`Memo`].
@@ -168,6 +172,7 @@ pub fn plan(
                 machine,
                 declared,
                 plates,
+                unplanned: Vec::new(),
             },
             diagnostics,
             Memo::default(),
@@ -229,8 +234,13 @@ pub fn plan(
                 At::Contact(i) => contact_span(model, contacts, i).unwrap_or(plate_span(model, p)),
                 At::Machine => machine.spans.statement,
             };
-            if !declared && f.error {
-                unplanned.push((p, span, f.clone()));
+            if !declared {
+                // Nobody asked for this machine: the plate is listed in the
+                // report without a program, with the reason, and the file
+                // stays free of fabrication diagnostics.
+                if f.error && !unplanned.iter().any(|(q, _)| *q == p) {
+                    unplanned.push((p, format!("{}: {}", f.code, f.message)));
+                }
                 continue;
             }
             let d = if f.error {
@@ -241,32 +251,12 @@ pub fn plan(
             diagnostics.push(d.with_note(f.note.clone()));
         }
     }
-    if let Some((p, span, f)) = unplanned.first() {
-        let mut refused: Vec<usize> = unplanned.iter().map(|u| u.0).collect();
-        refused.dedup();
-        diagnostics.push(
-            Diagnostic::warning(
-                code::DEFAULT_MACHINE_REFUSES,
-                *span,
-                format!(
-                    "the default machine (5 axes, 12 mm tool) cannot cut {} plate{}, which get no program; first `{}`: {}",
-                    refused.len(),
-                    if refused.len() == 1 { "" } else { "s" },
-                    model.plates[*p].name,
-                    f.message
-                ),
-            )
-            .with_note(format!(
-                "write a `machine` statement whose tool and axes fit ({}: {})",
-                f.code, f.note
-            )),
-        );
-    }
     (
         Fabrication {
             machine,
             declared,
             plates,
+            unplanned,
         },
         diagnostics,
         next,

@@ -555,12 +555,16 @@ pub fn fabrication_section(
         fixed(length, 0),
         fixed(time, 0)
     );
-    if !missing.is_empty() {
+    if !fabrication.unplanned.is_empty() {
         let _ = writeln!(
             out,
-            "\nWithout a program (see the warnings): {}.",
-            missing.join(", ")
+            "\nThe default machine cannot cut these plates; write a `machine` statement that fits:\n"
         );
+        for (p, why) in &fabrication.unplanned {
+            let _ = writeln!(out, "- `{}`: {why}", model.plates[*p].name);
+        }
+    } else if !missing.is_empty() {
+        let _ = writeln!(out, "\nWithout a program: {}.", missing.join(", "));
     }
     out
 }
