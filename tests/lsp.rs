@@ -1220,7 +1220,7 @@ fn neovim_completion_as_you_type_inserts_nothing_unasked() {
 #[tokio::test]
 async fn hover_names_contact_types_choices_keywords_machines_and_each_contacts_joint() {
     let text = format!(
-        "{}joints {{ face_to_face: dowel(count: 3, circle: 20); }}\ncontact(a, b): dowel(count: 2) insertion cone((0, 0, -1), 30deg);\nmachine shop(post: fanuc);\nrobot arm(speed: 200);\n",
+        "{}joints {{ face_to_face: dowel(count: 3, circle: 20); }}\ncontact(a, b): dowel(count: 2) insertion cone((0, 0, -1), 30deg);\nmachine shop(post: fanuc, tool: 6mm);\nrobot arm(speed: 200);\n",
         stack()
     );
     let p = Project::new(&[("m.plates", &text)]);
@@ -1239,8 +1239,11 @@ async fn hover_names_contact_types_choices_keywords_machines_and_each_contacts_j
         &[
             "`a` face_to_face, zone 10000 mm², step 1 · joint `dowel(count: 2)`",
             "`c` face_to_face, zone 2500 mm², step 2 · joint `dowel(count: 3, circle: 20mm)` (from `joints { … }`)",
+            "machining: ",
+            " notches · ",
         ],
     );
+    assert!(!plate.contains("no program"), "{plate}");
     let kind = hover(&mut client, &uri, at("face_to_face:")).await;
     contains_all(
         &kind,

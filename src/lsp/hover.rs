@@ -154,7 +154,28 @@ fn plate(s: &Solution, p: PlateId) -> String {
     }
     out.push('\n');
     out.push_str(&placement(s, p));
+    out.push_str(&machining(s, p));
     out
+}
+
+/// A plate's machining (fabrication stage): time, notches, cuts; empty
+/// while the stage has not run.
+fn machining(s: &Solution, p: PlateId) -> String {
+    let Some(f) = &s.fabrication else {
+        return String::new();
+    };
+    match f.plates.get(p).and_then(Option::as_ref) {
+        Some(plan) => format!(
+            "\n\nmachining: {} min {} s · {} notches · {} cuts in {} passes · toolpath {} m",
+            plan.time_s.round() as u64 / 60,
+            plan.time_s.round() as u64 % 60,
+            plan.notches,
+            plan.cuts.len(),
+            plan.passes,
+            params::trim((plan.length_mm / 1000.0 * 10.0).round() / 10.0)
+        ),
+        None => "\n\nmachining: no program (see the fabrication diagnostics)".into(),
+    }
 }
 
 /// Where a plate is in the sequence and how it gets there.
