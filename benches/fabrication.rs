@@ -180,14 +180,14 @@ fn joints(s: &Shell) -> Vec<PlateContours> {
         .collect()
 }
 
-
 /// Every plate's plan and program.
 fn fabricate(contours: &[Arc<PlateContours>], machine: &Machine) -> usize {
     let planned = fabrication::plan_contours(contours, machine, 0.5f64.to_radians());
     let mut bytes = 0;
     for (i, p) in planned.iter().enumerate() {
         if let Some(plan) = &p.plan {
-            bytes += post::program(plan, machine, &format!("m.{i}"), "hexshell.plates", i + 1).len();
+            bytes +=
+                post::program(plan, machine, &format!("m.{i}"), "hexshell.plates", i + 1).len();
         }
     }
     bytes
@@ -221,7 +221,10 @@ fn grid_1568_toolpaths_and_programs(bencher: divan::Bencher) {
     };
     let fab = solution.fabrication.as_ref().expect("planned");
     let planned = fab.plates.iter().filter(|p| p.is_some()).count();
-    eprintln!("grid: {} plates, {planned} planned", solution.model.plates.len());
+    eprintln!(
+        "grid: {} plates, {planned} planned",
+        solution.model.plates.len()
+    );
     bencher.bench(|| {
         let (f, _, _, _) = fabrication::plan(
             &solution.model,
@@ -232,7 +235,14 @@ fn grid_1568_toolpaths_and_programs(bencher: divan::Bencher) {
         let mut bytes = 0;
         for (i, plan) in f.plates.iter().enumerate() {
             if let Some(plan) = plan {
-                bytes += post::program(plan, &f.machine, &solution.model.plates[i].name, "grid.plates", i + 1).len();
+                bytes += post::program(
+                    plan,
+                    &f.machine,
+                    &solution.model.plates[i].name,
+                    "grid.plates",
+                    i + 1,
+                )
+                .len();
             }
         }
         bytes

@@ -82,13 +82,19 @@ fn plate_in_setup(out: &Path, name: &str) -> Plate {
     let mut best = (0, 0.0);
     for i in 0..n {
         let e = sub(bottom[(i + 1) % n], bottom[i]);
-        let l = norm(sub(e, [z[0] * dot(e, z), z[1] * dot(e, z), z[2] * dot(e, z)]));
+        let l = norm(sub(
+            e,
+            [z[0] * dot(e, z), z[1] * dot(e, z), z[2] * dot(e, z)],
+        ));
         if l > best.1 + 1e-6 {
             best = (i, l);
         }
     }
     let e = sub(bottom[(best.0 + 1) % n], bottom[best.0]);
-    let x = unit(sub(e, [z[0] * dot(e, z), z[1] * dot(e, z), z[2] * dot(e, z)]));
+    let x = unit(sub(
+        e,
+        [z[0] * dot(e, z), z[1] * dot(e, z), z[2] * dot(e, z)],
+    ));
     let y = cross(z, x);
     let o = bottom[best.0];
     let stl = read_stl(&out.join(format!("mesh/{name}.stl")));
@@ -97,9 +103,12 @@ fn plate_in_setup(out: &Path, name: &str) -> Plate {
         [dot(d, x), dot(d, y), dot(d, z)]
     };
     let mut tris: Vec<[P3; 3]> = stl.iter().map(|t| t.map(local)).collect();
-    let (mx, my) = tris.iter().flatten().fold((f64::INFINITY, f64::INFINITY), |(a, b), p| {
-        (a.min(p[0]), b.min(p[1]))
-    });
+    let (mx, my) = tris
+        .iter()
+        .flatten()
+        .fold((f64::INFINITY, f64::INFINITY), |(a, b), p| {
+            (a.min(p[0]), b.min(p[1]))
+        });
     for t in &mut tris {
         for p in t {
             p[0] -= mx;
@@ -286,7 +295,11 @@ fn check_dialect(text: &str, post: &str, axes: u32, safe: f64) {
         }
         "fanuc" => {
             assert_eq!(lines[0], "%");
-            assert!(lines[1].starts_with('O') && lines[1].len() == 5, "{}", lines[1]);
+            assert!(
+                lines[1].starts_with('O') && lines[1].len() == 5,
+                "{}",
+                lines[1]
+            );
             assert!(lines.contains(&"T1 M6"));
             assert!(lines.contains(&if axes == 5 { "G43.4 H1" } else { "G43 H1" }));
             assert_eq!(*lines.last().unwrap(), "%");
@@ -297,7 +310,11 @@ fn check_dialect(text: &str, post: &str, axes: u32, safe: f64) {
         }
     }
     assert!(lines.contains(&"G21 G90 G94 G17"));
-    assert!(lines.iter().any(|l| l.starts_with('S') && l.ends_with("M3")));
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with('S') && l.ends_with("M3"))
+    );
     let end = if post == "grbl" { "M2" } else { "M30" };
     let m5 = lines.iter().position(|l| *l == "M5").unwrap();
     let m30 = lines.iter().position(|l| *l == end).unwrap();
@@ -321,7 +338,13 @@ fn check_dialect(text: &str, post: &str, axes: u32, safe: f64) {
 
 #[test]
 fn every_dialect_is_read_back_by_a_gcode_parser_and_keeps_the_contract() {
-    for (post, axes) in [("linuxcnc", 5), ("fanuc", 5), ("linuxcnc", 3), ("fanuc", 3), ("grbl", 3)] {
+    for (post, axes) in [
+        ("linuxcnc", 5),
+        ("fanuc", 5),
+        ("linuxcnc", 3),
+        ("fanuc", 3),
+        ("grbl", 3),
+    ] {
         let p = Project::new(&[(
             "m.plates",
             &wall_on_floor(&format!(
@@ -359,11 +382,15 @@ fn three_axis_tool_centre_never_gouges_and_reaches_every_inside_corner() {
             let low = ms.iter().map(|m| m.at[2]).fold(f64::INFINITY, f64::min);
             let mut path = Vec::new();
             for w in ms.windows(2) {
-                if !w[1].rapid && (w[0].at[2] - low).abs() < 1e-6 && (w[1].at[2] - low).abs() < 1e-6 {
+                if !w[1].rapid && (w[0].at[2] - low).abs() < 1e-6 && (w[1].at[2] - low).abs() < 1e-6
+                {
                     path.push(([w[0].at[0], w[0].at[1]], [w[1].at[0], w[1].at[1]]));
                 }
             }
-            assert!((low + 1.0).abs() < 1e-6, "the last pass is 1 mm (overcut) below the table");
+            assert!(
+                (low + 1.0).abs() < 1e-6,
+                "the last pass is 1 mm (overcut) below the table"
+            );
             plates.push((plate, path));
         }
         (p, plates)
@@ -392,7 +419,10 @@ fn three_axis_tool_centre_never_gouges_and_reaches_every_inside_corner() {
                 .iter()
                 .map(|(a, b)| seg_dist(s, *a, *b))
                 .fold(f64::INFINITY, f64::min);
-            assert!(d >= r - 0.1, "the tool centre at {s:?} is {d:.3} mm from the section");
+            assert!(
+                d >= r - 0.1,
+                "the tool centre at {s:?} is {d:.3} mm from the section"
+            );
         }
         // The corners the plain offset leaves round are those a notch must
         // reach: the section's vertices farther than r from its path.
@@ -408,7 +438,9 @@ fn three_axis_tool_centre_never_gouges_and_reaches_every_inside_corner() {
         for (a, b) in &plain_section {
             for v in [*a, *b] {
                 if near(&plain_samples, v) > r + 0.5
-                    && !corners.iter().any(|c| (c[0] - v[0]).abs() + (c[1] - v[1]).abs() < 1e-3)
+                    && !corners
+                        .iter()
+                        .any(|c| (c[0] - v[0]).abs() + (c[1] - v[1]).abs() < 1e-3)
                 {
                     corners.push(v);
                 }
@@ -416,7 +448,10 @@ fn three_axis_tool_centre_never_gouges_and_reaches_every_inside_corner() {
         }
         for c in &corners {
             let d = near(&notched_samples, *c);
-            assert!(d <= r + 0.05, "the notched path misses the corner {c:?} by {d:.3} mm");
+            assert!(
+                d <= r + 0.05,
+                "the notched path misses the corner {c:?} by {d:.3} mm"
+            );
         }
         corners_found += corners.len();
     }
@@ -446,7 +481,10 @@ fn five_axis_tool_axis_lies_on_the_offset_ruled_lines_of_the_leaning_sides() {
             .filter(|(_, n)| n[2].abs() < 0.9)
             .collect();
         let vertices: Vec<P3> = plate.triangles.iter().flatten().copied().collect();
-        for m in ms.iter().filter(|m| !m.rapid && (m.at[2] - low).abs() < 1e-6) {
+        for m in ms
+            .iter()
+            .filter(|m| !m.rapid && (m.at[2] - low).abs() < 1e-6)
+        {
             let (b, c) = (m.at[3].to_radians(), m.at[4].to_radians());
             let axis = [b.sin() * c.cos(), b.sin() * c.sin(), b.cos()];
             let tip = [m.at[0], m.at[1], m.at[2]];
@@ -462,7 +500,10 @@ fn five_axis_tool_axis_lies_on_the_offset_ruled_lines_of_the_leaning_sides() {
                 Some((_, n)) => {
                     let tilt = axis[2].clamp(-1.0, 1.0).acos();
                     let lean = n[2].abs().asin();
-                    assert!(tilt >= lean - 0.01, "tilt {tilt} below the side's lean {lean}");
+                    assert!(
+                        tilt >= lean - 0.01,
+                        "tilt {tilt} below the side's lean {lean}"
+                    );
                     if tilt > 1f64.to_radians() {
                         tilted += 1;
                     }
@@ -473,23 +514,35 @@ fn five_axis_tool_axis_lies_on_the_offset_ruled_lines_of_the_leaning_sides() {
                         .iter()
                         .map(|v| norm(sub(*v, mid)))
                         .fold(f64::INFINITY, f64::min);
-                    assert!(d <= r + 0.5, "{name}: a pose {m:?} neither on a side nor at a corner");
+                    assert!(
+                        d <= r + 0.5,
+                        "{name}: a pose {m:?} neither on a side nor at a corner"
+                    );
                 }
             }
             checked += 1;
         }
     }
-    assert!(checked > 20 && tilted > 0, "{checked} poses, {tilted} tilted");
+    assert!(
+        checked > 20 && tilted > 0,
+        "{checked} poses, {tilted} tilted"
+    );
 }
 
 #[test]
 fn a_rebuild_writes_byte_identical_programs() {
     let p = box_with("machine router(post: fanuc, axes: 5, notch: tbone);");
     let out = build(&p, "box.plates");
-    let first: Vec<Vec<u8>> = programs(&out).iter().map(|f| std::fs::read(f).unwrap()).collect();
+    let first: Vec<Vec<u8>> = programs(&out)
+        .iter()
+        .map(|f| std::fs::read(f).unwrap())
+        .collect();
     std::fs::remove_dir_all(&out).unwrap();
     let out = build(&p, "box.plates");
-    let second: Vec<Vec<u8>> = programs(&out).iter().map(|f| std::fs::read(f).unwrap()).collect();
+    let second: Vec<Vec<u8>> = programs(&out)
+        .iter()
+        .map(|f| std::fs::read(f).unwrap())
+        .collect();
     assert_eq!(first.len(), 6);
     assert_eq!(first, second);
 }
@@ -560,9 +613,17 @@ fn a_slot_narrower_than_the_tool_is_refused_at_its_joint() {
 fn a_leaning_side_is_refused_on_three_axes() {
     let p = box_with("machine router(axes: 3);");
     let text = std::fs::read_to_string(p.path("box.plates")).unwrap();
-    let found = findings(&text, &[("box.xml", &std::fs::read_to_string(p.path("box.xml")).unwrap())]);
+    let found = findings(
+        &text,
+        &[(
+            "box.xml",
+            &std::fs::read_to_string(p.path("box.xml")).unwrap(),
+        )],
+    );
     assert!(
-        found.iter().any(|(c, s, l)| c == "P0702" && s == "error" && *l == line_of(&text, "edgewise: dovetail")),
+        found.iter().any(|(c, s, l)| c == "P0702"
+            && s == "error"
+            && *l == line_of(&text, "edgewise: dovetail")),
         "{found:?}"
     );
 }
@@ -571,8 +632,17 @@ fn a_leaning_side_is_refused_on_three_axes() {
 fn a_tilt_beyond_max_tilt_is_refused() {
     let p = box_with("machine router(axes: 5, max_tilt: 1deg);");
     let text = std::fs::read_to_string(p.path("box.plates")).unwrap();
-    let found = findings(&text, &[("box.xml", &std::fs::read_to_string(p.path("box.xml")).unwrap())]);
-    assert!(found.iter().any(|(c, s, _)| c == "P0703" && s == "error"), "{found:?}");
+    let found = findings(
+        &text,
+        &[(
+            "box.xml",
+            &std::fs::read_to_string(p.path("box.xml")).unwrap(),
+        )],
+    );
+    assert!(
+        found.iter().any(|(c, s, _)| c == "P0703" && s == "error"),
+        "{found:?}"
+    );
 }
 
 #[test]
@@ -585,7 +655,10 @@ fn a_plate_larger_than_the_bed_is_refused_at_the_plate() {
 fn a_blind_cut_on_the_table_face_is_refused_until_the_plate_is_flipped() {
     // A stub tenon: the mortise in the floor is a pocket opening on its top.
     let stub = "joints { side_to_face: tenon(length: 10mm); }\n";
-    let plain = format!("{}{stub}", wall_on_floor("machine router(axes: 3, tool: 10mm);"));
+    let plain = format!(
+        "{}{stub}",
+        wall_on_floor("machine router(axes: 3, tool: 10mm);")
+    );
     let flipped = format!(
         "{}{stub}",
         wall_on_floor("machine router(axes: 3, tool: 10mm, flip: [floor]);")
@@ -611,7 +684,10 @@ fn grbl_with_five_axes_is_refused_at_the_machine_line() {
 fn notch_none_warns_that_a_sharp_tenon_will_not_fit() {
     let text = wall_on_floor("machine router(axes: 3, tool: 10mm, notch: none);");
     let found = findings(&text, &[]);
-    assert!(found.iter().any(|(c, s, _)| c == "P0707" && s == "warning"), "{found:?}");
+    assert!(
+        found.iter().any(|(c, s, _)| c == "P0707" && s == "warning"),
+        "{found:?}"
+    );
     assert!(!found.iter().any(|(_, s, _)| s == "error"));
 }
 

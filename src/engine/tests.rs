@@ -503,11 +503,19 @@ fn an_edit_of_one_joint_replans_only_the_plates_it_touched() {
     assert_eq!(planned.plates.iter().filter(|p| p.is_some()).count(), 18);
     assert_eq!((c.fabrication_runs, c.fabrication_hits), (18, 0), "{c}");
     // That contact's joint: its two plates are planned again.
-    let edited = text.replace("dowel(count: 2, circle: 20) insertion", "dowel(count: 3, circle: 20) insertion");
+    let edited = text.replace(
+        "dowel(count: 2, circle: 20) insertion",
+        "dowel(count: 3, circle: 20) insertion",
+    );
     let (_, c) = step(&mut engine, &source(), &edited, &files);
     assert_eq!((c.fabrication_runs, c.fabrication_hits), (2, 16), "{c}");
     // A comment: nothing.
-    let (_, c) = step(&mut engine, &source(), &format!("{edited}// done\n"), &files);
+    let (_, c) = step(
+        &mut engine,
+        &source(),
+        &format!("{edited}// done\n"),
+        &files,
+    );
     assert_eq!((c.fabrication_runs, c.fabrication_hits), (0, 18), "{c}");
     // The machine's tool: every plate.
     let tool = edited.replace("tool: 6mm", "tool: 5mm");

@@ -215,8 +215,14 @@ pub fn plan(
                     .geometry
                     .as_ref()
                     .map(|g| {
-                        let face = if machine.flip.contains(&p) { &g.top } else { &g.bottom };
-                        face.iter().map(|q| [Bits(q.x), Bits(q.y), Bits(q.z)]).collect()
+                        let face = if machine.flip.contains(&p) {
+                            &g.top
+                        } else {
+                            &g.bottom
+                        };
+                        face.iter()
+                            .map(|q| [Bits(q.x), Bits(q.y), Bits(q.z)])
+                            .collect()
                     })
                     .unwrap_or_default(),
                 angle_tolerance: Bits(model.tolerance.angle),
@@ -284,7 +290,11 @@ pub fn plan_contours(
                 joints: Vec::new(),
                 machine: mkey.clone(),
                 flipped: false,
-                face: c.bottom.iter().map(|q| [Bits(q.x), Bits(q.y), Bits(q.z)]).collect(),
+                face: c
+                    .bottom
+                    .iter()
+                    .map(|q| [Bits(q.x), Bits(q.y), Bits(q.z)])
+                    .collect(),
                 angle_tolerance: Bits(angle_tolerance),
             }))
         })
@@ -668,7 +678,11 @@ impl Planner<'_> {
 /// One plate's plan (or refusals) from its key.
 pub fn plan_plate(key: &PlateKey) -> Planned {
     let c = &*key.contours.0;
-    let face: Vec<Point3> = key.face.iter().map(|q| Point3::new(q[0].0, q[1].0, q[2].0)).collect();
+    let face: Vec<Point3> = key
+        .face
+        .iter()
+        .map(|q| Point3::new(q[0].0, q[1].0, q[2].0))
+        .collect();
     let Some(setup) = Setup::of(c, &face, key.flipped) else {
         return Planned {
             plan: None,
