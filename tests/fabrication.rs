@@ -165,13 +165,11 @@ fn motions(text: &str) -> Vec<Motion> {
     let program = gcode::parse(text).unwrap_or_else(|e| panic!("not G-code: {e:?}"));
     let mut at = [0.0; 5];
     let mut out = Vec::new();
-    let mut modal_rapid = None;
     for block in &program.blocks {
         for code in &block.codes {
             if let gcode::Code::General(g) = code {
                 let major = g.number.major();
                 if major == 0 || major == 1 {
-                    modal_rapid = Some(major == 0);
                     let mut moved = false;
                     for arg in &g.args {
                         if let gcode::Value::Literal(v) = arg.value {
@@ -187,8 +185,11 @@ fn motions(text: &str) -> Vec<Motion> {
                             moved = true;
                         }
                     }
-                    if moved && let Some(rapid) = modal_rapid {
-                        out.push(Motion { rapid, at });
+                    if moved {
+                        out.push(Motion {
+                            rapid: major == 0,
+                            at,
+                        });
                     }
                 }
             }

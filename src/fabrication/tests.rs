@@ -66,7 +66,7 @@ fn a_tool_wider_than_a_gap_is_refused() {
         ],
         10.0,
     )));
-    let refused = plan_contours(&[u.clone()], &machine(3, 12.0, "dogbone"), 1e-3);
+    let refused = plan_contours(std::slice::from_ref(&u), &machine(3, 12.0, "dogbone"), 1e-3);
     assert!(refused[0].plan.is_none());
     assert_eq!(refused[0].findings[0].code, code::NARROWER_THAN_TOOL);
     assert!(
@@ -99,7 +99,7 @@ fn a_bed_smaller_than_the_stock_is_refused() {
 #[test]
 fn planning_the_same_plate_twice_gives_the_same_plan() {
     let c = l_plate();
-    let a = plan_contours(&[c.clone()], &machine(5, 8.0, "tbone"), 1e-3);
+    let a = plan_contours(std::slice::from_ref(&c), &machine(5, 8.0, "tbone"), 1e-3);
     let b = plan_contours(&[c], &machine(5, 8.0, "tbone"), 1e-3);
     assert_eq!(a[0], b[0]);
 }
