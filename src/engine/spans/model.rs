@@ -49,10 +49,20 @@ impl Mover<'_> {
             sequence,
             joint_defaults,
             contacts,
-            machine: _,
+            machine,
             robot: _,
             output: _,
         } = m;
+        if let Some(machine) = machine {
+            let spans = &mut machine.spans;
+            self.span(&mut spans.statement);
+            for s in [&mut spans.axes, &mut spans.post, &mut spans.tool]
+                .into_iter()
+                .flatten()
+            {
+                self.span(s);
+            }
+        }
         for Import {
             name: _,
             path: _,
