@@ -40,6 +40,8 @@ fn the_manifest_lists_the_artefacts_and_is_written_complete() {
     assert_eq!(
         m["files"],
         json!([
+            "gcode/a.nc",
+            "gcode/b.nc",
             "mesh/a.stl",
             "mesh/b.stl",
             "mesh/model.glb",
@@ -54,7 +56,7 @@ fn the_manifest_lists_the_artefacts_and_is_written_complete() {
         .unwrap();
     p.platesd(&["build", "m.plates"])
         .success()
-        .stderr(predicate::str::contains("0 written, 5 unchanged"));
+        .stderr(predicate::str::contains("0 written, 7 unchanged"));
     let after = fs::metadata(p.path("m.out/platesd-manifest.json"))
         .unwrap()
         .modified()
@@ -174,6 +176,10 @@ fn clashing_sanitised_names_get_distinct_files() {
     assert_eq!(
         manifest(&p, "m.out")["files"],
         json!([
+            "gcode/p.A_.3.nc",
+            "gcode/p.a_.2.1.nc",
+            "gcode/p.a_.2.nc",
+            "gcode/p.a_.nc",
             "mesh/model.glb",
             "mesh/p.A_.3.stl",
             "mesh/p.a_.2.1.stl",
@@ -215,7 +221,10 @@ fn a_failure_partway_says_what_was_and_was_not_written() {
     let out = p.platesd(&["build", "m.plates"]).code(2);
     let err = stderr(&out);
     assert!(err.contains("error[P1004]"), "{err}");
-    assert!(err.contains("= note: up to date: mesh/a.stl\n"), "{err}");
+    assert!(
+        err.contains("= note: up to date: gcode/a.nc, gcode/b.nc, mesh/a.stl\n"),
+        "{err}"
+    );
     assert!(
         err.contains("= note: not written: mesh/b.stl, mesh/model.glb, model.json, report.md"),
         "{err}"

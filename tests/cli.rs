@@ -44,7 +44,7 @@ fn check_writes_nothing_and_build_writes_model_json() {
     assert!(!p.path("m.out").exists());
     p.platesd(&["build", "m.plates"])
         .success()
-        .stderr(predicate::str::contains("5 written"));
+        .stderr(predicate::str::contains("7 written"));
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(p.path("m.out/model.json")).unwrap())
             .unwrap();
@@ -55,14 +55,20 @@ fn check_writes_nothing_and_build_writes_model_json() {
     assert_eq!(json["plates"].as_array().unwrap().len(), 2);
     assert_eq!(json["plates"][1]["name"], "b");
     assert_eq!(json["plates"][0]["thickness"], 10.0);
-    // model.json, report.md, a solid per plate and the glTF model.
-    for f in ["mesh/a.stl", "mesh/b.stl", "mesh/model.glb"] {
+    // model.json, report.md, a solid and a program per plate, the glTF model.
+    for f in [
+        "mesh/a.stl",
+        "mesh/b.stl",
+        "mesh/model.glb",
+        "gcode/a.nc",
+        "gcode/b.nc",
+    ] {
         assert!(p.path("m.out").join(f).exists(), "{f}");
     }
     // A second build changes nothing on disk.
     p.platesd(&["build", "m.plates"])
         .success()
-        .stderr(predicate::str::contains("0 written, 5 unchanged"));
+        .stderr(predicate::str::contains("0 written, 7 unchanged"));
 }
 
 #[test]
