@@ -34,13 +34,39 @@ fn dialect(post: &str) -> Dialect {
 
 /// A number with at most 3 decimals, trailing zeros dropped, `-0` as `0`.
 pub fn num(v: f64) -> String {
-    let s = format!("{v:.3}");
-    let s = if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    };
-    if s == "-0" { "0".into() } else { s }
+    let mut s = String::new();
+    push_num(&mut s, v);
+    s
+}
+
+/// [`num`], written onto `out` without an allocation (the programs' bulk).
+pub fn push_num(out: &mut String, v: f64) {
+    let m = (v * 1000.0).round();
+    if !m.is_finite() || m.abs() > 9.0e15 {
+        let _ = write!(out, "{v:.3}");
+        return;
+    }
+    let m = m as i64;
+    if m < 0 {
+        out.push('-');
+    }
+    let a = m.unsigned_abs();
+    let _ = write!(out, "{}", a / 1000);
+    let frac = a % 1000;
+    if frac != 0 {
+        let digits = [frac / 100, frac / 10 % 10, frac % 10];
+        let last = if digits[2] != 0 {
+            3
+        } else if digits[1] != 0 {
+            2
+        } else {
+            1
+        };
+        out.push('.');
+        for d in &digits[..last] {
+            out.push(char::from(b'0' + *d as u8));
+        }
+    }
 }
 
 /// Text safe inside a G-code comment: printable ASCII, no parentheses.
@@ -67,96 +93,107 @@ pub fn program(
 ) -> String {
     let d = dialect(machine.post);
     let mut out = String::new();
-    let mut line = |s: &str| {
+    let line = |out: &mut String, s: &str| {
         out.push_str(s);
         out.push('\n');
     };
     for l in (d.start)(number) {
-        line(&l);
+        line(&mut out, &l);
     }
     let [l, w, t] = plan.stock;
-    line(&format!("(plate {})", comment_text(plate)));
-    line(&format!("(source {})", comment_text(source)));
-    line(&format!("(stock {} x {} x {} mm)", num(l), num(w), num(t)));
-    line(&format!(
-        "(set-up: {} face on the table at z 0, x along its longest edge)",
-        if plan.setup.flipped { "top" } else { "bottom" }
-    ));
-    line(&format!(
-        "(tool T1 flat end mill d {} mm, {} flutes; {} axes)",
-        num(machine.tool),
-        machine.flutes,
-        machine.axes
-    ));
+    line(&mut out, &format!("(plate {})", comment_text(plate)));
+    line(&mut out, &format!("(source {})", comment_text(source)));
+    line(
+        &mut out,
+        &format!("(stock {} x {} x {} mm)", num(l), num(w), num(t)),
+    );
+    line(
+        &mut out,
+        &format!(
+            "(set-up: {} face on the table at z 0, x along its longest edge)",
+            if plan.setup.flipped { "top" } else { "bottom" }
+        ),
+    );
+    line(
+        &mut out,
+        &format!(
+            "(tool T1 flat end mill d {} mm, {} flutes; {} axes)",
+            num(machine.tool),
+            machine.flutes,
+            machine.axes
+        ),
+    );
     if machine.axes == 5 {
-        line(&format!(
-            "(5 axes: X Y Z tool tip, B tilt from vertical, C azimuth, degrees; {})",
-            d.five_axis_mode
-        ));
+        line(
+            &mut out,
+            &format!(
+                "(5 axes: X Y Z tool tip, B tilt from vertical, C azimuth, degrees; {})",
+                d.five_axis_mode
+            ),
+        );
     }
-    line(&format!(
-        "(machining time {} s at feed {}, plunge {}, rapids {} mm/min)",
-        num(plan.time_s.round()),
-        num(machine.feed),
-        num(machine.plunge),
-        num(RAPID_MM_PER_MIN)
-    ));
-    line("G21 G90 G94 G17");
+    line(
+        &mut out,
+        &format!(
+            "(machining time {} s at feed {}, plunge {}, rapids {} mm/min)",
+            num(plan.time_s.round()),
+            num(machine.feed),
+            num(machine.plunge),
+            num(RAPID_MM_PER_MIN)
+        ),
+    );
+    line(&mut out, "G21 G90 G94 G17");
     for l in (d.tool)(machine.axes) {
-        line(&l);
+        line(&mut out, &l);
     }
-    line(&format!("S{} M3", num(machine.spindle)));
+    line(&mut out, &format!("S{} M3", num(machine.spindle)));
     let safe = plan.stock[2] + machine.safe_height;
-    line(&format!("G0 Z{}", num(safe)));
+    line(&mut out, &format!("G0 Z{}", num(safe)));
     let five = machine.axes == 5;
     let mut c_prev = 0.0f64;
     let mut feed_now: Option<f64> = None;
     for cut in &plan.cuts {
-        line(&format!(
-            "({} {})",
-            cut.kind.as_str(),
-            comment_text(&cut.name)
-        ));
+        line(
+            &mut out,
+            &format!("({} {})", cut.kind.as_str(), comment_text(&cut.name)),
+        );
         for m in &cut.moves {
             let p = m.pose();
-            let mut words = String::new();
-            let _ = write!(
-                words,
-                "X{} Y{} Z{}",
-                num(p.tip.x),
-                num(p.tip.y),
-                num(p.tip.z)
-            );
+            let f = match m {
+                Move::Rapid(_) => None,
+                Move::Plunge(_) => Some(machine.plunge),
+                Move::Feed(_) => Some(machine.feed),
+            };
+            out.push_str(if f.is_some() { "G1 X" } else { "G0 X" });
+            push_num(&mut out, p.tip.x);
+            out.push_str(" Y");
+            push_num(&mut out, p.tip.y);
+            out.push_str(" Z");
+            push_num(&mut out, p.tip.z);
             if five {
                 let (b, c) = head_angles(&p.axis, c_prev);
                 c_prev = c;
-                let _ = write!(words, " B{} C{}", num(b), num(c));
+                out.push_str(" B");
+                push_num(&mut out, b);
+                out.push_str(" C");
+                push_num(&mut out, c);
             }
-            match m {
-                Move::Rapid(_) => {
-                    feed_now = None;
-                    line(&format!("G0 {words}"));
+            match f {
+                None => feed_now = None,
+                Some(f) if feed_now != Some(f) => {
+                    feed_now = Some(f);
+                    out.push_str(" F");
+                    push_num(&mut out, f);
                 }
-                Move::Plunge(_) | Move::Feed(_) => {
-                    let f = if matches!(m, Move::Plunge(_)) {
-                        machine.plunge
-                    } else {
-                        machine.feed
-                    };
-                    if feed_now == Some(f) {
-                        line(&format!("G1 {words}"));
-                    } else {
-                        feed_now = Some(f);
-                        line(&format!("G1 {words} F{}", num(f)));
-                    }
-                }
+                Some(_) => {}
             }
+            out.push('\n');
         }
     }
-    line(&format!("G0 Z{}", num(safe)));
-    line("M5");
+    line(&mut out, &format!("G0 Z{}", num(safe)));
+    line(&mut out, "M5");
     for l in (d.end)() {
-        line(&l);
+        line(&mut out, &l);
     }
     out
 }
@@ -185,5 +222,25 @@ pub fn head_angles(axis: &crate::geometry::Vector3, c_prev: f64) -> (f64, f64) {
         (b, c1)
     } else {
         (-b, c2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_have_at_most_three_decimals_and_no_negative_zero() {
+        for (v, s) in [
+            (0.0, "0"),
+            (-0.0004, "0"),
+            (1.5, "1.5"),
+            (-2.25, "-2.25"),
+            (12.0, "12"),
+            (0.1234, "0.123"),
+            (-0.0006, "-0.001"),
+        ] {
+            assert_eq!(num(v), s, "{v}");
+        }
     }
 }
