@@ -180,8 +180,9 @@ macro_rules! codes {
 }
 
 /// The codes, by stage: P01xx syntax, P02xx names and values, P03xx
-/// assembly, P04xx geometry, P05xx contacts, P06xx joints, P09xx limits,
-/// P10xx output files; P00xx the files given on the command line.
+/// assembly, P04xx geometry, P05xx contacts, P06xx joints, P08xx robot,
+/// P09xx limits, P10xx output files; P00xx the files given on the command
+/// line.
 pub mod code {
     use super::Code;
 
@@ -249,6 +250,14 @@ pub mod code {
         JOINTS_OVERLAP = "P0606", "two joints ask for the same stretch of a plate's side (for a default joint: in no size of its adaptation)", "make the joints narrower or shift one of them, or discard one of the contacts";
         INSERTION_NOT_FOLLOWED = "P0607", "a joint cannot be shaped to follow its step's insertion vector", "use the contact type's default insertion, or constrain the step to a direction the joint can slide along";
         MESH_FAILED = "P0608", "a plate's solid could not be built from its contours", "check the joints of the plate named; the message says which cut failed";
+        ROBOT_NO_STACK = "P0801", "a `robot` statement has no `stack`: the robot stage needs the point where plates are picked", "add `stack: (x, y, z)` within reach of the robot's base";
+        ROBOT_UNKNOWN_MODULE = "P0802", "a name in the robot's `modules` is not a module of the sequence", "use the name of a `module` statement, or leave `modules` out to assemble the whole sequence";
+        ROBOT_SHORT_APPROACH = "P0803", "the robot's `approach` is not longer than the depth over which a plate's joints engage along its insertion vector", "lengthen `approach` beyond the depth the message gives";
+        ROBOT_OUT_OF_REACH = "P0804", "a frame of a plate's trajectory is out of the arm's reach", "move `base`, `stack` or `safe` as the message says; it gives the distance and the reach";
+        ROBOT_JOINT_LIMIT = "P0805", "every solution of a frame puts a joint beyond its limit", "move `base` or `stack`; the message names the joint and its angle";
+        ROBOT_SINGULAR = "P0806", "a frame puts the wrist at a singularity (joint 5 within 1° of zero)", "move `base` or `stack` a few centimetres so that the forearm is not aligned with the tool";
+        ROBOT_FLIP = "P0807", "a linear move of a trajectory would change the arm's configuration", "move `base` or `stack`, or shorten `approach`";
+        ROBOT_NEAR_LIMIT = "P0808", "a frame is reachable but a joint is within 5° of its limit (a warning)", "move `base` or `stack` to give the joint more room";
         LIMIT_EXCEEDED = "P0901", "a size limit was exceeded (file size, plate count, vertex count)", "split the model, or simplify the geometry; the limits are listed in the language reference";
         FOREIGN_FILES = "P1001", "the output directory holds files platesd did not write, with the names of the build's artefacts", "give the build an output directory of its own (`--output`, or `output \"…\";`), or move those files away";
         OUTPUT_SHARED = "P1002", "two sources of one run build into the same output directory", "give each source its own `output`, or build them one at a time";

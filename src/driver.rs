@@ -272,12 +272,13 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
     let contacts = solution.contacts.as_deref();
     let mut files = vec![(
         "model.json".to_string(),
-        output::model_json(
+        output::model_json::model_json_with_robot(
             &solution.model,
             source_name,
             contacts,
             solution.assembly.as_ref(),
             solution.joints.as_deref(),
+            solution.robot.as_deref(),
         )
         .into_bytes(),
     )];
@@ -304,7 +305,26 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
         };
         files.extend(mesh_files(&solution.model, &meshes.meshes, &parts));
     }
+    if let Some(robot) = &solution.robot {
+        files.extend(robot_files(robot));
+    }
     files.sort_by(|a, b| a.0.cmp(&b.0));
+    files
+}
+
+/// `robot/<module>.json` and the module's program (`.mod` for ABB arms,
+/// `.src` for KUKA arms) for every program of the robot stage.
+fn robot_files(robot: &crate::robot::Trajectories) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    for p in &robot.programs {
+        let stem = output::files::sanitize_file_name(&p.module);
+        files.push((
+            format!("robot/{stem}.json"),
+            crate::robot::posts::program_json(p).into_bytes(),
+        ));
+        let (ext, text) = crate::robot::posts::program_file(p);
+        files.push((format!("robot/{stem}.{ext}"), text.into_bytes()));
+    }
     files
 }
 

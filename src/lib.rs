@@ -21,6 +21,7 @@ pub mod mesh;
 pub mod model;
 pub mod output;
 pub mod render;
+pub mod robot;
 pub mod solve;
 pub mod syntax;
 pub mod topology;

@@ -10,6 +10,7 @@ use crate::diagnostics::{self, Diagnostic};
 use crate::joints::{self, Joints};
 use crate::mesh::{self, Meshes};
 use crate::model::{self, FromBytes, GeometryBytes, GeometryStage, Model, PlateGeometry};
+use crate::robot;
 use crate::syntax::{self, ast};
 use crate::topology::{self, Contact};
 
@@ -74,6 +75,9 @@ pub struct Solution {
     /// Every plate's final solid (mesh stage), when the joints were built
     /// without error.
     pub meshes: Option<Arc<Meshes>>,
+    /// The robot's trajectories (robot stage), when the file has a `robot`
+    /// statement, the solids were built and every frame is reachable.
+    pub robot: Option<Arc<robot::Trajectories>>,
     /// Every diagnostic, sorted by position.
     pub diagnostics: Vec<Diagnostic>,
 }
@@ -97,7 +101,7 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
         }
         _ => None,
     };
-    finish(
+    let mut solution = finish(
         parsed,
         model,
         lowered,
@@ -105,7 +109,9 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
         assembly,
         Reuse::default(),
         timings,
-    )
+    );
+    robot_stage(&mut solution, robot::RobotMemo::default(), timings);
+    solution
 }
 
 /// Results of an earlier solve that the joints and mesh stages may take
@@ -186,6 +192,7 @@ pub fn finish(
             assembly,
             joints: Some(joints),
             meshes: Some(meshes),
+            robot: None,
             diagnostics,
         };
     }
@@ -217,6 +224,40 @@ pub fn finish(
         assembly,
         joints,
         meshes,
+        robot: None,
         diagnostics,
     }
+}
+
+/// The robot stage (paper 5.3) on a finished solution: when it has solids
+/// and no error, every module's trajectories, taken from `memo` for the
+/// modules whose inputs did not change; its diagnostics join the
+/// solution's. Returns the next memo (`memo` itself when the stage does
+/// not run, for when it comes back) and the work done; the engine keeps
+/// the memo, `solve` starts from an empty one.
+pub fn robot_stage(
+    solution: &mut Solution,
+    memo: robot::RobotMemo,
+    timings: &mut Timings,
+) -> (robot::RobotMemo, crate::memo::Work) {
+    let ready = solution.model.robot.is_some()
+        && solution.meshes.is_some()
+        && !solution.has_errors();
+    let (Some(contacts), Some(assembly), Some(joints), true) = (
+        &solution.contacts,
+        &solution.assembly,
+        &solution.joints,
+        ready,
+    ) else {
+        return (memo, crate::memo::Work::default());
+    };
+    let (trajectories, found, next, work) = timings.time("robot", || {
+        robot::plan(&solution.model, contacts, assembly, joints, &memo)
+    });
+    solution.robot = trajectories.map(Arc::new);
+    if !found.is_empty() {
+        solution.diagnostics.extend(found);
+        diagnostics::sort(&mut solution.diagnostics);
+    }
+    (next, work)
 }

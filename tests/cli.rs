@@ -150,8 +150,8 @@ fn timings_end_with_what_the_caches_gave() {
     assert_eq!(
         cache,
         [
-            "timing: cache parse=run lower=run import=0/0 plates=2/0 broad=run pairs=1/0 assembly=run joints=1/0 solids=2/0",
-            "timing: cache parse=hit lower=hit import=0/0 plates=0/0 broad=hit pairs=0/1 assembly=hit joints=0/1 solids=0/2",
+            "timing: cache parse=run lower=run import=0/0 plates=2/0 broad=run pairs=1/0 assembly=run joints=1/0 solids=2/0 robot=0/0",
+            "timing: cache parse=hit lower=hit import=0/0 plates=0/0 broad=hit pairs=0/1 assembly=hit joints=0/1 solids=0/2 robot=0/0",
         ],
         "{stderr}"
     );

@@ -51,6 +51,10 @@ pub struct Counters {
     pub solid_runs: u64,
     /// Plate solids reused (same plate and joints).
     pub solid_hits: u64,
+    /// Robot programs computed (one per module).
+    pub robot_runs: u64,
+    /// Robot programs reused (same plates, steps, joints and robot).
+    pub robot_hits: u64,
 }
 
 impl Counters {
@@ -76,13 +80,15 @@ impl Counters {
             joint_hits: d(self.joint_hits, earlier.joint_hits),
             solid_runs: d(self.solid_runs, earlier.solid_runs),
             solid_hits: d(self.solid_hits, earlier.solid_hits),
+            robot_runs: d(self.robot_runs, earlier.robot_runs),
+            robot_hits: d(self.robot_hits, earlier.robot_hits),
         }
     }
 }
 
 /// One solve's counters as printed by `--timings` and `PLATESD_LOG=debug`:
 /// `parse=run lower=hit import=0/1 plates=0/6 broad=hit pairs=0/9
-/// assembly=hit joints=0/12 solids=0/6`. One-result stages say `run`, `hit` or `skip` (not
+/// assembly=hit joints=0/12 solids=0/6 robot=0/1`. One-result stages say `run`, `hit` or `skip` (not
 /// reached: topology without every plate valid, assembly after an error);
 /// the others say runs/hits.
 impl fmt::Display for Counters {
@@ -94,7 +100,7 @@ impl fmt::Display for Counters {
         };
         write!(
             f,
-            "parse={} lower={} import={}/{} plates={}/{} broad={} pairs={}/{} assembly={} joints={}/{} solids={}/{}",
+            "parse={} lower={} import={}/{} plates={}/{} broad={} pairs={}/{} assembly={} joints={}/{} solids={}/{} robot={}/{}",
             one(self.parse_runs, self.parse_hits),
             one(self.lower_runs, self.lower_hits),
             self.import_runs,
@@ -109,6 +115,8 @@ impl fmt::Display for Counters {
             self.joint_hits,
             self.solid_runs,
             self.solid_hits,
+            self.robot_runs,
+            self.robot_hits,
         )
     }
 }
@@ -137,7 +145,7 @@ mod tests {
         };
         assert_eq!(
             c.to_string(),
-            "parse=run lower=hit import=0/1 plates=2/4 broad=hit pairs=0/9 assembly=skip joints=0/0 solids=0/0"
+            "parse=run lower=hit import=0/1 plates=2/4 broad=hit pairs=0/9 assembly=skip joints=0/0 solids=0/0 robot=0/0"
         );
         assert_eq!(c.since(&c), Counters::default());
     }

@@ -145,6 +145,7 @@ impl Engine {
             counters.solid_hits += p.solution.meshes.as_ref().map_or(0, |m| {
                 m.meshes.iter().filter(|m| m.is_some()).count() as u64
             });
+            counters.robot_hits += p.solution.robot.as_ref().map_or(0, |r| r.programs.len() as u64);
             let snapshot = Snapshot {
                 solution: Arc::clone(&p.solution),
                 dependencies: read.dependencies,
@@ -152,6 +153,10 @@ impl Engine {
             self.sources.insert(id, p);
             return snapshot;
         }
+        let robot_memo = prev
+            .as_mut()
+            .map(|p| std::mem::take(&mut p.robot_memo))
+            .unwrap_or_default();
         // The joints and solids of the last solve: the stages take from
         // them whatever inputs did not change.
         let earlier = prev
@@ -253,7 +258,7 @@ impl Engine {
         earlier.unchanged =
             counters.lower_hits > start.lower_hits && counters.assembly_hits > start.assembly_hits;
         let parse_diagnostics = parsed.diagnostics.clone();
-        let solution = Arc::new(solve::finish(
+        let mut solution = solve::finish(
             parsed,
             lowered.model,
             lowered.diagnostics.clone(),
@@ -261,7 +266,11 @@ impl Engine {
             solved,
             earlier,
             timings,
-        ));
+        );
+        let (robot_memo, robot_work) = solve::robot_stage(&mut solution, robot_memo, timings);
+        counters.robot_runs += robot_work.runs;
+        counters.robot_hits += robot_work.hits;
+        let solution = Arc::new(solution);
         if earlier_whole(&solution, &earlier_ptrs) {
             // Taken whole: every joint and solid is a hit.
             counters.joint_hits += solution.joints.as_ref().map_or(0, |j| {
@@ -299,6 +308,7 @@ impl Engine {
                     assembly,
                 },
                 solution,
+                robot_memo,
             },
         );
         snapshot

@@ -26,6 +26,8 @@ pub(super) struct SourceState {
     pub parse_diagnostics: Vec<Diagnostic>,
     pub prior: Prior,
     pub solution: Arc<Solution>,
+    /// The robot stage's memo of that solve (per module).
+    pub robot_memo: crate::robot::RobotMemo,
 }
 
 /// The stage results a solve keeps besides its solution.

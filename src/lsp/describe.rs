@@ -107,6 +107,7 @@ pub fn kind_text(kind: Kind) -> String {
         ),
         Kind::Points => "list of points `[(x, y, z), …]`".into(),
         Kind::Loops => "list of loops `[[(x, y, z), …], …]`".into(),
+        Kind::Names => "list of names `[a, b]`".into(),
     }
 }
 

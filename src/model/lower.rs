@@ -329,12 +329,6 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
         _ => None,
     });
     let robot = robot.map(|(name, args, span)| {
-        lw.diagnostics.push(not_used_yet(
-            "robot",
-            &name.name,
-            span,
-            "robot stage (assembly trajectories)",
-        ));
         let c = params::check(
             args,
             settings::ROBOT,
@@ -343,7 +337,10 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
             &lw.units,
             &mut lw.diagnostics,
         );
-        Robot::from_checked(name.name.clone(), &c)
+        Robot {
+            span,
+            ..Robot::from_checked(name.name.clone(), &c)
+        }
     });
     let output = lw
         .once_any(statements, "output", |s| match s {

@@ -106,6 +106,8 @@ pub enum ParamValue {
     Points(Vec<Point3>),
     /// Several loops.
     Loops(Vec<Vec<Point3>>),
+    /// Names, each with its span.
+    Names(Vec<(String, Span)>),
 }
 
 /// The arguments that passed their checks, by parameter name.
@@ -163,7 +165,15 @@ impl Checked {
         }
     }
 
-    /// A choice, if given and valid.
+    /// A list of names, if given and valid.
+    pub fn names(&self, name: &str) -> Option<&[(String, Span)]> {
+        match self.values.get(name) {
+            Some((ParamValue::Names(n), _)) => Some(n),
+            _ => None,
+        }
+    }
+
+    /// A choice's value, if valid.
     pub fn choice(&self, name: &str) -> Option<&'static str> {
         match self.values.get(name) {
             Some((ParamValue::Choice(c), _)) => Some(c),
@@ -250,6 +260,7 @@ fn check_value(
         Kind::Vector => return units.vector(value, &what).map(ParamValue::Vector),
         Kind::Points => return units.points(value, &what).map(ParamValue::Points),
         Kind::Loops => return units.loops(value, &what).map(ParamValue::Loops),
+        Kind::Names => return names(value, &what).map(ParamValue::Names),
         Kind::Choice(choices) => {
             return units
                 .choice(value, choices, &format!("value for {what}"))
@@ -265,6 +276,27 @@ fn check_value(
         .with_label(format!("must be {}", range_text(param.range, param.kind))));
     }
     Ok(ParamValue::Number(number))
+}
+
+/// A list of bare names, `[a, b]`.
+fn names(value: &Value, what: &str) -> Result<Vec<(String, Span)>, Diagnostic> {
+    let wrong = |span: Span| {
+        Diagnostic::error(code::WRONG_KIND, span, format!("{what} must be a list of names"))
+            .with_label(format!("expected {}", Kind::Names.describe()))
+    };
+    let Value::List(items, span) = value else {
+        return Err(wrong(value.span()));
+    };
+    if items.is_empty() {
+        return Err(wrong(*span).with_note("leave the key out to mean every plate"));
+    }
+    items
+        .iter()
+        .map(|item| match item {
+            Value::Ident(i) => Ok((i.name.clone(), i.span)),
+            other => Err(wrong(other.span())),
+        })
+        .collect()
 }
 
 /// Checks `args` against `schema`. The first `positional` parameters of the

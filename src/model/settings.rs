@@ -104,7 +104,7 @@ pub const POSTS: &[&str] = &["linuxcnc", "fanuc", "grbl"];
 /// Corner notches of inner corners.
 pub const NOTCHES: &[&str] = &["dogbone", "tbone", "none"];
 /// Robot models with a kinematic description.
-pub const ROBOT_MODELS: &[&str] = &["abb_irb6400"];
+pub const ROBOT_MODELS: &[&str] = &["abb_irb6400", "abb_irb2400", "kuka_kr150_r3100"];
 
 /// `machine NAME(…)` keys.
 pub const MACHINE: &[Param] = &[
@@ -250,6 +250,30 @@ pub const ROBOT: &[Param] = &[
         "250",
         "travel speed, mm/s",
     ),
+    p(
+        "safe",
+        Kind::Point,
+        Range::Any,
+        None,
+        "flange at zero joints",
+        "where the arm waits between plates (ROBOT.md, frames 0 and 4)",
+    ),
+    p(
+        "modules",
+        Kind::Names,
+        Range::Any,
+        None,
+        "all",
+        "the modules the robot assembles, one program each",
+    ),
+    p(
+        "tool",
+        Kind::Point,
+        Range::Any,
+        None,
+        "(0, 0, 0)",
+        "TCP offset from the flange, in the flange's axes",
+    ),
 ];
 
 /// `cone(AXIS, HALF_ANGLE)`: positional or `axis:` / `angle:`.
@@ -350,6 +374,14 @@ pub struct Robot {
     pub retreat: f64,
     /// Speed, mm/s.
     pub speed: f64,
+    /// Where the arm waits between plates, mm, if given.
+    pub safe: Option<Point3>,
+    /// The modules the robot assembles (name, span), if given.
+    pub modules: Option<Vec<(String, crate::diagnostics::Span)>>,
+    /// TCP offset from the flange, mm.
+    pub tool: Vector3,
+    /// The `robot` statement.
+    pub span: crate::diagnostics::Span,
 }
 
 impl Robot {
@@ -363,6 +395,10 @@ impl Robot {
             approach: c.number_or("approach", 100.0),
             retreat: c.number_or("retreat", 10.0),
             speed: c.number_or("speed", 250.0),
+            safe: c.point("safe"),
+            modules: c.names("modules").map(<[_]>::to_vec),
+            tool: c.point("tool").map_or_else(Vector3::zeros, |p| p.coords),
+            span: crate::diagnostics::Span::default(),
         }
     }
 }

@@ -70,6 +70,8 @@ pub enum Kind {
     Points,
     /// A list of loops `[[(x, y, z), …], …]`.
     Loops,
+    /// A list of names `[a, b]` (the robot's `modules`).
+    Names,
 }
 
 impl Kind {
@@ -86,6 +88,7 @@ impl Kind {
             Kind::Choice(names) => format!("one of {}", list_names(names)),
             Kind::Points => "a list of points `[(x, y, z), …]`".into(),
             Kind::Loops => "a list of loops `[[(x, y, z), …], …]`".into(),
+            Kind::Names => "a list of names `[a, b]`".into(),
         }
     }
 }

@@ -48,12 +48,38 @@ pub fn model_json(
     assembly: Option<&Assembly>,
     joints: Option<&Joints>,
 ) -> String {
+    model_json_with_robot(model, source, contacts, assembly, joints, None)
+}
+
+/// [`model_json`] with each robot-assembled plate's `robot` entry
+/// (ROBOT.md): its module, its frame count and that every frame is
+/// reachable (trajectories exist only then).
+pub fn model_json_with_robot(
+    model: &Model,
+    source: &str,
+    contacts: Option<&[Contact]>,
+    assembly: Option<&Assembly>,
+    joints: Option<&Joints>,
+    robot: Option<&crate::robot::Trajectories>,
+) -> String {
     let plates = model
         .plates
         .iter()
-        .filter_map(|p| {
+        .enumerate()
+        .filter_map(|(i, p)| {
             let g = p.geometry.as_ref()?;
-            Some(Json::Object(vec![
+            let robot = robot.and_then(|r| r.plate(i)).map(|(program, path)| {
+                (
+                    "robot",
+                    Json::Object(vec![
+                        ("module", Json::String(program.module.clone())),
+                        ("frames", Json::Int(path.frames.len() as i64)),
+                        ("reachable", Json::Bool(true)),
+                    ]),
+                )
+            });
+            Some(Json::Object(
+                vec![
                 ("name", Json::String(p.name.clone())),
                 ("thickness", Json::Number(g.thickness)),
                 ("normal", vector(&g.normal)),
@@ -61,7 +87,10 @@ pub fn model_json(
                 ("bottom", points(&g.bottom)),
                 ("holes", Json::Int(g.holes.len() as i64)),
                 ("area", Json::Number(g.area)),
-            ]))
+            ]
+            .into_iter()
+            .chain(robot)
+            .collect()))
         })
         .collect();
     let mut doc = vec![
