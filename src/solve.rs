@@ -240,9 +240,8 @@ pub fn robot_stage(
     memo: robot::RobotMemo,
     timings: &mut Timings,
 ) -> (robot::RobotMemo, crate::memo::Work) {
-    let ready = solution.model.robot.is_some()
-        && solution.meshes.is_some()
-        && !solution.has_errors();
+    let ready =
+        solution.model.robot.is_some() && solution.meshes.is_some() && !solution.has_errors();
     let (Some(contacts), Some(assembly), Some(joints), true) = (
         &solution.contacts,
         &solution.assembly,

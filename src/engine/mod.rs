@@ -145,7 +145,11 @@ impl Engine {
             counters.solid_hits += p.solution.meshes.as_ref().map_or(0, |m| {
                 m.meshes.iter().filter(|m| m.is_some()).count() as u64
             });
-            counters.robot_hits += p.solution.robot.as_ref().map_or(0, |r| r.programs.len() as u64);
+            counters.robot_hits += p
+                .solution
+                .robot
+                .as_ref()
+                .map_or(0, |r| r.programs.len() as u64);
             let snapshot = Snapshot {
                 solution: Arc::clone(&p.solution),
                 dependencies: read.dependencies,

@@ -281,8 +281,12 @@ fn check_value(
 /// A list of bare names, `[a, b]`.
 fn names(value: &Value, what: &str) -> Result<Vec<(String, Span)>, Diagnostic> {
     let wrong = |span: Span| {
-        Diagnostic::error(code::WRONG_KIND, span, format!("{what} must be a list of names"))
-            .with_label(format!("expected {}", Kind::Names.describe()))
+        Diagnostic::error(
+            code::WRONG_KIND,
+            span,
+            format!("{what} must be a list of names"),
+        )
+        .with_label(format!("expected {}", Kind::Names.describe()))
     };
     let Value::List(items, span) = value else {
         return Err(wrong(value.span()));

@@ -80,17 +80,18 @@ pub fn model_json_with_robot(
             });
             Some(Json::Object(
                 vec![
-                ("name", Json::String(p.name.clone())),
-                ("thickness", Json::Number(g.thickness)),
-                ("normal", vector(&g.normal)),
-                ("top", points(&g.top)),
-                ("bottom", points(&g.bottom)),
-                ("holes", Json::Int(g.holes.len() as i64)),
-                ("area", Json::Number(g.area)),
-            ]
-            .into_iter()
-            .chain(robot)
-            .collect()))
+                    ("name", Json::String(p.name.clone())),
+                    ("thickness", Json::Number(g.thickness)),
+                    ("normal", vector(&g.normal)),
+                    ("top", points(&g.top)),
+                    ("bottom", points(&g.bottom)),
+                    ("holes", Json::Int(g.holes.len() as i64)),
+                    ("area", Json::Number(g.area)),
+                ]
+                .into_iter()
+                .chain(robot)
+                .collect(),
+            ))
         })
         .collect();
     let mut doc = vec![

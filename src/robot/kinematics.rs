@@ -100,10 +100,7 @@ impl<'a> Solver<'a> {
         let q = pose.rotation;
         let r = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z));
         let t = pose.translation * 1000.0;
-        (
-            self.base + Vector3::new(t.x, t.y, t.z) + r * self.tool,
-            r,
-        )
+        (self.base + Vector3::new(t.x, t.y, t.z) + r * self.tool, r)
     }
 
     /// The flange position (model, mm) at all joints zero: the default

@@ -330,7 +330,11 @@ fn plate_keys(
             }
         }
     }
-    let own: Vec<_> = assembly.steps.iter().filter(|s| s.step.module == m).collect();
+    let own: Vec<_> = assembly
+        .steps
+        .iter()
+        .filter(|s| s.step.module == m)
+        .collect();
     let order: Vec<PlateId> = match (own.first(), own.last()) {
         (Some(first), Some(last)) => {
             assembly.placed[first.step.fixed.start..last.step.moving.end].to_vec()
@@ -496,7 +500,10 @@ fn program(key: &ModuleKey) -> Result<Arc<Program>, Refusal> {
 fn at_step(module: &str, p: &PlateKey, frame: &str) -> String {
     match p.step {
         Some(s) => format!("module `{module}`: `{frame}` of `{}`, step {s}", p.name),
-        None => format!("module `{module}`: `{frame}` of `{}` (its first plate)", p.name),
+        None => format!(
+            "module `{module}`: `{frame}` of `{}` (its first plate)",
+            p.name
+        ),
     }
 }
 
@@ -549,7 +556,9 @@ fn refusal(f: &Failure, at: &str, frame: usize, arm: &Arm) -> Refusal {
                 trim(limits.0),
                 trim(limits.1)
             ),
-            note: format!("{move_what}, or turn the plate's x axis (its bottom face's longest edge)"),
+            note: format!(
+                "{move_what}, or turn the plate's x axis (its bottom face's longest edge)"
+            ),
         },
         Failure::Singular { angle } => Refusal {
             code: code::ROBOT_SINGULAR,
@@ -563,7 +572,9 @@ fn refusal(f: &Failure, at: &str, frame: usize, arm: &Arm) -> Refusal {
             message: format!(
                 "{at}: the linear move to it would change the arm's configuration (cfx {from} → {to})"
             ),
-            note: format!("{move_what}, or shorten `approach`, so that the move stays in one configuration"),
+            note: format!(
+                "{move_what}, or shorten `approach`, so that the move stays in one configuration"
+            ),
         },
     }
 }

@@ -65,7 +65,10 @@ pub fn program_json(p: &Program) -> String {
                 .collect();
             Json::Object(vec![
                 ("plate", Json::String(path.name.clone())),
-                ("step", path.step.map_or(Json::Null, |s| Json::Int(s as i64))),
+                (
+                    "step",
+                    path.step.map_or(Json::Null, |s| Json::Int(s as i64)),
+                ),
                 ("insertion", numbers(path.insertion.as_slice())),
                 ("engagement", Json::Number(path.engagement)),
                 ("frames", Json::Array(frames)),
@@ -110,7 +113,10 @@ fn identifier(prefix: &str, name: &str, max: usize) -> String {
 /// A number in a program: fixed decimals, no negative zero.
 fn n(v: f64, decimals: usize) -> String {
     let s = format!("{v:.decimals$}");
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         s.trim_start_matches('-').to_string()
     } else {
         s
@@ -119,7 +125,9 @@ fn n(v: f64, decimals: usize) -> String {
 
 /// A name in a comment: no line breaks.
 fn comment(s: &str) -> String {
-    s.chars().map(|c| if c.is_control() { ' ' } else { c }).collect()
+    s.chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect()
 }
 
 /// ABB's quarter turns of a joint (`cf1`, `cf4`, `cf6`).
@@ -270,7 +278,10 @@ pub fn krl(p: &Program) -> String {
         n(p.base.y, 3),
         n(p.base.z, 3)
     );
-    let _ = writeln!(s, "; $OUT[1] TRUE closes the gripper on a plate, FALSE opens it");
+    let _ = writeln!(
+        s,
+        "; $OUT[1] TRUE closes the gripper on a plate, FALSE opens it"
+    );
     let _ = writeln!(s, "DECL E6AXIS AX");
     let _ = writeln!(s, "DECL E6POS PX");
     let _ = writeln!(s, "DECL INT ERR");
