@@ -488,3 +488,43 @@ fn the_engine_and_its_snapshots_cross_threads() {
     send::<Engine>();
     shared::<Snapshot>();
 }
+
+/// The robot stage is memoised per module: an edit outside a module does
+/// not solve its frames again; an edit inside one solves that one only.
+#[test]
+fn an_edit_outside_a_module_does_not_recompute_its_robot_program() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/pavilion/pavilion.plates");
+    let text = std::fs::read_to_string(&path).expect("the pavilion");
+    let files = Mem::default();
+    let mut engine = Engine::new();
+    let (first, c) = step(&mut engine, &path, &text, &files);
+    assert_eq!((c.robot_runs, c.robot_hits), (2, 0), "{c}");
+    let programs = |s: &Solution| s.robot.as_ref().expect("the programs").programs.clone();
+    let before = programs(&first);
+    // The roof is in no module the robot assembles.
+    let roof = text.replace(
+        "(0, 2, 2.4)],\n    thickness: 0.04",
+        "(0, 2, 2.4)],\n    thickness: 0.05",
+    );
+    assert_ne!(roof, text);
+    let (s, c) = step(&mut engine, &path, &roof, &files);
+    assert_eq!((c.robot_runs, c.robot_hits), (0, 2), "{c}");
+    // Taken again, not recomputed to equal values: the same allocations.
+    assert!(
+        programs(&s)
+            .iter()
+            .zip(&before)
+            .all(|(a, b)| Arc::ptr_eq(a, b))
+    );
+    // A panel of the east wall: the east program only.
+    let east = roof.replace(
+        "(3, 1, 2.4)],\n    thickness: 4cm",
+        "(3, 1, 2.4)],\n    thickness: 3.5cm",
+    );
+    assert_ne!(east, roof);
+    let (s, c) = step(&mut engine, &path, &east, &files);
+    assert_eq!((c.robot_runs, c.robot_hits), (1, 1), "{c}");
+    let after = programs(&s);
+    assert!(Arc::ptr_eq(&after[0], &before[0]) && after[0].module == "west");
+    assert!(!Arc::ptr_eq(&after[1], &before[1]));
+}
