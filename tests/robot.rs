@@ -281,8 +281,8 @@ fn frames_sit_where_the_contract_puts_them() {
         close(pos(9), pos(8) + z * a, what);
         // The pick frames look straight down, the place frames into the
         // plate's top face at its centroid (these plates are rectangles).
-        for i in 0..5 {
-            close(quat(&f[i]["orientation"]) * Vector3::z(), -z, what);
+        for frame in &f[..5] {
+            close(quat(&frame["orientation"]) * Vector3::z(), -z, what);
         }
         let m = model["plates"]
             .as_array()

@@ -49,7 +49,7 @@ pub fn program_json(p: &Program) -> String {
                             "move",
                             Json::String(if f.linear { "linear" } else { "joint" }.into()),
                         ),
-                        ("position", numbers(&f.position.coords.as_slice().to_vec())),
+                        ("position", numbers(f.position.coords.as_slice())),
                         ("orientation", numbers(&quaternion(&f.rotation))),
                         ("joints", numbers(&f.joints)),
                         ("configuration", Json::Int(i64::from(f.configuration))),

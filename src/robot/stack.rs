@@ -34,7 +34,7 @@ pub fn plate_x(g: &PlateGeometry) -> Vector3 {
     let i = best.0;
     let e = g.bottom[(i + 1) % n] - g.bottom[i];
     let flat = e - g.normal * e.dot(&g.normal);
-    flat.try_normalize(1e-12).unwrap_or_else(|| g.frame.x)
+    flat.try_normalize(1e-12).unwrap_or(g.frame.x)
 }
 
 /// The grip frame of a plate in place: at its top face's centroid, z
