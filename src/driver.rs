@@ -296,6 +296,9 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
             )
             .into_bytes(),
         ));
+        if let (Some(robot), Some((_, report))) = (&solution.robot, files.last_mut()) {
+            report.extend(output::report::robot(robot).into_bytes());
+        }
     }
     if let Some(meshes) = &solution.meshes {
         // The dowels are parts: one node each in the model's glb.

@@ -482,3 +482,48 @@ fn planned_orders(out: &mut String, model: &Model, contacts: &[Contact], assembl
         }
     }
 }
+
+/// The robot section (ROBOT.md): one table per module the robot assembles,
+/// a row per plate in the module's order, with its insertion, the depth its
+/// joints engage over, and the frame nearest a joint limit.
+pub fn robot(robot: &crate::robot::Trajectories) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "\n## Robot\n");
+    for p in &robot.programs {
+        let ext = match p.arm.vendor {
+            crate::robot::models::Vendor::Abb => "mod",
+            crate::robot::models::Vendor::Kuka => "src",
+        };
+        let stem = super::files::sanitize_file_name(&p.module);
+        let _ = writeln!(
+            out,
+            "### Module `{}`: {} plates, `{}`, `robot/{stem}.{ext}`\n",
+            p.module,
+            p.plates.len(),
+            p.arm.name
+        );
+        let _ = writeln!(
+            out,
+            "| # | plate | step | insertion | engagement (mm) | frames | nearest limit |"
+        );
+        let _ = writeln!(out, "|---:|---|---:|---|---:|---:|---|");
+        for (i, path) in p.plates.iter().enumerate() {
+            let (f, j, m) = path.worst();
+            let _ = writeln!(
+                out,
+                "| {} | `{}` | {} | {} | {} | {} | J{} {}° from its limit at `{}` |",
+                i + 1,
+                path.name,
+                path.step.map_or("—".to_string(), |s| s.to_string()),
+                vector(&path.insertion),
+                fixed(path.engagement, 1),
+                path.frames.len(),
+                j + 1,
+                fixed(m, 1),
+                path.frames[f].name
+            );
+        }
+        let _ = writeln!(out);
+    }
+    out
+}

@@ -378,22 +378,34 @@ fn plate_keys(
         .collect()
 }
 
-/// The depth over which a plate's joints engage along `v`: the extent
-/// along `v` of the solids of its step's joints (tenons and their mortises,
-/// fingers, tails, dowels), mm.
-pub fn engagement(joints: &[Same<JointGeometry>], v: &Vector3) -> f64 {
+/// The depth over which the joints of `plate` engage along `v`: for each
+/// joint of its step, the extent along `v` of the parts it adds to one
+/// plate (tenons, fingers, tails) with the cavities that receive them in
+/// the other (mortises, notches), for either plate's parts, and of its
+/// dowels; the largest, mm. Interlocking combs (fingers, tails) engage
+/// over one tooth's depth, not both.
+pub fn engagement(joints: &[Same<JointGeometry>], plate: PlateId, v: &Vector3) -> f64 {
+    let extent = |solids: &mut dyn Iterator<Item = &crate::joints::solid::Solid>| {
+        let (lo, hi) = solids
+            .flat_map(|s| &s.vertices)
+            .map(|p| p.coords.dot(v))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
+                (lo.min(d), hi.max(d))
+            });
+        if hi >= lo { hi - lo } else { 0.0 }
+    };
     joints
         .iter()
         .map(|j| {
-            let solids = j.0.add.iter().chain(&j.0.subtract).map(|(_, s)| s);
-            let (lo, hi) = solids
-                .chain(&j.0.independent)
-                .flat_map(|s| &s.vertices)
-                .map(|p| p.coords.dot(v))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
-                    (lo.min(d), hi.max(d))
-                });
-            if hi >= lo { hi - lo } else { 0.0 }
+            let g = &j.0;
+            let side = |own: bool| {
+                let parts = g.add.iter().filter(move |(p, _)| (*p == plate) == own);
+                let cavities = g.subtract.iter().filter(move |(p, _)| (*p == plate) != own);
+                extent(&mut parts.chain(cavities).map(|(_, s)| s))
+            };
+            side(true)
+                .max(side(false))
+                .max(extent(&mut g.independent.iter()))
         })
         .fold(0.0, f64::max)
 }
@@ -428,7 +440,7 @@ fn program(key: &ModuleKey) -> Result<Arc<Program>, Refusal> {
     let mut plates = Vec::new();
     for ((p, place), pick) in key.plates.iter().zip(&places).zip(&picks) {
         let v = vector(&p.insertion);
-        let depth = engagement(&p.joints, &v);
+        let depth = engagement(&p.joints, p.plate, &v);
         let at = |frame: &str| at_step(&key.module, p, frame);
         if approach <= depth {
             return Err(Refusal {

@@ -177,8 +177,18 @@ fn the_engagement_is_the_joint_solids_extent_along_the_insertion() {
     };
     j.add.push((0, cube(0.0, 25.0)));
     j.subtract.push((1, cube(-5.0, 20.0)));
+    // Plate 0's own notch, for a part of plate 1: the other comb.
+    j.subtract.push((0, cube(-100.0, -90.0)));
     let joints = [Same(Arc::new(j))];
-    assert!((engagement(&joints, &-Vector3::z()) - 30.0).abs() < 1e-12);
-    assert!((engagement(&joints, &Vector3::x()) - 10.0).abs() < 1e-12);
-    assert_eq!(engagement(&[], &Vector3::z()), 0.0);
+    // Plate 0's part and the cavity for it in plate 1 span 30 mm along z;
+    // plate 0's notch alone 10: either plate moving, 30.
+    for plate in [0, 1] {
+        assert!((engagement(&joints, plate, &-Vector3::z()) - 30.0).abs() < 1e-12);
+        assert!((engagement(&joints, plate, &Vector3::x()) - 10.0).abs() < 1e-12);
+    }
+    // A dowel spans its length.
+    let mut d = crate::joints::JointGeometry::new(crate::model::JointKind::Dowel);
+    d.independent.push(cube(0.0, 60.0));
+    assert!((engagement(&[Same(Arc::new(d))], 0, &Vector3::z()) - 60.0).abs() < 1e-12);
+    assert_eq!(engagement(&[], 0, &Vector3::z()), 0.0);
 }
