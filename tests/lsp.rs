@@ -1373,3 +1373,29 @@ async fn semantic_tokens_signature_help_and_import_links() {
     assert_eq!(links[0]["range"], range(&text, "g.json", "utf-8"));
     assert!(client.shutdown().await);
 }
+
+/// A plate the robot assembles shows its module, its frames' reachability
+/// and its worst joint margin; a plate it does not, says so.
+#[tokio::test]
+async fn hover_on_a_plate_shows_its_robot_trajectory() {
+    let text =
+        std::fs::read_to_string(common::examples().join("pavilion/pavilion.plates")).unwrap();
+    let p = Project::new(&[("pavilion.plates", &text)]);
+    let uri = uri(&p.path("pavilion.plates"));
+    let mut client = LspClient::in_memory();
+    client
+        .initialize(capabilities(&["utf-8"]), Value::Null)
+        .await;
+    open(&mut client, &uri, &text).await;
+    assert_eq!(client.diagnostics(&uri).await["diagnostics"], json!([]));
+    let west_b = hover(&mut client, &uri, position(&text, "west_b]", "utf-8")).await;
+    contains_all(
+        &west_b,
+        &[
+            "**robot** `abb_irb6400` · module `west` · step 1 · 10 frames, all reachable",
+            "worst joint margin: J3 5.2° at `safe`",
+        ],
+    );
+    let roof = hover(&mut client, &uri, position(&text, "roof]", "utf-8")).await;
+    contains_all(&roof, &["robot `arm`: not in the modules it assembles"]);
+}

@@ -154,6 +154,60 @@ fn plate(s: &Solution, p: PlateId) -> String {
     }
     out.push('\n');
     out.push_str(&placement(s, p));
+    out.push_str(&robot_of(s, p));
+    out
+}
+
+/// The robot's part in a plate (ROBOT.md): its module, each frame's
+/// reachability and the worst joint margin; or why there is none yet.
+fn robot_of(s: &Solution, p: PlateId) -> String {
+    let Some(robot) = &s.model.robot else {
+        return String::new();
+    };
+    let Some(trajectories) = &s.robot else {
+        return if s.has_errors() {
+            format!(
+                "\n\nrobot `{}`: no trajectories while the file has errors",
+                robot.name
+            )
+        } else {
+            String::new()
+        };
+    };
+    let Some((program, path)) = trajectories.plate(p) else {
+        return format!(
+            "\n\nrobot `{}`: not in the modules it assembles",
+            robot.name
+        );
+    };
+    let (f, j, m) = path.worst();
+    let step = path.step.map_or_else(
+        || "its module's first plate".to_string(),
+        |s| format!("step {s}"),
+    );
+    let mut out = format!(
+        "\n\n**robot** `{}` · module `{}` · {step} · {} frames, all reachable · worst joint margin: J{} {}° at `{}`",
+        program.arm.name,
+        program.module,
+        path.frames.len(),
+        j + 1,
+        params::trim((m * 10.0).round() / 10.0),
+        path.frames[f].name
+    );
+    let near: Vec<String> = path
+        .frames
+        .iter()
+        .filter(|f| f.margin.1 < crate::robot::NEAR_LIMIT)
+        .map(|f| format!("`{}` (J{} {:.1}°)", f.name, f.margin.0 + 1, f.margin.1))
+        .collect();
+    if !near.is_empty() {
+        let _ = write!(
+            out,
+            "\n\nwithin {}° of a limit: {}",
+            params::trim(crate::robot::NEAR_LIMIT),
+            near.join(", ")
+        );
+    }
     out
 }
 
