@@ -235,20 +235,22 @@ fn joints_entries_for_absent_contact_types_are_warned() {
 }
 
 #[test]
-fn machine_and_robot_statements_are_warned_as_unused() {
+fn a_machine_statement_is_warned_as_unused_and_a_robot_statement_is_used() {
     let src = "plate a = extrude(outline: [(0, 0, 0), (100, 0, 0), (100, 100, 0), (0, 100, 0)], thickness: 10);\n\
         plate b = extrude(outline: [(0, 0, 10), (100, 0, 10), (100, 100, 10), (0, 100, 10)], thickness: 10);\n\
         machine router(post: linuxcnc, axes: 5, tool: 12mm, notch: tbone);\n\
-        robot arm(model: abb_irb6400, stack: (1500, -1200, 0), approach: 100mm);\n";
+        robot arm(model: abb_irb6400, base: (-1400, 0, 0), stack: (-1400, -1500, 0), approach: 100mm);\n";
     let p = Project::new(&[("m.plates", src)]);
     let d = p.diagnostics("m.plates");
-    assert_eq!(codes(&d), ["P0225", "P0225"], "{d:#?}");
+    assert_eq!(codes(&d), ["P0225"], "{d:#?}");
     assert_eq!(
         d[0]["message"],
         "`machine router` is checked but not used yet"
     );
-    assert_eq!(d[1]["message"], "`robot arm` is checked but not used yet");
     assert!(d.iter().all(|d| d["severity"] == "warning"));
+    // The robot stage reads it: without a stack it has nothing to pick.
+    let p = Project::new(&[("m.plates", &src.replace(", stack: (-1400, -1500, 0)", ""))]);
+    assert_eq!(codes(&p.diagnostics("m.plates")), ["P0801", "P0225"]);
 }
 
 #[test]
