@@ -50,9 +50,15 @@ impl Mover<'_> {
             joint_defaults,
             contacts,
             machine: _,
-            robot: _,
+            robot,
             output: _,
         } = m;
+        if let Some(r) = robot {
+            self.span(&mut r.span);
+            for (_, s) in r.modules.iter_mut().flatten() {
+                self.span(s);
+            }
+        }
         for Import {
             name: _,
             path: _,
