@@ -482,6 +482,7 @@ fn every_registered_code_has_a_test_here() {
         include_str!("assembly.rs"),
         include_str!("joints.rs"),
         include_str!("newcomer.rs"),
+        include_str!("robot.rs"),
     ]
     .concat();
     let missing: Vec<&str> = platesd::diagnostics::code::REGISTRY

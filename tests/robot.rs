@@ -562,3 +562,41 @@ fn snapshot_of_a_krl_program() {
     build(&p.path("box.plates"), &p.path("out"));
     insta::assert_snapshot!(std::fs::read_to_string(p.path("out/robot/sequence.src")).unwrap());
 }
+
+/// Where the box's arm stands decides which frame fails, and how: each
+/// refusal (and the warning) at the `robot` line, with its figure.
+#[test]
+fn joint_limits_singularities_flips_and_near_limits_are_reported_with_their_figures() {
+    for (base, code, severity, words) in [
+        (
+            "(-1000, -600, 0)",
+            "P0805",
+            "error",
+            "`above_pick` of `floor` (its first plate): joint 3 at",
+        ),
+        ("(-1000, -1000, 0)", "P0806", "error", "joint 5 at"),
+        (
+            "(250, -600, 0)",
+            "P0807",
+            "error",
+            "would change the arm's configuration (cfx",
+        ),
+        ("(-1000, -1000, 500)", "P0808", "warning", "from its limit"),
+    ] {
+        let p = box_with(&format!(
+            "robot arm(base: {base}, stack: (-1500, -600, 0));"
+        ));
+        let d = p.diagnostics("box.plates");
+        let e = d
+            .iter()
+            .find(|d| d["code"] == code)
+            .unwrap_or_else(|| panic!("{code} for base {base}: {d:?}"));
+        assert_eq!(e["severity"], severity, "{e}");
+        assert_eq!(e["line"], 33);
+        let m = e["message"].as_str().unwrap();
+        assert!(
+            m.starts_with("module `sequence`: `") && m.contains(words),
+            "{m}"
+        );
+    }
+}
