@@ -273,13 +273,14 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
     let programs = program_names(solution);
     let mut files = vec![(
         "model.json".to_string(),
-        output::model_json(
+        output::model_json::model_json(
             &solution.model,
             source_name,
             contacts,
             solution.assembly.as_ref(),
             solution.joints.as_deref(),
             solution.fabrication.as_deref().map(|f| (f, &programs[..])),
+            solution.robot.as_deref(),
         )
         .into_bytes(),
     )];
@@ -304,6 +305,9 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
                 output::report::fabrication_section(&solution.model, f, &programs).into_bytes(),
             );
         }
+        if let (Some(robot), Some((_, report))) = (&solution.robot, files.last_mut()) {
+            report.extend(output::report::robot(robot).into_bytes());
+        }
     }
     if let Some(meshes) = &solution.meshes {
         // The dowels are parts: one node each in the model's glb.
@@ -315,6 +319,9 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
         files.extend(mesh_files(&solution.model, &solids, &parts));
     }
     files.extend(gcode_files(solution, &programs, source_name));
+    if let Some(robot) = &solution.robot {
+        files.extend(robot_files(robot));
+    }
     files.sort_by(|a, b| a.0.cmp(&b.0));
     files
 }
@@ -386,6 +393,22 @@ fn notched_solids(
             notched.map(std::sync::Arc::new).or_else(|| m.clone())
         })
         .collect()
+}
+
+/// `robot/<module>.json` and the module's program (`.mod` for ABB arms,
+/// `.src` for KUKA arms) for every program of the robot stage.
+fn robot_files(robot: &crate::robot::Trajectories) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    for p in &robot.programs {
+        let stem = output::files::sanitize_file_name(&p.module);
+        files.push((
+            format!("robot/{stem}.json"),
+            crate::robot::posts::program_json(p).into_bytes(),
+        ));
+        let (ext, text) = crate::robot::posts::program_file(p);
+        files.push((format!("robot/{stem}.{ext}"), text.into_bytes()));
+    }
+    files
 }
 
 /// `mesh/<plate>.stl` for every plate with a solid and `mesh/model.glb` for

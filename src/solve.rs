@@ -11,6 +11,7 @@ use crate::fabrication::{self, Fabrication};
 use crate::joints::{self, Joints};
 use crate::mesh::{self, Meshes};
 use crate::model::{self, FromBytes, GeometryBytes, GeometryStage, Model, PlateGeometry};
+use crate::robot;
 use crate::syntax::{self, ast};
 use crate::topology::{self, Contact};
 
@@ -78,6 +79,9 @@ pub struct Solution {
     /// Every plate's toolpaths (fabrication stage), when the solids were
     /// built without error.
     pub fabrication: Option<Arc<Fabrication>>,
+    /// The robot's trajectories (robot stage), when the file has a `robot`
+    /// statement, the solids were built and every frame is reachable.
+    pub robot: Option<Arc<robot::Trajectories>>,
     /// Every diagnostic, sorted by position.
     pub diagnostics: Vec<Diagnostic>,
 }
@@ -110,7 +114,9 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
         Reuse::default(),
         timings,
     );
-    fabricate(solution, &fabrication::Memo::default(), timings).0
+    let (mut solution, _, _) = fabricate(solution, &fabrication::Memo::default(), timings);
+    robot_stage(&mut solution, robot::RobotMemo::default(), timings);
+    solution
 }
 
 /// Results of an earlier solve that the joints and mesh stages may take
@@ -192,6 +198,7 @@ pub fn finish(
             joints: Some(joints),
             meshes: Some(meshes),
             fabrication: None,
+            robot: None,
             diagnostics,
         };
     }
@@ -224,6 +231,7 @@ pub fn finish(
         joints,
         meshes,
         fabrication: None,
+        robot: None,
         diagnostics,
     }
 }
@@ -252,4 +260,36 @@ pub fn fabricate(
     solution.diagnostics.extend(found);
     diagnostics::sort(&mut solution.diagnostics);
     (solution, memo, work)
+}
+
+/// The robot stage (paper 5.3) on a finished solution: when it has solids
+/// and no error, every module's trajectories, taken from `memo` for the
+/// modules whose inputs did not change; its diagnostics join the
+/// solution's. Returns the next memo (`memo` itself when the stage does
+/// not run, for when it comes back) and the work done; the engine keeps
+/// the memo, `solve` starts from an empty one.
+pub fn robot_stage(
+    solution: &mut Solution,
+    memo: robot::RobotMemo,
+    timings: &mut Timings,
+) -> (robot::RobotMemo, crate::memo::Work) {
+    let ready =
+        solution.model.robot.is_some() && solution.meshes.is_some() && !solution.has_errors();
+    let (Some(contacts), Some(assembly), Some(joints), true) = (
+        &solution.contacts,
+        &solution.assembly,
+        &solution.joints,
+        ready,
+    ) else {
+        return (memo, crate::memo::Work::default());
+    };
+    let (trajectories, found, next, work) = timings.time("robot", || {
+        robot::plan(&solution.model, contacts, assembly, joints, &memo)
+    });
+    solution.robot = trajectories.map(Arc::new);
+    if !found.is_empty() {
+        solution.diagnostics.extend(found);
+        diagnostics::sort(&mut solution.diagnostics);
+    }
+    (next, work)
 }

@@ -55,6 +55,10 @@ pub struct Counters {
     pub fabrication_runs: u64,
     /// Plates whose plan was taken from the last solve.
     pub fabrication_hits: u64,
+    /// Robot programs computed (one per module).
+    pub robot_runs: u64,
+    /// Robot programs reused (same plates, steps, joints and robot).
+    pub robot_hits: u64,
 }
 
 impl Counters {
@@ -82,13 +86,15 @@ impl Counters {
             solid_hits: d(self.solid_hits, earlier.solid_hits),
             fabrication_runs: d(self.fabrication_runs, earlier.fabrication_runs),
             fabrication_hits: d(self.fabrication_hits, earlier.fabrication_hits),
+            robot_runs: d(self.robot_runs, earlier.robot_runs),
+            robot_hits: d(self.robot_hits, earlier.robot_hits),
         }
     }
 }
 
 /// One solve's counters as printed by `--timings` and `PLATESD_LOG=debug`:
 /// `parse=run lower=hit import=0/1 plates=0/6 broad=hit pairs=0/9
-/// assembly=hit joints=0/12 solids=0/6`. One-result stages say `run`, `hit` or `skip` (not
+/// assembly=hit joints=0/12 solids=0/6 robot=0/1`. One-result stages say `run`, `hit` or `skip` (not
 /// reached: topology without every plate valid, assembly after an error);
 /// the others say runs/hits.
 impl fmt::Display for Counters {
@@ -100,7 +106,7 @@ impl fmt::Display for Counters {
         };
         write!(
             f,
-            "parse={} lower={} import={}/{} plates={}/{} broad={} pairs={}/{} assembly={} joints={}/{} solids={}/{} fabrication={}/{}",
+            "parse={} lower={} import={}/{} plates={}/{} broad={} pairs={}/{} assembly={} joints={}/{} solids={}/{} fabrication={}/{} robot={}/{}",
             one(self.parse_runs, self.parse_hits),
             one(self.lower_runs, self.lower_hits),
             self.import_runs,
@@ -117,6 +123,8 @@ impl fmt::Display for Counters {
             self.solid_hits,
             self.fabrication_runs,
             self.fabrication_hits,
+            self.robot_runs,
+            self.robot_hits,
         )
     }
 }
@@ -145,7 +153,7 @@ mod tests {
         };
         assert_eq!(
             c.to_string(),
-            "parse=run lower=hit import=0/1 plates=2/4 broad=hit pairs=0/9 assembly=skip joints=0/0 solids=0/0 fabrication=0/0"
+            "parse=run lower=hit import=0/1 plates=2/4 broad=hit pairs=0/9 assembly=skip joints=0/0 solids=0/0 fabrication=0/0 robot=0/0"
         );
         assert_eq!(c.since(&c), Counters::default());
     }

@@ -146,6 +146,11 @@ impl Engine {
                 m.meshes.iter().filter(|m| m.is_some()).count() as u64
             });
             counters.fabrication_hits += p.fabrication.len() as u64;
+            counters.robot_hits += p
+                .solution
+                .robot
+                .as_ref()
+                .map_or(0, |r| r.programs.len() as u64);
             let snapshot = Snapshot {
                 solution: Arc::clone(&p.solution),
                 dependencies: read.dependencies,
@@ -153,6 +158,10 @@ impl Engine {
             self.sources.insert(id, p);
             return snapshot;
         }
+        let robot_memo = prev
+            .as_mut()
+            .map(|p| std::mem::take(&mut p.robot_memo))
+            .unwrap_or_default();
         // The joints and solids of the last solve: the stages take from
         // them whatever inputs did not change.
         let earlier = prev
@@ -267,9 +276,13 @@ impl Engine {
             earlier,
             timings,
         );
-        let (solution, fabrication, planned) = solve::fabricate(finished, &earlier_plans, timings);
+        let (mut solution, fabrication, planned) =
+            solve::fabricate(finished, &earlier_plans, timings);
         counters.fabrication_runs += planned.runs;
         counters.fabrication_hits += planned.hits;
+        let (robot_memo, robot_work) = solve::robot_stage(&mut solution, robot_memo, timings);
+        counters.robot_runs += robot_work.runs;
+        counters.robot_hits += robot_work.hits;
         let solution = Arc::new(solution);
         if earlier_whole(&solution, &earlier_ptrs) {
             // Taken whole: every joint and solid is a hit.
@@ -309,6 +322,7 @@ impl Engine {
                 },
                 solution,
                 fabrication,
+                robot_memo,
             },
         );
         snapshot

@@ -28,6 +28,8 @@ pub(super) struct SourceState {
     pub solution: Arc<Solution>,
     /// The fabrication stage's plans of this solve, by their inputs.
     pub fabrication: crate::fabrication::Memo,
+    /// The robot stage's memo of that solve (per module).
+    pub robot_memo: crate::robot::RobotMemo,
 }
 
 /// The stage results a solve keeps besides its solution.

@@ -109,6 +109,7 @@ pub fn kind_text(kind: Kind) -> String {
         Kind::Loops => "list of loops `[[(x, y, z), …], …]`".into(),
         Kind::Size => "size `(length, width)`".into(),
         Kind::PlateList => "list of plates".into(),
+        Kind::Names => "list of names `[a, b]`".into(),
     }
 }
 

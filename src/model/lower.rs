@@ -326,12 +326,6 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
         _ => None,
     });
     let robot = robot.map(|(name, args, span)| {
-        lw.diagnostics.push(not_used_yet(
-            "robot",
-            &name.name,
-            span,
-            "robot stage (assembly trajectories)",
-        ));
         let c = params::check(
             args,
             settings::ROBOT,
@@ -340,7 +334,10 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
             &lw.units,
             &mut lw.diagnostics,
         );
-        Robot::from_checked(name.name.clone(), &c)
+        Robot {
+            span,
+            ..Robot::from_checked(name.name.clone(), &c)
+        }
     });
     let output = lw
         .once_any(statements, "output", |s| match s {
@@ -1125,21 +1122,6 @@ fn flip_plates(
     out.sort_unstable();
     out.dedup();
     out
-}
-
-/// The warning for a `machine` or `robot` statement: its arguments are
-/// checked, but no stage reads it yet (the fabrication and robot stages of
-/// the paper's sections 5.2 and 5.3 come later).
-fn not_used_yet(keyword: &str, name: &str, span: Span, stage: &str) -> Diagnostic {
-    Diagnostic::warning(
-        code::NOT_USED_YET,
-        span,
-        format!("`{keyword} {name}` is checked but not used yet"),
-    )
-    .with_label(format!("platesd has no {stage} yet"))
-    .with_note(
-        "nothing in the artefacts depends on it; keep it for the stages to come, or delete it",
-    )
 }
 
 /// A negative `thickness` of `extrude` is most often a plate meant to grow

@@ -110,6 +110,8 @@ pub enum ParamValue {
     Size(f64, f64),
     /// Plate references as written, with their spans.
     PlateList(Vec<(String, Span)>),
+    /// Names, each with its span.
+    Names(Vec<(String, Span)>),
 }
 
 /// The arguments that passed their checks, by parameter name.
@@ -171,6 +173,14 @@ impl Checked {
     pub fn size(&self, name: &str) -> Option<(f64, f64)> {
         match self.values.get(name) {
             Some((ParamValue::Size(l, w), _)) => Some((*l, *w)),
+            _ => None,
+        }
+    }
+
+    /// A list of names, if given and valid.
+    pub fn names(&self, name: &str) -> Option<&[(String, Span)]> {
+        match self.values.get(name) {
+            Some((ParamValue::Names(n), _)) => Some(n),
             _ => None,
         }
     }
@@ -283,6 +293,7 @@ fn check_value(
             return Ok(ParamValue::Size(l, w));
         }
         Kind::PlateList => return units.plate_list(value, &what).map(ParamValue::PlateList),
+        Kind::Names => return names(value, &what).map(ParamValue::Names),
         Kind::Choice(choices) => {
             return units
                 .choice(value, choices, &format!("value for {what}"))
@@ -298,6 +309,31 @@ fn check_value(
         .with_label(format!("must be {}", range_text(param.range, param.kind))));
     }
     Ok(ParamValue::Number(number))
+}
+
+/// A list of bare names, `[a, b]`.
+fn names(value: &Value, what: &str) -> Result<Vec<(String, Span)>, Diagnostic> {
+    let wrong = |span: Span| {
+        Diagnostic::error(
+            code::WRONG_KIND,
+            span,
+            format!("{what} must be a list of names"),
+        )
+        .with_label(format!("expected {}", Kind::Names.describe()))
+    };
+    let Value::List(items, span) = value else {
+        return Err(wrong(value.span()));
+    };
+    if items.is_empty() {
+        return Err(wrong(*span).with_note("leave the key out to mean every plate"));
+    }
+    items
+        .iter()
+        .map(|item| match item {
+            Value::Ident(i) => Ok((i.name.clone(), i.span)),
+            other => Err(wrong(other.span())),
+        })
+        .collect()
 }
 
 /// Checks `args` against `schema`. The first `positional` parameters of the

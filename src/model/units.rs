@@ -75,6 +75,8 @@ pub enum Kind {
     /// A list of plate references `[lid, "box.3"]`: names, or `IMPORT.INDEX`
     /// and `IMPORT.ID` references written as strings.
     PlateList,
+    /// A list of names `[a, b]` (the robot's `modules`).
+    Names,
 }
 
 impl Kind {
@@ -93,6 +95,7 @@ impl Kind {
             Kind::Loops => "a list of loops `[[(x, y, z), …], …]`".into(),
             Kind::Size => "two lengths `(length, width)`".into(),
             Kind::PlateList => "a list of plates `[lid, \"box.3\"]`".into(),
+            Kind::Names => "a list of names `[a, b]`".into(),
         }
     }
 }

@@ -42,6 +42,10 @@ pub fn written_contacts(contacts: &[Contact], assembly: Option<&Assembly>) -> Ve
 /// stages have run; a key of
 /// a stage that has not run is absent, never faked. Built only from
 /// error-free solutions, where every plate has its geometry.
+/// `fabrication` adds each planned plate's `fabrication` entry with its
+/// program's path; `robot` each robot-assembled plate's `robot` entry
+/// (ROBOT.md): its module, its frame count and that every frame is
+/// reachable (trajectories exist only then).
 pub fn model_json(
     model: &Model,
     source: &str,
@@ -49,6 +53,7 @@ pub fn model_json(
     assembly: Option<&Assembly>,
     joints: Option<&Joints>,
     fabrication: Option<(&Fabrication, &[Option<String>])>,
+    robot: Option<&crate::robot::Trajectories>,
 ) -> String {
     let plates = model
         .plates
@@ -68,6 +73,16 @@ pub fn model_json(
             if let Some(f) = fabrication.and_then(|(f, programs)| plate_fabrication(f, programs, i))
             {
                 fields.push(("fabrication", f));
+            }
+            if let Some((program, path)) = robot.and_then(|r| r.plate(i)) {
+                fields.push((
+                    "robot",
+                    Json::Object(vec![
+                        ("module", Json::String(program.module.clone())),
+                        ("frames", Json::Int(path.frames.len() as i64)),
+                        ("reachable", Json::Bool(true)),
+                    ]),
+                ));
             }
             Some(Json::Object(fields))
         })
