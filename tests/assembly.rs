@@ -337,6 +337,40 @@ sequence [a, b, c];
     );
 }
 
+/// The 30 corners of the icosahedron dataset (its plates' contacts).
+const ICOSAHEDRON_EDGES: [(usize, usize); 30] = [
+    (0, 1),
+    (0, 4),
+    (0, 6),
+    (1, 2),
+    (1, 5),
+    (2, 3),
+    (2, 9),
+    (3, 4),
+    (3, 8),
+    (4, 7),
+    (5, 15),
+    (5, 19),
+    (6, 15),
+    (6, 16),
+    (7, 16),
+    (7, 17),
+    (8, 17),
+    (8, 18),
+    (9, 18),
+    (9, 19),
+    (10, 11),
+    (10, 14),
+    (10, 15),
+    (11, 12),
+    (11, 16),
+    (12, 13),
+    (12, 17),
+    (13, 14),
+    (13, 18),
+    (14, 19),
+];
+
 #[test]
 fn auto_warns_of_discarded_contacts_and_errs_without_an_order() {
     let ds = common::datasets();
@@ -354,11 +388,18 @@ fn auto_warns_of_discarded_contacts_and_errs_without_an_order() {
         (Some(3), Some(10))
     );
     assert_eq!(w["related"].as_array().unwrap().len(), 20);
-    let ico = format!(
+    // The closed icosahedron with every corner's fingers written: a plate
+    // closing on two placed mitred corners can only come in along its own
+    // normal, outside both corners' domains, and `auto` gives up no
+    // contact the file writes to let it in along its normal.
+    let mut ico = format!(
         "import \"{}\" as m;\nsequence auto;\n",
         ds.join("type_plates_name_side_to_side_edge_outofplane_icosahedron.xml")
             .display()
     );
+    for (a, b) in ICOSAHEDRON_EDGES {
+        ico.push_str(&format!("contact(m.{a}, m.{b}): finger;\n"));
+    }
     let p = Project::new(&[("m.plates", &ico)]);
     let d = p.diagnostics("m.plates");
     let e = find(&d, "P0306");

@@ -1,56 +1,79 @@
 //! Real structures end to end (issue 9): each IBOIS dataset, imported with
-//! `sequence auto;` and nothing else, is planned into n − 1 feasible steps.
-//!
-//! The assembly is asserted on its own: whether the default joints of
-//! every contact fit is another stage's business (and another test's), so
-//! joint diagnostics are ignored here.
+//! `sequence auto;` and nothing else, is planned into n − 1 feasible steps
+//! and built: a joint on every contact a step closes, a closed solid per
+//! plate, every insertion's path free of the plates placed before it, and
+//! `platesd build` exits 0.
 
 mod common;
 
 use std::path::Path;
 
-use common::datasets;
+use common::{Project, datasets};
 use platesd::diagnostics::Diagnostic;
 use platesd::engine::{DiskFiles, Engine};
+use platesd::model::PlateGeometry;
 use platesd::solve::Timings;
+use platesd::topology::sweep::{Pieces, first_obstruction_cached};
 
-/// What planning one dataset gave.
+/// What planning and building one dataset gave.
 #[derive(Debug, PartialEq)]
-struct Planned {
+struct Built {
     plates: usize,
     steps: usize,
+    /// Contacts `auto` gave up (P0305), of which those whose plates a
+    /// crossing plate already joins.
     discarded: usize,
+    linked: usize,
+    /// Steps that close no kept contact (P0302).
+    unjoined_steps: usize,
+    /// Joints built, one per contact a step closes.
+    joints: usize,
+    /// Errors, by code and count.
+    errors: Vec<(String, usize)>,
 }
 
-/// The codes of the assembly stage (P03xx): any error among them means a
-/// step that cannot be made.
-fn assembly_errors(diagnostics: &[Diagnostic]) -> Vec<String> {
-    diagnostics
-        .iter()
-        .filter(|d| d.is_error() && d.code.0.starts_with("P03"))
-        .map(|d| format!("{}: {}", d.code, d.message))
-        .collect()
-}
-
-fn plan(file: &str) -> Planned {
-    // The vidychapel's faces are planar to 2.5 mm only, and its contacts
-    // meet within 1.5° (its own tolerances; see tests/joints.rs).
-    let tolerance = if file.contains("vidychapel") {
+/// The dataset's tolerances: the vidychapel's faces are planar to 2.5 mm
+/// only, and its contacts meet within 1.5° (see tests/joints.rs).
+fn tolerance(file: &str) -> &'static str {
+    if file.contains("vidychapel") {
         "tolerance(planarity: 2.5mm, angle: 1.5deg);\n"
     } else {
         ""
-    };
+    }
+}
+
+fn source(file: &str) -> String {
     let path = datasets().join(file);
-    let text = format!(
-        "{tolerance}import \"{}\" as m;\nsequence auto;\n",
+    format!(
+        "{}import \"{}\" as m;\nsequence auto;\n",
+        tolerance(file),
         path.display()
-    );
-    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/real_structures.plates");
+    )
+}
+
+fn errors(diagnostics: &[Diagnostic]) -> Vec<(String, usize)> {
+    let mut by_code: std::collections::BTreeMap<String, usize> = Default::default();
+    for d in diagnostics.iter().filter(|d| d.is_error()) {
+        *by_code.entry(d.code.0.to_string()).or_default() += 1;
+    }
+    by_code.into_iter().collect()
+}
+
+fn build(file: &str) -> Built {
+    let text = source(file);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/real_structures.plates");
     let mut engine = Engine::new();
-    let snapshot = engine.solve(&source, &text, &DiskFiles, &mut Timings::default());
+    let snapshot = engine.solve(&path, &text, &DiskFiles, &mut Timings::default());
     let s = &snapshot.solution;
-    let errors = assembly_errors(&s.diagnostics);
-    assert!(errors.is_empty(), "{file}: {errors:#?}");
+    let assembly_errors: Vec<String> = s
+        .diagnostics
+        .iter()
+        .filter(|d| d.is_error() && d.code.0.starts_with("P03"))
+        .map(|d| format!("{}: {}", d.code, d.message))
+        .collect();
+    assert!(assembly_errors.is_empty(), "{file}: {assembly_errors:#?}");
+    let model = &s.model;
+    let contacts = s.contacts.as_ref().expect("contacts");
     let assembly = s
         .assembly
         .as_ref()
@@ -58,113 +81,171 @@ fn plan(file: &str) -> Planned {
     assert_eq!(assembly.plans.len(), 1, "{file}: one planned module");
     let plan = &assembly.plans[0];
     assert!(plan.stuck.is_empty(), "{file}: stuck {:?}", plan.stuck);
-    // Every step has an insertion vector, except those whose plate touches
-    // nothing placed (a dataset of separate pairs).
+    let geometry = |p: usize| -> &PlateGeometry { model.plates[p].geometry.as_ref().unwrap() };
+    // Every step with a kept contact has an insertion vector, and its path
+    // is free of every plate placed before it (checked here afresh, with
+    // pieces of its own).
+    let mut pieces = Pieces::default();
+    let mut unjoined_steps = 0;
     for step in &assembly.steps {
-        assert!(
-            step.insertion.is_some() || step.contacts.is_empty(),
-            "{file}: step {} has no insertion",
+        let Some(ins) = &step.insertion else {
+            assert!(
+                step.contacts.is_empty(),
+                "{file}: step {} has no insertion",
+                step.step.index
+            );
+            unjoined_steps += 1;
+            continue;
+        };
+        let moving: Vec<(usize, &PlateGeometry)> = assembly
+            .moving(step)
+            .iter()
+            .map(|&p| (p, geometry(p)))
+            .collect();
+        let fixed: Vec<(usize, &PlateGeometry)> = assembly
+            .fixed(step)
+            .iter()
+            .map(|&p| (p, geometry(p)))
+            .collect();
+        let hit =
+            first_obstruction_cached(&moving, &fixed, ins.vector, &model.tolerance, &mut pieces);
+        assert_eq!(
+            hit.map(|i| model.plates[fixed[i].0].name.clone()),
+            None,
+            "{file}: step {} passes through a placed plate",
             step.step.index
         );
     }
-    Planned {
-        plates: s.model.plates.len(),
+    let errors = errors(&s.diagnostics);
+    let mut joints = 0;
+    if errors.is_empty() {
+        // A joint on every contact a step closes; none on a discarded one.
+        let built = s.joints.as_ref().expect("joints");
+        for (c, contact) in contacts.iter().enumerate() {
+            let closed = assembly.contact_step[c].is_some() && !assembly.discarded[c];
+            assert_eq!(
+                built.joints[c].is_some(),
+                closed,
+                "{file}: contact ({}, {})",
+                model.plates[contact.a].name,
+                model.plates[contact.b].name
+            );
+            joints += usize::from(closed);
+        }
+        // A closed, outward solid per plate.
+        let meshes = s.meshes.as_ref().expect("meshes");
+        for (p, plate) in model.plates.iter().enumerate() {
+            let m = meshes.meshes[p]
+                .as_ref()
+                .unwrap_or_else(|| panic!("{file}: {} has no solid", plate.name));
+            assert!(m.is_closed(), "{file}: the solid of {} is open", plate.name);
+            assert!(m.volume() > 0.0, "{file}: {} is inside out", plate.name);
+        }
+    }
+    Built {
+        plates: model.plates.len(),
         steps: assembly.steps.len(),
         discarded: plan.discarded.len(),
+        linked: plan.linked.len(),
+        unjoined_steps,
+        joints,
+        errors,
     }
 }
 
 macro_rules! dataset {
-    ($name:ident, $file:literal, plates: $n:expr, discarded: $d:expr) => {
+    ($name:ident, $file:literal, plates: $n:expr, discarded: $d:expr, linked: $l:expr,
+     unjoined: $u:expr, joints: $j:expr $(, errors: $e:expr)?) => {
         #[test]
         fn $name() {
-            let got = plan($file);
+            let got = build($file);
+            #[allow(unused_mut, unused_assignments)]
+            let mut errors: Vec<(String, usize)> = Vec::new();
+            $(errors = $e.iter().map(|&(c, n): &(&str, usize)| (c.to_string(), n)).collect();)?
             assert_eq!(
                 got,
-                Planned {
+                Built {
                     plates: $n,
                     steps: $n - 1,
                     discarded: $d,
+                    linked: $l,
+                    unjoined_steps: $u,
+                    joints: $j,
+                    errors,
                 },
                 "{}",
                 $file
             );
+            if got.errors.is_empty() {
+                // `platesd build` of the same text exits 0.
+                let project = Project::new(&[("s.plates", &source($file))]);
+                project.platesd(&["build", "-q", "s.plates"]).success();
+            }
         }
     };
 }
 
-dataset!(cross_corners, "type_plates_name_cross_corners.xml", plates: 20, discarded: 0);
+// Half-lap slots that would leave a plate across a corner (P0605, still
+// refused: the slot edit stays on one side of the outline).
+dataset!(cross_corners, "type_plates_name_cross_corners.xml", plates: 20, discarded: 0, linked: 0, unjoined: 8, joints: 0, errors: [("P0605", 4)]);
+// Reciprocal crossings whose half-laps meet on one side of a plate (P0606)
+// or would cut a plate in two (P0605): still refused.
 dataset!(
     cross_square_reciprocal_two_sides,
     "type_plates_name_cross_square_reciprocal_two_sides.xml",
-    plates: 24,
-    discarded: 0
+    plates: 24, discarded: 0, linked: 0, unjoined: 3, joints: 0,
+    errors: [("P0605", 4), ("P0606", 11)]
 );
 // Key plates cross two main plates along lines 10–15° apart: no order
-// keeps both crossings, and `auto` gives these up (P0305).
-dataset!(cross_vda_hexshell, "type_plates_name_cross_vda_hexshell.xml", plates: 143, discarded: 97);
-dataset!(hexbox_and_corner, "type_plates_name_hexbox_and_corner.xml", plates: 11, discarded: 0);
+// keeps both crossings, and `auto` gives 60 up; the 101 seams the keys
+// cross are joined by the keys, and `auto` gives their fingers up (both
+// P0305), where the fingers would be cut by the keys' slots (P0606).
+dataset!(cross_vda_hexshell, "type_plates_name_cross_vda_hexshell.xml", plates: 143,
+    discarded: 161, linked: 101, unjoined: 0, joints: 142);
+dataset!(hexbox_and_corner, "type_plates_name_hexbox_and_corner.xml", plates: 11,
+    discarded: 0, linked: 0, unjoined: 1, joints: 21);
 dataset!(
     joint_linking_vidychapel_one_layer,
     "type_plates_name_joint_linking_vidychapel_one_layer.xml",
-    plates: 42,
-    discarded: 20
+    plates: 42, discarded: 20, linked: 0, unjoined: 0, joints: 47
 );
 dataset!(
     side_to_side_edge_inplane_hexshell,
     "type_plates_name_side_to_side_edge_inplane_hexshell.xml",
-    plates: 23,
-    discarded: 0
+    plates: 23, discarded: 0, linked: 0, unjoined: 0, joints: 50
 );
 dataset!(
     side_to_side_edge_inplane_hilti_9_quads,
     "type_plates_name_side_to_side_edge_inplane_hilti_9_quads.xml",
-    plates: 9,
-    discarded: 0
+    plates: 9, discarded: 0, linked: 0, unjoined: 1, joints: 12
 );
 dataset!(
     side_to_side_edge_outofplane_box,
     "type_plates_name_side_to_side_edge_outofplane_box.xml",
-    plates: 6,
-    discarded: 0
+    plates: 6, discarded: 0, linked: 0, unjoined: 0, joints: 12
+);
+// The closed icosahedron: a plate closing on two placed mitred corners can
+// only come in along its own normal, outside both corners' default domains,
+// so `auto` gives contacts up, and where no kept contact leaves a free
+// path, a plate comes in along its normal with all its contacts given up
+// (10 steps close no kept contact).
+dataset!(
+    side_to_side_edge_outofplane_icosahedron,
+    "type_plates_name_side_to_side_edge_outofplane_icosahedron.xml",
+    plates: 20, discarded: 21, linked: 0, unjoined: 10, joints: 9
 );
 dataset!(
     side_to_side_edge_outofplane_tetra,
     "type_plates_name_side_to_side_edge_outofplane_tetra.xml",
-    plates: 4,
-    discarded: 0
+    plates: 4, discarded: 0, linked: 0, unjoined: 0, joints: 6
 );
 dataset!(
     top_to_side_and_side_to_side_outofplane_annen_box,
     "type_plates_name_top_to_side_and_side_to_side_outofplane_annen_box.xml",
-    plates: 4,
-    discarded: 0
+    plates: 4, discarded: 0, linked: 0, unjoined: 0, joints: 5
 );
-dataset!(top_to_side_box, "type_plates_name_top_to_side_box.xml", plates: 6, discarded: 0);
-dataset!(top_to_side_pairs, "type_plates_name_top_to_side_pairs.xml", plates: 18, discarded: 0);
-dataset!(top_to_top_pairs, "type_plates_name_top_to_top_pairs.xml", plates: 24, discarded: 0);
-
-/// The closed icosahedron cannot be planned with the default out-of-plane
-/// `side_to_side` domains: a plate closing on two placed edges must come
-/// in along its own normal, outside every edge's wedge, and with one
-/// contact kept its path crosses a neighbour. `auto` says so (P0306) for
-/// each of the 20 plates, and the steps stay in the written order.
-#[test]
-fn the_closed_icosahedron_has_no_order_and_auto_says_why() {
-    let path = datasets().join("type_plates_name_side_to_side_edge_outofplane_icosahedron.xml");
-    let text = format!("import \"{}\" as m;\nsequence auto;\n", path.display());
-    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/real_structures_ico.plates");
-    let snapshot = Engine::new().solve(&source, &text, &DiskFiles, &mut Timings::default());
-    let s = &snapshot.solution;
-    let errors: Vec<&Diagnostic> = s
-        .diagnostics
-        .iter()
-        .filter(|d| d.code == platesd::diagnostics::code::NO_ASSEMBLY_ORDER)
-        .collect();
-    assert_eq!(errors.len(), 1, "{:#?}", s.diagnostics);
-    assert_eq!(errors[0].related.len(), 20);
-    let assembly = s.assembly.as_ref().expect("an assembly");
-    assert_eq!(assembly.plans[0].stuck.len(), 20);
-    assert_eq!(assembly.steps.len(), 19);
-    assert_eq!(assembly.plans[0].order, (0..20).collect::<Vec<_>>());
-}
+dataset!(top_to_side_box, "type_plates_name_top_to_side_box.xml", plates: 6, discarded: 0, linked: 0, unjoined: 0, joints: 12);
+dataset!(top_to_side_pairs, "type_plates_name_top_to_side_pairs.xml", plates: 18,
+    discarded: 0, linked: 0, unjoined: 8, joints: 9);
+dataset!(top_to_top_pairs, "type_plates_name_top_to_top_pairs.xml", plates: 24,
+    discarded: 0, linked: 0, unjoined: 11, joints: 12);

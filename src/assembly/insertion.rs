@@ -586,12 +586,17 @@ fn prepared(
     chosen: &[usize],
     angle: f64,
 ) -> Vec<Constraint> {
-    let included = |i: usize| chosen.contains(&i);
+    let mut included = vec![false; groups.len()];
+    for &i in chosen {
+        if let Some(x) = included.get_mut(i) {
+            *x = true;
+        }
+    }
     // Every half-space of a slidable contact, as (group, index, normal).
     let halves: Vec<(usize, usize, Vector3)> = groups
         .iter()
         .enumerate()
-        .filter(|(i, _)| included(*i) && slidable[*i])
+        .filter(|(i, _)| included[*i] && slidable[*i])
         .flat_map(|(i, g)| {
             g.iter().enumerate().filter_map(move |(k, c)| match c {
                 Constraint::HalfSpace { normal } => Some((i, k, normal.normalize())),
@@ -599,19 +604,21 @@ fn prepared(
             })
         })
         .collect();
-    let opposed = |i: usize, k: usize, n: &Vector3| {
-        halves
-            .iter()
-            .any(|(j, _, m)| *j != i && n.dot(m) <= -angle.cos())
-            .then_some((i, k))
-    };
-    let merged: Vec<(usize, usize)> = halves
+    // A half-space facing another group's within the angle tolerance
+    // becomes a plane (the cosine computed once, not per pair).
+    let opposite = -angle.cos();
+    let merged: std::collections::HashSet<(usize, usize)> = halves
         .iter()
-        .filter_map(|(i, k, n)| opposed(*i, *k, n))
+        .filter(|(i, _, n)| {
+            halves
+                .iter()
+                .any(|(j, _, m)| j != i && n.dot(m) <= opposite)
+        })
+        .map(|&(i, k, _)| (i, k))
         .collect();
     let mut flat: Vec<Constraint> = Vec::new();
     for (i, g) in groups.iter().enumerate() {
-        if !included(i) {
+        if !included[i] {
             continue;
         }
         for (k, c) in g.iter().enumerate() {

@@ -20,7 +20,12 @@
 //! [`BACKTRACKS`] times per module, before giving contacts up: it discards,
 //! for the element that needs the fewest, a smallest set of its contacts
 //! with the rest that leaves a direction (never all of them), and goes on.
-//! When no element can leave even so, it reports which cannot and why.
+//! When none leaves a direction, a plate whose path along its own normal
+//! is free leaves with all its contacts with the rest given up (none of
+//! them written in a `contact` statement). When no element can leave even
+//! so, it reports which cannot and why. Before planning, `side_to_side`
+//! contacts left to the defaults whose two plates one plate crosses are
+//! given up ([`linked_by_crossing`]).
 //! docs/insertion.md states the same for users.
 
 use std::cell::RefCell;
@@ -29,7 +34,7 @@ use std::collections::HashMap;
 use crate::assembly::insertion::Context;
 use crate::assembly::solver::Insertion;
 use crate::diagnostics::{Diagnostic, Span, code};
-use crate::model::{ElementKind, PlateId, Sequence};
+use crate::model::{ContactType, ElementKind, PlateId, Sequence};
 use crate::topology::sweep::Pieces;
 
 /// How many choices the planner may undo in one module before it gives
@@ -70,8 +75,13 @@ pub struct Plan {
     /// Its elements in assembly order, as indices into its written
     /// elements.
     pub order: Vec<usize>,
-    /// The contacts given up so that the order exists, ascending.
+    /// The contacts given up so that the order exists, ascending; with
+    /// them, those of [`linked`](Self::linked).
     pub discarded: Vec<usize>,
+    /// The `side_to_side` contacts given up because a plate crossing both
+    /// of their plates already joins them (see [`linked_by_crossing`]),
+    /// each with the lowest such plate, ascending.
+    pub linked: Vec<(usize, PlateId)>,
     /// The elements no order could place (indices into the written
     /// elements), each with the reason; empty when every step is feasible.
     /// They come first in `order`, in the written order.
@@ -102,11 +112,80 @@ pub(super) fn plan(
         let Some(span) = sequence.modules[m].auto else {
             continue;
         };
-        let plan = Planner::new(ctx, sequence, m, discarded).run(span);
+        let linked = linked_by_crossing(ctx, sequence, m, discarded);
+        let mut given = discarded.to_vec();
+        given.resize(ctx.contacts.len(), false);
+        for &(c, _) in &linked {
+            given[c] = true;
+        }
+        let mut plan = Planner::new(ctx, sequence, m, &given).run(span);
+        plan.discarded.extend(linked.iter().map(|&(c, _)| c));
+        plan.discarded.sort_unstable();
+        plan.linked = linked;
         diagnostics.extend(explain(ctx, sequence, &plan));
         plans.push(plan);
     }
     (plans, diagnostics)
+}
+
+/// The `side_to_side` contacts of module `m` that `auto` gives up before
+/// planning, each with the plate that makes it redundant: both of its
+/// plates are crossed by one plate (two `intersecting` contacts the file
+/// keeps), whose half-laps already join them. This is the key of the
+/// IBOIS cross-joint shells (the VDA hexshell), where the main plates meet
+/// side to side along the seams the keys cross: the default fingers of the
+/// seam would be cut where the key's slots are (P0606), and the designer
+/// of such a shell joins the seam by the keys only. Only a contact left to
+/// the defaults is given up: one with a `contact` statement, or any
+/// contact when a `joints` entry names `side_to_side`, is the designer's.
+fn linked_by_crossing(
+    ctx: &Context<'_>,
+    sequence: &Sequence,
+    m: usize,
+    discarded: &[bool],
+) -> Vec<(usize, PlateId)> {
+    let model = ctx.model;
+    if model.joint_defaults.contains_key(&ContactType::SideToSide) {
+        return Vec::new();
+    }
+    let mut inside = vec![false; model.plates.len()];
+    for e in &sequence.modules[m].elements {
+        match e.kind {
+            ElementKind::Plate(p) => inside[p] = true,
+            ElementKind::Module(c) => sequence
+                .plates_of(c)
+                .into_iter()
+                .for_each(|p| inside[p] = true),
+        }
+    }
+    let kept = |c: usize| !discarded.get(c).copied().unwrap_or(false);
+    // Per plate, the plates crossing it, ascending.
+    let mut crossing: Vec<Vec<PlateId>> = vec![Vec::new(); model.plates.len()];
+    for (c, contact) in ctx.contacts.iter().enumerate() {
+        if contact.kind == ContactType::Intersecting && kept(c) {
+            crossing[contact.a].push(contact.b);
+            crossing[contact.b].push(contact.a);
+        }
+    }
+    crossing.iter_mut().for_each(|l| l.sort_unstable());
+    ctx.contacts
+        .iter()
+        .enumerate()
+        .filter(|&(c, contact)| {
+            contact.kind == ContactType::SideToSide
+                && kept(c)
+                && ctx.decl_of.get(c).copied().flatten().is_none()
+                && inside[contact.a]
+                && inside[contact.b]
+        })
+        .filter_map(|(c, contact)| {
+            let other = &crossing[contact.b];
+            crossing[contact.a]
+                .iter()
+                .find(|x| other.binary_search(x).is_ok())
+                .map(|&x| (c, x))
+        })
+        .collect()
 }
 
 /// The sequence with every planned module's elements in their planned
@@ -477,6 +556,63 @@ impl<'c, 'a> Planner<'c, 'a> {
         }
     }
 
+    /// When no element can leave with any contact kept: a single plate
+    /// whose path along its own normal, towards the rest, is free, with
+    /// every contact it has with the rest (to be given up). Only contacts
+    /// left to the defaults are given up so: a plate with a `contact`
+    /// statement among them is the designer's and stays. The plate with
+    /// the fewest such contacts, then the one written last. The closed
+    /// icosahedron is the case: each plate meets three others at mitred
+    /// corners, whose default domains (between the two plates' planes)
+    /// all lead its path through a neighbour, while along its normal the
+    /// mitres open outwards and the path is free.
+    fn unjoined(&self) -> Option<(usize, Vec<usize>)> {
+        let mut order: Vec<(usize, usize)> = (0..self.plates.len())
+            .filter(|&e| self.present[e] && self.plates[e].len() == 1)
+            .filter(|&e| {
+                self.closed(e)
+                    .iter()
+                    .all(|&(c, _)| self.ctx.decl_of.get(c).copied().flatten().is_none())
+            })
+            .map(|e| (self.closed(e).len(), e))
+            .filter(|&(n, _)| n > 0)
+            .collect();
+        order.sort_by(|a, b| a.0.cmp(&b.0).then(b.1.cmp(&a.1)));
+        let centroid = |p: PlateId| {
+            self.ctx
+                .plates
+                .get(p)
+                .copied()
+                .flatten()
+                .map(|g| g.centroid)
+        };
+        for (_, e) in order {
+            let p = self.plates[e][0];
+            let Some(g) = self.ctx.plates.get(p).copied().flatten() else {
+                continue;
+            };
+            let rest: Vec<crate::geometry::Point3> =
+                self.rest(e).into_iter().filter_map(centroid).collect();
+            if rest.is_empty() {
+                continue;
+            }
+            let mut toward = crate::geometry::Vector3::zeros();
+            for c in &rest {
+                toward += c - g.centroid;
+            }
+            let v = if toward.dot(&g.normal) >= 0.0 {
+                g.normal
+            } else {
+                -g.normal
+            };
+            if self.obstacle(e, v).is_none() {
+                let all = self.closed(e).into_iter().map(|(c, _)| c).collect();
+                return Some((e, all));
+            }
+        }
+        None
+    }
+
     /// Why `e` cannot leave (once no relaxation lets it).
     fn why(&self, e: usize) -> Stuck {
         if let Some(x) = self.blocked[e] {
@@ -548,6 +684,17 @@ impl<'c, 'a> Planner<'c, 'a> {
                     self.floor = self.removed.len();
                 }
                 None => {
+                    // The last resort: a plate that comes in along its own
+                    // normal with every contact with the rest given up.
+                    if let Some((e, all)) = self.unjoined() {
+                        for &c in &all {
+                            self.dropped[c] = true;
+                        }
+                        discarded.extend(all);
+                        self.remove(e);
+                        self.floor = self.removed.len();
+                        continue;
+                    }
                     stuck = (0..k)
                         .filter(|&e| self.present[e])
                         .map(|e| (e, self.why(e)))
@@ -567,6 +714,7 @@ impl<'c, 'a> Planner<'c, 'a> {
             span,
             order,
             discarded,
+            linked: Vec::new(),
             stuck,
         }
     }
@@ -584,29 +732,51 @@ fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnosti
     let label = super::steps::module_label(sequence, plan.module);
     if !plan.discarded.is_empty() {
         let n = plan.discarded.len();
-        let mut d = Diagnostic::warning(
-            code::PLAN_DISCARDED,
-            plan.span,
-            format!(
-                "`auto` discarded {n} contact{} of `{label}` so that every step is feasible",
-                if n == 1 { "" } else { "s" }
-            ),
-        )
-        .with_label(format!(
-            "no order keeps {}",
-            if n == 1 {
-                "this contact"
-            } else {
-                "these contacts"
-            }
-        ));
+        let s = if n == 1 { "" } else { "s" };
+        let these = if n == 1 {
+            "this contact"
+        } else {
+            "these contacts"
+        };
+        let k = plan.linked.len();
+        let (message, label) = if k == 0 {
+            (
+                format!(
+                    "`auto` discarded {n} contact{s} of `{label}` so that every step is feasible"
+                ),
+                format!("no order keeps {these}"),
+            )
+        } else if k == n {
+            (
+                format!(
+                    "`auto` discarded {n} contact{s} of `{label}` whose plates a crossing plate already joins"
+                ),
+                format!("a crossing plate joins the plates of {these}"),
+            )
+        } else {
+            (
+                format!(
+                    "`auto` discarded {n} contacts of `{label}`: {k} whose plates a crossing plate already joins, {} so that every step is feasible",
+                    n - k
+                ),
+                format!("no order keeps {these}, or a crossing plate joins their plates"),
+            )
+        };
+        let mut d = Diagnostic::warning(code::PLAN_DISCARDED, plan.span, message).with_label(label);
         for &c in plan.discarded.iter().take(LISTED) {
             let contact = &ctx.contacts[c];
             let (a, b) = (&model.plates[contact.a], &model.plates[contact.b]);
+            let why = match plan.linked.binary_search_by_key(&c, |&(l, _)| l) {
+                Ok(i) => format!(
+                    ": `{}` crosses both plates and joins them (its half-laps), where the default fingers would be cut",
+                    model.plates[plan.linked[i].1].name
+                ),
+                Err(_) => String::new(),
+            };
             d = d.with_related(
                 plate_span(contact.a),
                 format!(
-                    "contact ({}, {}) `{}` discarded",
+                    "contact ({}, {}) `{}` discarded{why}",
                     a.name,
                     b.name,
                     contact.kind.as_str()
