@@ -106,18 +106,20 @@ fn run(file: &str) -> Outcome {
 }
 
 /// Of the 588 contacts of the datasets: the joints built, of which adapted
-/// (59 default fingers and tenons made fewer or narrower), and the refusals
-/// by code. What is left are geometric impossibilities, each an error with
-/// a way out: P0605, half-lap slots that would leave a plate across a
-/// corner or cut it in two (`cross_corners`, `cross_square_reciprocal`) and
-/// a crossing line outside a plate (`vidychapel` 36–39); P0606, fingers of
-/// the "cross" shells on the stretch of a side where a crossing plate's
-/// half-lap already links the pair (101 on `cross_vda_hexshell`, way out:
-/// `contact(A, B): none;`), and 11 overlaps on `cross_square_reciprocal`,
-/// where its crossing plates' half-laps meet other joints on one side.
-const JOINTS_BUILT: usize = 478;
-const JOINTS_ADAPTED: usize = 59;
-const REFUSED: &[(&str, usize)] = &[("P0605", 9), ("P0606", 112)];
+/// (59 default fingers and tenons made fewer or narrower, 2 half-laps of
+/// `cross_square_reciprocal` given another depth), and the refusals by
+/// code. What is left are geometric impossibilities, each an error with a
+/// way out: P0605, a crossing line outside a plate (`vidychapel`); P0606,
+/// fingers of the "cross" shells on the stretch of a side where a crossing
+/// plate's half-lap already links the pair (101 on `cross_vda_hexshell`,
+/// way out: `contact(A, B): none;`, which `sequence auto;` writes for
+/// them), and 14 half-laps on `cross_square_reciprocal`, whose slots open
+/// into the stretch of a side another crossing's slot takes. Here every
+/// contact is closed; `cross_corners`'s slots across a corner take the
+/// corner out.
+const JOINTS_BUILT: usize = 472;
+const JOINTS_ADAPTED: usize = 61;
+const REFUSED: &[(&str, usize)] = &[("P0605", 1), ("P0606", 115)];
 
 #[test]
 fn every_dataset_plate_becomes_a_closed_solid_with_its_joints() {

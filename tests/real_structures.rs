@@ -185,16 +185,17 @@ macro_rules! dataset {
     };
 }
 
-// Half-lap slots that would leave a plate across a corner (P0605, still
-// refused: the slot edit stays on one side of the outline).
-dataset!(cross_corners, "type_plates_name_cross_corners.xml", plates: 20, discarded: 0, linked: 0, unjoined: 8, joints: 0, errors: [("P0605", 4)]);
-// Reciprocal crossings whose half-laps meet on one side of a plate (P0606)
-// or would cut a plate in two (P0605): still refused.
+// Half-lap slots that leave a plate across one of its corners take the
+// corner out.
+dataset!(cross_corners, "type_plates_name_cross_corners.xml", plates: 20, discarded: 0,
+    linked: 0, unjoined: 8, joints: 11);
+// Reciprocal crossings whose half-laps' slots open into the same stretch
+// of one side of a plate (P0606, 14 of them): still refused.
 dataset!(
     cross_square_reciprocal_two_sides,
     "type_plates_name_cross_square_reciprocal_two_sides.xml",
     plates: 24, discarded: 0, linked: 0, unjoined: 3, joints: 0,
-    errors: [("P0605", 4), ("P0606", 11)]
+    errors: [("P0606", 14)]
 );
 // Key plates cross two main plates along lines 10–15° apart: no order
 // keeps both crossings, and `auto` gives 60 up; the 101 seams the keys
@@ -249,3 +250,53 @@ dataset!(top_to_side_pairs, "type_plates_name_top_to_side_pairs.xml", plates: 18
     discarded: 0, linked: 0, unjoined: 8, joints: 9);
 dataset!(top_to_top_pairs, "type_plates_name_top_to_top_pairs.xml", plates: 24,
     discarded: 0, linked: 0, unjoined: 11, joints: 12);
+
+/// The text of two 20 mm plates whose side faces are `deg` apart and touch
+/// along one line: `fold` turns the second plate about the line where the
+/// two bottoms meet (the sides touch along the bottom edge), else about a
+/// vertical line at one end of the side (the plates stay in one plane).
+fn sides_apart(deg: f64, fold: bool) -> String {
+    let (s, c) = deg.to_radians().sin_cos();
+    let a =
+        "plate a = extrude(outline: [(0,0,0), (200,0,0), (200,200,0), (0,200,0)], thickness: 20);";
+    let b = if fold {
+        let (x, z) = (200.0 + 200.0 * c, -200.0 * s);
+        format!(
+            "plate b = extrude(outline: [(200,0,0), ({x:.6},0,{z:.6}), ({x:.6},200,{z:.6}), (200,200,0)], thickness: 20);"
+        )
+    } else {
+        // The side of b from (200, 0) runs at `deg` from a's side.
+        let (x1, y1) = (200.0 + 200.0 * s, 200.0 * c);
+        format!(
+            "plate b = extrude(outline: [(200,0,0), (400,0,0), ({:.6},{y1:.6},0), ({x1:.6},{y1:.6},0)], thickness: 20);",
+            x1 + 200.0
+        )
+    };
+    format!("{a}\n{b}\nsequence [a, b];\n")
+}
+
+fn contacts_of(text: &str) -> usize {
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/real_structures_sides.plates");
+    let snapshot = Engine::new().solve(&source, text, &DiskFiles, &mut Timings::default());
+    let s = &snapshot.solution;
+    assert!(!s.has_errors(), "{:#?}", s.diagnostics);
+    s.contacts.as_ref().expect("contacts").len()
+}
+
+/// Issue 9, real tolerances: two side faces 3.4° apart that touch along a
+/// line (the VDA shell's slivers) are no contact, under the default
+/// tolerances and under a planarity widened to 2.5 mm; parallel, the same
+/// sides are one.
+#[test]
+fn side_faces_apart_by_more_than_the_angle_tolerance_touching_along_a_line_are_no_contact() {
+    for fold in [true, false] {
+        assert_eq!(contacts_of(&sides_apart(3.4, fold)), 0, "fold {fold}");
+        let widened = format!("tolerance(planarity: 2.5mm);\n{}", sides_apart(3.4, fold));
+        assert_eq!(contacts_of(&widened), 0, "fold {fold}, planarity 2.5 mm");
+        assert_eq!(
+            contacts_of(&sides_apart(0.0, fold)),
+            1,
+            "fold {fold}, parallel"
+        );
+    }
+}

@@ -24,6 +24,27 @@ use crate::model::{Joint, JointKind};
 /// degenerate joint, a bad insertion) would not fit smaller either.
 pub const ADAPTS: [&str; 3] = ["P0601", "P0602", "P0603"];
 
+/// The depths tried for a default half-lap that does not fit, nearest the
+/// default's 0.5 first: where the split plane of the crossing would leave
+/// one plate's slot floor outside its outline (P0605, the plate cut in
+/// two), a share nearer its open end leaves it material beyond the slot.
+const DEPTHS: [f64; 6] = [0.4, 0.6, 0.3, 0.7, 0.2, 0.8];
+
+/// Whether a default `kind` that failed with `code` adapts: the codes of
+/// [`ADAPTS`], and for the half-lap a degenerate slot (P0605), which
+/// another depth may avoid.
+pub fn adapts(kind: JointKind, code: &str) -> bool {
+    ADAPTS.contains(&code) || (kind == JointKind::Halflap && code == "P0605")
+}
+
+/// Whether `joint` is built after the designer's joints, fitting around
+/// them: the defaults that shrink. A default half-lap, whose only freedom
+/// is its depth and whose slot's place is the crossing's, is built with the
+/// designer's joints, as before it adapted.
+pub fn built_late(joint: &Joint) -> bool {
+    joint.kind != JointKind::Halflap && !candidates(joint).is_empty()
+}
+
 /// The fractions of the default width (or radius) tried, widest first.
 const NARROWER: [f64; 5] = [0.8, 0.6, 0.4, 0.3, 0.2];
 
@@ -44,8 +65,8 @@ pub type Change = (&'static str, f64, f64);
 
 /// The alternatives to a default joint that did not fit, in the order they
 /// are tried (the default itself excluded), each with what it changed.
-/// Empty for a joint the designer parametrised and for the half-lap,
-/// whose only sizes are the plates'.
+/// Empty for a joint the designer parametrised; for the half-lap, whose
+/// sizes are the plates', other depths.
 pub fn candidates(joint: &Joint) -> Vec<(Joint, Vec<Change>)> {
     if parametrised(joint) {
         return Vec::new();
@@ -54,7 +75,20 @@ pub fn candidates(joint: &Joint) -> Vec<(Joint, Vec<Change>)> {
         JointKind::Finger | JointKind::Dovetail => (Some("count"), Some("width")),
         JointKind::Tenon => (Some("count"), Some("width")),
         JointKind::Dowel => (None, Some("radius")),
-        JointKind::Halflap => (None, None),
+        JointKind::Halflap => {
+            let d0 = joint.value("depth").unwrap_or(0.5);
+            return DEPTHS
+                .iter()
+                .filter(|&&d| d != d0)
+                .map(|&d| {
+                    let mut j = joint.clone();
+                    j.args
+                        .values
+                        .insert("depth", (ParamValue::Number(d), Default::default()));
+                    (j, vec![("depth", d0, d)])
+                })
+                .collect();
+        }
     };
     let with = |changes: &[Change]| {
         let mut j = joint.clone();
@@ -197,11 +231,22 @@ mod tests {
     }
 
     #[test]
-    fn a_parametrised_joint_and_the_halflap_do_not_adapt() {
+    fn a_parametrised_joint_does_not_adapt_and_the_halflap_changes_its_depth() {
         let mut j = bare(JointKind::Tenon);
         j.args.given.insert("width");
         assert!(candidates(&j).is_empty());
-        assert!(candidates(&bare(JointKind::Halflap)).is_empty());
+        let h = candidates(&bare(JointKind::Halflap));
+        let text: Vec<String> = h.iter().map(|(j, ch)| written(j.kind, ch)).collect();
+        assert_eq!(
+            text,
+            [0.4, 0.6, 0.3, 0.7, 0.2, 0.8].map(|d| format!("halflap(depth: {d})"))
+        );
+        assert!(adapts(JointKind::Halflap, "P0605"));
+        assert!(!adapts(JointKind::Tenon, "P0605"));
+        assert!(!built_late(&bare(JointKind::Halflap)));
+        let mut h = bare(JointKind::Halflap);
+        h.args.given.insert("depth");
+        assert!(candidates(&h).is_empty());
         // A clearance alone leaves the sizes to the defaults.
         let mut j = bare(JointKind::Tenon);
         j.args.given.insert("clearance");

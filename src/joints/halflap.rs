@@ -501,29 +501,48 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
             }
         }
     }
-    let side = match sides.as_deref() {
-        Some([s, ..]) => *s,
-        _ => {
-            let mut all: Vec<usize> = exits.into_iter().flatten().collect();
-            all.sort_unstable();
-            all.dedup();
-            let list = all
-                .iter()
-                .map(|s| s.to_string())
-                .collect::<Vec<_>>()
-                .join(" and ");
-            return Err(degenerate(format!(
-                "the slot would leave {name} across a corner: its walls leave the outline through sides {list}"
-            ))
-            .note(format!(
-                "move the crossing so that {other} meets one straight side of {name}, or add a vertex to make that side straight across the slot"
-            )));
-        }
+    // The side each wall leaves through: one side for both (the usual
+    // slot), or, across a corner, two consecutive sides, each wall through
+    // its own on the top and on the bottom (the slot then takes the corner
+    // vertex between them out of the outline).
+    let per_wall = |k: usize| -> Option<usize> {
+        let (t, b) = (exits.get(k)?, exits.get(2 + k)?);
+        t.iter().copied().find(|x| b.contains(x))
     };
+    let (side, wall_side, corner) = match sides.as_deref() {
+        Some([s, ..]) => (*s, [*s, *s], None),
+        _ => match (per_wall(0), per_wall(1)) {
+            (Some(s0), Some(s1)) if s1 == (s0 + 1) % n => (s0, [s0, s1], Some(s1)),
+            (Some(s0), Some(s1)) if s0 == (s1 + 1) % n => (s1, [s0, s1], Some(s0)),
+            _ => {
+                let mut all: Vec<usize> = exits.into_iter().flatten().collect();
+                all.sort_unstable();
+                all.dedup();
+                let list = all
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" and ");
+                return Err(degenerate(format!(
+                    "the slot would leave {name} across a corner: its walls leave the outline through sides {list}"
+                ))
+                .note(format!(
+                    "move the crossing so that {other} meets one straight side of {name}, or two sides meeting at one corner, or add a vertex to make that side straight across the slot"
+                )));
+            }
+        },
+    };
+    if corner.is_some() && cut.slope > 0.0 {
+        return Err(degenerate(format!(
+            "the slot in {name} leaves it across a corner, where a guiding slope has no side to open along"
+        ))
+        .at("slope")
+        .note("write `slope: 0deg` for this contact, or move the crossing away from the corner"));
+    }
 
     // The entry points on the side, per face and wall, and their parameter
     // along the side.
-    let on_side = |face: &Face, o: &Point3, dir: &Vector3| -> Option<(Point3, f64)> {
+    let on_side = |face: &Face, o: &Point3, dir: &Vector3, side: usize| -> Option<(Point3, f64)> {
         let d2 = nalgebra::Vector2::new(dir.dot(&frame.x), dir.dot(&frame.y));
         let (a2, b2) = (face.outline2[side], face.outline2[(side + 1) % n]);
         let (_, s) = ray_segment(&frame.to_plane(o), &d2, &a2, &b2)?;
@@ -533,8 +552,13 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
     let mut entries = [[(Point3::origin(), 0.0); 2]; 2];
     for (f, face) in faces.iter().enumerate() {
         for k in 0..2 {
-            let (e, s) = on_side(face, &floors[f][k], &cut.open)
-                .ok_or_else(|| degenerate(format!("the slot in {name} runs along side {side}")))?;
+            let (e, s) =
+                on_side(face, &floors[f][k], &cut.open, wall_side[k]).ok_or_else(|| {
+                    degenerate(format!(
+                        "the slot in {name} runs along side {}",
+                        wall_side[k]
+                    ))
+                })?;
             entries[f][k] = (e, s.clamp(0.0, 1.0));
         }
     }
@@ -569,7 +593,7 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
                         "the guiding slope of the slot in {name} is undefined"
                     ))
                 })?;
-                let (e, s) = on_side(face, &c, &dir).ok_or_else(|| {
+                let (e, s) = on_side(face, &c, &dir, side).ok_or_else(|| {
                     degenerate(format!(
                         "the guiding slope of the slot in {name} runs along side {side}"
                     ))
@@ -607,18 +631,34 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
         }
     }
 
-    // In the loop's running order: the wall met first along the side.
-    let (k1, k2) = if mouth_s[0][0] <= mouth_s[0][1] {
-        (0, 1)
-    } else {
-        (1, 0)
+    // In the loop's running order: the wall met first along the side (across
+    // a corner, the wall on the first of the two sides).
+    let (k1, k2) = match corner {
+        Some(_) if wall_side[0] == side => (0, 1),
+        Some(_) => (1, 0),
+        None if mouth_s[0][0] <= mouth_s[0][1] => (0, 1),
+        None => (1, 0),
     };
     let polygon = |f: usize| -> Vec<Point3> {
         let mut pts = runs[f][k1].clone();
         pts.extend(runs[f][k2].iter().rev());
         pts
     };
-    let (top, bottom) = (polygon(0), polygon(1));
+    // The outline's new points; the slot's solid also holds the corner
+    // vertex the slot takes out (the outline then runs from the second
+    // entry back to that vertex and out again, a fold the contours drop).
+    let (edit_top, edit_bottom) = (polygon(0), polygon(1));
+    let (top, bottom) = match corner {
+        Some(c) => {
+            let mut t = edit_top.clone();
+            t.push(faces[0].outline[c]);
+            let mut b = edit_bottom.clone();
+            b.push(faces[1].outline[c]);
+            (t, b)
+        }
+        None => (edit_top.clone(), edit_bottom.clone()),
+    };
+    let beside = |i: usize| i == side || Some(i) == corner;
 
     // The slot must not cut through another part of the outline or a hole.
     for (f, face) in faces.iter().enumerate() {
@@ -628,7 +668,7 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
             .collect();
         let m = poly2.len();
         let others: Vec<(Point2, Point2)> = (0..n)
-            .filter(|&i| i != side)
+            .filter(|&i| !beside(i))
             .map(|i| (face.outline2[i], face.outline2[(i + 1) % n]))
             .chain(
                 face.holes2
@@ -636,7 +676,10 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
                     .flat_map(|h| (0..h.len()).map(move |i| (h[i], h[(i + 1) % h.len()]))),
             )
             .collect();
-        let crosses = (0..m - 1).any(|i| {
+        // The polygon's edges from its last entry on (along the sides the
+        // slot leaves through) are the outline's own.
+        let open = if corner.is_some() { m - 2 } else { m - 1 };
+        let crosses = (0..open).any(|i| {
             others
                 .iter()
                 .any(|(a, b)| segments_cross(&poly2[i], &poly2[i + 1], a, b))
@@ -663,7 +706,7 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
         vec![(0..top.len() as u32).collect()]
     };
     let solid = prism(&top, &bottom, &pieces);
-    let points = top.into_iter().zip(bottom).collect();
+    let points = edit_top.into_iter().zip(edit_bottom).collect();
     Ok(Slot {
         side,
         points,
@@ -1103,8 +1146,10 @@ mod tests {
     }
 
     #[test]
-    fn a_slot_leaving_across_a_corner_is_refused() {
-        // A with its top right corner cut off from (370, 200) to (400, 170).
+    fn a_slot_leaving_across_one_corner_takes_the_corner_out() {
+        // A with its top right corner cut off from (370, 200) to (400, 170):
+        // B's faces x = 360 and x = 380 leave A through the top side and
+        // through the cut, which meet at (370, 200).
         let outline = [
             [0.0, 0.0, 0.0],
             [0.0, 0.0, 200.0],
@@ -1115,6 +1160,63 @@ mod tests {
         let a = slab(&outline, T);
         assert!(a.normal.y > 0.0);
         let b = cuboid([360.0, -100.0, 0.0], [380.0, 120.0, 200.0]);
+        let built = build(&a, &b, &halflap(&[]), 1, -Vector3::z()).unwrap();
+        // The corner vertex is gone from A's outline, and A's solid is
+        // closed and lost what B's slot in it holds.
+        let c = &built.contours[0];
+        assert!(
+            !c.top
+                .iter()
+                .chain(&c.bottom)
+                .any(|p| (p.x - 370.0).abs() < 1e-6 && (p.z - 200.0).abs() < 1e-6),
+            "{:?}",
+            c.top
+        );
+        let (m, before) = (&built.meshes[0], &built.before[0]);
+        assert!(m.is_closed());
+        let slot = built
+            .geometry
+            .subtract
+            .iter()
+            .find(|(p, _)| *p == 0)
+            .map(|(_, s)| s.volume())
+            .unwrap();
+        assert!(slot > 0.0);
+        assert!(
+            (before.volume() - m.volume() - slot).abs() < 1e-6 * before.volume(),
+            "{} - {} != {slot}",
+            before.volume(),
+            m.volume()
+        );
+        // A guiding slope has no side to open along there.
+        let e = build(
+            &a,
+            &b,
+            &halflap(&[("slope", 10f64.to_radians())]),
+            1,
+            -Vector3::z(),
+        )
+        .err()
+        .unwrap();
+        assert_eq!(e.code, code::DEGENERATE_JOINT);
+        assert_eq!(e.parameter, Some("slope"));
+    }
+
+    #[test]
+    fn a_slot_leaving_through_two_sides_apart_is_refused() {
+        // The corner cut in two from (370, 200) over (385, 190) to
+        // (400, 170): B's faces x = 360 and x = 390 leave A through the top
+        // side and the second cut, which do not meet.
+        let outline = [
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, 200.0],
+            [370.0, 0.0, 200.0],
+            [385.0, 0.0, 190.0],
+            [400.0, 0.0, 170.0],
+            [400.0, 0.0, 0.0],
+        ];
+        let a = slab(&outline, T);
+        let b = cuboid([360.0, -100.0, 0.0], [390.0, 120.0, 200.0]);
         let e = build(&a, &b, &halflap(&[]), 1, -Vector3::z())
             .err()
             .unwrap();

@@ -447,7 +447,7 @@ pub fn build_closing(
     }
     // The designer's joints first, then the defaults, which adapt to them
     // (each in contact order).
-    pending.sort_by_key(|p| (!adapt::candidates(&p.joint).is_empty(), p.index));
+    pending.sort_by_key(|p| (adapt::built_late(&p.joint), p.index));
     // Per plate: the edits of the joints accepted so far, for the defaults'
     // fit checks.
     let mut accepted: Vec<Vec<PlateEdit>> = vec![Vec::new(); model.plates.len()];
@@ -499,7 +499,7 @@ pub fn build_closing(
             // accepted before it, adapts.
             let because = match &outcome {
                 Ok(g) => clash(model, contacts, index, g, &accepted).err(),
-                Err(e) if adapt::ADAPTS.contains(&e.code.0) => Some(e.message.clone()),
+                Err(e) if adapt::adapts(p.joint.kind, e.code.0) => Some(e.message.clone()),
                 Err(_) => None,
             };
             if let Some(because) = because {
@@ -544,6 +544,11 @@ pub fn build_closing(
                                     "where another joint already links the plates (a crossing plate's half-lap), discard this contact with `contact({}, {}): none;`; else write both joints with sizes that fit side by side",
                                     model.plates[contact.a].name, model.plates[contact.b].name
                                 )));
+                            }
+                            (None, Err(e)) if p.joint.kind == JointKind::Halflap => {
+                                e.notes.push(
+                                    "the default's other depths (0.2 to 0.8 of the crossing) do not fit either".to_string(),
+                                );
                             }
                             (None, Err(e)) => {
                                 e.notes.push(format!(
