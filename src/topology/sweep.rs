@@ -39,12 +39,19 @@ pub fn first_obstruction(
 /// builds them at every call): for a caller that asks about the same
 /// plates many times, as the assembly planner does. Keys are the caller's
 /// plate ids; one cache serves one set of plates and one tolerance.
+///
+/// Each plate's soundness and bounding box are kept too: checking a plate's
+/// faces at every call, as the pieces' callers once did, took a quarter of
+/// the planner's time on the 143-plate hexshell. `None`: a degenerate plate
+/// (see `detect`), never met.
 #[derive(Default)]
 pub struct Pieces {
     /// Plates in place: their pieces as they are.
-    fixed: std::collections::HashMap<usize, Vec<Convex>>,
+    fixed: std::collections::HashMap<usize, Option<Vec<Convex>>>,
     /// Moving plates: their pieces shrunk by the clearance.
-    moving: std::collections::HashMap<usize, Vec<Convex>>,
+    moving: std::collections::HashMap<usize, Option<Vec<Convex>>>,
+    /// Plates in place: their bounding boxes.
+    bounds: std::collections::HashMap<usize, Option<Bounds>>,
 }
 
 /// [`first_obstruction`] for plates given with ids, their pieces taken from
@@ -66,23 +73,28 @@ pub fn first_obstruction_cached(
     } + super::NOISE * 10.0;
     // Degenerate plates (see `detect`) are skipped, as there.
     for &(id, g) in moving {
-        if is_sound(g) {
-            pieces.moving.entry(id).or_insert_with(|| {
+        pieces.moving.entry(id).or_insert_with(|| {
+            is_sound(g).then(|| {
                 let d = clearance.min(g.thickness / 4.0);
                 let rings = solid::shrunk(g, d).unwrap_or_else(|| Rings::of(g));
                 solid::convex(&solid::pieces(g, &rings))
-            });
-        }
+            })
+        });
     }
     let moving: Vec<&Convex> = moving
         .iter()
-        .filter_map(|(id, _)| pieces.moving.get(id))
+        .filter_map(|(id, _)| pieces.moving.get(id)?.as_ref())
         .flatten()
         .collect();
     let element = moving.iter().map(|c| c.bounds).reduce(|a, b| a.union(&b))?;
     let boxes: Vec<Option<Bounds>> = fixed
         .iter()
-        .map(|(_, g)| Bounds::of(g.top.iter().chain(&g.bottom)))
+        .map(|&(id, g)| {
+            *pieces
+                .bounds
+                .entry(id)
+                .or_insert_with(|| Bounds::of(g.top.iter().chain(&g.bottom)))
+        })
         .collect();
     let scene = boxes.iter().flatten().fold(element, |a, b| a.union(b));
     // Far enough that every moving piece starts clear of the whole scene.
@@ -98,18 +110,20 @@ pub fn first_obstruction_cached(
     // Only the plates near the path are cut into convex pieces: the others
     // cannot be met, and building hulls is the costly part.
     let near: Vec<usize> = (0..fixed.len())
-        .filter(|&k| boxes[k].is_some_and(|b| b.overlaps(&path)) && is_sound(fixed[k].1))
+        .filter(|&k| boxes[k].is_some_and(|b| b.overlaps(&path)))
         .collect();
     for &k in &near {
         let (id, g) = fixed[k];
         pieces.fixed.entry(id).or_insert_with(|| {
-            let p: Vec<Piece> = solid::pieces(g, &Rings::of(g));
-            solid::convex(&p)
+            is_sound(g).then(|| {
+                let p: Vec<Piece> = solid::pieces(g, &Rings::of(g));
+                solid::convex(&p)
+            })
         });
     }
     let fixed: Vec<(usize, &Convex)> = near
         .iter()
-        .filter_map(|&k| pieces.fixed.get(&fixed[k].0).map(|p| (k, p)))
+        .filter_map(|&k| pieces.fixed.get(&fixed[k].0)?.as_ref().map(|p| (k, p)))
         .flat_map(|(k, p)| p.iter().map(move |c| (k, c)))
         .collect();
     // Plates the element crosses where it ends up are not obstacles.
