@@ -243,7 +243,7 @@ fn machine_and_robot_statements_are_used_not_warned() {
     let p = Project::new(&[("m.plates", src)]);
     let d = p.diagnostics("m.plates");
     // P0225 ("checked but not used yet") is retired: both stages exist.
-    assert!(codes(&d).iter().all(|c| c != "P0225"), "{d:#?}");
+    assert!(codes(&d).iter().all(|c| *c != "P0225"), "{d:#?}");
     assert!(d.iter().all(|d| d["severity"] == "warning"), "{d:#?}");
     // The robot stage reads it: without a stack it has nothing to pick.
     let p = Project::new(&[("m.plates", &src.replace(", stack: (-1400, -1500, 0)", ""))]);
