@@ -22,7 +22,8 @@ fn main() {
     divan::main();
 }
 
-const PLATES_PER_SIDE: usize = 27;
+/// 27 (1,458 plates); 4 when the benchmarks run as tests (a debug build).
+const PLATES_PER_SIDE: usize = if cfg!(debug_assertions) { 4 } else { 27 };
 
 fn source(dir: &Path) -> Source {
     let path = dir.join("grid.plates");

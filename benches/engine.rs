@@ -33,7 +33,6 @@ fn alternate(bencher: divan::Bencher, a: &str, b: &str) {
         "{:?}",
         first.solution.diagnostics.iter().find(|d| d.is_error())
     );
-    assert!(first.solution.model.plates.len() >= 1058);
     let flip = Cell::new(false);
     bencher.bench_local(|| {
         flip.set(!flip.get());
@@ -119,11 +118,16 @@ fn comment_keystroke_10k_imported(bencher: divan::Bencher) {
     });
 }
 
+/// Plates per side and layer of the 10k benchmarks: 71 (10,082 plates); 4
+/// when the benchmarks run as tests (`cargo test --benches`, a debug
+/// build), so that they are exercised without a 10k-plate debug solve.
+const K10: usize = if cfg!(debug_assertions) { 4 } else { 71 };
+
 /// (e) At 10,082 plates (71 × 71 per layer), one side-to-side contact's own
 /// finger width: one joint and two solids to rebuild.
 #[divan::bench(sample_count = 10, sample_size = 1)]
 fn contact_finger_edit_10k(bencher: divan::Bencher) {
-    let a = model(71) + "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);\n";
+    let a = model(K10) + "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);\n";
     let b = a.replace(
         "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);",
         "contact(p0_0_0, p0_0_1): finger(count: 1, width: 25);",
@@ -134,7 +138,7 @@ fn contact_finger_edit_10k(bencher: divan::Bencher) {
 /// (f) At 10,082 plates, one character typed in a comment.
 #[divan::bench(sample_count = 10, sample_size = 1)]
 fn comment_keystroke_10k(bencher: divan::Bencher) {
-    let a = model(71) + "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);\n";
+    let a = model(K10) + "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);\n";
     let b = a.replace("then the upper.", "then the upper..");
     alternate(bencher, &a, &b);
 }

@@ -212,7 +212,10 @@ fn hexshell_toolpaths_and_programs(bencher: divan::Bencher) {
 
 #[divan::bench(sample_count = 10)]
 fn grid_1568_toolpaths_and_programs(bencher: divan::Bencher) {
-    let text = format!("{}machine router(tool: 6mm);\n", common::model(28));
+    // 28 × 28 × 2 = 1,568 plates; 4 × 4 × 2 when the benchmarks run as
+    // tests (a debug build).
+    let side = if cfg!(debug_assertions) { 4 } else { 28 };
+    let text = format!("{}machine router(tool: 6mm);\n", common::model(side));
     let mut timings = platesd::solve::Timings::default();
     let parsed = platesd::solve::parse(&text, &mut timings);
     let solution = platesd::solve::solve(parsed, &Default::default(), &mut timings);

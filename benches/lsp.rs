@@ -159,9 +159,11 @@ fn comment_keystroke(bencher: divan::Bencher) {
 }
 
 /// The two-layer grid with 71 × 71 plates per layer (10,082 plates), and
-/// one side-to-side contact given its own finger.
+/// one side-to-side contact given its own finger; 4 × 4 when the
+/// benchmarks run as tests (a debug build).
 fn model_10k() -> String {
-    model(71) + "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);\n"
+    model(if cfg!(debug_assertions) { 4 } else { 71 })
+        + "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);\n"
 }
 
 /// At 10,082 plates: that one contact's finger width (only its joint and
