@@ -262,6 +262,27 @@ pub fn fabricate(
     (solution, memo, work)
 }
 
+/// [`fabricate`] for a solution whose joints and solids were taken whole
+/// from the solve that planned `earlier`, which raised no fabrication
+/// diagnostic: every plan is that solve's (their inputs are the same), with
+/// the machine as this text writes it (its spans move with the text). Costs
+/// nothing per plate, where the memo would still build and look up a key
+/// for each.
+pub fn fabricate_whole(
+    mut solution: Solution,
+    earlier: &Fabrication,
+    timings: &mut Timings,
+) -> Solution {
+    let fab = timings.time("fabrication", || Fabrication {
+        machine: solution.model.machine.clone().unwrap_or_default(),
+        declared: solution.model.machine.is_some(),
+        plates: earlier.plates.clone(),
+        unplanned: earlier.unplanned.clone(),
+    });
+    solution.fabrication = Some(Arc::new(fab));
+    solution
+}
+
 /// The robot stage (paper 5.3) on a finished solution: when it has solids
 /// and no error, every module's trajectories, taken from `memo` for the
 /// modules whose inputs did not change; its diagnostics join the

@@ -175,6 +175,17 @@ impl Engine {
             .as_mut()
             .map(|p| std::mem::take(&mut p.fabrication))
             .unwrap_or_default();
+        // The last solve's plans, when it raised no fabrication diagnostic
+        // (those point into the old text): taken whole below if the joints
+        // and solids are.
+        let earlier_fabrication = prev.as_ref().and_then(|p| {
+            let own = p
+                .solution
+                .diagnostics
+                .iter()
+                .any(|d| d.code.0.starts_with("P07"));
+            p.solution.fabrication.clone().filter(|_| !own)
+        });
         let (prior, mut previous) = match prev {
             Some(p) => (Some(p.prior), Previous::new(p.solution)),
             None => (None, Previous::None),
@@ -276,8 +287,21 @@ impl Engine {
             earlier,
             timings,
         );
-        let (mut solution, fabrication, planned) =
-            solve::fabricate(finished, &earlier_plans, timings);
+        let whole = earlier_fabrication.filter(|_| {
+            earlier_whole(&finished, &earlier_ptrs)
+                && finished.meshes.is_some()
+                && !finished.has_errors()
+        });
+        let (mut solution, fabrication, planned) = match whole {
+            Some(whole) => {
+                // One hit per plate the memo holds, as a lookup of each
+                // would count.
+                let hits = earlier_plans.len() as u64;
+                let solution = solve::fabricate_whole(finished, &whole, timings);
+                (solution, earlier_plans, crate::memo::Work { runs: 0, hits })
+            }
+            None => solve::fabricate(finished, &earlier_plans, timings),
+        };
         counters.fabrication_runs += planned.runs;
         counters.fabrication_hits += planned.hits;
         let (robot_memo, robot_work) = solve::robot_stage(&mut solution, robot_memo, timings);
