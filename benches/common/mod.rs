@@ -1,6 +1,8 @@
 //! Generated inputs shared by the benchmarks (each uses a part of them).
 #![allow(dead_code)]
 
+pub mod hexshell;
+
 use std::fmt::Write as _;
 
 /// The model with plates `k × k` per layer.
