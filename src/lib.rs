@@ -1,9 +1,8 @@
 //! platesd: timber plate structures from a `.plates` text file to a solved
 //! model and its fabrication artefacts, after Rogeau, Latteur & Weinand (2021).
 
-// Stages return a `Diagnostic` as their error: it is the normal outcome of
-// bad input, built once per problem, and boxing it would only add noise.
-#![allow(clippy::result_large_err)]
+// The crate's lints, each with its reason, are in Cargo.toml's `[lints]`.
+#![forbid(unsafe_code)]
 
 pub mod assembly;
 pub mod console;

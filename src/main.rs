@@ -1,5 +1,7 @@
 //! The `platesd` command line: argument parsing and exit codes only.
 
+#![forbid(unsafe_code)]
+
 use std::fs;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};

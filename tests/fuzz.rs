@@ -28,6 +28,10 @@ static PEAK: AtomicUsize = AtomicUsize::new(0);
 
 // SAFETY: every call is forwarded to the system allocator unchanged; the
 // counters are only statistics.
+#[expect(
+    unsafe_code,
+    reason = "a global allocator is an unsafe trait: the memory bound is measured here"
+)]
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         // SAFETY: as `System::alloc`, with the caller's layout.

@@ -72,8 +72,10 @@ pub(super) struct AssemblyState {
 /// hovers). Why not always copy: an assembly lists each step's fixed group,
 /// which grows with the square of the plates (400 MB for 10,000), and a
 /// copy per solve would cost more than the reuse saves.
-// One per solve, on the stack for its duration: boxing buys nothing.
-#[allow(clippy::large_enum_variant)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "one per solve, on the stack for its duration: boxing buys nothing"
+)]
 pub(super) enum Previous {
     /// No previous solve.
     None,

@@ -147,7 +147,6 @@ pub(crate) fn plate(g: &PlateGeometry) -> u128 {
 }
 
 /// Everything one contact's joint is built from.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn joint(
     contact: &Contact,
     joint: &Joint,

@@ -173,7 +173,7 @@ pub fn symbols(a: &Analysis) -> Vec<DocumentSymbol> {
         ) else {
             continue;
         };
-        #[allow(deprecated)] // `deprecated` is a required field of the type.
+        #[expect(deprecated, reason = "`deprecated` is a required field of the type")]
         out.push(DocumentSymbol {
             name,
             detail,

@@ -268,7 +268,7 @@ fn header_end(buf: &[u8]) -> Option<(usize, Result<usize, ()>)> {
 /// in a struct).
 #[derive(Deserialize)]
 #[serde(untagged)]
-#[allow(dead_code)] // Only whether it decodes matters.
+#[expect(dead_code, reason = "only whether it decodes matters")]
 enum Shape {
     Response(Response),
     Request(Request),

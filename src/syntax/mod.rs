@@ -11,9 +11,11 @@
 //!    [`ast`] nodes, checking numbers, units and escapes;
 //! 3. `errors` words pest's failures for users.
 
-// A syntax tree is built once and walked; boxing the large variants would
-// only make the lowering's pattern matching clumsier.
-#[allow(clippy::large_enum_variant)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "a syntax tree is built once and walked; boxing the large variants \
+              would only make the lowering's pattern matching clumsier"
+)]
 pub mod ast;
 mod errors;
 pub(crate) mod lexical;
