@@ -1143,3 +1143,6 @@ fn negative_thickness_hint(args: &Args, found: &mut [Diagnostic]) {
         );
     }
 }
+
+#[cfg(test)]
+mod tests;
