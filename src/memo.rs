@@ -97,9 +97,12 @@ impl<K: Hash + Eq, V: Clone> Memo<K, V> {
         keys: impl IntoIterator<Item = K>,
         mut compute: impl FnMut(&K) -> V,
     ) -> (Vec<V>, Memo<K, V>, Work) {
-        let mut next = Memo::default();
+        let keys = keys.into_iter();
+        let mut next = Memo {
+            entries: HashMap::with_capacity(keys.size_hint().0),
+        };
         let mut work = Work::default();
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(keys.size_hint().0);
         for key in keys {
             let value = match next.entries.get(&key).or_else(|| self.entries.get(&key)) {
                 Some(v) => {

@@ -706,3 +706,85 @@ fn one_small_program_per_dialect() {
         insta::assert_snapshot!(format!("program_{post}"), program);
     }
 }
+
+/// The volume of a closed triangle soup (about its first vertex), mm³,
+/// and whether it is closed and manifold: with vertices welded by their
+/// coordinates, every directed edge is run once and its reverse once.
+fn volume_and_closed(tris: &[[P3; 3]]) -> (f64, bool) {
+    let o = tris[0][0];
+    let volume = tris
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|p| sub(p, o));
+            dot(a, cross(b, c)) / 6.0
+        })
+        .sum();
+    let key = |p: P3| p.map(|c| (c as f32).to_bits());
+    let mut edges = std::collections::HashMap::new();
+    for t in tris {
+        for k in 0..3 {
+            *edges
+                .entry((key(t[k]), key(t[(k + 1) % 3])))
+                .or_insert(0u32) += 1;
+        }
+    }
+    let closed = edges
+        .iter()
+        .all(|(&(a, b), &n)| a != b && n == 1 && edges.get(&(b, a)) == Some(&1));
+    (volume, closed)
+}
+
+#[test]
+fn the_solids_in_mesh_show_the_notches_of_blind_pockets() {
+    // A stub tenon: the floor's mortise is a blind pocket 10 mm deep, its
+    // inside corners cut by the 10 mm tool with dog-bones.
+    let stub = "joints { side_to_face: tenon(length: 10mm); }\n";
+    let floor = |notch: &str| {
+        let text = format!(
+            "{}{stub}",
+            wall_on_floor(&format!(
+                "machine router(axes: 3, tool: 10mm, notch: {notch});"
+            ))
+        );
+        let p = Project::new(&[("m.plates", &text)]);
+        let out = build(&p, "m.plates");
+        let model: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap())
+                .unwrap();
+        let notches = model["plates"][0]["fabrication"]["notches"]
+            .as_u64()
+            .unwrap();
+        (read_stl(&out.join("mesh/floor.stl")), notches)
+    };
+    let (plain, none) = floor("none");
+    let (notched, corners) = floor("dogbone");
+    assert_eq!(none, 0);
+    assert!(corners >= 4 && corners % 4 == 0, "{corners} notches");
+    let (v0, closed0) = volume_and_closed(&plain);
+    let (v1, closed1) = volume_and_closed(&notched);
+    assert!(closed0 && closed1, "closed: {closed0} {closed1}");
+    // The pocket's depth, read from the solid: its floor is the one level
+    // strictly between the plate's faces (z = 0 and z = 20).
+    let mut levels: Vec<f64> = notched
+        .iter()
+        .flatten()
+        .map(|p| p[2])
+        .filter(|z| *z > 1e-3 && *z < 20.0 - 1e-3)
+        .collect();
+    levels.sort_by(f64::total_cmp);
+    levels.dedup_by(|a, b| (*a - *b).abs() < 1e-3);
+    assert_eq!(levels.len(), 1, "{levels:?}");
+    let depth = 20.0 - levels[0];
+    // A dog-bone at a right-angled corner removes the two circular segments
+    // of the tool's circle (radius r, through the corner, centred on the
+    // bisector) beyond the pocket's walls, each a quarter turn of the arc
+    // in 8 of its 16 chords: r²/2 · (8 sin(π/16) − 1) each.
+    let r: f64 = 5.0;
+    let notch_area = 2.0 * r * r / 2.0 * (8.0 * (std::f64::consts::PI / 16.0).sin() - 1.0);
+    let expected = v0 - corners as f64 * notch_area * depth;
+    assert!(
+        (v1 - expected).abs() < 0.01 * (v0 - expected),
+        "notched {v1:.1} mm³, unnotched {v0:.1} mm³ less {corners} notches of {:.1} mm³: {expected:.1} mm³",
+        notch_area * depth
+    );
+}

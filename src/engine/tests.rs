@@ -566,6 +566,42 @@ fn an_edit_of_one_joint_replans_only_the_plates_it_touched() {
     assert_eq!((c.fabrication_runs, c.fabrication_hits), (18, 0), "{c}");
 }
 
+/// A plan's key is a fingerprint of what the plan reads beyond its
+/// contours: the names its cuts and refusals are written with, and the
+/// face it lies on. A rename re-plans the plates whose joints name the
+/// plate (it and its eight neighbours in the grid), a flip the flipped
+/// plate alone; `step` checks each result against a solve from nothing.
+#[test]
+fn a_rename_or_a_flip_replans_exactly_the_plates_that_read_it() {
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    // The default machine's 12 mm tool refuses every 8.2 mm dowel hole:
+    // every plate is listed with a refusal that names its contact.
+    let text = grid(3).replace(
+        "default insertion cone",
+        "dowel(count: 2, circle: 20) insertion cone",
+    );
+    let (solved, c) = step(&mut engine, &source(), &text, &files);
+    let unplanned = &solved.fabrication.as_ref().unwrap().unplanned;
+    assert_eq!(unplanned.len(), 18);
+    assert_eq!((c.fabrication_runs, c.fabrication_hits), (18, 0), "{c}");
+    let renamed = text.replace("p0_1_1", "q0_1_1");
+    let (solved, c) = step(&mut engine, &source(), &renamed, &files);
+    assert_eq!((c.fabrication_runs, c.fabrication_hits), (9, 9), "{c}");
+    let unplanned = &solved.fabrication.as_ref().unwrap().unplanned;
+    assert!(unplanned.iter().any(|(_, why)| why.contains("q0_1_1")));
+    assert!(!unplanned.iter().any(|(_, why)| why.contains("p0_1_1")));
+    // A declared machine that cuts them all, then one plate flipped.
+    let machine = format!("{renamed}machine router(tool: 6mm);\n");
+    let (solved, c) = step(&mut engine, &source(), &machine, &files);
+    assert!(!solved.has_errors(), "{:?}", solved.diagnostics);
+    assert_eq!((c.fabrication_runs, c.fabrication_hits), (18, 0), "{c}");
+    let flipped = machine.replace("tool: 6mm", "tool: 6mm, flip: [q0_1_1]");
+    let (solved, c) = step(&mut engine, &source(), &flipped, &files);
+    assert_eq!((c.fabrication_runs, c.fabrication_hits), (1, 17), "{c}");
+    let plans = &solved.fabrication.as_ref().unwrap().plates;
+    assert!(plans.iter().all(Option::is_some));
+}
+
 /// The robot stage is memoised per module: an edit outside a module does
 /// not solve its frames again; an edit inside one solves that one only.
 #[test]

@@ -14,11 +14,13 @@ pub mod setup;
 pub mod toolpath;
 
 use std::collections::HashMap;
+use std::hash::Hash;
 use std::sync::Arc;
 
 use crate::diagnostics::{Code, Diagnostic, Span, code};
 use crate::geometry::{Point3, Vector3};
-use crate::joints::{ContourEdit, JointGeometry, Joints, PlateContours};
+use crate::joints::Key;
+use crate::joints::{ContourEdit, JointGeometry, Joints, PlateContours, Solid};
 use crate::memo::{self, Bits, Same};
 use crate::model::plate::HoleLoops;
 use crate::model::{JointKind, Machine, Model};
@@ -89,6 +91,9 @@ pub struct Planned {
     pub plan: Option<Arc<PlatePlan>>,
     /// Refusals and warnings.
     pub findings: Vec<Finding>,
+    /// The first refusal as the report lists a plate the default machine
+    /// cannot cut ("P0701: …"), written once with the plan.
+    pub refusal: Option<Arc<str>>,
 }
 
 /// The result of the fabrication stage.
@@ -103,22 +108,39 @@ pub struct Fabrication {
     /// Without a `machine` statement: the plates the default machine
     /// cannot cut, with the first refusal (no diagnostic is raised for a
     /// machine nobody declared; the report lists them).
-    pub unplanned: Vec<(usize, String)>,
+    pub unplanned: Vec<(usize, Arc<str>)>,
 }
 
-/// What a plate's plan reads: its key in the [`Memo`].
+/// What a plate's plan reads: the inputs of [`plan_plate`], gathered only
+/// for the plates the [`Memo`] does not hold.
+#[derive(Clone, Debug)]
+pub struct PlateInputs {
+    plate: usize,
+    contours: Arc<PlateContours>,
+    /// The joints that shaped the plate: (contact, kind, geometry, plate
+    /// names of the contact).
+    joints: Vec<(usize, JointKind, Arc<JointGeometry>, String)>,
+    machine: MachineKey,
+    flipped: bool,
+    /// The face on the table as the input gives it (the set-up's x).
+    face: Vec<Point3>,
+    angle_tolerance: f64,
+}
+
+/// A plate's key in the [`Memo`]: its index, its contours (the allocation,
+/// kept alive by the memo) and a 128-bit fingerprint of every other input
+/// of its plan. The fingerprint is made of data already at hand: the
+/// joints stage's key of the plate ([`Joints::plate_keys`]: its geometry,
+/// so both faces, and the key of every joint that edits it with its
+/// contact), the machine and the angle tolerance (hashed once per solve),
+/// whether the plate is flipped, and the contacts of the joints on it with
+/// the names of their plates (the names its cuts and refusals are written
+/// with). Building it allocates nothing and hashes no coordinate.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct PlateKey {
     plate: usize,
     contours: Same<PlateContours>,
-    /// The joints that shaped the plate: (contact, kind, geometry, plate
-    /// names of the contact).
-    joints: Vec<(usize, JointKind, Same<JointGeometry>, String)>,
-    machine: MachineKey,
-    flipped: bool,
-    /// The face on the table as the input gives it (the set-up's x).
-    face: Vec<[Bits; 3]>,
-    angle_tolerance: Bits,
+    inputs: u128,
 }
 
 /// The machine's values a plan reads.
@@ -180,75 +202,92 @@ pub fn plan(
         );
     }
     let mkey = machine_key(&machine);
-    // The joints that touch each plate.
-    let mut touching: Vec<Vec<usize>> = vec![Vec::new(); model.plates.len()];
-    for (i, c) in contacts.iter().enumerate() {
-        if joints.joints.get(i).is_some_and(Option::is_some) {
-            touching[c.a].push(i);
-            touching[c.b].push(i);
+    // What every plate's plan reads alike, hashed once.
+    let shared = {
+        let mut k = Key::new("fabrication");
+        mkey.hash(&mut k);
+        k.f(model.tolerance.angle);
+        k.finish()
+    };
+    // The contacts with a joint on each plate, in contact order (one list
+    // for all plates: `touching[start[p]..start[p + 1]]`).
+    let with_joint = |i: &usize| joints.joints.get(*i).is_some_and(Option::is_some);
+    let mut start = vec![0usize; model.plates.len() + 1];
+    for (_, c) in contacts.iter().enumerate().filter(|(i, _)| with_joint(i)) {
+        for p in [c.a, c.b] {
+            start[p + 1] += 1;
         }
     }
+    for p in 0..model.plates.len() {
+        start[p + 1] += start[p];
+    }
+    let mut touching = vec![0usize; start[model.plates.len()]];
+    let mut filled = start.clone();
+    for (i, c) in contacts.iter().enumerate().filter(|(i, _)| with_joint(i)) {
+        for p in [c.a, c.b] {
+            touching[filled[p]] = i;
+            filled[p] += 1;
+        }
+    }
+    let touching = |p: usize| &touching[start[p]..start[p + 1]];
+    // Each plate's name, hashed once.
+    let names: Vec<u128> = model
+        .plates
+        .iter()
+        .map(|plate| Key::new("name").s(&plate.name).finish())
+        .collect();
     let mut index = Vec::new();
     let keys: Vec<PlateKey> = (0..model.plates.len())
         .filter_map(|p| {
             let contours = joints.contours.get(p)?.as_ref()?;
+            let plate = joints.plate_keys.get(p).copied().flatten()?;
             index.push(p);
+            let mut k = Key::new("fabrication plate");
+            for &i in touching(p) {
+                let (a, b) = (names[contacts[i].a], names[contacts[i].b]);
+                k.u(i as u64)
+                    .u(a as u64)
+                    .u((a >> 64) as u64)
+                    .u(b as u64)
+                    .u((b >> 64) as u64);
+            }
+            k.u(plate as u64)
+                .u((plate >> 64) as u64)
+                .u(shared as u64)
+                .u((shared >> 64) as u64)
+                .u(u64::from(machine.flip.contains(&p)));
             Some(PlateKey {
                 plate: p,
                 contours: Same(contours.clone()),
-                joints: touching[p]
-                    .iter()
-                    .filter_map(|&i| {
-                        let j = joints.joints[i].as_ref()?;
-                        let c = &contacts[i];
-                        Some((
-                            i,
-                            j.joint.kind,
-                            Same(j.geometry.clone()),
-                            format!("{}-{}", model.plates[c.a].name, model.plates[c.b].name),
-                        ))
-                    })
-                    .collect(),
-                machine: mkey.clone(),
-                flipped: machine.flip.contains(&p),
-                face: model.plates[p]
-                    .geometry
-                    .as_ref()
-                    .map(|g| {
-                        let face = if machine.flip.contains(&p) {
-                            &g.top
-                        } else {
-                            &g.bottom
-                        };
-                        face.iter()
-                            .map(|q| [Bits(q.x), Bits(q.y), Bits(q.z)])
-                            .collect()
-                    })
-                    .unwrap_or_default(),
-                angle_tolerance: Bits(model.tolerance.angle),
+                inputs: k.finish(),
             })
         })
         .collect();
-    let (planned, next, work) = earlier.map(keys, |k| Arc::new(plan_plate(k)));
+    let (planned, next, work) = earlier.map(keys, |k| {
+        let touching = touching(k.plate);
+        Arc::new(plan_plate(&inputs(
+            model, contacts, joints, touching, &machine, &mkey, k,
+        )))
+    });
     let mut plates = vec![None; model.plates.len()];
     let mut unplanned = Vec::new();
     for (p, outcome) in index.into_iter().zip(planned) {
         plates[p] = outcome.plan.clone();
+        if !declared {
+            // Nobody asked for this machine: the plate is listed in the
+            // report without a program, with the reason, and the file
+            // stays free of fabrication diagnostics.
+            if let Some(why) = &outcome.refusal {
+                unplanned.push((p, why.clone()));
+            }
+            continue;
+        }
         for f in &outcome.findings {
             let span = match f.at {
                 At::Plate => plate_span(model, p),
                 At::Contact(i) => contact_span(model, contacts, i).unwrap_or(plate_span(model, p)),
                 At::Machine => machine.spans.statement,
             };
-            if !declared {
-                // Nobody asked for this machine: the plate is listed in the
-                // report without a program, with the reason, and the file
-                // stays free of fabrication diagnostics.
-                if f.error && !unplanned.iter().any(|(q, _)| *q == p) {
-                    unplanned.push((p, format!("{}: {}", f.code, f.message)));
-                }
-                continue;
-            }
             let d = if f.error {
                 Diagnostic::error(f.code, span, f.message.clone())
             } else {
@@ -284,21 +323,57 @@ pub fn plan_contours(
         .iter()
         .enumerate()
         .map(|(p, c)| {
-            Arc::new(plan_plate(&PlateKey {
+            Arc::new(plan_plate(&PlateInputs {
                 plate: p,
-                contours: Same(c.clone()),
+                contours: c.clone(),
                 joints: Vec::new(),
                 machine: mkey.clone(),
                 flipped: false,
-                face: c
-                    .bottom
-                    .iter()
-                    .map(|q| [Bits(q.x), Bits(q.y), Bits(q.z)])
-                    .collect(),
-                angle_tolerance: Bits(angle_tolerance),
+                face: c.bottom.clone(),
+                angle_tolerance,
             }))
         })
         .collect()
+}
+
+/// The inputs of the plan of the plate of `key`, on which the joints of
+/// the contacts `touching` are.
+fn inputs(
+    model: &Model,
+    contacts: &[Contact],
+    joints: &Joints,
+    touching: &[usize],
+    machine: &Machine,
+    mkey: &MachineKey,
+    key: &PlateKey,
+) -> PlateInputs {
+    let p = key.plate;
+    let flipped = machine.flip.contains(&p);
+    PlateInputs {
+        plate: p,
+        contours: key.contours.0.clone(),
+        joints: touching
+            .iter()
+            .filter_map(|&i| {
+                let (c, j) = (&contacts[i], joints.joints[i].as_ref()?);
+                Some((
+                    i,
+                    j.joint.kind,
+                    j.geometry.clone(),
+                    format!("{}-{}", model.plates[c.a].name, model.plates[c.b].name),
+                ))
+            })
+            .collect(),
+        machine: mkey.clone(),
+        flipped,
+        face: model.plates[p]
+            .geometry
+            .as_ref()
+            .map(|g| if flipped { &g.top } else { &g.bottom })
+            .cloned()
+            .unwrap_or_default(),
+        angle_tolerance: model.tolerance.angle,
+    }
 }
 
 fn machine_key(machine: &Machine) -> MachineKey {
@@ -339,12 +414,12 @@ fn bits(p: &Point3) -> [u64; 3] {
     [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
 }
 
-fn owners(key: &PlateKey) -> (Owners, Vec<(usize, JointKind, String)>) {
+fn owners(key: &PlateInputs) -> (Owners, Vec<(usize, JointKind, String)>) {
     let mut out = Owners::new();
     let mut named = Vec::new();
     for (i, kind, g, names) in &key.joints {
         named.push((*i, *kind, names.clone()));
-        for (plate, edit) in &g.0.edits {
+        for (plate, edit) in &g.edits {
             if *plate != key.plate {
                 continue;
             }
@@ -383,7 +458,7 @@ struct SetupLoop {
 }
 
 struct Planner<'a> {
-    key: &'a PlateKey,
+    key: &'a PlateInputs,
     setup: Setup,
     thickness: f64,
     r: f64,
@@ -488,7 +563,7 @@ impl Planner<'_> {
                 );
             }
         }
-        let tol = self.key.angle_tolerance.0;
+        let tol = self.key.angle_tolerance;
         let five = m.axes == 5;
         let mut refused = false;
         for k in 0..n {
@@ -624,7 +699,7 @@ impl Planner<'_> {
             return None;
         }
         let tilt = axis.z.clamp(-1.0, 1.0).acos();
-        if m.axes == 3 && tilt > self.key.angle_tolerance.0 {
+        if m.axes == 3 && tilt > self.key.angle_tolerance {
             self.refuse(
                 code::SIDE_LEANS_3_AXIS,
                 self.at(owner),
@@ -675,19 +750,25 @@ impl Planner<'_> {
     }
 }
 
-/// One plate's plan (or refusals) from its key.
-pub fn plan_plate(key: &PlateKey) -> Planned {
-    let c = &*key.contours.0;
-    let face: Vec<Point3> = key
-        .face
+/// One plate's plan (or refusals) from its inputs.
+pub fn plan_plate(key: &PlateInputs) -> Planned {
+    let (plan, findings) = plan_or_refuse(key);
+    let refusal = findings
         .iter()
-        .map(|q| Point3::new(q[0].0, q[1].0, q[2].0))
-        .collect();
-    let Some(setup) = Setup::of(c, &face, key.flipped) else {
-        return Planned {
-            plan: None,
-            findings: Vec::new(),
-        };
+        .find(|f| f.error)
+        .map(|f| Arc::from(format!("{}: {}", f.code, f.message)));
+    Planned {
+        plan,
+        findings,
+        refusal,
+    }
+}
+
+/// The plan when nothing was refused, and the findings.
+fn plan_or_refuse(key: &PlateInputs) -> (Option<Arc<PlatePlan>>, Vec<Finding>) {
+    let c = &*key.contours;
+    let Some(setup) = Setup::of(c, &key.face, key.flipped) else {
+        return (None, Vec::new());
     };
     let (owners, joints) = owners(key);
     let mut all: Vec<Point3> = setup::all_points(c).map(|p| setup.to_setup(p)).collect();
@@ -835,7 +916,7 @@ pub fn plan_plate(key: &PlateKey) -> Planned {
         }
         let flat: Vec<Point3> = mouth.iter().map(|p| Point3::new(p.x, p.y, 0.0)).collect();
         let (stations, notches) =
-            toolpath::loop_3axis(&flat, pl.r, 1.0, key.machine.notch, key.angle_tolerance.0);
+            toolpath::loop_3axis(&flat, pl.r, 1.0, key.machine.notch, key.angle_tolerance);
         let m = &key.machine;
         let levels = toolpath::levels(thickness, depth, m.stepdown.0);
         let safe = thickness + m.safe_height.0;
@@ -958,10 +1039,7 @@ pub fn plan_plate(key: &PlateKey) -> Planned {
         cuts.push(cut);
     }
     if pl.findings.iter().any(|f| f.error) {
-        return Planned {
-            plan: None,
-            findings: pl.findings,
-        };
+        return (None, pl.findings);
     }
     let notches = cuts.iter().map(|c| c.notches).sum();
     let passes = cuts.iter().map(|c| c.passes).sum();
@@ -977,10 +1055,28 @@ pub fn plan_plate(key: &PlateKey) -> Planned {
                 .is_some_and(|j| j.1 == JointKind::Dowel)
         })
         .collect();
-    let notched =
-        (notches > 0).then(|| Arc::new(notched_contours(c, &pl.setup, pl.r, key, &dowel_holes)));
-    Planned {
-        plan: Some(Arc::new(PlatePlan {
+    let dowel_pockets: Vec<bool> = c
+        .pockets
+        .iter()
+        .map(|s| {
+            s.vertices
+                .iter()
+                .find_map(|p| pl.owner_of(p))
+                .and_then(|o| pl.joint(o))
+                .is_some_and(|j| j.1 == JointKind::Dowel)
+        })
+        .collect();
+    let notched = (notches > 0).then(|| {
+        Arc::new(notched_contours(
+            c,
+            &pl.setup,
+            pl.r,
+            key,
+            (&dowel_holes, &dowel_pockets),
+        ))
+    });
+    (
+        Some(Arc::new(PlatePlan {
             setup: pl.setup,
             stock,
             cuts,
@@ -990,8 +1086,8 @@ pub fn plan_plate(key: &PlateKey) -> Planned {
             time_s,
             notched,
         })),
-        findings: pl.findings,
-    }
+        pl.findings,
+    )
 }
 
 /// Tool-tip path length and time of `cuts`, from the last pose of one
@@ -1017,18 +1113,21 @@ pub fn totals(cuts: &[Cut], feed: f64, plunge: f64) -> (f64, f64) {
 }
 
 /// The plate's contours with the notches the tool cuts at the inside
-/// corners of its outline and through holes (model coordinates): each
-/// corner replaced by the arc of the tool's circle about the notch centre,
-/// on both faces.
+/// corners of its outline, through holes and blind pockets (model
+/// coordinates): each corner replaced by the arc of the tool's circle about
+/// the notch centre, on both faces of the plate or both loops of the
+/// pocket. Dowel holes and dowel pockets (the `dowels` flags) are round
+/// and keep their shape.
 fn notched_contours(
     c: &PlateContours,
     setup: &Setup,
     r: f64,
-    key: &PlateKey,
-    dowel_holes: &[bool],
+    key: &PlateInputs,
+    dowels: (&[bool], &[bool]),
 ) -> PlateContours {
+    let (dowel_holes, dowel_pockets) = dowels;
     let notch = key.machine.notch;
-    let tol = key.angle_tolerance.0;
+    let tol = key.angle_tolerance;
     let back = |p: &Point3| setup.origin + setup.x * p.x + setup.y * p.y + setup.z * p.z;
     // Notch one matched loop pair; `outer` puts the tool outside.
     let notch_pair =
@@ -1092,6 +1191,24 @@ fn notched_contours(
         let (t, b) = notch_pair(&h.top, &h.bottom, false);
         h.top = t;
         h.bottom = b;
+    }
+    // A blind pocket is the prism ruled between its mouth and its floor
+    // (`Solid::ruled`: the first half of its vertices one loop, the second
+    // the other); the tool is inside it, as in a hole.
+    for (s, _) in out
+        .pockets
+        .iter_mut()
+        .zip(dowel_pockets)
+        .filter(|(_, d)| !**d)
+    {
+        let n = s.vertices.len() / 2;
+        if n < 3 || s.vertices.len() != 2 * n || s.faces.len() != n + 2 {
+            continue;
+        }
+        let (t, b) = notch_pair(&s.vertices[..n], &s.vertices[n..], false);
+        if t.len() != n {
+            *s = Solid::ruled(&t, &b);
+        }
     }
     out
 }

@@ -34,7 +34,7 @@ use crate::model::{ContactAction, ContactType, Joint, JointKind, Model, PlateGeo
 use crate::topology::Contact;
 
 pub use contours::{ContourEdit, Overlap, PlateContours, PlateEdit};
-pub(crate) use key::KeyMap;
+pub(crate) use key::{Key, KeyMap};
 pub use solid::Solid;
 
 /// Everything one joint is built from.
