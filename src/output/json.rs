@@ -153,6 +153,92 @@ pub fn to_string(v: &Json) -> String {
     out
 }
 
+/// An object written field by field into a growing text, as
+/// [`to_string`] lays it out, with no value tree of the whole document:
+/// small values are given as [`Json`] and written at once; a long array of
+/// objects is streamed, one object at a time ([`ObjectWriter::objects`]).
+pub struct ObjectWriter<'a> {
+    out: &'a mut String,
+    indent: usize,
+    fields: usize,
+}
+
+impl<'a> ObjectWriter<'a> {
+    /// Opens the document's top-level object in `out` (empty, as the
+    /// document starts it).
+    pub fn document(out: &'a mut String) -> ObjectWriter<'a> {
+        ObjectWriter::open(out, 0)
+    }
+
+    fn open(out: &'a mut String, indent: usize) -> ObjectWriter<'a> {
+        ObjectWriter {
+            out,
+            indent,
+            fields: 0,
+        }
+    }
+
+    fn key(&mut self, key: &str) {
+        self.out
+            .push_str(if self.fields == 0 { "{\n" } else { ",\n" });
+        self.fields += 1;
+        self.out.push_str(&"  ".repeat(self.indent + 1));
+        escape(key, self.out);
+        self.out.push_str(": ");
+    }
+
+    /// A field with a value given whole.
+    pub fn field(&mut self, key: &str, value: &Json) {
+        self.key(key);
+        write_value(value, self.indent + 1, self.out);
+    }
+
+    /// A field whose value is an array of objects, each built by `item`
+    /// only when it is written (laid out as [`to_string`] lays out an
+    /// array of objects: one per line block, `[]` when there is none).
+    pub fn objects<T>(
+        &mut self,
+        key: &str,
+        items: impl IntoIterator<Item = T>,
+        mut item: impl FnMut(T, &mut ObjectWriter<'_>),
+    ) {
+        self.key(key);
+        let indent = self.indent + 1;
+        let mut count = 0;
+        for t in items {
+            self.out.push_str(if count == 0 { "[\n" } else { ",\n" });
+            count += 1;
+            self.out.push_str(&"  ".repeat(indent + 1));
+            let mut w = ObjectWriter::open(self.out, indent + 1);
+            item(t, &mut w);
+            w.close();
+        }
+        if count == 0 {
+            self.out.push_str("[]");
+        } else {
+            self.out.push('\n');
+            self.out.push_str(&"  ".repeat(indent));
+            self.out.push(']');
+        }
+    }
+
+    fn close(&mut self) {
+        if self.fields == 0 {
+            self.out.push_str("{}");
+        } else {
+            self.out.push('\n');
+            self.out.push_str(&"  ".repeat(self.indent));
+            self.out.push('}');
+        }
+    }
+
+    /// Closes the top-level object, with the document's final newline.
+    pub fn finish(mut self) {
+        self.close();
+        self.out.push('\n');
+    }
+}
+
 /// The whole document on one line (for line-delimited JSON output).
 pub fn to_compact_string(v: &Json) -> String {
     let mut out = String::new();
@@ -206,6 +292,49 @@ mod tests {
         assert_eq!(number(414.50334568), "414.503346");
         assert_eq!(number(1e-7), "0.0");
         assert_eq!(number(f64::NAN), "null");
+    }
+
+    /// The object writer lays a document out as `to_string` does: arrays
+    /// of objects streamed (none, an empty object, nested values), fields
+    /// given whole.
+    #[test]
+    fn the_object_writer_writes_what_to_string_writes() {
+        let item = |k: usize| -> Vec<(&'static str, Json)> {
+            match k {
+                0 => Vec::new(),
+                _ => vec![
+                    ("n", Json::Int(k as i64)),
+                    ("p", xyz(1.5, -0.0, 3.0)),
+                    (
+                        "loop",
+                        Json::Array((0..k * 9).map(|i| xyz(i as f64, 0.0, 0.0)).collect()),
+                    ),
+                    (
+                        "sub",
+                        Json::Object(vec![("a", Json::Null), ("b", Json::Array(Vec::new()))]),
+                    ),
+                ],
+            }
+        };
+        let tree = Json::Object(vec![
+            ("format", Json::String("x \"y\"".into())),
+            ("none", Json::Array(Vec::new())),
+            (
+                "items",
+                Json::Array((0..3).map(|k| Json::Object(item(k))).collect()),
+            ),
+        ]);
+        let mut out = String::new();
+        let mut w = ObjectWriter::document(&mut out);
+        w.field("format", &Json::String("x \"y\"".into()));
+        w.objects("none", 0..0, |_, _| unreachable!());
+        w.objects("items", 0..3, |k, o| {
+            for (key, v) in item(k) {
+                o.field(key, &v);
+            }
+        });
+        w.finish();
+        assert_eq!(out, to_string(&tree));
     }
 
     #[test]

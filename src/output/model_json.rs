@@ -4,7 +4,7 @@ use crate::assembly::{Assembly, SolvedStep};
 use crate::fabrication::Fabrication;
 use crate::joints::Joints;
 use crate::model::Model;
-use crate::output::json::{self, Json, xyz};
+use crate::output::json::{Json, ObjectWriter, xyz};
 use crate::topology::Contact;
 
 /// The format tag of `model.json`.
@@ -55,37 +55,173 @@ pub fn model_json(
     fabrication: Option<(&Fabrication, &[Option<String>])>,
     robot: Option<&crate::robot::Trajectories>,
 ) -> String {
-    let plates = model
-        .plates
-        .iter()
-        .enumerate()
-        .filter_map(|(i, p)| {
-            let g = p.geometry.as_ref()?;
-            let mut fields = vec![
-                ("name", Json::String(p.name.clone())),
-                ("thickness", Json::Number(g.thickness)),
-                ("normal", vector(&g.normal)),
-                ("top", points(&g.top)),
-                ("bottom", points(&g.bottom)),
-                ("holes", Json::Int(g.holes.len() as i64)),
-                ("area", Json::Number(g.area)),
-            ];
-            if let Some(f) = fabrication.and_then(|(f, programs)| plate_fabrication(f, programs, i))
-            {
-                fields.push(("fabrication", f));
-            }
-            if let Some((program, path)) = robot.and_then(|r| r.plate(i)) {
+    // Written as it is built: one plate, contact or step's fields at a
+    // time, never a value tree of the whole document (issue 12).
+    let mut out = String::new();
+    let mut doc = ObjectWriter::document(&mut out);
+    doc.field("format", &Json::String(FORMAT.into()));
+    doc.field("version", &Json::Int(VERSION));
+    doc.field("source", &Json::String(source.into()));
+    doc.field("units", &Json::String("mm".into()));
+    let plates = (0..model.plates.len()).filter_map(|i| plate_fields(model, i, fabrication, robot));
+    doc.objects("plates", plates, write_fields);
+    if let Some(contacts) = contacts {
+        let index = written_contacts(contacts, assembly);
+        let written = (0..contacts.len()).filter(|i| index[*i].is_some());
+        doc.objects("contacts", written, |i, w| {
+            write_fields(contact_fields(model, contacts, assembly, joints, i), w);
+        });
+        if let Some(a) = assembly {
+            doc.objects("steps", &a.steps, |s, w| {
+                write_fields(step_fields(model, a, s, &index), w);
+            });
+        }
+    }
+    doc.finish();
+    out
+}
+
+fn write_fields(fields: Vec<(&'static str, Json)>, w: &mut ObjectWriter<'_>) {
+    for (k, v) in &fields {
+        w.field(k, v);
+    }
+}
+
+/// Plate `i`'s fields, when it has its geometry.
+fn plate_fields(
+    model: &Model,
+    i: usize,
+    fabrication: Option<(&Fabrication, &[Option<String>])>,
+    robot: Option<&crate::robot::Trajectories>,
+) -> Option<Vec<(&'static str, Json)>> {
+    let p = &model.plates[i];
+    let g = p.geometry.as_ref()?;
+    let mut fields = vec![
+        ("name", Json::String(p.name.clone())),
+        ("thickness", Json::Number(g.thickness)),
+        ("normal", vector(&g.normal)),
+        ("top", points(&g.top)),
+        ("bottom", points(&g.bottom)),
+        ("holes", Json::Int(g.holes.len() as i64)),
+        ("area", Json::Number(g.area)),
+    ];
+    if let Some(f) = fabrication.and_then(|(f, programs)| plate_fabrication(f, programs, i)) {
+        fields.push(("fabrication", f));
+    }
+    if let Some((program, path)) = robot.and_then(|r| r.plate(i)) {
+        fields.push((
+            "robot",
+            Json::Object(vec![
+                ("module", Json::String(program.module.clone())),
+                ("frames", Json::Int(path.frames.len() as i64)),
+                ("reachable", Json::Bool(true)),
+            ]),
+        ));
+    }
+    Some(fields)
+}
+
+/// Contact `i`'s fields (a written contact).
+fn contact_fields(
+    model: &Model,
+    contacts: &[Contact],
+    assembly: Option<&Assembly>,
+    joints: Option<&Joints>,
+    i: usize,
+) -> Vec<(&'static str, Json)> {
+    let c = &contacts[i];
+    let mut fields = vec![
+        ("a", Json::String(model.plates[c.a].name.clone())),
+        ("b", Json::String(model.plates[c.b].name.clone())),
+        ("type", Json::String(c.kind.as_str().into())),
+        ("zone", points(&c.zone)),
+        ("center", xyz(c.center.x, c.center.y, c.center.z)),
+        ("normal", vector(&c.normal)),
+    ];
+    if let Some(a) = assembly
+        && let Some(s) = a.contact_step[i]
+    {
+        let step = &a.steps[s];
+        fields.push(("step", Json::Int(step.step.index as i64)));
+        if let Some(j) = joints.and_then(|j| j.joints[i].as_ref()) {
+            fields.push(("joint", Json::String(j.joint.kind.as_str().into())));
+            if let Some(a) = &j.adapted {
                 fields.push((
-                    "robot",
+                    "joint_adapted",
                     Json::Object(vec![
-                        ("module", Json::String(program.module.clone())),
-                        ("frames", Json::Int(path.frames.len() as i64)),
-                        ("reachable", Json::Bool(true)),
+                        ("changed", Json::String(a.changed.clone())),
+                        ("as_written", Json::String(a.written.clone())),
+                        ("because", Json::String(a.because.clone())),
                     ]),
                 ));
             }
-            Some(Json::Object(fields))
-        })
+        }
+        if let Some(ins) = &step.insertion {
+            fields.push(("insertion", vector(&ins.vector)));
+        }
+    }
+    fields
+}
+
+/// A step's fields; `index` maps contacts to their place in `contacts`.
+fn step_fields(
+    model: &Model,
+    a: &Assembly,
+    s: &SolvedStep,
+    index: &[Option<usize>],
+) -> Vec<(&'static str, Json)> {
+    let names = |ps: &[usize]| {
+        Json::Array(
+            ps.iter()
+                .map(|p| Json::String(model.plates[*p].name.clone()))
+                .collect(),
+        )
+    };
+    vec![
+        ("index", Json::Int(s.step.index as i64)),
+        ("module", Json::String(s.module.clone())),
+        ("moving", names(a.moving(s))),
+        ("fixed", fixed_group(a, s, model)),
+        (
+            "contacts",
+            Json::Array(
+                s.contacts
+                    .iter()
+                    .filter_map(|c| index[*c])
+                    .map(|c| Json::Int(c as i64))
+                    .collect(),
+            ),
+        ),
+        (
+            "insertion",
+            s.insertion
+                .as_ref()
+                .map_or(Json::Null, |i| vector(&i.vector)),
+        ),
+        (
+            "margin_deg",
+            s.insertion
+                .as_ref()
+                .map_or(Json::Null, |i| Json::Number(i.margin.to_degrees())),
+        ),
+    ]
+}
+
+/// The document as the value tree it was built as before it was
+/// streamed, to compare the two on the examples.
+#[cfg(test)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn model_json_tree(
+    model: &Model,
+    source: &str,
+    contacts: Option<&[Contact]>,
+    assembly: Option<&Assembly>,
+    joints: Option<&Joints>,
+    fabrication: Option<(&Fabrication, &[Option<String>])>,
+    robot: Option<&crate::robot::Trajectories>,
+) -> String {
+    let plates = (0..model.plates.len())
+        .filter_map(|i| plate_fields(model, i, fabrication, robot).map(Json::Object))
         .collect();
     let mut doc = vec![
         ("format", Json::String(FORMAT.into())),
@@ -96,90 +232,21 @@ pub fn model_json(
     ];
     if let Some(contacts) = contacts {
         let index = written_contacts(contacts, assembly);
-        let mut out = Vec::new();
-        for (i, c) in contacts.iter().enumerate() {
-            if index[i].is_none() {
-                continue;
-            }
-            let mut fields = vec![
-                ("a", Json::String(model.plates[c.a].name.clone())),
-                ("b", Json::String(model.plates[c.b].name.clone())),
-                ("type", Json::String(c.kind.as_str().into())),
-                ("zone", points(&c.zone)),
-                ("center", xyz(c.center.x, c.center.y, c.center.z)),
-                ("normal", vector(&c.normal)),
-            ];
-            if let Some(a) = assembly
-                && let Some(s) = a.contact_step[i]
-            {
-                let step = &a.steps[s];
-                fields.push(("step", Json::Int(step.step.index as i64)));
-                if let Some(j) = joints.and_then(|j| j.joints[i].as_ref()) {
-                    fields.push(("joint", Json::String(j.joint.kind.as_str().into())));
-                    if let Some(a) = &j.adapted {
-                        fields.push((
-                            "joint_adapted",
-                            Json::Object(vec![
-                                ("changed", Json::String(a.changed.clone())),
-                                ("as_written", Json::String(a.written.clone())),
-                                ("because", Json::String(a.because.clone())),
-                            ]),
-                        ));
-                    }
-                }
-                if let Some(ins) = &step.insertion {
-                    fields.push(("insertion", vector(&ins.vector)));
-                }
-            }
-            out.push(Json::Object(fields));
-        }
+        let out = (0..contacts.len())
+            .filter(|i| index[*i].is_some())
+            .map(|i| Json::Object(contact_fields(model, contacts, assembly, joints, i)))
+            .collect();
         doc.push(("contacts", Json::Array(out)));
         if let Some(a) = assembly {
-            let names = |ps: &[usize]| {
-                Json::Array(
-                    ps.iter()
-                        .map(|p| Json::String(model.plates[*p].name.clone()))
-                        .collect(),
-                )
-            };
             let steps = a
                 .steps
                 .iter()
-                .map(|s| {
-                    Json::Object(vec![
-                        ("index", Json::Int(s.step.index as i64)),
-                        ("module", Json::String(s.module.clone())),
-                        ("moving", names(a.moving(s))),
-                        ("fixed", fixed_group(a, s, model)),
-                        (
-                            "contacts",
-                            Json::Array(
-                                s.contacts
-                                    .iter()
-                                    .filter_map(|c| index[*c])
-                                    .map(|c| Json::Int(c as i64))
-                                    .collect(),
-                            ),
-                        ),
-                        (
-                            "insertion",
-                            s.insertion
-                                .as_ref()
-                                .map_or(Json::Null, |i| vector(&i.vector)),
-                        ),
-                        (
-                            "margin_deg",
-                            s.insertion
-                                .as_ref()
-                                .map_or(Json::Null, |i| Json::Number(i.margin.to_degrees())),
-                        ),
-                    ])
-                })
+                .map(|s| Json::Object(step_fields(model, a, s, &index)))
                 .collect();
             doc.push(("steps", Json::Array(steps)));
         }
     }
-    json::to_string(&Json::Object(doc))
+    crate::output::json::to_string(&Json::Object(doc))
 }
 
 /// A fixed group of at most this many plates is written as their names;
