@@ -513,41 +513,6 @@ pub fn write_artefacts(
 mod tests {
     use super::*;
 
-    /// model.json streamed is the document the value tree wrote, byte for
-    /// byte, on every example (with its machine, its robot, its joints).
-    #[test]
-    fn model_json_streamed_is_the_value_trees_document_on_every_example() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-        let mut seen = 0;
-        for name in ["arch", "beam", "box", "hilti", "pavilion"] {
-            let path = root.join(name).join(format!("{name}.plates"));
-            let text = fs::read_to_string(&path).unwrap();
-            let mut timings = crate::solve::Timings::default();
-            let parsed = crate::solve::parse(&text, &mut timings);
-            let geometry = read_geometry(&base_dir(&path), &parsed);
-            let s = crate::solve::solve(parsed, &geometry, &mut timings);
-            assert!(!s.has_errors(), "{name}: {:?}", s.diagnostics);
-            let programs = program_names(&s);
-            let args = (
-                s.contacts.as_deref(),
-                s.assembly.as_ref(),
-                s.joints.as_deref(),
-                s.fabrication.as_deref().map(|f| (f, &programs[..])),
-                s.robot.as_deref(),
-            );
-            let streamed = output::model_json::model_json(
-                &s.model, "m.plates", args.0, args.1, args.2, args.3, args.4,
-            );
-            let tree = output::model_json::model_json_tree(
-                &s.model, "m.plates", args.0, args.1, args.2, args.3, args.4,
-            );
-            assert!(streamed == tree, "{name}: the streamed model.json differs");
-            assert!(streamed.contains("\"steps\": [\n"), "{name}");
-            seen += 1;
-        }
-        assert_eq!(seen, 5);
-    }
-
     #[test]
     fn the_limit_holds_while_reading() {
         // `/proc` files say they are empty and are not.

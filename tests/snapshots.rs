@@ -25,10 +25,10 @@ sequence [walls, [a, zz]];
     insta::assert_snapshot!(stderr_of(&p, &["check", "mistakes.plates"]));
 }
 
-#[test]
-fn model_json_of_the_beam_example() {
+/// The model.json `build` writes for an example.
+fn model_json_of(example: &str) -> String {
     let p = Project::new(&[]);
-    let file = examples().join("beam/beam.plates");
+    let file = examples().join(format!("{example}/{example}.plates"));
     let out = p.path("out");
     p.platesd(&[
         "build",
@@ -37,5 +37,23 @@ fn model_json_of_the_beam_example() {
         out.to_str().unwrap(),
     ])
     .success();
-    insta::assert_snapshot!(std::fs::read_to_string(out.join("model.json")).unwrap());
+    std::fs::read_to_string(out.join("model.json")).unwrap()
+}
+
+#[test]
+fn model_json_of_the_beam_example() {
+    insta::assert_snapshot!(model_json_of("beam"));
+}
+
+/// With a machine (each plate's `fabrication`) and a robot (`robot`); the
+/// document is streamed (issue 12), these were blessed when the stream was
+/// shown byte-identical to the value tree it replaced.
+#[test]
+fn model_json_of_the_box_example() {
+    insta::assert_snapshot!(model_json_of("box"));
+}
+
+#[test]
+fn model_json_of_the_pavilion_example() {
+    insta::assert_snapshot!(model_json_of("pavilion"));
 }

@@ -207,48 +207,6 @@ fn step_fields(
     ]
 }
 
-/// The document as the value tree it was built as before it was
-/// streamed, to compare the two on the examples.
-#[cfg(test)]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn model_json_tree(
-    model: &Model,
-    source: &str,
-    contacts: Option<&[Contact]>,
-    assembly: Option<&Assembly>,
-    joints: Option<&Joints>,
-    fabrication: Option<(&Fabrication, &[Option<String>])>,
-    robot: Option<&crate::robot::Trajectories>,
-) -> String {
-    let plates = (0..model.plates.len())
-        .filter_map(|i| plate_fields(model, i, fabrication, robot).map(Json::Object))
-        .collect();
-    let mut doc = vec![
-        ("format", Json::String(FORMAT.into())),
-        ("version", Json::Int(VERSION)),
-        ("source", Json::String(source.into())),
-        ("units", Json::String("mm".into())),
-        ("plates", Json::Array(plates)),
-    ];
-    if let Some(contacts) = contacts {
-        let index = written_contacts(contacts, assembly);
-        let out = (0..contacts.len())
-            .filter(|i| index[*i].is_some())
-            .map(|i| Json::Object(contact_fields(model, contacts, assembly, joints, i)))
-            .collect();
-        doc.push(("contacts", Json::Array(out)));
-        if let Some(a) = assembly {
-            let steps = a
-                .steps
-                .iter()
-                .map(|s| Json::Object(step_fields(model, a, s, &index)))
-                .collect();
-            doc.push(("steps", Json::Array(steps)));
-        }
-    }
-    crate::output::json::to_string(&Json::Object(doc))
-}
-
 /// A fixed group of at most this many plates is written as their names;
 /// a larger one as `{"module": M, "first": N}`, the first N plates placed
 /// in module M (its first element's plates, then each of its steps'
