@@ -9,7 +9,11 @@
 //! as they may give different output), shared results as [`Same`] (equal
 //! when they are the same allocation: a result the engine reused is the
 //! same `Arc`, so "unchanged" costs one pointer comparison and no hash of
-//! its contents).
+//! its contents). A stage with many items and a costly key may instead
+//! key each on a 128-bit fingerprint of its inputs built from data already
+//! at hand (the fabrication stage's `PlateKey`: its contours as [`Same`],
+//! the rest hashed once), so that looking up an unchanged item allocates
+//! nothing.
 //!
 //! Bound: [`Memo::map`] returns a new memo holding only the entries that
 //! solve used, so a memo never outlives the results of the last solve it
