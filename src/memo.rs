@@ -9,7 +9,11 @@
 //! as they may give different output), shared results as [`Same`] (equal
 //! when they are the same allocation: a result the engine reused is the
 //! same `Arc`, so "unchanged" costs one pointer comparison and no hash of
-//! its contents).
+//! its contents). A stage with many items and a costly key may instead
+//! key each on a 128-bit fingerprint of its inputs built from data already
+//! at hand (the fabrication stage's `PlateKey`: its contours as [`Same`],
+//! the rest hashed once), so that looking up an unchanged item allocates
+//! nothing.
 //!
 //! Bound: [`Memo::map`] returns a new memo holding only the entries that
 //! solve used, so a memo never outlives the results of the last solve it
@@ -97,9 +101,12 @@ impl<K: Hash + Eq, V: Clone> Memo<K, V> {
         keys: impl IntoIterator<Item = K>,
         mut compute: impl FnMut(&K) -> V,
     ) -> (Vec<V>, Memo<K, V>, Work) {
-        let mut next = Memo::default();
+        let keys = keys.into_iter();
+        let mut next = Memo {
+            entries: HashMap::with_capacity(keys.size_hint().0),
+        };
         let mut work = Work::default();
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(keys.size_hint().0);
         for key in keys {
             let value = match next.entries.get(&key).or_else(|| self.entries.get(&key)) {
                 Some(v) => {
