@@ -56,6 +56,7 @@ fn run(file: &str) -> Outcome {
                 .expect("a default domain is never empty")
                 .vector,
             span: model.plates[c.b].span,
+            turned: false,
         })
         .collect();
     let (joints, diagnostics) = build_closing(model, contacts, &closures, None);

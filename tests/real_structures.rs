@@ -189,13 +189,16 @@ macro_rules! dataset {
 // corner out.
 dataset!(cross_corners, "type_plates_name_cross_corners.xml", plates: 20, discarded: 0,
     linked: 0, unjoined: 8, joints: 11);
-// Reciprocal crossings whose half-laps' slots open into the same stretch
-// of one side of a plate (P0606, 14 of them): still refused.
+// Reciprocal crossings: a plate carries two crossings 33 mm apart, one in
+// its upper half, one in its lower; by the default sense both slots open
+// from its top side and cut into each other (P0606, 14 of them). The senses
+// are chosen together (13 turned, see joints::crossings): every slot fits,
+// and with the senses every crossing of a step must share, no order keeps
+// 4 of the 38 crossings.
 dataset!(
     cross_square_reciprocal_two_sides,
     "type_plates_name_cross_square_reciprocal_two_sides.xml",
-    plates: 24, discarded: 0, linked: 0, unjoined: 3, joints: 0,
-    errors: [("P0606", 14)]
+    plates: 24, discarded: 4, linked: 0, unjoined: 0, joints: 34
 );
 // Key plates cross two main plates along lines 10–15° apart: no order
 // keeps both crossings, and `auto` gives 60 up; the 101 seams the keys

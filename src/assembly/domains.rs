@@ -45,6 +45,19 @@ pub fn default_domain(
     moving: PlateId,
     plates: &[Option<&PlateGeometry>],
 ) -> Vec<Constraint> {
+    default_domain_along(contact, moving, plates, None)
+}
+
+/// [`default_domain`], with an `intersecting` contact's sense chosen:
+/// `crossing`, when given, is the direction in which plate `contact.a`
+/// travels relative to `contact.b` along the crossing line (see
+/// `joints::crossings`, which chooses it so that the half-laps' slots fit).
+pub fn default_domain_along(
+    contact: &Contact,
+    moving: PlateId,
+    plates: &[Option<&PlateGeometry>],
+    crossing: Option<Vector3>,
+) -> Vec<Constraint> {
     let n = normal_from_fixed(contact, moving);
     let towards_fixed = Constraint::HalfSpace { normal: -n };
     let plate_normal = |p: PlateId| plates.get(p).copied().flatten().map(|g| g.normal);
@@ -103,13 +116,26 @@ pub fn default_domain(
             }
             c
         }
-        ContactType::Intersecting => match contact.line {
-            Some(line) => vec![Constraint::Direction(crossing_direction(
+        ContactType::Intersecting => match (contact.line, crossing) {
+            (Some(_), Some(a)) => vec![Constraint::Direction(if moving == contact.a {
+                a
+            } else {
+                -a
+            })],
+            (Some(line), None) => vec![Constraint::Direction(crossing_direction(
                 contact, moving, line, plates,
             ))],
-            None => vec![towards_fixed],
+            (None, _) => vec![towards_fixed],
         },
     }
+}
+
+/// The default travel of an `intersecting` contact's plate `a` relative to
+/// plate `b` along the crossing line, as when `a` moves (see
+/// [`crossing_direction`]); `None` without a crossing line.
+pub fn crossing_travel(contact: &Contact, plates: &[Option<&PlateGeometry>]) -> Option<Vector3> {
+    let line = contact.line?;
+    Some(crossing_direction(contact, contact.a, line, plates))
 }
 
 /// The sign of an `intersecting` contact's direction: towards the fixed

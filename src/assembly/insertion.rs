@@ -7,7 +7,9 @@ use std::borrow::Cow;
 
 use crate::assembly::conflict::deletion_filter;
 use crate::assembly::domain::Constraint;
-use crate::assembly::domains::{default_domain, reconcile_equalities, written_domain};
+use crate::assembly::domains::{
+    crossing_travel, default_domain_along, reconcile_equalities, written_domain,
+};
 use crate::assembly::plan::{self, Plan};
 use crate::assembly::solver::{Insertion, solve};
 use crate::assembly::steps::{Step, Steps, module_label, steps};
@@ -54,6 +56,10 @@ pub struct Assembly {
     pub discarded: Vec<bool>,
     /// The orders found for the modules written `auto`, in module order.
     pub plans: Vec<Plan>,
+    /// The `intersecting` contacts whose default sense along the crossing
+    /// line was turned so that their half-laps' slots fit (see
+    /// [`crate::joints::crossings`]), ascending.
+    pub turned: Vec<usize>,
 }
 
 impl Assembly {
@@ -75,6 +81,9 @@ pub(super) struct Context<'a> {
     pub contacts: &'a [Contact],
     pub plates: Vec<Option<&'a PlateGeometry>>,
     pub decl_of: Vec<Option<usize>>,
+    /// Per contact: the chosen travel of plate `a` relative to `b` of an
+    /// `intersecting` contact (see [`crate::joints::crossings`]).
+    pub crossings: Vec<Option<Vector3>>,
 }
 
 impl Context<'_> {
@@ -207,6 +216,7 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
             contact_step: vec![None; contacts.len()],
             discarded: vec![false; contacts.len()],
             plans: Vec::new(),
+            turned: Vec::new(),
         };
         return (none, diagnostics);
     }
@@ -287,11 +297,20 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
         }
     }
 
+    let plates: Vec<Option<&PlateGeometry>> =
+        model.plates.iter().map(|p| p.geometry.as_ref()).collect();
+    // The senses of the crossings, chosen together so that their slots fit,
+    // before the order (they are the crossings' insertion domains).
+    let crossings =
+        crate::joints::crossings::choose(model, contacts, &discarded, &|c: &Contact| {
+            crossing_travel(c, &plates)
+        });
     let ctx = Context {
         model,
         contacts,
-        plates: model.plates.iter().map(|p| p.geometry.as_ref()).collect(),
+        plates,
         decl_of,
+        crossings: crossings.travel,
     };
     // `auto` modules: their order is planned first, and the contacts the
     // planner gives up are discarded as if written `none`.
@@ -388,6 +407,7 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
             contact_step,
             discarded,
             plans,
+            turned: crossings.turned,
         },
         diagnostics,
     )
@@ -406,7 +426,10 @@ fn domain(ctx: &Context<'_>, c: usize, moving: PlateId) -> (Vec<Constraint>, boo
     });
     match written {
         Some(w) => (written_domain(w), true),
-        None => (default_domain(&contacts[c], moving, plates), false),
+        None => (
+            default_domain_along(&contacts[c], moving, plates, ctx.crossings[c]),
+            false,
+        ),
     }
 }
 
@@ -730,7 +753,8 @@ fn infeasible(
         let c = &contacts[c];
         if groups[i].1 {
             let mut with_default = only.clone();
-            with_default[i] = default_domain(c, moving, plates);
+            with_default[i] =
+                default_domain_along(c, moving, plates, ctx.crossings[closed[i].0]);
             let mut flags = slidable.to_vec();
             flags[i] = c.kind != ContactType::SideToFace;
             if let Some(ins) = feasible(&with_default, &flags, &all_but(only.len(), None), angle) {

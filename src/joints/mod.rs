@@ -11,6 +11,7 @@
 pub mod adapt;
 pub mod construct;
 pub mod contours;
+pub mod crossings;
 mod key;
 pub mod solid;
 #[cfg(test)]
@@ -363,6 +364,7 @@ pub fn build_reusing(
                 },
                 insertion: insertion.vector,
                 span: solved.step.span,
+                turned: assembly.turned.binary_search(&index).is_ok(),
             })
         })
         .collect();
@@ -381,6 +383,10 @@ pub struct Closure {
     pub insertion: Vector3,
     /// The step's statement, where a default joint's error is reported.
     pub span: Span,
+    /// Whether the assembly turned the contact's default sense along its
+    /// crossing line (see [`crossings`]): its default half-lap is reported
+    /// as adapted.
+    pub turned: bool,
 }
 
 /// The joints stage on contacts closed as `closures` say (the assembly's
@@ -442,6 +448,7 @@ pub fn build_closing(
             origin,
             moving,
             insertion: closure.insertion,
+            turned: closure.turned,
             a,
             b,
             keys: (ka, kb),
@@ -574,6 +581,14 @@ pub fn build_closing(
                 }
             }
         }
+        if p.turned && outcome.is_ok() {
+            chosen.1 = Some(Arc::new(turned(
+                model,
+                contact,
+                &p.insertion,
+                chosen.1.as_deref(),
+            )));
+        }
         match &outcome {
             Ok(geometry) => {
                 // The fit checks see only joints that fit together: one that
@@ -674,6 +689,45 @@ pub fn build_closing(
     (out, diagnostics)
 }
 
+/// How a half-lap whose default sense the assembly turned (see
+/// [`crossings`]) was adapted: the sense, with the depth when that
+/// adapted too.
+fn turned(
+    model: &Model,
+    contact: &Contact,
+    insertion: &Vector3,
+    depth: Option<&Adapted>,
+) -> Adapted {
+    let v = |x: f64| {
+        let r = (x * 1000.0).round() / 1000.0;
+        if r == 0.0 { 0.0 } else { r }
+    };
+    let along = format!(
+        "({}, {}, {})",
+        v(insertion.x),
+        v(insertion.y),
+        v(insertion.z)
+    );
+    let mut because = format!(
+        "with the default sense along the crossing line, a slot of `{}` or `{}` cuts into the slot of another crossing of the plate, or leaves no material beyond it",
+        model.plates[contact.a].name, model.plates[contact.b].name
+    );
+    let (mut changed, mut written) = (
+        "sense along the crossing line turned: the slots open from the other ends".to_string(),
+        format!("default insertion direction({along})"),
+    );
+    if let Some(d) = depth {
+        changed = format!("{changed}, {}", d.changed);
+        written = format!("{} insertion direction({along})", d.written);
+        because = format!("{because}; {}", d.because);
+    }
+    Adapted {
+        changed,
+        written,
+        because,
+    }
+}
+
 /// A contact closed by a solved step, with its joint, waiting to be built.
 struct Pending<'a> {
     index: usize,
@@ -684,6 +738,7 @@ struct Pending<'a> {
     origin: Origin,
     moving: PlateId,
     insertion: Vector3,
+    turned: bool,
     a: &'a PlateGeometry,
     b: &'a PlateGeometry,
     keys: (u128, u128),

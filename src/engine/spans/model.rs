@@ -25,6 +25,7 @@ impl Mover<'_> {
             contact_step: _,
             discarded: _,
             plans,
+            turned: _,
         } = a;
         for plan in plans {
             self.span(&mut plan.span);

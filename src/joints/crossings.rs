@@ -1,0 +1,411 @@
+//! Which end of its crossing each half-lap's slots open from (issue 9).
+//!
+//! An `intersecting` contact's insertion runs along the crossing line `L`
+//! (Fig. 8), in one of two senses, and that sense also decides the joint:
+//! each plate's slot opens from the end of the crossing it leads with
+//! (Fig. 15, see [`super::halflap`]). The default sense (the moving plate
+//! travels towards the fixed plate's centroid, see
+//! `assembly::domains::crossing_travel`) is chosen contact by contact, so
+//! in a reciprocal structure, where a plate carries two crossings close
+//! together, both slots may open from the same side of that plate and cut
+//! into each other (P0606), and in another structure the other sense may
+//! leave a slot whose floor lies outside its plate (P0605).
+//!
+//! So the senses of the default crossings are chosen together, before the
+//! assembly is planned (the sense fixes each contact's insertion domain),
+//! as a small constraint problem over one boolean per contact (keep the
+//! default sense, or turn it):
+//!
+//! - unary: the contact's default half-lap (at its default depth, or at one
+//!   of the depths it adapts to) can be built in that sense, alone on its
+//!   plates' outlines;
+//! - binary: two crossings of one plate, in their senses, do not cut into
+//!   each other on that plate (the check the joints stage makes, on the
+//!   plate's contours).
+//!
+//! When the default senses break no constraint, nothing changes. Otherwise
+//! the contacts in conflict, and those linked to them by a binary
+//! constraint, are searched: a descent from the default that turns, one at
+//! a time, the contact whose turn removes the most violations
+//! ([`DESCENT`] turns at most), then a branch and bound over the same
+//! contacts ([`NODES`] nodes at most) for fewer violations, then fewer
+//! turns. Both are deterministic (contacts in index order). A contact the
+//! designer wrote a joint with parameters or an insertion constraint for
+//! keeps its sense; its slots still constrain the others.
+
+use crate::geometry::Vector3;
+use crate::model::{ContactAction, ContactType, JointKind, Model, PlateId};
+use crate::topology::Contact;
+
+use super::{JointContext, JointGeometry, PlateContours, PlateEdit, adapt, generate};
+
+/// How many contacts the descent may turn before the branch and bound.
+pub const DESCENT: usize = 64;
+
+/// How many nodes the branch and bound may visit: about a millisecond of
+/// table look-ups, enough to settle components of a few dozen contacts,
+/// and a bound on a hopeless one.
+pub const NODES: usize = 200_000;
+
+/// The senses chosen for the crossings of a model.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Crossings {
+    /// Per contact: the direction in which plate `a` travels relative to
+    /// plate `b` along the crossing line, for the `intersecting` contacts
+    /// whose sense was chosen here; `None` leaves the default rule.
+    pub travel: Vec<Option<Vector3>>,
+    /// The contacts whose default sense was turned, ascending.
+    pub turned: Vec<usize>,
+}
+
+/// One contact's two senses: the joint each builds, if any.
+struct Senses {
+    contact: usize,
+    /// The travel of plate `a` in the default sense.
+    default: Vector3,
+    /// Whether the sense may be turned (a default joint and domain).
+    free: bool,
+    /// The half-lap built in each sense (default, turned).
+    built: [Option<JointGeometry>; 2],
+}
+
+/// Chooses the senses of the `intersecting` contacts (see the module doc).
+/// `default` gives a contact's default travel of plate `a` relative to `b`;
+/// `discarded` contacts have no joint and take no part.
+pub fn choose(
+    model: &Model,
+    contacts: &[Contact],
+    discarded: &[bool],
+    default: &dyn Fn(&Contact) -> Option<Vector3>,
+) -> Crossings {
+    let mut out = Crossings {
+        travel: vec![None; contacts.len()],
+        turned: Vec::new(),
+    };
+    let statements = super::statements_by_pair(model);
+    let mut shared = std::collections::HashMap::new();
+    let mut senses: Vec<Senses> = Vec::new();
+    for (i, c) in contacts.iter().enumerate() {
+        if c.kind != ContactType::Intersecting || discarded.get(i).copied().unwrap_or(false) {
+            continue;
+        }
+        let (Some(a), Some(b), Some(travel)) = (
+            model.plates[c.a].geometry.as_ref(),
+            model.plates[c.b].geometry.as_ref(),
+            default(c),
+        ) else {
+            continue;
+        };
+        let decl = statements
+            .get(&(c.a.min(c.b), c.a.max(c.b)))
+            .map(|&d| &model.contacts[d]);
+        let Some((joint, _, first, _)) =
+            super::resolve(model, decl, c, Default::default(), &mut shared)
+        else {
+            continue;
+        };
+        if joint.kind != JointKind::Halflap {
+            continue;
+        }
+        let written_insertion = matches!(
+            decl.map(|d| &d.action),
+            Some(ContactAction::Keep {
+                insertion: Some(_),
+                ..
+            })
+        );
+        let free = !written_insertion && !adapt::parametrised(&joint);
+        let build = |travel: Vector3| -> Option<JointGeometry> {
+            let candidates = adapt::candidates(&joint);
+            std::iter::once(&*joint)
+                .chain(candidates.iter().map(|(j, _)| j))
+                .find_map(|j| {
+                    let g = generate(&JointContext {
+                        index: i,
+                        contact: c,
+                        joint: j,
+                        a,
+                        b,
+                        moving: c.a,
+                        insertion: travel,
+                        first,
+                        tolerance: &model.tolerance,
+                    })
+                    .ok()?;
+                    // Alone on its plates' outlines, as the fit check sees it.
+                    let alone = [c.a, c.b].iter().all(|&p| {
+                        let edits = edits_on(&g, i, p);
+                        edits.is_empty() || fits(model, p, &edits)
+                    });
+                    alone.then_some(g)
+                })
+        };
+        let built = if free {
+            [build(travel), build(-travel)]
+        } else {
+            [build(travel), None]
+        };
+        senses.push(Senses {
+            contact: i,
+            default: travel,
+            free,
+            built,
+        });
+    }
+    let problem = Problem::new(model, contacts, &senses);
+    let Some(values) = problem.solve() else {
+        return out;
+    };
+    for (s, &turn) in senses.iter().zip(&values) {
+        if s.free {
+            out.travel[s.contact] = Some(if turn { -s.default } else { s.default });
+        }
+        if turn {
+            out.turned.push(s.contact);
+        }
+    }
+    out
+}
+
+/// The edits of joint `g` (of contact `index`) on plate `p`.
+fn edits_on(g: &JointGeometry, index: usize, p: PlateId) -> Vec<PlateEdit> {
+    g.edits
+        .iter()
+        .filter(|(q, _)| *q == p)
+        .map(|(plate, edit)| PlateEdit {
+            plate: *plate,
+            contact: index,
+            edit: edit.clone(),
+        })
+        .collect()
+}
+
+fn fits(model: &Model, p: PlateId, edits: &[PlateEdit]) -> bool {
+    model.plates[p]
+        .geometry
+        .as_ref()
+        .is_some_and(|g| PlateContours::with_edits(g, p, edits).is_ok())
+}
+
+/// The constraint problem: per variable (an entry of the senses), which
+/// values are allowed alone, and per pair of variables sharing a plate,
+/// which pairs of values clash.
+struct Problem {
+    /// Per variable: whether each value (default, turned) may be taken, and
+    /// whether it builds.
+    values: Vec<[bool; 2]>,
+    builds: Vec<[bool; 2]>,
+    /// Per variable: (other variable, clash[own value][other value]).
+    pairs: Vec<Vec<(usize, [[bool; 2]; 2])>>,
+}
+
+impl Problem {
+    fn new(model: &Model, contacts: &[Contact], senses: &[Senses]) -> Problem {
+        let n = senses.len();
+        let values: Vec<[bool; 2]> = senses.iter().map(|s| [true, s.free]).collect();
+        let builds: Vec<[bool; 2]> = senses
+            .iter()
+            .map(|s| [s.built[0].is_some(), s.built[1].is_some()])
+            .collect();
+        // Per plate, the variables with a slot in it.
+        let mut on_plate: Vec<Vec<usize>> = vec![Vec::new(); model.plates.len()];
+        for (v, s) in senses.iter().enumerate() {
+            let c = &contacts[s.contact];
+            on_plate[c.a].push(v);
+            on_plate[c.b].push(v);
+        }
+        let mut pairs: Vec<Vec<(usize, [[bool; 2]; 2])>> = vec![Vec::new(); n];
+        for (p, vars) in on_plate.iter().enumerate() {
+            for (k, &x) in vars.iter().enumerate() {
+                for &y in &vars[k + 1..] {
+                    let mut clash = [[false; 2]; 2];
+                    for (vx, row) in clash.iter_mut().enumerate() {
+                        for (vy, cell) in row.iter_mut().enumerate() {
+                            let (Some(gx), Some(gy)) =
+                                (&senses[x].built[vx], &senses[y].built[vy])
+                            else {
+                                continue;
+                            };
+                            let mut edits = edits_on(gx, senses[x].contact, p);
+                            edits.extend(edits_on(gy, senses[y].contact, p));
+                            *cell = !fits(model, p, &edits);
+                        }
+                    }
+                    if clash.iter().flatten().any(|&c| c) {
+                        pairs[x].push((y, clash));
+                        let t = [[clash[0][0], clash[1][0]], [clash[0][1], clash[1][1]]];
+                        pairs[y].push((x, t));
+                    }
+                }
+            }
+        }
+        Problem {
+            values,
+            builds,
+            pairs,
+        }
+    }
+
+    /// The violations variable `v` takes part in under `at` (its unbuilt
+    /// value, and its clashes, each counted once per variable).
+    fn violations_of(&self, v: usize, at: &[bool]) -> usize {
+        let own = usize::from(!self.builds[v][usize::from(at[v])]);
+        own + self.pairs[v]
+            .iter()
+            .filter(|(w, clash)| clash[usize::from(at[v])][usize::from(at[*w])])
+            .count()
+    }
+
+    /// Every violation under `at`: unbuilt values, and clashing pairs.
+    fn violations(&self, at: &[bool]) -> usize {
+        let unbuilt = (0..at.len())
+            .filter(|&v| !self.builds[v][usize::from(at[v])])
+            .count();
+        let clashes: usize = (0..at.len())
+            .map(|v| {
+                self.pairs[v]
+                    .iter()
+                    .filter(|(w, clash)| *w > v && clash[usize::from(at[v])][usize::from(at[*w])])
+                    .count()
+            })
+            .sum();
+        unbuilt + clashes
+    }
+
+    /// The senses to take (`true`: turned), or `None` when the defaults
+    /// break nothing or nothing better is found.
+    fn solve(&self) -> Option<Vec<bool>> {
+        let n = self.values.len();
+        let start = vec![false; n];
+        let base = self.violations(&start);
+        if base == 0 {
+            return None;
+        }
+        // The contacts in conflict, and every one linked to them.
+        let mut searched = vec![false; n];
+        let mut queue: Vec<usize> = (0..n)
+            .filter(|&v| self.violations_of(v, &start) > 0)
+            .collect();
+        for &v in &queue {
+            searched[v] = true;
+        }
+        while let Some(v) = queue.pop() {
+            for &(w, _) in &self.pairs[v] {
+                if !searched[w] {
+                    searched[w] = true;
+                    queue.push(w);
+                }
+            }
+        }
+        let vars: Vec<usize> = (0..n)
+            .filter(|&v| searched[v] && self.values[v][1])
+            .collect();
+
+        // Descent: turn the contact that removes the most violations.
+        let mut at = start.clone();
+        let mut now = base;
+        for _ in 0..DESCENT {
+            let best = vars
+                .iter()
+                .map(|&v| {
+                    let before = self.violations_of(v, &at);
+                    at[v] = !at[v];
+                    let after = self.violations_of(v, &at);
+                    at[v] = !at[v];
+                    (after as isize - before as isize, v)
+                })
+                .min();
+            match best {
+                Some((gain, v)) if gain < 0 => {
+                    at[v] = !at[v];
+                    now = (now as isize + gain) as usize;
+                }
+                _ => break,
+            }
+        }
+        let turns = |at: &[bool]| at.iter().filter(|&&t| t).count();
+        let mut best = (now, turns(&at), at.clone());
+
+        // Branch and bound over the searched contacts, default sense first.
+        let mut search = Search {
+            problem: self,
+            vars: &vars,
+            at: start.clone(),
+            nodes: 0,
+            best: &mut best,
+        };
+        search.descend(0, self.violations_fixed(&vars, &start), 0);
+
+        let (violations, _, at) = best;
+        (violations < base).then_some(at)
+    }
+
+    /// The violations among the variables not searched (they keep their
+    /// default), which no choice changes.
+    fn violations_fixed(&self, vars: &[usize], at: &[bool]) -> usize {
+        let mut searched = vec![false; at.len()];
+        for &v in vars {
+            searched[v] = true;
+        }
+        let unbuilt = (0..at.len())
+            .filter(|&v| !searched[v] && !self.builds[v][usize::from(at[v])])
+            .count();
+        let clashes: usize = (0..at.len())
+            .filter(|&v| !searched[v])
+            .map(|v| {
+                self.pairs[v]
+                    .iter()
+                    .filter(|(w, clash)| {
+                        !searched[*w] && *w > v && clash[usize::from(at[v])][usize::from(at[*w])]
+                    })
+                    .count()
+            })
+            .sum();
+        unbuilt + clashes
+    }
+}
+
+/// The branch and bound's state.
+struct Search<'p, 'b> {
+    problem: &'p Problem,
+    vars: &'p [usize],
+    at: Vec<bool>,
+    nodes: usize,
+    /// (violations, turns, senses) of the best found.
+    best: &'b mut (usize, usize, Vec<bool>),
+}
+
+impl Search<'_, '_> {
+    /// Assigns `vars[k..]`, with `violations` among the assigned and the
+    /// fixed ones and `turns` so far.
+    fn descend(&mut self, k: usize, violations: usize, turns: usize) {
+        self.nodes += 1;
+        if self.nodes > NODES || (violations, turns) >= (self.best.0, self.best.1) {
+            return;
+        }
+        let Some(&v) = self.vars.get(k) else {
+            *self.best = (violations, turns, self.at.clone());
+            return;
+        };
+        for value in [false, true] {
+            self.at[v] = value;
+            // The violations `v` adds with the variables assigned before it
+            // (searched ones earlier in `vars`, and the fixed ones).
+            let p = self.problem;
+            let rank = |w: usize| self.vars.iter().position(|&x| x == w);
+            let own = usize::from(!p.builds[v][usize::from(value)]);
+            let with: usize = p.pairs[v]
+                .iter()
+                .filter(|(w, clash)| {
+                    let assigned = rank(*w).is_none_or(|r| r < k);
+                    assigned && clash[usize::from(value)][usize::from(self.at[*w])]
+                })
+                .count();
+            self.descend(k + 1, violations + own + with, turns + usize::from(value));
+        }
+        self.at[v] = false;
+    }
+}
+
+#[cfg(test)]
+mod tests;
