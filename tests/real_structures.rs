@@ -192,13 +192,15 @@ dataset!(cross_corners, "type_plates_name_cross_corners.xml", plates: 20, discar
 // Reciprocal crossings: a plate carries two crossings 33 mm apart, one in
 // its upper half, one in its lower; by the default sense both slots open
 // from its top side and cut into each other (P0606, 14 of them). The senses
-// are chosen together (13 turned, see joints::crossings): every slot fits,
-// and with the senses every crossing of a step must share, no order keeps
-// 4 of the 38 crossings.
+// are chosen together (see joints::crossings; report.md lists the built
+// half-laps whose sense was turned as adapted): every slot fits. A plate
+// then travels the same way relative to every plate it crosses in its
+// step, and no order keeps 4 of the 38 crossings; turning two of those as
+// well (the slots fit as well) leaves 2 given up.
 dataset!(
     cross_square_reciprocal_two_sides,
     "type_plates_name_cross_square_reciprocal_two_sides.xml",
-    plates: 24, discarded: 4, linked: 0, unjoined: 0, joints: 34
+    plates: 24, discarded: 2, linked: 0, unjoined: 0, joints: 36
 );
 // Key plates cross two main plates along lines 10–15° apart: no order
 // keeps both crossings, and `auto` gives 60 up; the 101 seams the keys
@@ -302,4 +304,99 @@ fn side_faces_apart_by_more_than_the_angle_tolerance_touching_along_a_line_are_n
             "fold {fold}, parallel"
         );
     }
+}
+
+/// The most contacts any order of the closed icosahedron can keep, as the
+/// assembly stage judges a step (docs/insertion.md, "The icosahedron"): a
+/// step keeps a contact only if its plate closes it alone (two kept mitred
+/// corners of one triangle admit no common direction) and its path along
+/// that contact's insertion vector is free of every placed plate. An
+/// exhaustive search over the placed sets (2^20, dynamic programming)
+/// then bounds the kept contacts of every order; `auto` keeps 9.
+#[test]
+fn the_icosahedron_keeps_at_most_as_many_contacts_as_auto_finds() {
+    use platesd::assembly::domains::{default_domain, reconcile_equalities};
+    use platesd::assembly::solve;
+    let file = "type_plates_name_side_to_side_edge_outofplane_icosahedron.xml";
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/icosahedron.plates");
+    let s = Engine::new()
+        .solve(&path, &source(file), &DiskFiles, &mut Timings::default())
+        .solution;
+    let model = &s.model;
+    let contacts = s.contacts.as_ref().expect("contacts");
+    let n = model.plates.len();
+    assert_eq!((n, contacts.len()), (20, 30));
+    let plates: Vec<Option<&PlateGeometry>> =
+        model.plates.iter().map(|p| p.geometry.as_ref()).collect();
+    let geometry = |p: usize| plates[p].expect("a plate geometry");
+    let angle = model.tolerance.angle;
+    let mut neighbours = vec![Vec::new(); n];
+    for (i, c) in contacts.iter().enumerate() {
+        neighbours[c.a].push((i, c.b));
+        neighbours[c.b].push((i, c.a));
+    }
+    // No plate closes two of its corners in one step.
+    for (m, list) in neighbours.iter().enumerate() {
+        for (k, &(c1, _)) in list.iter().enumerate() {
+            for &(c2, _) in &list[k + 1..] {
+                let mut both = default_domain(&contacts[c1], m, &plates);
+                both.extend(default_domain(&contacts[c2], m, &plates));
+                assert!(solve(&reconcile_equalities(&both, angle)).is_none());
+            }
+        }
+    }
+    // Per plate `m` and neighbour `f`: the plates in the way of `m` along
+    // the insertion of their contact alone, as a bit set.
+    let mut pieces = Pieces::default();
+    let mut keeps: Vec<Vec<(usize, u32)>> = vec![Vec::new(); n];
+    for m in 0..n {
+        for &(c, f) in &neighbours[m] {
+            let Some(ins) = solve(&reconcile_equalities(
+                &default_domain(&contacts[c], m, &plates),
+                angle,
+            )) else {
+                continue;
+            };
+            let mut blockers = 0u32;
+            for x in (0..n).filter(|&x| x != m && x != f) {
+                let hit = first_obstruction_cached(
+                    &[(m, geometry(m))],
+                    &[(x, geometry(x))],
+                    ins.vector,
+                    &model.tolerance,
+                    &mut pieces,
+                );
+                if hit.is_some() {
+                    blockers |= 1 << x;
+                }
+            }
+            keeps[m].push((f, blockers));
+        }
+    }
+    // best[S]: the most contacts kept placing the set S, in any order.
+    let mut best = vec![u8::MAX; 1 << n];
+    best[0] = 0;
+    for set in 0..(1u32 << n) {
+        let here = best[set as usize];
+        if here == u8::MAX {
+            continue;
+        }
+        for m in (0..n).filter(|&m| set & (1 << m) == 0) {
+            let kept = keeps[m]
+                .iter()
+                .any(|&(f, blockers)| set & (1 << f) != 0 && set & blockers == 0);
+            let next = &mut best[(set | 1 << m) as usize];
+            let value = here + u8::from(kept);
+            if *next == u8::MAX || value > *next {
+                *next = value;
+            }
+        }
+    }
+    let most = best[(1 << n) - 1] as usize;
+    let planned = build(file);
+    assert_eq!(
+        (most, contacts.len() - planned.discarded),
+        (9, 9),
+        "the most any order keeps, and what `auto` keeps"
+    );
 }

@@ -301,20 +301,20 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
         model.plates.iter().map(|p| p.geometry.as_ref()).collect();
     // The senses of the crossings, chosen together so that their slots fit,
     // before the order (they are the crossings' insertion domains).
-    let crossings =
+    let mut crossings =
         crate::joints::crossings::choose(model, contacts, &discarded, &|c: &Contact| {
             crossing_travel(c, &plates)
         });
-    let ctx = Context {
+    let mut ctx = Context {
         model,
         contacts,
         plates,
         decl_of,
-        crossings: crossings.travel,
+        crossings: crossings.travel.clone(),
     };
     // `auto` modules: their order is planned first, and the contacts the
     // planner gives up are discarded as if written `none`.
-    let (plans, planned) = plan::plan(&ctx, &model.sequence, &discarded);
+    let (plans, planned) = plan::plan_turning(&mut ctx, &mut crossings, &discarded);
     diagnostics.extend(planned);
     for p in &plans {
         for &c in &p.discarded {

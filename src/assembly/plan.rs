@@ -128,6 +128,67 @@ pub(super) fn plan(
     (plans, diagnostics)
 }
 
+/// How many times [`plan_turning`] may plan again with one more crossing
+/// turned: each is one planning of the whole model (the reciprocal square
+/// plans twice more, to keep 36 of its 38 crossings instead of 34), and
+/// the bound keeps a model with many crossings given up from paying for
+/// each.
+pub const REPLANS: usize = 8;
+
+/// [`plan`], then, when crossings were turned so that their slots fit (see
+/// [`crate::joints::crossings`]), again with one of the crossings the
+/// planner gave up turned as well, wherever the slots fit as well and the
+/// plan keeps more: the senses decide which orders exist. Greedy, crossings
+/// in index order, at most [`REPLANS`] plannings more; `ctx.crossings`
+/// ends with the senses of the plans returned.
+pub(super) fn plan_turning(
+    ctx: &mut Context<'_>,
+    crossings: &mut crate::joints::crossings::Crossings,
+    discarded: &[bool],
+) -> (Vec<Plan>, Vec<Diagnostic>) {
+    let model = ctx.model;
+    let sequence = &model.sequence;
+    let mut best = plan(ctx, sequence, discarded);
+    if crossings.turned.is_empty() {
+        return best;
+    }
+    // Fewer elements stuck, then fewer contacts given up.
+    let cost = |plans: &[Plan]| -> (usize, usize) {
+        plans.iter().fold((0, 0), |(s, d), p| {
+            (s + p.stuck.len(), d + p.discarded.len())
+        })
+    };
+    let mut runs = 0;
+    'better: while runs < REPLANS {
+        let given: Vec<usize> = best
+            .0
+            .iter()
+            .flat_map(|p| p.discarded.iter().copied())
+            .filter(|&c| ctx.contacts[c].kind == ContactType::Intersecting)
+            .collect();
+        for c in given {
+            if runs >= REPLANS {
+                break;
+            }
+            let mut trial = crossings.clone();
+            if !trial.turn(c) {
+                continue;
+            }
+            runs += 1;
+            ctx.crossings.clone_from(&trial.travel);
+            let planned = plan(ctx, sequence, discarded);
+            if cost(&planned.0) < cost(&best.0) {
+                *crossings = trial;
+                best = planned;
+                continue 'better;
+            }
+        }
+        break;
+    }
+    ctx.crossings.clone_from(&crossings.travel);
+    best
+}
+
 /// The `side_to_side` contacts of module `m` that `auto` gives up before
 /// planning, each with the plate that makes it redundant: both of its
 /// plates are crossed by one plate (two `intersecting` contacts the file

@@ -37,7 +37,7 @@ use crate::geometry::Vector3;
 use crate::model::{ContactAction, ContactType, JointKind, Model, PlateId};
 use crate::topology::Contact;
 
-use super::{JointContext, JointGeometry, PlateContours, PlateEdit, adapt, generate};
+use super::{ContourEdit, JointContext, JointGeometry, PlateContours, PlateEdit, adapt, generate};
 
 /// How many contacts the descent may turn before the branch and bound.
 pub const DESCENT: usize = 64;
@@ -56,10 +56,63 @@ pub struct Crossings {
     pub travel: Vec<Option<Vector3>>,
     /// The contacts whose default sense was turned, ascending.
     pub turned: Vec<usize>,
+    /// The problem the senses were chosen in, to turn more of them after
+    /// (see [`Crossings::turn`]); `None` when the defaults were kept.
+    chosen: Option<Chosen>,
+}
+
+/// A choice of senses, within its problem.
+#[derive(Clone, Debug, PartialEq)]
+struct Chosen {
+    problem: Problem,
+    /// Per contact: its variable.
+    var_of: Vec<Option<usize>>,
+    /// Per variable: its contact and default travel of plate `a`.
+    defaults: Vec<(usize, Vector3)>,
+    /// Per variable: whether it is turned.
+    at: Vec<bool>,
+    /// The violations of `at`.
+    violations: usize,
+}
+
+impl Crossings {
+    /// Turns the sense of contact `c` as well (or back), when that leaves
+    /// the slots no more violations than the choice: `true` when it did.
+    /// The assembly tries it on crossings the planner had to give up: the
+    /// senses decide which orders exist, and among senses whose slots fit
+    /// equally well, the one that keeps more contacts is better.
+    pub fn turn(&mut self, c: usize) -> bool {
+        let Some(chosen) = &mut self.chosen else {
+            return false;
+        };
+        let Some(v) = chosen.var_of.get(c).copied().flatten() else {
+            return false;
+        };
+        if !chosen.problem.values[v][1] {
+            return false;
+        }
+        chosen.at[v] = !chosen.at[v];
+        let violations = chosen.problem.violations(&chosen.at);
+        if violations > chosen.violations {
+            chosen.at[v] = !chosen.at[v];
+            return false;
+        }
+        chosen.violations = violations;
+        let (contact, default) = chosen.defaults[v];
+        self.travel[contact] = Some(if chosen.at[v] { -default } else { default });
+        match (chosen.at[v], self.turned.binary_search(&contact)) {
+            (true, Err(k)) => self.turned.insert(k, contact),
+            (false, Ok(k)) => {
+                self.turned.remove(k);
+            }
+            _ => {}
+        }
+        true
+    }
 }
 
 /// One contact's two senses: the joint each builds, if any.
-struct Senses {
+struct Senses<'a> {
     contact: usize,
     /// The travel of plate `a` in the default sense.
     default: Vector3,
@@ -67,6 +120,8 @@ struct Senses {
     free: bool,
     /// The half-lap built in each sense (default, turned).
     built: [Option<JointGeometry>; 2],
+    /// Builds the turned sense's half-lap, until it is.
+    turned: Option<Box<dyn Fn() -> Option<JointGeometry> + 'a>>,
 }
 
 /// Chooses the senses of the `intersecting` contacts (see the module doc).
@@ -81,6 +136,7 @@ pub fn choose(
     let mut out = Crossings {
         travel: vec![None; contacts.len()],
         turned: Vec::new(),
+        chosen: None,
     };
     let statements = super::statements_by_pair(model);
     let mut shared = std::collections::HashMap::new();
@@ -115,7 +171,7 @@ pub fn choose(
             })
         );
         let free = !written_insertion && !adapt::parametrised(&joint);
-        let build = |travel: Vector3| -> Option<JointGeometry> {
+        let build = move |travel: Vector3| -> Option<JointGeometry> {
             let candidates = adapt::candidates(&joint);
             std::iter::once(&*joint)
                 .chain(candidates.iter().map(|(j, _)| j))
@@ -140,17 +196,23 @@ pub fn choose(
                     alone.then_some(g)
                 })
         };
-        let built = if free {
-            [build(travel), build(-travel)]
-        } else {
-            [build(travel), None]
-        };
         senses.push(Senses {
             contact: i,
             default: travel,
             free,
-            built,
+            built: [build(travel), None],
+            turned: free.then(|| Box::new(move || build(-travel)) as Box<dyn Fn() -> _>),
         });
+    }
+    // The default senses first: when they break nothing (every dataset but
+    // the reciprocal one), the other senses are never built.
+    if Problem::new(model, contacts, &senses).violations(&vec![false; senses.len()]) == 0 {
+        return out;
+    }
+    for s in &mut senses {
+        if let Some(turned) = s.turned.take() {
+            s.built[1] = turned();
+        }
     }
     let problem = Problem::new(model, contacts, &senses);
     let Some(values) = problem.solve() else {
@@ -164,6 +226,17 @@ pub fn choose(
             out.turned.push(s.contact);
         }
     }
+    let mut var_of = vec![None; contacts.len()];
+    for (v, s) in senses.iter().enumerate() {
+        var_of[s.contact] = Some(v);
+    }
+    out.chosen = Some(Chosen {
+        violations: problem.violations(&values),
+        problem,
+        var_of,
+        defaults: senses.iter().map(|s| (s.contact, s.default)).collect(),
+        at: values,
+    });
     out
 }
 
@@ -180,6 +253,31 @@ fn edits_on(g: &JointGeometry, index: usize, p: PlateId) -> Vec<PlateEdit> {
         .collect()
 }
 
+/// Whether the bounding boxes of two sets of edits meet (within 1 mm):
+/// two slots whose boxes are apart neither overlap on a side nor cut into
+/// each other.
+fn boxes_meet(a: &[PlateEdit], b: &[PlateEdit]) -> bool {
+    let bounds = |edits: &[PlateEdit]| -> Option<(Vector3, Vector3)> {
+        let mut points = edits.iter().flat_map(|e| match &e.edit {
+            ContourEdit::Outline { points, .. } => points
+                .iter()
+                .flat_map(|(t, b)| [t.coords, b.coords])
+                .collect::<Vec<_>>(),
+            ContourEdit::Hole(h) => h.top.iter().chain(&h.bottom).map(|p| p.coords).collect(),
+            ContourEdit::Pocket(_) => vec![Vector3::repeat(f64::NAN)],
+        });
+        let first = points.next()?;
+        Some(points.fold((first, first), |(lo, hi), p| (lo.inf(&p), hi.sup(&p))))
+    };
+    let (Some((alo, ahi)), Some((blo, bhi))) = (bounds(a), bounds(b)) else {
+        return true;
+    };
+    if !(alo.iter().chain(blo.iter()).all(|x| x.is_finite())) {
+        return true;
+    }
+    (0..3).all(|k| alo[k] <= bhi[k] + 1.0 && blo[k] <= ahi[k] + 1.0)
+}
+
 fn fits(model: &Model, p: PlateId, edits: &[PlateEdit]) -> bool {
     model.plates[p]
         .geometry
@@ -190,6 +288,7 @@ fn fits(model: &Model, p: PlateId, edits: &[PlateEdit]) -> bool {
 /// The constraint problem: per variable (an entry of the senses), which
 /// values are allowed alone, and per pair of variables sharing a plate,
 /// which pairs of values clash.
+#[derive(Clone, Debug, PartialEq)]
 struct Problem {
     /// Per variable: whether each value (default, turned) may be taken, and
     /// whether it builds.
@@ -227,7 +326,13 @@ impl Problem {
                                 continue;
                             };
                             let mut edits = edits_on(gx, senses[x].contact, p);
-                            edits.extend(edits_on(gy, senses[y].contact, p));
+                            let other = edits_on(gy, senses[y].contact, p);
+                            // Slots apart (the usual case) cannot cut into
+                            // each other: no contours to build.
+                            if !boxes_meet(&edits, &other) {
+                                continue;
+                            }
+                            edits.extend(other);
                             *cell = !fits(model, p, &edits);
                         }
                     }

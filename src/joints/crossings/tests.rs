@@ -15,7 +15,7 @@ plate q1 = extrude(outline: [(-500,480,70), (30,480,70), (30,480,130), (-500,480
 plate q2 = extrude(outline: [(-50,495,-40), (1000,495,566.22), (1000,495,626.22), (-50,495,20)], thickness: 20);
 ";
 
-fn solved(text: &str) -> Solution {
+fn solved(text: &str) -> std::sync::Arc<Solution> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/crossings.plates");
     crate::engine::Engine::new()
         .solve(
@@ -88,9 +88,10 @@ fn two_crossings_close_together_open_from_opposite_sides() {
 
 #[test]
 fn a_written_sense_keeps_its_error() {
-    // The designer's half-lap keeps the default sense, and its overlap.
+    // The designer's half-lap keeps the default sense, and its overlap
+    // (`q1` comes last, from above: `q2` moving down would pass through it).
     let s = solved(&format!(
-        "{TWO_CROSSINGS}sequence [q1, p, q2];\ncontact(p, q2): halflap(depth: 0.5);\n"
+        "{TWO_CROSSINGS}sequence [q2, p, q1];\ncontact(p, q2): halflap(depth: 0.5);\n"
     ));
     assert!(chosen(&s).turned.is_empty());
     let e = errors(&s);
