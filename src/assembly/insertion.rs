@@ -753,8 +753,7 @@ fn infeasible(
         let c = &contacts[c];
         if groups[i].1 {
             let mut with_default = only.clone();
-            with_default[i] =
-                default_domain_along(c, moving, plates, ctx.crossings[closed[i].0]);
+            with_default[i] = default_domain_along(c, moving, plates, ctx.crossings[closed[i].0]);
             let mut flags = slidable.to_vec();
             flags[i] = c.kind != ContactType::SideToFace;
             if let Some(ins) = feasible(&with_default, &flags, &all_but(only.len(), None), angle) {

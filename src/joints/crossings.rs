@@ -320,8 +320,7 @@ impl Problem {
                     let mut clash = [[false; 2]; 2];
                     for (vx, row) in clash.iter_mut().enumerate() {
                         for (vy, cell) in row.iter_mut().enumerate() {
-                            let (Some(gx), Some(gy)) =
-                                (&senses[x].built[vx], &senses[y].built[vy])
+                            let (Some(gx), Some(gy)) = (&senses[x].built[vx], &senses[y].built[vy])
                             else {
                                 continue;
                             };
