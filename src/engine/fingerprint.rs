@@ -17,10 +17,12 @@ use std::hash::{DefaultHasher, Hasher as _};
 use crate::diagnostics::Span;
 use crate::geometry::{Frame, Plane, Point3, Vector3};
 use crate::import::Format;
+use crate::model::params::ParamValue;
 use crate::model::plate::{GeometryTolerance, HoleLoops, Loops};
 use crate::model::settings::Constraint;
 use crate::model::{
-    ContactAction, ContactDecl, ElementKind, Model, PlateGeometry, PlateOrigin, Tolerance,
+    ContactAction, ContactDecl, ContactType, ElementKind, Joint, JointKind, Model, PlateGeometry,
+    PlateOrigin, Tolerance,
 };
 
 /// A 128-bit hash of a stage's inputs.
@@ -223,9 +225,12 @@ pub(super) fn pair(a: Fingerprint, b: Fingerprint, tol: &Tolerance) -> Fingerpri
 /// The assembly stage's input, without spans: the contacts (through the
 /// topology fingerprint, of which they are a function, and which covers
 /// the plate geometries), the plates' names and origins, the sequence, the
-/// `contact` statements (their joint's kind, not its parameters) and the
-/// tolerances: all that `assemble` reads of the model. Not the joint
-/// defaults, the machine, the robot or the output.
+/// `contact` statements (their joint's kind; the parameters of a half-lap
+/// only), the `intersecting` joints default and the tolerances: all that
+/// `assemble` reads of the model (the half-laps' parameters decide where
+/// their slots fit, and so the senses of the crossings, see
+/// `joints::crossings`). Not the other joint defaults or parameters, the
+/// machine, the robot or the output.
 ///
 /// Returns the spans met on the way too, in a fixed order: two models with
 /// the same fingerprint have the same spans in the same roles, so a cached
@@ -287,7 +292,37 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
     for decl in &model.contacts {
         contact_decl(&mut h, &mut spans, decl);
     }
+    match model.joint_defaults.get(&ContactType::Intersecting) {
+        None => h.tag(0),
+        Some(d) => {
+            h.tag(1);
+            joint_args(&mut h, &d.joint);
+        }
+    }
     (h.finish(), spans)
+}
+
+/// A joint's kind and arguments (without their spans).
+fn joint_args(h: &mut Hasher, j: &Joint) {
+    h.str(j.kind.as_str());
+    h.usize(j.args.values.len());
+    for (name, (value, _)) in &j.args.values {
+        h.str(name);
+        match value {
+            ParamValue::Number(v) => {
+                h.tag(0);
+                h.f64(*v);
+            }
+            other => {
+                h.tag(1);
+                h.str(&format!("{other:?}"));
+            }
+        }
+    }
+    h.usize(j.args.given.len());
+    for name in &j.args.given {
+        h.str(name);
+    }
 }
 
 fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
@@ -299,8 +334,12 @@ fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
             h.tag(1);
             match joint {
                 None => h.tag(0),
-                // Its kind only: the assembly checks that the joint fits
-                // the contact, and never reads its parameters.
+                // Its kind: the assembly checks that the joint fits the
+                // contact; a half-lap's parameters too (see `assembly`).
+                Some(j) if j.kind == JointKind::Halflap => {
+                    h.tag(2);
+                    joint_args(h, j);
+                }
                 Some(j) => {
                     h.tag(1);
                     h.str(j.kind.as_str());

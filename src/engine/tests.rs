@@ -605,3 +605,26 @@ fn an_edit_outside_a_module_does_not_recompute_its_robot_program() {
     assert!(Arc::ptr_eq(&after[0], &before[0]) && after[0].module == "west");
     assert!(!Arc::ptr_eq(&after[1], &before[1]));
 }
+
+#[test]
+fn a_half_laps_parameters_are_an_input_of_the_assembly() {
+    // Two crossings 15 mm apart on `p` (see joints::crossings): with the
+    // default half-lap, the assembly turns the sense of (p, q2) so that the
+    // slots fit; with its depth written, it must not, and the engine must
+    // plan again rather than take the turned senses from the last solve.
+    let plates = "\
+plate p = extrude(outline: [(0,0,0), (0,1000,0), (0,1000,100), (0,0,100)], thickness: 20);
+plate q1 = extrude(outline: [(-500,480,70), (30,480,70), (30,480,130), (-500,480,130)], thickness: 20);
+plate q2 = extrude(outline: [(-50,495,-40), (1000,495,566.22), (1000,495,626.22), (-50,495,20)], thickness: 20);
+sequence [q2, p, q1];
+";
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let text = format!("{plates}contact(p, q2): halflap(clearance: 0);\n");
+    let (first, _) = step(&mut engine, &source(), &text, &files);
+    let turned = |s: &Solution| s.assembly.as_ref().map(|a| a.turned.clone());
+    assert_eq!(turned(&first), Some(vec![1]));
+    let text = format!("{plates}contact(p, q2): halflap(depth: 0.5);\n");
+    let (second, c) = step(&mut engine, &source(), &text, &files);
+    assert_eq!(turned(&second), Some(vec![]));
+    assert_eq!((c.assembly_runs, c.assembly_hits), (1, 0), "{c}");
+}

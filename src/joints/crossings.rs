@@ -42,9 +42,10 @@ use super::{ContourEdit, JointContext, JointGeometry, PlateContours, PlateEdit, 
 /// How many contacts the descent may turn before the branch and bound.
 pub const DESCENT: usize = 64;
 
-/// How many nodes the branch and bound may visit: about a millisecond of
-/// table look-ups, enough to settle components of a few dozen contacts,
-/// and a bound on a hopeless one.
+/// How many nodes the branch and bound may visit: each is a few table
+/// look-ups; the bound keeps a large component in conflict (2^n
+/// assignments) from taking time, and the descent's result stands when
+/// it is reached.
 pub const NODES: usize = 200_000;
 
 /// The senses chosen for the crossings of a model.
@@ -431,9 +432,14 @@ impl Problem {
         let mut best = (now, turns(&at), at.clone());
 
         // Branch and bound over the searched contacts, default sense first.
+        let mut rank = vec![None; n];
+        for (k, &v) in vars.iter().enumerate() {
+            rank[v] = Some(k);
+        }
         let mut search = Search {
             problem: self,
             vars: &vars,
+            rank,
             at: start.clone(),
             nodes: 0,
             best: &mut best,
@@ -473,6 +479,8 @@ impl Problem {
 struct Search<'p, 'b> {
     problem: &'p Problem,
     vars: &'p [usize],
+    /// Per variable: its place in `vars`, if searched.
+    rank: Vec<Option<usize>>,
     at: Vec<bool>,
     nodes: usize,
     /// (violations, turns, senses) of the best found.
@@ -496,7 +504,7 @@ impl Search<'_, '_> {
             // The violations `v` adds with the variables assigned before it
             // (searched ones earlier in `vars`, and the fixed ones).
             let p = self.problem;
-            let rank = |w: usize| self.vars.iter().position(|&x| x == w);
+            let rank = |w: usize| self.rank[w];
             let own = usize::from(!p.builds[v][usize::from(value)]);
             let with: usize = p.pairs[v]
                 .iter()
