@@ -709,7 +709,7 @@ fn turned(
         v(insertion.z)
     );
     let mut because = format!(
-        "with the default sense along the crossing line, a slot of `{}` or `{}` cuts into the slot of another crossing of the plate, or leaves no material beyond it",
+        "the senses of the crossings are chosen together so that every half-lap's slots fit beside the others': by the default sense (towards the other plate's centroid), slots of crossings of `{}` or `{}` or of their neighbours cut into each other or leave no material",
         model.plates[contact.a].name, model.plates[contact.b].name
     );
     let (mut changed, mut written) = (
