@@ -32,6 +32,12 @@
 //! turns. Both are deterministic (contacts in index order). A contact the
 //! designer wrote a joint with parameters or an insertion constraint for
 //! keeps its sense; its slots still constrain the others.
+//!
+//! The senses also decide which assembly orders exist (a plate inserted
+//! along its crossing lines travels the same way relative to every plate
+//! it crosses in that step). When the planner gives crossings up, it plans
+//! again with one of them turned as well, where [`Crossings::turn`] finds
+//! that the slots fit as well (`assembly::plan::plan_turning`).
 
 use crate::geometry::Vector3;
 use crate::model::{ContactAction, ContactType, JointKind, Model, PlateId};
@@ -205,8 +211,8 @@ pub fn choose(
             turned: free.then(|| Box::new(move || build(-travel)) as Box<dyn Fn() -> _>),
         });
     }
-    // The default senses first: when they break nothing (every dataset but
-    // the reciprocal one), the other senses are never built.
+    // The default senses first: when they break nothing (the common case),
+    // the other senses are never built.
     if Problem::new(model, contacts, &senses).violations(&vec![false; senses.len()]) == 0 {
         return out;
     }

@@ -110,3 +110,26 @@ fn crossings_that_fit_keep_the_default_sense() {
     assert!(c.turned.is_empty() && c.travel.iter().all(Option::is_none));
     assert_eq!(errors(&s), Vec::<String>::new());
 }
+
+#[test]
+fn the_branch_and_bound_finds_two_turns_that_no_single_turn_shows() {
+    // Contact 0's default half-lap cannot be built; turned, it clashes
+    // with contact 1 in its default sense, but not turned: turning 0 alone
+    // gains nothing (the descent stops), turning both fits.
+    let clash01 = [[false, false], [true, false]];
+    let transposed = [[false, true], [false, false]];
+    let p = Problem {
+        values: vec![[true, true], [true, true], [true, false]],
+        builds: vec![[false, true], [true, true], [true, false]],
+        pairs: vec![vec![(1, clash01)], vec![(0, transposed)], vec![]],
+    };
+    assert_eq!(p.violations(&[false, false, false]), 1);
+    assert_eq!(p.violations(&[true, false, false]), 1);
+    assert_eq!(p.solve(), Some(vec![true, true, false]));
+    // A contact that may not turn stays: nothing better than the default.
+    let fixed = Problem {
+        values: vec![[true, false], [true, true], [true, false]],
+        ..p
+    };
+    assert_eq!(fixed.solve(), None);
+}
