@@ -84,6 +84,25 @@ fn two_crossings_close_together_open_from_opposite_sides() {
         [None, Some("default insertion direction((0, 0, 1))")],
         "q2 moves up onto p"
     );
+    // report.md lists it among the adapted joints.
+    let report = crate::output::report::report(
+        &s.model,
+        "crossings.plates",
+        "",
+        contacts,
+        s.assembly.as_ref().expect("an assembly"),
+        Some(joints),
+        &s.diagnostics,
+    );
+    let line = report
+        .lines()
+        .find(|l| l.contains("sense along the crossing line turned"))
+        .unwrap_or_else(|| panic!("no turned joint in:\n{report}"));
+    assert!(
+        line.starts_with("| 1 | `p` | `q2` |")
+            && line.contains("`default insertion direction((0, 0, 1))`"),
+        "{line}"
+    );
 }
 
 #[test]
