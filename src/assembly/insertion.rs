@@ -16,7 +16,7 @@ use crate::geometry::Vector3;
 use crate::model::{
     ContactAction, ContactType, ElementKind, Model, PlateGeometry, PlateId, Sequence,
 };
-use crate::topology::sweep::{Pieces, first_obstruction, first_obstruction_cached};
+use crate::topology::sweep::{Obstacles, Pieces, first_obstruction_cached};
 use crate::topology::{Contact, plate_distance, touching_length};
 
 /// Below this margin a step is feasible but fragile: a joint cut a little
@@ -143,20 +143,6 @@ impl Context<'_> {
             pieces,
         )
         .and_then(|hit| fixed.iter().position(|&p| p == fixed_geoms[hit].0))
-    }
-
-    /// The first plate of `fixed` (its index there) that `moving` passes
-    /// through on its way in along `v`.
-    pub fn obstruction(&self, moving: &[PlateId], fixed: &[PlateId], v: Vector3) -> Option<usize> {
-        let fixed_ids: Vec<usize> = (0..fixed.len())
-            .filter(|&k| self.plates[fixed[k]].is_some())
-            .collect();
-        let moving: Vec<&PlateGeometry> = moving.iter().filter_map(|&p| self.plates[p]).collect();
-        let geoms: Vec<&PlateGeometry> = fixed_ids
-            .iter()
-            .filter_map(|&k| self.plates[fixed[k]])
-            .collect();
-        first_obstruction(&moving, &geoms, v, &self.model.tolerance).map(|hit| fixed_ids[hit])
     }
 }
 
@@ -321,6 +307,12 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
     let mut solved = Vec::new();
     // Which side of the current step a plate is on: 1 moving, 2 fixed.
     let Steps { placed, steps } = steps(&sequence);
+    let mut obstacles = Obstacles::new(
+        placed
+            .iter()
+            .map(|&p| ctx.plates[p].map(|g| (p, g)))
+            .collect(),
+    );
     // Each plate's position in its module's part of `placed`, set module
     // by module: a contact is closed by a step when one plate is in the
     // moving range and the other in the fixed range. Marking the fixed
@@ -372,6 +364,7 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
             &sequence,
             (&step, moving, fixed),
             &closed,
+            &mut obstacles,
             &mut diagnostics,
         );
         solved.push(SolvedStep {
@@ -449,6 +442,7 @@ fn solve_step(
     sequence: &Sequence,
     (step, moving, fixed): (&Step, &[PlateId], &[PlateId]),
     closed: &[(usize, PlateId)],
+    obstacles: &mut Obstacles<'_>,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<Insertion> {
     let model = ctx.model;
@@ -481,13 +475,21 @@ fn solve_step(
         return None;
     };
     // Beyond the paper: the path in must be clear of the plates in place.
-    let free = |v: Vector3| ctx.obstruction(moving, fixed, v).is_none();
+    let moving_plates: Vec<(PlateId, &PlateGeometry)> = moving
+        .iter()
+        .filter_map(|&p| ctx.plates[p].map(|g| (p, g)))
+        .collect();
+    let tol = &model.tolerance;
+    let mut obstruction =
+        |v: Vector3| obstacles.first_obstruction(&moving_plates, step.fixed.clone(), v, tol);
     let mut insertion = insertion;
-    if let Some(hit) = ctx.obstruction(moving, fixed, insertion.vector) {
+    if let Some(hit) = obstruction(insertion.vector) {
         // The best-margin direction may be blocked while another one of the
         // domain is free (`cone((0, 0, 1), 180deg)` picks +z; −z is free):
         // prefer a free direction to reporting the obstruction.
-        if let Some(other) = free_alternative(&all, insertion.vector, free) {
+        if let Some(other) =
+            free_alternative(&all, insertion.vector, |v| obstruction(v).is_none())
+        {
             insertion = other;
         } else {
             let blocker = &model.plates[fixed[hit]];
@@ -545,7 +547,7 @@ const ALTERNATIVES: usize = 4;
 fn free_alternative(
     all: &[Constraint],
     blocked: Vector3,
-    free: impl Fn(Vector3) -> bool,
+    mut free: impl FnMut(Vector3) -> bool,
 ) -> Option<Insertion> {
     let domain = crate::assembly::domain::Domain::new(all)?;
     let mut narrowed = all.to_vec();
@@ -607,14 +609,9 @@ fn prepared(
     // A half-space facing another group's within the angle tolerance
     // becomes a plane (the cosine computed once, not per pair).
     let opposite = -angle.cos();
-    let merged: std::collections::HashSet<(usize, usize)> = halves
-        .iter()
-        .filter(|(i, _, n)| {
-            halves
-                .iter()
-                .any(|(j, _, m)| j != i && n.dot(m) <= opposite)
-        })
-        .map(|&(i, k, _)| (i, k))
+    let merged: std::collections::HashSet<(usize, usize)> = facing(&halves, opposite)
+        .into_iter()
+        .map(|h| (halves[h].0, halves[h].1))
         .collect();
     let mut flat: Vec<Constraint> = Vec::new();
     for (i, g) in groups.iter().enumerate() {
@@ -631,6 +628,57 @@ fn prepared(
         }
     }
     reconcile_equalities(&flat, angle)
+}
+
+/// The half-spaces of `halves` (group, index, unit normal) that face one
+/// of another group: `n · m <= opposite` for some `m` of another group.
+///
+/// Unit normals are bucketed on a grid of cells as wide as the largest
+/// distance between `m` and `−n` that the test allows, so that each is
+/// tested against the normals in the 27 cells around its opposite only:
+/// testing every pair took time growing with the square of a step's
+/// contacts (a module of 8,000 plates set onto another closes 16,000).
+fn facing(halves: &[(usize, usize, Vector3)], opposite: f64) -> Vec<usize> {
+    // |m + n|² = 2 + 2 n·m for unit vectors: the test is a distance.
+    let reach = (2.0 + 2.0 * opposite).max(0.0).sqrt();
+    if !reach.is_finite() {
+        return Vec::new();
+    }
+    let cell = (reach * (1.0 + 1e-6) + 1e-9).max(1e-6);
+    let at = |v: &Vector3| v.map(|c| (c / cell).floor() as i64);
+    let mut grid: std::collections::HashMap<(i64, i64, i64), Vec<usize>> =
+        std::collections::HashMap::new();
+    for (h, (_, _, n)) in halves.iter().enumerate() {
+        // A non-finite normal faces nothing (its dot products are NaN).
+        if n.iter().all(|c| c.is_finite()) {
+            let c = at(n);
+            grid.entry((c.x, c.y, c.z)).or_default().push(h);
+        }
+    }
+    let mut out = Vec::new();
+    for (h, (i, _, n)) in halves.iter().enumerate() {
+        if !n.iter().all(|c| c.is_finite()) {
+            continue;
+        }
+        let c = at(&-n);
+        let found = (-1..=1).any(|dx| {
+            (-1..=1).any(|dy| {
+                (-1..=1).any(|dz| {
+                    grid.get(&(c.x + dx, c.y + dy, c.z + dz))
+                        .is_some_and(|cell| {
+                            cell.iter().any(|&g| {
+                                let (j, _, m) = &halves[g];
+                                j != i && n.dot(m) <= opposite
+                            })
+                        })
+                })
+            })
+        });
+        if found {
+            out.push(h);
+        }
+    }
+    out
 }
 
 /// The step's insertion from its `chosen` groups.

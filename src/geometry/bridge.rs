@@ -144,6 +144,26 @@ impl BoxTree {
         out.dedup();
         out
     }
+
+    /// The leaves whose boxes pass `test`, ascending. `test` must hold for
+    /// every box that holds a box passing it (the tree's nodes are tested
+    /// too, to skip whole branches), as overlapping a region does.
+    pub fn overlapping_where(&self, test: impl Fn(&Bounds) -> bool) -> Vec<usize> {
+        let mut out: Vec<usize> = self
+            .bvh
+            .leaves(|node| {
+                let (min, max) = (node.mins(), node.maxs());
+                test(&Bounds {
+                    min: Point3::new(min.x, min.y, min.z),
+                    max: Point3::new(max.x, max.y, max.z),
+                })
+            })
+            .map(|i| i as usize)
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
 }
 
 /// A convex polyhedron (parry's [`ConvexPolyhedron`]) in model coordinates.
