@@ -66,3 +66,42 @@ fn twenty_thousand_independent_plates_check_within_a_linear_memory_bound() {
     let support = stdout.lines().filter(|l| l.contains("\"P0302\"")).count();
     assert_eq!(support, n - 1, "every step but none touches nothing");
 }
+
+#[path = "common/grid.rs"]
+mod grid;
+
+/// FNV-1a, 64 bits: a fingerprint that does not change with the toolchain.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// The two-layer grid of the growth benchmark builds byte for byte the
+/// same model.json and report.md as before the assembly stage indexed its
+/// obstacles (issue 12): 4,050 plates in an optimised build (`cargo test
+/// --release --test scale`, which CI runs), 128 in a debug one, whose joints
+/// stage would take minutes at 4,050.
+#[test]
+fn a_generated_grid_builds_the_same_model_json_and_report() {
+    let side = if cfg!(debug_assertions) { 8 } else { 45 };
+    let text = grid::two_layer_grid(side);
+    let p = Project::new(&[("grid.plates", &text)]);
+    p.platesd(&["build", "grid.plates", "--quiet"]).success();
+    let mut summary = format!("{} plates\n", 2 * side * side);
+    for name in ["model.json", "report.md"] {
+        let bytes = std::fs::read(p.path("grid.out").join(name)).expect("built");
+        let _ = writeln!(
+            summary,
+            "{name}: {} bytes, fnv1a64 {:016x}",
+            bytes.len(),
+            fnv1a(&bytes)
+        );
+    }
+    let report = std::fs::read_to_string(p.path("grid.out/report.md")).unwrap();
+    summary.push_str("report.md begins:\n");
+    for line in report.lines().take(12) {
+        let _ = writeln!(summary, "  {line}");
+    }
+    insta::assert_snapshot!(format!("grid_{}_plates", 2 * side * side), summary);
+}

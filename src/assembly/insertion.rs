@@ -799,3 +799,56 @@ fn infeasible(
     }
     d
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// What `facing` replaced: every pair tested.
+    fn every_pair(halves: &[(usize, usize, Vector3)], opposite: f64) -> Vec<usize> {
+        (0..halves.len())
+            .filter(|&h| {
+                let (i, _, n) = &halves[h];
+                halves
+                    .iter()
+                    .any(|(j, _, m)| j != i && n.dot(m) <= opposite)
+            })
+            .collect()
+    }
+
+    fn unit() -> impl Strategy<Value = Vector3> {
+        // Few distinct values, so that normals often face within the
+        // tolerance, or just miss it.
+        let c = prop_oneof![Just(0.0), Just(1.0), Just(-1.0), -1.0..1.0f64];
+        (c.clone(), c.clone(), c).prop_map(|(x, y, z)| Vector3::new(x, y, z).normalize())
+    }
+
+    proptest! {
+        #![proptest_config(crate::proptest_support::default())]
+        #[test]
+        fn facing_half_spaces_are_those_of_every_pair(
+            normals in proptest::collection::vec((0..6usize, unit()), 0..40),
+            angle in prop_oneof![Just(0.0), Just(0.5f64.to_radians()), 0.0..3.2f64],
+        ) {
+            let halves: Vec<(usize, usize, Vector3)> =
+                normals.iter().enumerate().map(|(k, &(g, n))| (g, k, n)).collect();
+            let opposite = -angle.cos();
+            prop_assert_eq!(facing(&halves, opposite), every_pair(&halves, opposite));
+        }
+    }
+
+    #[test]
+    fn a_layer_set_on_another_merges_nothing_and_two_walls_face() {
+        // 2,000 contacts all pushing up: none faces another.
+        let up: Vec<(usize, usize, Vector3)> = (0..2000).map(|g| (g, 0, Vector3::z())).collect();
+        assert!(facing(&up, -0.5f64.to_radians().cos()).is_empty());
+        // Two walls a hair off parallel (within 0.5°) face; the NaN does not.
+        let walls = vec![
+            (0, 0, Vector3::x()),
+            (1, 0, -Vector3::new(1.0, 0.005, 0.0).normalize()),
+            (2, 0, Vector3::new(f64::NAN, 0.0, 0.0)),
+        ];
+        assert_eq!(facing(&walls, -0.5f64.to_radians().cos()), vec![0, 1]);
+    }
+}

@@ -107,3 +107,58 @@ fn crossing_plates_and_degenerate_directions_are_not_obstacles() {
     );
     assert!(crate::topology::plate_distance(&broken, &shelf).is_infinite());
 }
+
+/// The index of a solve's plates answers as `first_obstruction` does on
+/// the same fixed group: for every step of a stack of boxes placed one by
+/// one, along every axis direction and two slanted ones, including the
+/// plates without geometry that a fixed group may hold.
+#[test]
+fn the_obstacle_index_answers_as_the_plain_query_on_every_prefix() {
+    use crate::topology::sweep::Obstacles;
+    let t = Tolerance::default();
+    // A 3 × 3 floor, a wall, a lid and blocks: every kind of meeting.
+    let mut plates = Vec::new();
+    for i in 0..3 {
+        for j in 0..3 {
+            let (x, y) = (i as f64 * 100.0, j as f64 * 100.0);
+            plates.push(slab([x, x + 100.0], [y, y + 100.0], [0.0, 10.0]));
+        }
+    }
+    plates.push(cuboid([0.0, 0.0, 10.0], [10.0, 300.0, 60.0], 0));
+    plates.push(slab([20.0, 280.0], [20.0, 280.0], [10.0, 20.0]));
+    plates.push(cuboid([140.0, 140.0, 20.0], [160.0, 160.0, 80.0], 0));
+    plates.push(slab([0.0, 300.0], [0.0, 300.0], [80.0, 90.0]));
+    plates.push(slab([120.0, 180.0], [120.0, 180.0], [20.0, 30.0]));
+    // Position 3 has no geometry, as a plate whose outline failed.
+    let entries: Vec<Option<(usize, &crate::model::PlateGeometry)>> = plates
+        .iter()
+        .enumerate()
+        .map(|(i, g)| (i != 3).then_some((i, g)))
+        .collect();
+    let directions = [
+        Vector3::x(),
+        -Vector3::x(),
+        Vector3::y(),
+        -Vector3::y(),
+        Vector3::z(),
+        -Vector3::z(),
+        Vector3::new(1.0, 0.5, -1.0),
+        Vector3::new(-0.3, 1.0, 0.2),
+    ];
+    let mut index = Obstacles::new(entries.clone());
+    let mut met = 0;
+    for step in 1..plates.len() {
+        let moving = [(step, &plates[step])];
+        for v in directions {
+            let fixed: Vec<usize> = (0..step).filter(|&k| entries[k].is_some()).collect();
+            let geoms: Vec<&crate::model::PlateGeometry> =
+                fixed.iter().map(|&k| &plates[k]).collect();
+            let plain = first_obstruction(&[&plates[step]], &geoms, v, &t).map(|h| fixed[h]);
+            let indexed = index.first_obstruction(&moving, 0..step, v, &t);
+            assert_eq!(indexed, plain, "step {step}, v {v:?}");
+            met += usize::from(plain.is_some());
+        }
+    }
+    // Not a vacuous agreement on `None`.
+    assert!(met >= 10, "{met} obstructions");
+}
