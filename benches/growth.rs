@@ -30,6 +30,9 @@ struct Run {
     /// (stage, ms), in the order `--timings` prints them.
     stages: Vec<(String, f64)>,
     wall_ms: f64,
+    /// The child's CPU time (user and system), ms: on a machine that other
+    /// work shares, closer to the run's own cost than the wall time.
+    cpu_ms: Option<f64>,
     peak_rss_kib: Option<u64>,
 }
 
@@ -66,6 +69,7 @@ fn main() {
 /// `platesd check --timings FILE` as a child.
 fn check(bin: &str, path: &std::path::Path, plates: usize) -> Run {
     let before = children_peak_rss_kib();
+    let cpu_before = children_cpu_ms();
     let start = Instant::now();
     let out = Command::new(bin)
         .arg("check")
@@ -93,23 +97,42 @@ fn check(bin: &str, path: &std::path::Path, plates: usize) -> Run {
         plates,
         stages,
         wall_ms,
+        cpu_ms: children_cpu_ms().zip(cpu_before).map(|(a, b)| a - b),
         peak_rss_kib: after.filter(|a| before.is_none_or(|b| *a > b)),
+    }
+}
+
+/// The resource use of every waited-for child so far.
+#[cfg(unix)]
+fn children() -> Option<libc::rusage> {
+    // SAFETY: `getrusage` fills the struct it is given and reads nothing else.
+    unsafe {
+        let mut usage: libc::rusage = std::mem::zeroed();
+        (libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) == 0).then_some(usage)
     }
 }
 
 /// The largest resident set of any waited-for child, KiB (Linux units).
 #[cfg(unix)]
 fn children_peak_rss_kib() -> Option<u64> {
-    // SAFETY: `getrusage` fills the struct it is given and reads nothing else.
-    let usage = unsafe {
-        let mut usage: libc::rusage = std::mem::zeroed();
-        (libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) == 0).then_some(usage)
-    }?;
-    u64::try_from(usage.ru_maxrss).ok().filter(|&k| k > 0)
+    u64::try_from(children()?.ru_maxrss).ok().filter(|&k| k > 0)
+}
+
+/// The CPU time (user and system) of the waited-for children, ms.
+#[cfg(unix)]
+fn children_cpu_ms() -> Option<f64> {
+    let u = children()?;
+    let ms = |t: libc::timeval| t.tv_sec as f64 * 1e3 + t.tv_usec as f64 / 1e3;
+    Some(ms(u.ru_utime) + ms(u.ru_stime))
 }
 
 #[cfg(not(unix))]
 fn children_peak_rss_kib() -> Option<u64> {
+    None
+}
+
+#[cfg(not(unix))]
+fn children_cpu_ms() -> Option<f64> {
     None
 }
 
@@ -122,8 +145,11 @@ fn print_run(run: &Run) {
     let rss = run
         .peak_rss_kib
         .map_or("?".to_string(), |k| format!("{:.0} MB", k as f64 / 1024.0));
+    let cpu = run
+        .cpu_ms
+        .map_or("?".to_string(), |ms| format!("{ms:.1} ms"));
     println!(
-        "{} plates: wall {:.1} ms, peak RSS {rss}; {}",
+        "{} plates: wall {:.1} ms, CPU {cpu}, peak RSS {rss}; {}",
         run.plates,
         run.wall_ms,
         stages.join(", ")
@@ -174,6 +200,13 @@ fn print_exponents(runs: &[Run]) {
     let wall: Vec<(f64, f64)> = runs.iter().map(|r| (r.plates as f64, r.wall_ms)).collect();
     if let Some(e) = exponent(&wall) {
         parts.push(format!("wall {e:.2}"));
+    }
+    let cpu: Vec<(f64, f64)> = runs
+        .iter()
+        .filter_map(|r| Some((r.plates as f64, r.cpu_ms?)))
+        .collect();
+    if let Some(e) = exponent(&cpu) {
+        parts.push(format!("CPU {e:.2}"));
     }
     let rss: Vec<(f64, f64)> = runs
         .iter()

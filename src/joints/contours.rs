@@ -114,6 +114,17 @@ impl PlateContours {
         plate: usize,
         edits: &[PlateEdit],
     ) -> Result<PlateContours, Overlap> {
+        PlateContours::with_edits_checked(g, plate, edits).map(|(c, _)| c)
+    }
+
+    /// [`PlateContours::with_edits`], with both faces' loops in their
+    /// plane when no two edges of a face touch at all ([`CleanFaces`]: what
+    /// [`fits_beside`] checks more holes against).
+    pub(crate) fn with_edits_checked(
+        g: &PlateGeometry,
+        plate: usize,
+        edits: &[PlateEdit],
+    ) -> Result<(PlateContours, Option<CleanFaces>), Overlap> {
         let mut out = PlateContours::of(g);
         let n = g.top.len();
         // Per side: (start, end, contact, points), start/end along the edge.
@@ -173,15 +184,165 @@ impl PlateContours {
                     .map(|e| Some(e.contact)),
             )
             .collect();
+        let mut clean = Vec::with_capacity(2);
         for face in [Face::Top, Face::Bottom] {
-            check_face(&out, face, &owner, &hole_owner).map_err(|contacts| Overlap {
+            let rings = check_face(&out, face, &owner, &hole_owner).map_err(|contacts| Overlap {
                 plate,
                 side: None,
                 contacts,
             })?;
+            clean.extend(rings);
         }
-        Ok(out)
+        let clean = <[FaceRings; 2]>::try_from(clean).ok().map(CleanFaces);
+        Ok((out, clean))
     }
+}
+
+/// One face's loops in the face's plane, as the fit check reads them: the
+/// outline first, then the holes; for a face where no two edges touch.
+#[derive(Clone, Debug)]
+pub(crate) struct FaceRings {
+    frame: crate::geometry::Frame,
+    rings: Vec<Vec<crate::geometry::Point2>>,
+    /// Per ring: whether it is a joint's hole (the plate's own are not
+    /// checked for containment).
+    joint_hole: Vec<bool>,
+    /// Per ring: its box, (min, max).
+    boxes: Vec<(crate::geometry::Point2, crate::geometry::Point2)>,
+    /// How close two edges may come (relative to the outline's size).
+    touch: f64,
+}
+
+/// A plate's top and bottom [`FaceRings`] after edits whose fit check
+/// found no two edges touching on either face.
+#[derive(Clone, Debug)]
+pub(crate) struct CleanFaces([FaceRings; 2]);
+
+/// The box of a ring, (min, max); an empty ring's is empty (inverted).
+fn ring_box(r: &[crate::geometry::Point2]) -> (crate::geometry::Point2, crate::geometry::Point2) {
+    use crate::geometry::Point2;
+    r.iter().fold(
+        (
+            Point2::new(f64::INFINITY, f64::INFINITY),
+            Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+        ),
+        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+    )
+}
+
+/// Whether through holes `holes` (a joint's, on a plate whose edits so far
+/// left the faces `clean`) fit as [`PlateContours::with_edits`] would
+/// find: the faces with them when it would find them fitting, `None` when
+/// it might not (the caller then runs it). Since no two edges of the
+/// faces touch, only the new holes' edges and containment are checked:
+/// against every edge near them, not every pair of the plate's edges,
+/// which a plate with many dowels checked again at every joint.
+pub(crate) fn fits_beside(clean: &CleanFaces, holes: &[&HoleLoops]) -> Option<CleanFaces> {
+    use crate::geometry::intersect::{first_contact, segment_distance};
+    use crate::geometry::polygon::contains;
+    let mut out = clean.clone();
+    for (face, fr) in out.0.iter_mut().enumerate() {
+        let old = fr.rings.len();
+        for h in holes {
+            let pts = if face == 0 { &h.top } else { &h.bottom };
+            // Owners as long as the top loop, as the check pairs them.
+            let ring = plane_ring(&fr.frame, pts, vec![None; h.top.len()]).0;
+            fr.boxes.push(ring_box(&ring));
+            fr.rings.push(ring);
+            fr.joint_hole.push(true);
+        }
+        // The new holes' edges among themselves: as the sweep would test them.
+        let new: Vec<&[crate::geometry::Point2]> =
+            fr.rings[old..].iter().map(Vec::as_slice).collect();
+        if first_contact(&new, fr.touch).is_some() {
+            return None;
+        }
+        // Against the edges there were: every pair whose boxes come within
+        // twice the touching distance (the sweep tests fewer).
+        let slack = 2.0 * fr.touch + 1e-12;
+        let near = |a: &(crate::geometry::Point2, crate::geometry::Point2),
+                    b: &(crate::geometry::Point2, crate::geometry::Point2)| {
+            a.0.x <= b.1.x + slack
+                && b.0.x <= a.1.x + slack
+                && a.0.y <= b.1.y + slack
+                && b.0.y <= a.1.y + slack
+        };
+        let edge = |r: &[crate::geometry::Point2], e: usize| (r[e], r[(e + 1) % r.len()]);
+        for n in old..fr.rings.len() {
+            for o in 0..old {
+                if !near(&fr.boxes[n], &fr.boxes[o]) {
+                    continue;
+                }
+                let (rn, ro) = (&fr.rings[n], &fr.rings[o]);
+                for e in 0..rn.len() {
+                    let (a, b) = edge(rn, e);
+                    let be = (a.inf(&b), a.sup(&b));
+                    for f in 0..ro.len() {
+                        let (c, d) = edge(ro, f);
+                        // The older edge first, as the sweep measures.
+                        if near(&be, &(c.inf(&d), c.sup(&d)))
+                            && !(segment_distance(&c, &d, &a, &b) > fr.touch)
+                        {
+                            return None;
+                        }
+                    }
+                }
+            }
+        }
+        // Containment, as the check reads it: every joint's hole inside the
+        // outline and outside the other holes.
+        let first = |k: usize| fr.rings[k].first().copied();
+        for k in 1..fr.rings.len() {
+            let Some(p) = first(k).filter(|_| fr.joint_hole[k]) else {
+                continue;
+            };
+            let new_hole = k >= old;
+            if new_hole && !contains(&fr.rings[0], &p) {
+                return None;
+            }
+            for j in 1..fr.rings.len() {
+                if j != k && (new_hole || j >= old) && contains(&fr.rings[j], &p) {
+                    return None;
+                }
+            }
+        }
+    }
+    Some(out)
+}
+
+/// A loop in the face's plane without consecutive repeats, with each
+/// vertex's owner.
+fn plane_ring(
+    frame: &crate::geometry::Frame,
+    pts: &[Point3],
+    own: Vec<Option<usize>>,
+) -> (Vec<crate::geometry::Point2>, Vec<Option<usize>>) {
+    use crate::geometry::Point2;
+    let scale = pts
+        .iter()
+        .map(|p| (p - pts[0]).norm())
+        .fold(1.0, f64::max);
+    let mut ring: Vec<Point2> = Vec::new();
+    let mut o: Vec<Option<usize>> = Vec::new();
+    for (p, w) in pts.iter().zip(own) {
+        let q = frame.to_plane(p);
+        if ring
+            .last()
+            .is_some_and(|l: &Point2| (l - q).norm() <= 1e-9 * scale)
+        {
+            if w.is_some() {
+                *o.last_mut().unwrap() = w;
+            }
+            continue;
+        }
+        ring.push(q);
+        o.push(w);
+    }
+    while ring.len() > 1 && (ring[0] - ring[ring.len() - 1]).norm() <= 1e-9 * scale {
+        ring.pop();
+        o.pop();
+    }
+    (ring, o)
 }
 
 /// How vertex `k` of a loop sits between its neighbours.
@@ -297,12 +458,12 @@ fn check_face(
     face: Face,
     owner: &[Option<usize>],
     hole_owner: &[Option<usize>],
-) -> Result<(), (usize, Option<usize>)> {
+) -> Result<Option<FaceRings>, (usize, Option<usize>)> {
+    use crate::geometry::Frame;
     use crate::geometry::intersect::first_contact;
     use crate::geometry::polygon::contains;
-    use crate::geometry::{Frame, Point2};
     let Some(frame) = Frame::from_z(c.top[0], c.normal) else {
-        return Ok(());
+        return Ok(None);
     };
     let pick = |t: &Vec<Point3>, b: &Vec<Point3>| -> Vec<Point3> {
         match face {
@@ -311,30 +472,10 @@ fn check_face(
         }
     };
     // Rings without consecutive repeats, with each vertex's owner.
-    let mut rings: Vec<Vec<Point2>> = Vec::new();
+    let mut rings: Vec<Vec<crate::geometry::Point2>> = Vec::new();
     let mut owners: Vec<Vec<Option<usize>>> = Vec::new();
     let mut push = |pts: Vec<Point3>, own: Vec<Option<usize>>| {
-        let scale = pts.iter().map(|p| (p - pts[0]).norm()).fold(1.0, f64::max);
-        let mut ring: Vec<Point2> = Vec::new();
-        let mut o: Vec<Option<usize>> = Vec::new();
-        for (p, w) in pts.iter().zip(own) {
-            let q = frame.to_plane(p);
-            if ring
-                .last()
-                .is_some_and(|l: &Point2| (l - q).norm() <= 1e-9 * scale)
-            {
-                if w.is_some() {
-                    *o.last_mut().unwrap() = w;
-                }
-                continue;
-            }
-            ring.push(q);
-            o.push(w);
-        }
-        while ring.len() > 1 && (ring[0] - ring[ring.len() - 1]).norm() <= 1e-9 * scale {
-            ring.pop();
-            o.pop();
-        }
+        let (ring, o) = plane_ring(&frame, &pts, own);
         rings.push(ring);
         owners.push(o);
     };
@@ -355,8 +496,9 @@ fn check_face(
         .iter()
         .map(|p| (p - rings[0][0]).norm())
         .fold(1.0, f64::max);
-    let refs: Vec<&[Point2]> = rings.iter().map(Vec::as_slice).collect();
-    if let Some((e, f)) = first_contact(&refs, 1e-9 * extent)
+    let refs: Vec<&[crate::geometry::Point2]> = rings.iter().map(Vec::as_slice).collect();
+    let touching = first_contact(&refs, 1e-9 * extent);
+    if let Some((e, f)) = touching
         && let Some(b) = blame(edge_owner(e.ring, e.edge), edge_owner(f.ring, f.edge))
     {
         return Err(b);
@@ -372,11 +514,19 @@ fn check_face(
         }
         for (j, other) in hole_owner.iter().enumerate() {
             if j != k && contains(&rings[1 + j], p) {
-                return blame(Some(*w), *other).map_or(Ok(()), Err);
+                return blame(Some(*w), *other).map_or(Ok(None), Err);
             }
         }
     }
-    Ok(())
+    Ok(touching.is_none().then(|| FaceRings {
+        frame,
+        boxes: rings.iter().map(|r| ring_box(r)).collect(),
+        joint_hole: std::iter::once(false)
+            .chain(hole_owner.iter().map(Option::is_some))
+            .collect(),
+        touch: 1e-9 * extent,
+        rings,
+    }))
 }
 
 #[cfg(test)]
@@ -401,6 +551,90 @@ mod tests {
     thread_local! {
         /// How many times [`loop_scale`] read a whole loop on this thread.
         pub(super) static SCALES_MEASURED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    }
+
+    /// A square through hole of side `r`, corner at (x, y), clockwise
+    /// about the plate normal (+z) as holes run.
+    fn square_hole(x: f64, y: f64, r: f64) -> ContourEdit {
+        let ring = |z: f64| {
+            vec![
+                Point3::new(x, y, z),
+                Point3::new(x, y + r, z),
+                Point3::new(x + r, y + r, z),
+                Point3::new(x + r, y, z),
+            ]
+        };
+        ContourEdit::Hole(HoleLoops {
+            top: ring(10.0),
+            bottom: ring(0.0),
+        })
+    }
+
+    proptest::proptest! {
+        #![proptest_config(crate::proptest_support::default())]
+        /// Holes added one joint at a time: where the faces so far are
+        /// clean, checking the new hole alone gives the full check's
+        /// verdict (`Some` only where it fits), and the faces it returns
+        /// are the full check's.
+        #[test]
+        fn a_hole_checked_alone_beside_clean_faces_gets_the_full_verdict(
+            holes in proptest::collection::vec(
+                (-10.0..105.0f64, -10.0..55.0f64, proptest::prop_oneof![
+                    proptest::strategy::Just(5.0), 0.5..30.0f64
+                ]),
+                1..12,
+            ),
+        ) {
+            let g = plate();
+            let mut edits: Vec<PlateEdit> = Vec::new();
+            let mut clean = PlateContours::with_edits_checked(&g, 0, &edits).unwrap().1;
+            proptest::prop_assert!(clean.is_some());
+            for (i, &(x, y, r)) in holes.iter().enumerate() {
+                // Corners on a 5 mm grid now and then: holes that share
+                // an edge or a corner, or touch the outline.
+                let snap = |v: f64| if i % 2 == 0 { (v / 5.0).round() * 5.0 } else { v };
+                let edit = square_hole(snap(x), snap(y), r);
+                let mut with = edits.clone();
+                with.push(PlateEdit { plate: 0, contact: i, edit: edit.clone() });
+                let full = PlateContours::with_edits_checked(&g, 0, &with);
+                let ContourEdit::Hole(h) = &edit else { unreachable!() };
+                if let Some(c) = &clean {
+                    let alone = fits_beside(c, &[h]);
+                    if let Some(after) = &alone {
+                        let Ok((_, Some(faces))) = &full else {
+                            return Err(proptest::test_runner::TestCaseError::fail(format!(
+                                "hole {i} fits alone but the full check says {full:?}"
+                            )));
+                        };
+                        proptest::prop_assert_eq!(format!("{after:?}"), format!("{faces:?}"));
+                    }
+                }
+                // Only what fits is kept, as the joints stage keeps it.
+                if let Ok((_, faces)) = full {
+                    edits = with;
+                    clean = faces;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_hole_beside_clean_faces_is_checked_alone_and_refused_when_it_must_be() {
+        let g = plate();
+        let first = vec![PlateEdit { plate: 0, contact: 0, edit: square_hole(10.0, 10.0, 10.0) }];
+        let clean = PlateContours::with_edits_checked(&g, 0, &first).unwrap().1.unwrap();
+        let hole = |x, y, r| match square_hole(x, y, r) {
+            ContourEdit::Hole(h) => h,
+            _ => unreachable!(),
+        };
+        // Apart: fits; crossing the first, outside the outline, around the
+        // first, inside it, touching the outline: the full check decides.
+        assert!(fits_beside(&clean, &[&hole(40.0, 10.0, 10.0)]).is_some());
+        assert!(fits_beside(&clean, &[&hole(15.0, 15.0, 10.0)]).is_none());
+        assert!(fits_beside(&clean, &[&hole(200.0, 10.0, 10.0)]).is_none());
+        assert!(fits_beside(&clean, &[&hole(5.0, 5.0, 30.0)]).is_none());
+        assert!(fits_beside(&clean, &[&hole(12.0, 12.0, 2.0)]).is_none());
+        assert!(fits_beside(&clean, &[&hole(90.0, 0.0, 5.0)]).is_none());
     }
 
     #[test]

@@ -463,6 +463,7 @@ pub fn build_closing(
         now: key::KeyMap::default(),
         earlier: previous.map(|prev| &prev.fitted),
         plates: &plate_keys,
+        clean: vec![Vec::new(); model.plates.len()],
     };
     for p in &pending {
         let (index, contact) = (p.index, p.contact);
@@ -594,13 +595,7 @@ pub fn build_closing(
                             edit: edit.clone(),
                         });
                         let chain = &mut accepted.keys[*plate];
-                        let mut key = key::Key::new("accepted");
-                        key.u(*chain as u64)
-                            .u((*chain >> 64) as u64)
-                            .u(index as u64)
-                            .u(k as u64)
-                            .u((k >> 64) as u64);
-                        *chain = key.finish();
+                        *chain = chained(*chain, index, k);
                     }
                 }
                 out.joints[index] = Some(BuiltJoint {
@@ -723,6 +718,37 @@ fn clash(
         let Some(geometry) = model.plates.get(p).and_then(|x| x.geometry.as_ref()) else {
             continue;
         };
+        let mine: Vec<&ContourEdit> = g
+            .edits
+            .iter()
+            .filter(|(q, _)| *q == p)
+            .map(|(_, e)| e)
+            .collect();
+        let chain = accepted.keys.get(p).copied().unwrap_or(0);
+        // The chain of the plate's accepted joints should this one be too.
+        let next = mine.iter().fold(chain, |c, _| chained(c, index, k));
+        // Through holes and pockets beside joints that touch nowhere: only
+        // the new holes are checked (see `contours::fits_beside`).
+        let holes_only = mine
+            .iter()
+            .all(|e| matches!(e, ContourEdit::Hole(_) | ContourEdit::Pocket(_)));
+        let beside = holes_only
+            .then(|| fits.clean.get(p)?.iter().find(|(c, _)| *c == chain))
+            .flatten()
+            .and_then(|(_, clean)| {
+                let holes: Vec<&crate::model::plate::HoleLoops> = mine
+                    .iter()
+                    .filter_map(|e| match e {
+                        ContourEdit::Hole(h) => Some(h),
+                        _ => None,
+                    })
+                    .collect();
+                contours::fits_beside(clean, &holes)
+            });
+        if let Some(after) = beside {
+            fits.keep_clean(p, next, after);
+            continue;
+        }
         let mut edits = accepted.edits.get(p).cloned().unwrap_or_default();
         edits.extend(
             g.edits
@@ -734,8 +760,10 @@ fn clash(
                     edit: edit.clone(),
                 }),
         );
-        if let Err(o) = PlateContours::with_edits(geometry, p, &edits) {
-            return Err(overlap_message(model, contacts, &o));
+        match PlateContours::with_edits_checked(geometry, p, &edits) {
+            Err(o) => return Err(overlap_message(model, contacts, &o)),
+            Ok((_, Some(clean))) => fits.keep_clean(p, next, clean),
+            Ok((_, None)) => {}
         }
     }
     // Only a fit is kept: a clash's message names plates, which an edit
@@ -757,6 +785,38 @@ struct Fits<'a> {
     now: key::KeyMap<()>,
     earlier: Option<&'a key::KeyMap<()>>,
     plates: &'a [Option<u128>],
+    /// Per plate, under the chain of its accepted joints: its faces when
+    /// no two of their edges touch, for checking one more joint's holes
+    /// alone. The last few chains only (a default's smaller sizes are
+    /// tried under the same chain).
+    clean: Vec<Vec<(u128, contours::CleanFaces)>>,
+}
+
+impl Fits<'_> {
+    /// How many chains a plate keeps faces for.
+    const CHAINS: usize = 4;
+
+    fn keep_clean(&mut self, plate: PlateId, chain: u128, faces: contours::CleanFaces) {
+        if let Some(list) = self.clean.get_mut(plate) {
+            list.retain(|(c, _)| *c != chain);
+            if list.len() >= Self::CHAINS {
+                list.remove(0);
+            }
+            list.push((chain, faces));
+        }
+    }
+}
+
+/// The chain of a plate's accepted joints after one more edit of joint
+/// `k` of contact `index`.
+fn chained(chain: u128, index: usize, k: u128) -> u128 {
+    let mut key = key::Key::new("accepted");
+    key.u(chain as u64)
+        .u((chain >> 64) as u64)
+        .u(index as u64)
+        .u(k as u64)
+        .u((k >> 64) as u64);
+    key.finish()
 }
 
 /// `j` with every argument's span emptied.
