@@ -487,8 +487,7 @@ fn solve_step(
         // The best-margin direction may be blocked while another one of the
         // domain is free (`cone((0, 0, 1), 180deg)` picks +z; −z is free):
         // prefer a free direction to reporting the obstruction.
-        if let Some(other) =
-            free_alternative(&all, insertion.vector, |v| obstruction(v).is_none())
+        if let Some(other) = free_alternative(&all, insertion.vector, |v| obstruction(v).is_none())
         {
             insertion = other;
         } else {

@@ -186,11 +186,12 @@ impl PlateContours {
             .collect();
         let mut clean = Vec::with_capacity(2);
         for face in [Face::Top, Face::Bottom] {
-            let rings = check_face(&out, face, &owner, &hole_owner).map_err(|contacts| Overlap {
-                plate,
-                side: None,
-                contacts,
-            })?;
+            let rings =
+                check_face(&out, face, &owner, &hole_owner).map_err(|contacts| Overlap {
+                    plate,
+                    side: None,
+                    contacts,
+                })?;
             clean.extend(rings);
         }
         let clean = <[FaceRings; 2]>::try_from(clean).ok().map(CleanFaces);
@@ -203,7 +204,8 @@ impl PlateContours {
 #[derive(Clone, Debug)]
 pub(crate) struct FaceRings {
     frame: crate::geometry::Frame,
-    rings: Vec<Vec<crate::geometry::Point2>>,
+    /// Shared, so that a plate's faces with one more hole copy no loop.
+    rings: Vec<std::rc::Rc<[crate::geometry::Point2]>>,
     /// Per ring: whether it is a joint's hole (the plate's own are not
     /// checked for containment).
     joint_hole: Vec<bool>,
@@ -248,12 +250,11 @@ pub(crate) fn fits_beside(clean: &CleanFaces, holes: &[&HoleLoops]) -> Option<Cl
             // Owners as long as the top loop, as the check pairs them.
             let ring = plane_ring(&fr.frame, pts, vec![None; h.top.len()]).0;
             fr.boxes.push(ring_box(&ring));
-            fr.rings.push(ring);
+            fr.rings.push(ring.into());
             fr.joint_hole.push(true);
         }
         // The new holes' edges among themselves: as the sweep would test them.
-        let new: Vec<&[crate::geometry::Point2]> =
-            fr.rings[old..].iter().map(Vec::as_slice).collect();
+        let new: Vec<&[crate::geometry::Point2]> = fr.rings[old..].iter().map(|r| &r[..]).collect();
         if first_contact(&new, fr.touch).is_some() {
             return None;
         }
@@ -281,7 +282,10 @@ pub(crate) fn fits_beside(clean: &CleanFaces, holes: &[&HoleLoops]) -> Option<Cl
                         let (c, d) = edge(ro, f);
                         // The older edge first, as the sweep measures.
                         if near(&be, &(c.inf(&d), c.sup(&d)))
-                            && !(segment_distance(&c, &d, &a, &b) > fr.touch)
+                            // A NaN distance might be touching: checked in full.
+                            && segment_distance(&c, &d, &a, &b)
+                                .partial_cmp(&fr.touch)
+                                .is_none_or(|o| o.is_le())
                         {
                             return None;
                         }
@@ -318,10 +322,7 @@ fn plane_ring(
     own: Vec<Option<usize>>,
 ) -> (Vec<crate::geometry::Point2>, Vec<Option<usize>>) {
     use crate::geometry::Point2;
-    let scale = pts
-        .iter()
-        .map(|p| (p - pts[0]).norm())
-        .fold(1.0, f64::max);
+    let scale = pts.iter().map(|p| (p - pts[0]).norm()).fold(1.0, f64::max);
     let mut ring: Vec<Point2> = Vec::new();
     let mut o: Vec<Option<usize>> = Vec::new();
     for (p, w) in pts.iter().zip(own) {
@@ -525,7 +526,7 @@ fn check_face(
             .chain(hole_owner.iter().map(Option::is_some))
             .collect(),
         touch: 1e-9 * extent,
-        rings,
+        rings: rings.into_iter().map(Into::into).collect(),
     }))
 }
 
@@ -621,8 +622,15 @@ mod tests {
     #[test]
     fn a_hole_beside_clean_faces_is_checked_alone_and_refused_when_it_must_be() {
         let g = plate();
-        let first = vec![PlateEdit { plate: 0, contact: 0, edit: square_hole(10.0, 10.0, 10.0) }];
-        let clean = PlateContours::with_edits_checked(&g, 0, &first).unwrap().1.unwrap();
+        let first = vec![PlateEdit {
+            plate: 0,
+            contact: 0,
+            edit: square_hole(10.0, 10.0, 10.0),
+        }];
+        let clean = PlateContours::with_edits_checked(&g, 0, &first)
+            .unwrap()
+            .1
+            .unwrap();
         let hole = |x, y, r| match square_hole(x, y, r) {
             ContourEdit::Hole(h) => h,
             _ => unreachable!(),

@@ -234,7 +234,8 @@ impl Pieces {
         // time growing with the square of the plates.
         let crossed: Vec<bool> = {
             let mut c = vec![false; fixed.iter().map(|(k, _)| k + 1).max().unwrap_or(0)];
-            let meets = |m: &Convex, f: &Convex| m.bounds.overlaps(&f.bounds) && bridge::overlap(m, f);
+            let meets =
+                |m: &Convex, f: &Convex| m.bounds.overlaps(&f.bounds) && bridge::overlap(m, f);
             if moving.len() <= 8 {
                 for (k, f) in &fixed {
                     if moving.iter().any(|m| meets(m, f)) {
@@ -244,7 +245,12 @@ impl Pieces {
             } else {
                 let tree = BoxTree::new(&moving.iter().map(|m| m.bounds).collect::<Vec<Bounds>>());
                 for (k, f) in &fixed {
-                    if !c[*k] && tree.overlapping(&f.bounds).into_iter().any(|i| meets(moving[i], f)) {
+                    if !c[*k]
+                        && tree
+                            .overlapping(&f.bounds)
+                            .into_iter()
+                            .any(|i| meets(moving[i], f))
+                    {
                         c[*k] = true;
                     }
                 }
@@ -310,7 +316,12 @@ impl<'a> Obstacles<'a> {
             .map(|e| e.and_then(|(id, g)| pieces.bounds_of(id, g)))
             .collect();
         let leaves: Vec<usize> = (0..boxes.len()).filter(|&p| boxes[p].is_some()).collect();
-        let tree = BoxTree::new(&leaves.iter().filter_map(|&p| boxes[p]).collect::<Vec<Bounds>>());
+        let tree = BoxTree::new(
+            &leaves
+                .iter()
+                .filter_map(|&p| boxes[p])
+                .collect::<Vec<Bounds>>(),
+        );
         let n = boxes.len();
         let mut unions = vec![None; 2 * n];
         unions[n..].copy_from_slice(&boxes);
