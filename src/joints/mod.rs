@@ -465,6 +465,15 @@ pub fn build_closing(
         plates: &plate_keys,
         clean: vec![Vec::new(); model.plates.len()],
     };
+    // How many joints each plate is still to be fit-checked with.
+    let mut remaining = vec![0usize; model.plates.len()];
+    for p in &pending {
+        for q in [p.contact.a, p.contact.b] {
+            if let Some(r) = remaining.get_mut(q) {
+                *r += 1;
+            }
+        }
+    }
     for p in &pending {
         let (index, contact) = (p.index, p.contact);
         let mut attempt = |joint: &Joint| -> (u128, Result<Arc<JointGeometry>, JointError>) {
@@ -607,6 +616,17 @@ pub fn build_closing(
             Err(e) => {
                 out.failed = true;
                 diagnostics.push(diagnostic(model, contact, &p.joint, p.origin, e.clone()));
+            }
+        }
+        // A plate's clean faces serve only the joints still to come on it.
+        for q in [contact.a, contact.b] {
+            if let Some(r) = remaining.get_mut(q) {
+                *r = r.saturating_sub(1);
+                if *r == 0
+                    && let Some(c) = fits.clean.get_mut(q)
+                {
+                    *c = Vec::new();
+                }
             }
         }
     }
@@ -787,14 +807,15 @@ struct Fits<'a> {
     plates: &'a [Option<u128>],
     /// Per plate, under the chain of its accepted joints: its faces when
     /// no two of their edges touch, for checking one more joint's holes
-    /// alone. The last few chains only (a default's smaller sizes are
-    /// tried under the same chain).
+    /// alone. The last two chains only (a default's smaller sizes are
+    /// tried under the same chain), and only until the plate's last joint.
     clean: Vec<Vec<(u128, contours::CleanFaces)>>,
 }
 
 impl Fits<'_> {
-    /// How many chains a plate keeps faces for.
-    const CHAINS: usize = 4;
+    /// How many chains a plate keeps faces for: the accepted one and a
+    /// candidate's.
+    const CHAINS: usize = 2;
 
     fn keep_clean(&mut self, plate: PlateId, chain: u128, faces: contours::CleanFaces) {
         if let Some(list) = self.clean.get_mut(plate) {
