@@ -104,6 +104,10 @@ fn check(bin: &str, path: &std::path::Path, plates: usize) -> Run {
 
 /// The resource use of every waited-for child so far.
 #[cfg(unix)]
+#[expect(
+    unsafe_code,
+    reason = "`getrusage` is how a finished child's peak RSS and CPU time are read"
+)]
 fn children() -> Option<libc::rusage> {
     // SAFETY: `getrusage` fills the struct it is given and reads nothing else.
     unsafe {
