@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use crate::diagnostics::{Code, code};
 use crate::line_index::LineIndex;
 use crate::model::GeometryBytes;
-use crate::output::publish::PublishError;
+use crate::output::publish::{Artefact, PublishError};
 use crate::output::{self, WriteOutcome};
 use crate::solve::{Parsed, Solution};
 
@@ -267,27 +267,46 @@ pub fn output_dir(source: &Path, declared: Option<&str>, overridden: Option<&Pat
 }
 
 /// The artefacts of an error-free solution, as (relative path, bytes),
-/// sorted by path. Pure: the same solution gives the same bytes.
+/// sorted by path. Pure: the same solution gives the same bytes. Holds
+/// every artefact at once: [`write_artefacts`] encodes them one at a time
+/// instead (see [`artefact_list`]).
 pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(String, Vec<u8>)> {
+    artefact_list(solution, source_name, text)
+        .iter()
+        .map(|a| (a.path.clone(), a.bytes().into_owned()))
+        .collect()
+}
+
+/// The artefacts of an error-free solution, sorted by path, each encoded
+/// only when its bytes are asked for, so that publishing holds one at a
+/// time. Pure: the same solution gives the same bytes.
+pub fn artefact_list<'a>(
+    solution: &'a Solution,
+    source_name: &'a str,
+    text: &'a str,
+) -> Vec<Artefact<'a>> {
     let contacts = solution.contacts.as_deref();
-    let programs = program_names(solution);
-    let mut files = vec![(
-        "model.json".to_string(),
+    let programs = std::rc::Rc::new(program_names(solution));
+    let json_programs = programs.clone();
+    let mut files = vec![Artefact::encoded("model.json", move || {
         output::model_json::model_json(
             &solution.model,
             source_name,
             contacts,
             solution.assembly.as_ref(),
             solution.joints.as_deref(),
-            solution.fabrication.as_deref().map(|f| (f, &programs[..])),
+            solution
+                .fabrication
+                .as_deref()
+                .map(|f| (f, &json_programs[..])),
             solution.robot.as_deref(),
         )
-        .into_bytes(),
-    )];
+        .into_bytes()
+    })];
     if let (Some(contacts), Some(assembly)) = (contacts, &solution.assembly) {
-        files.push((
-            "report.md".to_string(),
-            output::report::report(
+        let programs = programs.clone();
+        files.push(Artefact::encoded("report.md", move || {
+            let mut report = output::report::report(
                 &solution.model,
                 source_name,
                 text,
@@ -295,34 +314,29 @@ pub fn artefacts(solution: &Solution, source_name: &str, text: &str) -> Vec<(Str
                 assembly,
                 solution.joints.as_deref(),
                 &solution.diagnostics,
-            )
-            .into_bytes(),
-        ));
-        if let Some(f) = &solution.fabrication
-            && let Some((_, report)) = files.last_mut()
-        {
-            report.extend(
-                output::report::fabrication_section(&solution.model, f, &programs).into_bytes(),
             );
-        }
-        if let (Some(robot), Some((_, report))) = (&solution.robot, files.last_mut()) {
-            report.extend(output::report::robot(robot).into_bytes());
-        }
+            if let Some(f) = &solution.fabrication {
+                report.push_str(&output::report::fabrication_section(
+                    &solution.model,
+                    f,
+                    &programs,
+                ));
+            }
+            if let Some(robot) = &solution.robot {
+                report.push_str(&output::report::robot(robot));
+            }
+            report.into_bytes()
+        }));
     }
     if let Some(meshes) = &solution.meshes {
-        // The dowels are parts: one node each in the model's glb.
-        let parts = match (&solution.contacts, &solution.joints) {
-            (Some(c), Some(j)) => crate::mesh::dowels(&solution.model, c, j),
-            _ => Vec::new(),
-        };
         let solids = notched_solids(solution, &meshes.meshes);
-        files.extend(mesh_files(&solution.model, &solids, &parts));
+        files.extend(mesh_files(solution, solids));
     }
     files.extend(gcode_files(solution, &programs, source_name));
     if let Some(robot) = &solution.robot {
         files.extend(robot_files(robot));
     }
-    files.sort_by(|a, b| a.0.cmp(&b.0));
+    files.sort_by(|a, b| a.path.cmp(&b.path));
     files
 }
 
@@ -347,11 +361,11 @@ fn program_names(solution: &Solution) -> Vec<Option<String>> {
 }
 
 /// The programs, one per plate with a plan, in the file's dialect.
-fn gcode_files(
-    solution: &Solution,
+fn gcode_files<'a>(
+    solution: &'a Solution,
     programs: &[Option<String>],
-    source_name: &str,
-) -> Vec<(String, Vec<u8>)> {
+    source_name: &'a str,
+) -> Vec<Artefact<'a>> {
     let Some(f) = &solution.fabrication else {
         return Vec::new();
     };
@@ -363,14 +377,17 @@ fn gcode_files(
         .filter_map(|(p, (plan, path))| {
             let (plan, path) = (plan.as_ref()?, path.as_ref()?);
             number += 1;
-            let text = crate::fabrication::post::program(
-                plan,
-                &f.machine,
-                &solution.model.plates[p].name,
-                source_name,
-                number,
-            );
-            Some((path.clone(), text.into_bytes()))
+            let n = number;
+            Some(Artefact::encoded(path.clone(), move || {
+                crate::fabrication::post::program(
+                    plan,
+                    &f.machine,
+                    &solution.model.plates[p].name,
+                    source_name,
+                    n,
+                )
+                .into_bytes()
+            }))
         })
         .collect()
 }
@@ -397,33 +414,45 @@ fn notched_solids(
 
 /// `robot/<module>.json` and the module's program (`.mod` for ABB arms,
 /// `.src` for KUKA arms) for every program of the robot stage.
-fn robot_files(robot: &crate::robot::Trajectories) -> Vec<(String, Vec<u8>)> {
+fn robot_files(robot: &crate::robot::Trajectories) -> Vec<Artefact<'_>> {
     let mut files = Vec::new();
     for p in &robot.programs {
         let stem = output::files::sanitize_file_name(&p.module);
-        files.push((
-            format!("robot/{stem}.json"),
-            crate::robot::posts::program_json(p).into_bytes(),
+        files.push(Artefact::encoded(format!("robot/{stem}.json"), move || {
+            crate::robot::posts::program_json(p).into_bytes()
+        }));
+        // The extension is the arm's (as `posts::program_file` gives it);
+        // the text is made when written.
+        let ext = match p.arm.vendor {
+            crate::robot::models::Vendor::Abb => "mod",
+            crate::robot::models::Vendor::Kuka => "src",
+        };
+        files.push(Artefact::encoded(
+            format!("robot/{stem}.{ext}"),
+            move || crate::robot::posts::program_file(p).1.into_bytes(),
         ));
-        let (ext, text) = crate::robot::posts::program_file(p);
-        files.push((format!("robot/{stem}.{ext}"), text.into_bytes()));
     }
     files
 }
 
 /// `mesh/<plate>.stl` for every plate with a solid and `mesh/model.glb` for
-/// all of them. See [`mesh_names`] for plates whose names clash.
+/// all of them. See [`mesh_names`] for plates whose names clash. Each file
+/// is encoded when it is written, from the solids shared among them.
 fn mesh_files(
-    model: &crate::model::Model,
-    meshes: &[Option<std::sync::Arc<crate::mesh::Mesh>>],
-    parts: &[(String, crate::mesh::Mesh)],
-) -> Vec<(String, Vec<u8>)> {
-    let with_mesh: Vec<(usize, &crate::model::Plate, &crate::mesh::Mesh)> = model
+    solution: &Solution,
+    meshes: Vec<Option<std::sync::Arc<crate::mesh::Mesh>>>,
+) -> Vec<Artefact<'_>> {
+    let model = &solution.model;
+    let with_mesh: Vec<(
+        usize,
+        &crate::model::Plate,
+        std::sync::Arc<crate::mesh::Mesh>,
+    )> = model
         .plates
         .iter()
         .zip(meshes)
         .enumerate()
-        .filter_map(|(p, (plate, mesh))| Some((p, plate, &**mesh.as_ref()?)))
+        .filter_map(|(p, (plate, mesh))| Some((p, plate, mesh?)))
         .collect();
     let names = mesh_names(
         with_mesh
@@ -431,16 +460,26 @@ fn mesh_files(
             .map(|(p, plate, _)| (*p, plate.name.as_str())),
     );
     let mut files = Vec::new();
-    let mut all = Vec::new();
     for ((_, plate, mesh), name) in with_mesh.iter().zip(names) {
-        files.push((
-            format!("mesh/{name}.stl"),
-            output::stl::stl(mesh, &plate.name),
-        ));
-        all.push((plate.name.as_str(), *mesh));
+        let (plate, mesh) = (*plate, mesh.clone());
+        files.push(Artefact::encoded(format!("mesh/{name}.stl"), move || {
+            output::stl::stl(&mesh, &plate.name)
+        }));
     }
-    all.extend(parts.iter().map(|(name, mesh)| (name.as_str(), mesh)));
-    files.push(("mesh/model.glb".to_string(), output::glb::glb(&all)));
+    files.push(Artefact::encoded("mesh/model.glb", move || {
+        // The dowels are parts: one node each in the model's glb, meshed
+        // only while it is encoded.
+        let parts = match (&solution.contacts, &solution.joints) {
+            (Some(c), Some(j)) => crate::mesh::dowels(model, c, j),
+            _ => Vec::new(),
+        };
+        let all: Vec<(&str, &crate::mesh::Mesh)> = with_mesh
+            .iter()
+            .map(|(_, plate, mesh)| (plate.name.as_str(), &**mesh))
+            .chain(parts.iter().map(|(name, mesh)| (name.as_str(), mesh)))
+            .collect();
+        output::glb::glb(&all)
+    }));
     files
 }
 
@@ -501,7 +540,7 @@ pub fn write_artefacts(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let files = artefacts(solution, &name, &source.text);
+    let files = artefact_list(solution, &name, &source.text);
     let base = base_dir(&source.path);
     let inputs: Vec<PathBuf> = std::iter::once(source.path.clone())
         .chain(solution.model.imports.iter().map(|i| base.join(&i.path)))

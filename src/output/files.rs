@@ -77,9 +77,7 @@ impl ArtefactWriter {
     /// else is refused, so that no name can lead outside the directory.
     pub fn write(&self, relative: &str, bytes: &[u8]) -> io::Result<WriteOutcome> {
         let target = self.target(relative)?;
-        if let Ok(existing) = fs::read(&target)
-            && existing == bytes
-        {
+        if holds(&target, bytes) {
             return Ok(WriteOutcome::Unchanged);
         }
         self.replace(relative, bytes)
@@ -87,8 +85,10 @@ impl ArtefactWriter {
     }
 
     /// Whether `relative` is missing or holds other bytes than `bytes`.
+    /// The file is read a block at a time, never whole, so that comparing
+    /// a large artefact does not hold it twice.
     pub fn differs(&self, relative: &str, bytes: &[u8]) -> bool {
-        fs::read(self.root.join(relative)).map_or(true, |existing| existing != bytes)
+        !holds(&self.root.join(relative), bytes)
     }
 
     /// Writes `bytes` to `relative` whole, whatever it holds now: to a
@@ -181,6 +181,36 @@ impl ArtefactWriter {
                 }
             }
         }
+    }
+}
+
+/// Whether the regular file at `path` holds exactly `bytes`: its length
+/// first, then its content a block at a time. Anything unreadable holds
+/// nothing.
+fn holds(path: &Path, bytes: &[u8]) -> bool {
+    use std::io::Read;
+    let Ok(mut f) = fs::File::open(path) else {
+        return false;
+    };
+    match f.metadata() {
+        Ok(m) if m.is_file() && m.len() == bytes.len() as u64 => {}
+        _ => return false,
+    }
+    let mut block = vec![0u8; 64 * 1024];
+    let mut rest = bytes;
+    loop {
+        let n = match f.read(&mut block) {
+            Ok(n) => n,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+            Err(_) => return false,
+        };
+        if n == 0 {
+            return rest.is_empty();
+        }
+        if n > rest.len() || block[..n] != rest[..n] {
+            return false;
+        }
+        rest = &rest[n..];
     }
 }
 

@@ -134,17 +134,28 @@ fn pad4(bytes: &mut Vec<u8>, fill: u8) {
     }
 }
 
-/// Appends a buffer view of `data` (4-aligned) and returns its index.
-fn view(bin: &mut Vec<u8>, views: &mut Vec<BufferView>, data: &[u8], target: u32) -> usize {
-    pad4(bin, 0);
+/// `len` rounded up to a multiple of 4.
+fn aligned4(len: usize) -> usize {
+    len.next_multiple_of(4)
+}
+
+/// Appends a buffer view of `length` bytes (4-aligned) to a binary chunk
+/// `bin_len` bytes long so far, and returns its index.
+fn view(bin_len: &mut usize, views: &mut Vec<BufferView>, length: usize, target: u32) -> usize {
+    *bin_len = aligned4(*bin_len);
     views.push(BufferView {
         buffer: 0,
-        byte_offset: bin.len(),
-        byte_length: data.len(),
+        byte_offset: *bin_len,
+        byte_length: length,
         target,
     });
-    bin.extend_from_slice(data);
+    *bin_len += length;
     views.len() - 1
+}
+
+/// Whether a mesh gets a glTF mesh (glTF forbids empty accessors).
+fn drawn(mesh: &Mesh) -> bool {
+    !mesh.triangles.is_empty() && !mesh.vertices.is_empty()
 }
 
 /// The GLB of `meshes`, each (plate name, mesh in model mm); see the
@@ -152,8 +163,12 @@ fn view(bin: &mut Vec<u8>, views: &mut Vec<BufferView>, data: &[u8], target: u32
 /// to metres, `asset.extras.units` = `"mm"`) and the layout. A plate whose
 /// mesh has no triangle gets a node without a mesh (glTF forbids empty
 /// accessors). Vertices are written as `f32`; they must be finite.
+///
+/// The JSON chunk is made first from the meshes' sizes and bounds, then
+/// the file is written once into a buffer of its exact size: no copy of
+/// the binary chunk is held beside it.
 pub fn glb(meshes: &[(&str, &Mesh)]) -> Vec<u8> {
-    let mut bin: Vec<u8> = Vec::new();
+    let mut bin_len = 0;
     let mut nodes = vec![Node {
         name: "model".into(),
         mesh: None,
@@ -170,26 +185,28 @@ pub fn glb(meshes: &[(&str, &Mesh)]) -> Vec<u8> {
             scale: None,
             children: Vec::new(),
         };
-        if !mesh.triangles.is_empty() && !mesh.vertices.is_empty() {
+        if drawn(mesh) {
             let mut lo = [f32::INFINITY; 3];
             let mut hi = [f32::NEG_INFINITY; 3];
-            let mut positions = Vec::with_capacity(12 * mesh.vertices.len());
             for p in &mesh.vertices {
                 for (k, c) in [p.x, p.y, p.z].into_iter().enumerate() {
                     let c = c as f32;
                     lo[k] = lo[k].min(c);
                     hi[k] = hi[k].max(c);
-                    positions.extend_from_slice(&c.to_le_bytes());
                 }
             }
-            let indices: Vec<u8> = mesh
-                .triangles
-                .iter()
-                .flatten()
-                .flat_map(|i| i.to_le_bytes())
-                .collect();
-            let pv = view(&mut bin, &mut views, &positions, ARRAY_BUFFER);
-            let iv = view(&mut bin, &mut views, &indices, ELEMENT_ARRAY_BUFFER);
+            let pv = view(
+                &mut bin_len,
+                &mut views,
+                12 * mesh.vertices.len(),
+                ARRAY_BUFFER,
+            );
+            let iv = view(
+                &mut bin_len,
+                &mut views,
+                12 * mesh.triangles.len(),
+                ELEMENT_ARRAY_BUFFER,
+            );
             // The bounds as the exact doubles of the f32 values, so that they
             // match the data whether a reader compares in f32 or f64.
             accessors.push(Accessor {
@@ -222,7 +239,8 @@ pub fn glb(meshes: &[(&str, &Mesh)]) -> Vec<u8> {
         }
         nodes.push(node);
     }
-    pad4(&mut bin, 0);
+    let bin_len = aligned4(bin_len);
+    // The document is dropped once serialised, before the file is made.
     let doc = Document {
         asset: Asset {
             version: "2.0",
@@ -238,18 +256,19 @@ pub fn glb(meshes: &[(&str, &Mesh)]) -> Vec<u8> {
         meshes: mesh_json,
         accessors,
         buffer_views: views,
-        buffers: if bin.is_empty() {
+        buffers: if bin_len == 0 {
             Vec::new()
         } else {
             vec![Buffer {
-                byte_length: bin.len(),
+                byte_length: bin_len,
             }]
         },
     };
     // Plain structs with string keys: serialisation cannot fail.
     let mut json = serde_json::to_vec(&doc).unwrap_or_default();
+    drop(doc);
     pad4(&mut json, b' ');
-    let chunks = 8 + json.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
+    let chunks = 8 + json.len() + if bin_len == 0 { 0 } else { 8 + bin_len };
     let total = 12 + chunks;
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(&MAGIC.to_le_bytes());
@@ -258,11 +277,29 @@ pub fn glb(meshes: &[(&str, &Mesh)]) -> Vec<u8> {
     out.extend_from_slice(&(json.len() as u32).to_le_bytes());
     out.extend_from_slice(&CHUNK_JSON.to_le_bytes());
     out.extend_from_slice(&json);
-    if !bin.is_empty() {
-        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    drop(json);
+    if bin_len != 0 {
+        out.extend_from_slice(&(bin_len as u32).to_le_bytes());
         out.extend_from_slice(&CHUNK_BIN.to_le_bytes());
-        out.extend_from_slice(&bin);
+        // Offsets in the binary chunk are from its start, which is
+        // 4-aligned in the file (the JSON chunk is padded).
+        let start = out.len();
+        let pad = |out: &mut Vec<u8>| out.resize(start + aligned4(out.len() - start), 0);
+        for (_, mesh) in meshes.iter().filter(|(_, m)| drawn(m)) {
+            pad(&mut out);
+            for p in &mesh.vertices {
+                for c in [p.x, p.y, p.z] {
+                    out.extend_from_slice(&(c as f32).to_le_bytes());
+                }
+            }
+            pad(&mut out);
+            for i in mesh.triangles.iter().flatten() {
+                out.extend_from_slice(&i.to_le_bytes());
+            }
+        }
+        pad(&mut out);
     }
+    debug_assert_eq!(out.len(), total);
     out
 }
 

@@ -13,6 +13,11 @@
 //! 3. A failure partway (P1004) says what was written and what was not.
 //!
 //! A build that changes nothing writes nothing, the manifest included.
+//!
+//! Artefacts come as [`Artefact`]s, encoded one at a time as they are
+//! compared and written, and dropped before the next: a build holds at
+//! most one artefact's bytes at once (the glb of a 1,458-plate grid is
+//! 26 MB, all its artefacts 74 MB).
 
 use std::collections::BTreeSet;
 use std::fs;
@@ -22,6 +27,55 @@ use std::path::{Component, Path, PathBuf};
 use super::files::{ArtefactWriter, WriteOutcome};
 use super::manifest::{self, Manifest};
 use crate::diagnostics::{Code, code};
+
+/// One artefact: its path relative to the output directory and how to
+/// get its bytes. Encoding is pure: the same artefact gives the same
+/// bytes each time.
+pub struct Artefact<'a> {
+    /// The path below the output directory (`mesh/a.stl`).
+    pub path: String,
+    content: Content<'a>,
+}
+
+enum Content<'a> {
+    Held(Vec<u8>),
+    Encoded(Box<dyn Fn() -> Vec<u8> + 'a>),
+}
+
+impl<'a> Artefact<'a> {
+    /// An artefact whose bytes are already made.
+    pub fn held(path: impl Into<String>, bytes: Vec<u8>) -> Self {
+        Artefact {
+            path: path.into(),
+            content: Content::Held(bytes),
+        }
+    }
+
+    /// An artefact encoded by `encode` when it is published, so that its
+    /// bytes are held only while it is compared and written.
+    pub fn encoded(path: impl Into<String>, encode: impl Fn() -> Vec<u8> + 'a) -> Self {
+        Artefact {
+            path: path.into(),
+            content: Content::Encoded(Box::new(encode)),
+        }
+    }
+
+    /// The artefact's bytes.
+    pub fn bytes(&self) -> std::borrow::Cow<'_, [u8]> {
+        match &self.content {
+            Content::Held(b) => std::borrow::Cow::Borrowed(b),
+            Content::Encoded(f) => std::borrow::Cow::Owned(f()),
+        }
+    }
+}
+
+impl std::fmt::Debug for Artefact<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Artefact")
+            .field("path", &self.path)
+            .finish()
+    }
+}
 
 /// Why a build's artefacts were refused or only partly written.
 #[derive(Debug)]
@@ -50,14 +104,14 @@ impl PublishError {
         code: Code,
         message: String,
         help: impl Into<String>,
-        files: &[(String, Vec<u8>)],
+        files: &[Artefact<'_>],
     ) -> Self {
         PublishError {
             code,
             message,
             help: help.into(),
             written: Vec::new(),
-            not_written: files.iter().map(|(rel, _)| rel.clone()).collect(),
+            not_written: files.iter().map(|a| a.path.clone()).collect(),
         }
     }
 }
@@ -90,14 +144,15 @@ pub fn identity(path: &Path) -> PathBuf {
     absolute
 }
 
-/// Writes `files` (relative path, bytes) into `dir` as the artefacts of
-/// `source` (its file name, for the manifest), refusing to touch any of
-/// `inputs` (the source and the geometry files it read). Returns what
-/// became of each file.
+/// Writes `files` into `dir` as the artefacts of `source` (its file name,
+/// for the manifest), refusing to touch any of `inputs` (the source and
+/// the geometry files it read). Each artefact is encoded, compared with
+/// the file it would replace and written if it differs, then dropped,
+/// before the next is encoded. Returns what became of each file.
 pub fn publish(
     dir: &Path,
     source: &str,
-    files: &[(String, Vec<u8>)],
+    files: &[Artefact<'_>],
     inputs: &[PathBuf],
 ) -> Result<Vec<(String, WriteOutcome)>, PublishError> {
     // Messages name the directory as given; files are reached through its
@@ -119,18 +174,14 @@ pub fn publish(
         written: written.to_vec(),
         not_written: files
             .iter()
-            .map(|(rel, _)| rel.clone())
+            .map(|a| a.path.clone())
             .filter(|rel| !written.contains(rel))
             .collect(),
     };
     let writer = ArtefactWriter::new(dir).map_err(|e| io_error(e, &[]))?;
-    let names: BTreeSet<String> = files.iter().map(|(rel, _)| rel.clone()).collect();
+    let names: BTreeSet<String> = files.iter().map(|a| a.path.clone()).collect();
     writer.clean_temporaries(names.iter().chain(owned.iter()));
 
-    let changed: Vec<bool> = files
-        .iter()
-        .map(|(rel, bytes)| writer.differs(rel, bytes))
-        .collect();
     let stale: Vec<&String> = owned
         .iter()
         .filter(|rel| !names.contains(*rel) && dir.join(rel).exists())
@@ -140,46 +191,60 @@ pub fn publish(
         complete: true,
         files: names.iter().cloned().collect(),
     };
-    let outcomes = |changed: &[bool]| {
-        files
-            .iter()
-            .zip(changed)
-            .map(|((rel, _), c)| {
-                let o = if *c {
-                    WriteOutcome::Written
-                } else {
-                    WriteOutcome::Unchanged
-                };
-                (rel.clone(), o)
-            })
-            .collect::<Vec<_>>()
-    };
-    if !changed.contains(&true) && stale.is_empty() && previous.as_ref() == Some(&done) {
-        return Ok(outcomes(&changed));
-    }
-
     // Incomplete first: it lists everything the directory may now hold.
+    // It is written before the first artefact that changed, or, when none
+    // did, before the stale files are pruned or the manifest replaced.
     let under_way = Manifest {
         complete: false,
         files: names.iter().chain(stale.iter().copied()).cloned().collect(),
         ..done.clone()
     };
-    writer
-        .replace(manifest::FILE, under_way.to_json().as_bytes())
-        .map_err(|e| io_error(e, &[]))?;
+    let mut under_way_written = false;
     // The artefacts are left to the OS to flush (no fsync each: see
     // `replace_unsynced`); their directories are synced once, before the
     // complete manifest says they are there.
+    let mut changed = Vec::with_capacity(files.len());
     let mut written = Vec::new();
     let mut dirs = BTreeSet::new();
-    for ((rel, bytes), c) in files.iter().zip(&changed) {
-        if *c {
+    for artefact in files {
+        let rel = &artefact.path;
+        let bytes = artefact.bytes();
+        let c = writer.differs(rel, &bytes);
+        if c {
+            if !under_way_written {
+                writer
+                    .replace(manifest::FILE, under_way.to_json().as_bytes())
+                    .map_err(|e| io_error(e, &[]))?;
+                under_way_written = true;
+            }
             let into = writer
-                .replace_unsynced(rel, bytes)
+                .replace_unsynced(rel, &bytes)
                 .map_err(|e| io_error(e, &written))?;
             dirs.insert(into);
         }
+        drop(bytes);
+        changed.push(c);
         written.push(rel.clone());
+    }
+    let outcomes = files
+        .iter()
+        .zip(&changed)
+        .map(|(a, c)| {
+            let o = if *c {
+                WriteOutcome::Written
+            } else {
+                WriteOutcome::Unchanged
+            };
+            (a.path.clone(), o)
+        })
+        .collect::<Vec<_>>();
+    if !under_way_written {
+        if stale.is_empty() && previous.as_ref() == Some(&done) {
+            return Ok(outcomes);
+        }
+        writer
+            .replace(manifest::FILE, under_way.to_json().as_bytes())
+            .map_err(|e| io_error(e, &[]))?;
     }
     for rel in stale {
         fs::remove_file(dir.join(rel)).map_err(|e| io_error(e, &written))?;
@@ -190,19 +255,19 @@ pub fn publish(
     writer
         .replace(manifest::FILE, done.to_json().as_bytes())
         .map_err(|e| io_error(e, &written))?;
-    Ok(outcomes(&changed))
+    Ok(outcomes)
 }
 
 /// P1003 if an artefact (or the manifest) would land on an input.
 fn refuse_inputs(
     dir: &Path,
-    files: &[(String, Vec<u8>)],
+    files: &[Artefact<'_>],
     inputs: &[PathBuf],
 ) -> Result<(), PublishError> {
     let inputs: Vec<(PathBuf, &PathBuf)> = inputs.iter().map(|p| (identity(p), p)).collect();
     let targets = files
         .iter()
-        .map(|(rel, _)| rel.as_str())
+        .map(|a| a.path.as_str())
         .chain([manifest::FILE]);
     for rel in targets {
         let target = identity(&dir.join(rel));
@@ -223,10 +288,7 @@ fn refuse_inputs(
 
 /// The previous build's manifest, if the directory has one; P1001 if a
 /// file of that name is not a manifest.
-fn previous_manifest(
-    dir: &Path,
-    files: &[(String, Vec<u8>)],
-) -> Result<Option<Manifest>, PublishError> {
+fn previous_manifest(dir: &Path, files: &[Artefact<'_>]) -> Result<Option<Manifest>, PublishError> {
     let path = dir.join(manifest::FILE);
     let Ok(meta) = fs::symlink_metadata(&path) else {
         return Ok(None);
@@ -256,12 +318,12 @@ fn previous_manifest(
 /// did not write.
 fn refuse_foreign(
     dir: &Path,
-    files: &[(String, Vec<u8>)],
+    files: &[Artefact<'_>],
     owned: &BTreeSet<String>,
 ) -> Result<(), PublishError> {
     let foreign: Vec<&str> = files
         .iter()
-        .map(|(rel, _)| rel.as_str())
+        .map(|a| a.path.as_str())
         .filter(|rel| !owned.contains(*rel) && fs::symlink_metadata(dir.join(rel)).is_ok())
         .collect();
     if foreign.is_empty() {
