@@ -4,8 +4,8 @@
 //! 1. A build never writes over one of its own inputs (P1003), nor over a
 //!    file it did not write (P1001): the previous build's manifest lists
 //!    what is platesd's; a directory without one holds nothing of ours.
-//! 2. The manifest is rewritten first as incomplete, listing the old and
-//!    the new artefacts, then the changed files are written (each whole),
+//! 2. The manifest is rewritten as incomplete, listing the old and the new
+//!    artefacts, before the first changed file is written (each whole),
 //!    the stale ones pruned (only those the old manifest lists), and the
 //!    manifest is written last as complete. An interrupted build leaves a
 //!    manifest that says so, and lists every file the next build may
