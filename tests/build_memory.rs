@@ -36,6 +36,12 @@ impl Counting {
     }
 }
 
+// SAFETY: every call is forwarded to the system allocator unchanged; the
+// counters are only statistics.
+#[expect(
+    unsafe_code,
+    reason = "a global allocator is an unsafe trait: the bytes live while a build writes are counted here"
+)]
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         let p = unsafe { System.alloc(layout) };
