@@ -4,7 +4,6 @@
 //! Counted by a global allocator that records the peak of live bytes.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::fmt::Write as _;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use platesd::driver::{self, Source};
@@ -72,32 +71,8 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
 
-/// The two-layer grid of the benchmarks (benches/common `model`): `k × k`
-/// plates per layer, the upper layer shifted by half a plate, with dowels
-/// between the layers and fingers within them.
-fn grid(k: usize) -> String {
-    let mut s = String::from("units mm;\ntolerance(distance: 0.1mm, angle: 0.5deg);\n");
-    let mut layers = Vec::new();
-    for (layer, (shift, z)) in [(0.0, 0.0), (50.0, 10.0)].into_iter().enumerate() {
-        let mut names = Vec::new();
-        for i in 0..k {
-            for j in 0..k {
-                let (x, y) = (i as f64 * 100.0 + shift, j as f64 * 100.0 + shift);
-                let (x1, y1) = (x + 100.0, y + 100.0);
-                let name = format!("p{layer}_{i}_{j}");
-                let _ = writeln!(
-                    s,
-                    "plate {name} = extrude(outline: [({x}, {y}, {z}), ({x1}, {y}, {z}), ({x1}, {y1}, {z}), ({x}, {y1}, {z})], thickness: 10);"
-                );
-                names.push(name);
-            }
-        }
-        layers.push(format!("[{}]", names.join(", ")));
-    }
-    let _ = writeln!(s, "sequence [{}];", layers.join(", "));
-    s.push_str("joints {\n    face_to_face: dowel(count: 2, circle: 20, radius: 4);\n    side_to_side: finger(count: 1, width: 30);\n}\n");
-    s
-}
+#[path = "common/grid.rs"]
+mod grid;
 
 #[test]
 fn a_build_holds_one_artefact_at_a_time() {
@@ -106,7 +81,7 @@ fn a_build_holds_one_artefact_at_a_time() {
     let source = Source {
         display: path.display().to_string(),
         path,
-        text: grid(6),
+        text: grid::two_layer_grid(6),
     };
     let mut timings = Timings::default();
     let parsed = solve::parse(&source.text, &mut timings);

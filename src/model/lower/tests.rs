@@ -14,6 +14,14 @@ fn lowered(source: &str) -> (Model, Vec<Diagnostic>) {
     lower(&parsed.file, &GeometryBytes::new())
 }
 
+/// The first diagnostic of `code`; fails the test if there is none.
+fn first(diagnostics: &[Diagnostic], code: crate::diagnostics::Code) -> &Diagnostic {
+    diagnostics
+        .iter()
+        .find(|d| d.code == code)
+        .unwrap_or_else(|| panic!("no {code} in {diagnostics:?}"))
+}
+
 /// The text a span covers.
 fn text(source: &str, span: Span) -> &str {
     &source[span.start..span.end]
@@ -65,10 +73,7 @@ fn a_second_units_is_an_error_at_it_with_the_first_as_related() {
 fn units_after_a_length_is_an_error_pointing_at_the_length() {
     let source = format!("{}units cm;\n", slab("a", 0.0, "20"));
     let (_, diagnostics) = lowered(&source);
-    let d = diagnostics
-        .iter()
-        .find(|d| d.code == code::UNITS_MISPLACED)
-        .unwrap_or_else(|| panic!("no P0207 in {diagnostics:?}"));
+    let d = first(&diagnostics, code::UNITS_MISPLACED);
     assert_eq!(text(&source, d.span), "units cm;");
     assert_eq!(d.related.len(), 1);
     assert!(
@@ -156,10 +161,7 @@ fn a_misspelt_plate_is_unknown_with_a_suggestion() {
 fn a_plate_declared_twice_is_a_duplicate_pointing_at_the_first() {
     let source = format!("{}{}", slab("a", 0.0, "20"), slab("a", 20.0, "20"));
     let (model, diagnostics) = lowered(&source);
-    let d = diagnostics
-        .iter()
-        .find(|d| d.code == code::DUPLICATE_NAME)
-        .unwrap_or_else(|| panic!("no P0202 in {diagnostics:?}"));
+    let d = first(&diagnostics, code::DUPLICATE_NAME);
     assert_eq!(d.span.start, source.rfind("a =").expect("second a"));
     assert_eq!(d.related.first().map(|r| r.span.start), source.find("a ="));
     // The model is still returned, as complete as the errors allow.
@@ -233,10 +235,7 @@ fn joint_defaults_are_per_contact_type_in_the_files_units() {
 fn a_misspelt_joint_parameter_is_unknown_at_its_name() {
     let source = "joints {\n    side_to_side: finger(widht: 30);\n}\n";
     let (_, diagnostics) = lowered(source);
-    let d = diagnostics
-        .iter()
-        .find(|d| d.code == code::UNKNOWN_PARAMETER)
-        .unwrap_or_else(|| panic!("no P0210 in {diagnostics:?}"));
+    let d = first(&diagnostics, code::UNKNOWN_PARAMETER);
     assert_eq!(text(source, d.span), "widht");
     let said = format!("{} {} {:?}", d.message, d.label, d.notes);
     assert!(said.contains("width"), "no suggestion in: {said}");
