@@ -18,9 +18,16 @@
 //! Bound: [`Memo::map`] returns a new memo holding only the entries that
 //! solve used, so a memo never outlives the results of the last solve it
 //! served, whatever the editing history.
+//!
+//! The joints and solids stages ask one query per item from inside their
+//! own loop (a default joint tries smaller sizes, each a query), so they
+//! use a [`Table`]: results under a [`Fingerprint`] of the item's inputs,
+//! looked up one at a time. The fingerprint is the one hasher of every
+//! stage key, with the same float semantics as [`Bits`] (`-0.0` and `0.0`
+//! are different inputs).
 
 use std::collections::HashMap;
-use std::hash::{Hash, Hasher};
+use std::hash::{BuildHasherDefault, Hash, Hasher};
 use std::sync::Arc;
 
 /// A float compared and hashed by its bits.
@@ -135,6 +142,212 @@ impl<K: Hash + Eq, V: Clone> Memo<K, V> {
     }
 }
 
+/// A running 128-bit fingerprint: two independent multiply–rotate lanes
+/// over 64-bit words (the inputs are coordinates and small integers, not
+/// adversarial; 128 bits make an accidental collision negligible, where a
+/// collision would reuse a wrong result). Much faster than SipHash over the
+/// thousands of coordinates a large model's joints read. A float is its
+/// bits, as in [`Bits`].
+#[derive(Clone, Debug)]
+pub struct Fingerprint {
+    a: u64,
+    b: u64,
+}
+
+const P1: u64 = 0x9E37_79B9_7F4A_7C15;
+const P2: u64 = 0xC2B2_AE3D_27D4_EB4F;
+
+fn avalanche(mut x: u64) -> u64 {
+    x ^= x >> 33;
+    x = x.wrapping_mul(0xFF51_AFD7_ED55_8CCD);
+    x ^= x >> 33;
+    x = x.wrapping_mul(0xC4CE_B9FE_1A85_EC53);
+    x ^ (x >> 33)
+}
+
+impl Fingerprint {
+    /// An empty fingerprint of the query `tag` (two queries with equal
+    /// inputs and different tags differ).
+    pub fn new(tag: &str) -> Fingerprint {
+        let mut k = Fingerprint {
+            a: 0x243F_6A88_85A3_08D3,
+            b: 0x1319_8A2E_0370_7344,
+        };
+        k.s(tag);
+        k
+    }
+
+    fn word(&mut self, w: u64) -> &mut Fingerprint {
+        self.a = (self.a ^ w).wrapping_mul(P1).rotate_left(29);
+        self.b = (self.b ^ w.rotate_left(32))
+            .wrapping_mul(P2)
+            .rotate_left(31);
+        self
+    }
+
+    /// A float, by its bits.
+    pub fn f(&mut self, v: f64) -> &mut Fingerprint {
+        self.word(v.to_bits())
+    }
+
+    /// An integer.
+    pub fn u(&mut self, v: u64) -> &mut Fingerprint {
+        self.word(v)
+    }
+
+    /// Another fingerprint.
+    pub fn k(&mut self, v: u128) -> &mut Fingerprint {
+        self.word(v as u64).word((v >> 64) as u64)
+    }
+
+    /// A string (its length first, so that two strings in a row are
+    /// unambiguous).
+    pub fn s(&mut self, v: &str) -> &mut Fingerprint {
+        self.word(v.len() as u64);
+        Hasher::write(self, v.as_bytes());
+        self
+    }
+
+    /// Whether a value is there (the value itself follows when it is).
+    pub fn some<T>(&mut self, v: Option<T>) -> Option<T> {
+        self.u(u64::from(v.is_some()));
+        v
+    }
+
+    /// The 128-bit result.
+    pub fn finish(&self) -> u128 {
+        let a = avalanche(self.a ^ self.b.rotate_left(17));
+        let b = avalanche(self.b ^ a);
+        (u128::from(a) << 64) | u128::from(b)
+    }
+}
+
+/// Lets a fingerprint take anything `Hash` (enums of the model) as words.
+impl Hasher for Fingerprint {
+    fn finish(&self) -> u64 {
+        Fingerprint::finish(self) as u64
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            self.word(u64::from_le_bytes(w));
+        }
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.word(v);
+    }
+
+    fn write_usize(&mut self, v: usize) {
+        self.word(v as u64);
+    }
+}
+
+/// A map keyed by fingerprints: they are hashes already, so the map uses
+/// their low bits as they are.
+pub type KeyMap<V> = HashMap<u128, V, BuildHasherDefault<Identity>>;
+
+/// The hasher of [`KeyMap`].
+#[derive(Default)]
+pub struct Identity(u64);
+
+impl Hasher for Identity {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 = (self.0 << 8) | u64::from(*b);
+        }
+    }
+
+    fn write_u128(&mut self, v: u128) {
+        self.0 = v as u64;
+    }
+}
+
+/// One query's results under the fingerprints of their inputs, from one
+/// solve: [`Table::get`] asks one at a time, taking from the earlier
+/// solve's table what it computed for an equal fingerprint. Bound like
+/// [`Memo`]: a table holds only what its solve asked.
+#[derive(Clone, Debug)]
+pub struct Table<V> {
+    entries: KeyMap<V>,
+}
+
+impl<V> Default for Table<V> {
+    fn default() -> Self {
+        Table {
+            entries: KeyMap::default(),
+        }
+    }
+}
+
+impl<V: Clone> Table<V> {
+    /// An empty table for about `n` results.
+    pub fn with_capacity(n: usize) -> Table<V> {
+        let mut entries = KeyMap::default();
+        entries.reserve(n);
+        Table { entries }
+    }
+
+    /// The result under `key`: this table's, else `earlier`'s (a hit),
+    /// else `compute`'s (a run); kept in this table.
+    pub fn get(
+        &mut self,
+        earlier: &Table<V>,
+        key: u128,
+        work: &mut Work,
+        compute: impl FnOnce() -> V,
+    ) -> V {
+        let value = match self.entries.get(&key).or_else(|| earlier.entries.get(&key)) {
+            Some(v) => {
+                work.hits += 1;
+                v.clone()
+            }
+            None => {
+                work.runs += 1;
+                compute()
+            }
+        };
+        self.entries.entry(key).or_insert_with(|| value.clone());
+        value
+    }
+
+    /// Whether this table or `earlier` holds `key`; when `earlier` does,
+    /// it is kept in this one (a verdict taken again).
+    pub fn contains(&mut self, earlier: &Table<V>, key: u128) -> bool {
+        if self.entries.contains_key(&key) {
+            return true;
+        }
+        match earlier.entries.get(&key) {
+            Some(v) => {
+                self.entries.insert(key, v.clone());
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Keeps `value` under `key`.
+    pub fn insert(&mut self, key: u128, value: V) {
+        self.entries.insert(key, value);
+    }
+
+    /// How many results are kept.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether no result is kept.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -185,5 +398,27 @@ mod tests {
         let (out, memo, work) = Memo::default().map([Bits(1.0), Bits(1.0), Bits(2.0)], |k| k.0);
         assert_eq!(out, vec![1.0, 1.0, 2.0]);
         assert_eq!((memo.len(), work), (2, Work { runs: 2, hits: 1 }));
+    }
+    #[test]
+    fn a_table_takes_an_earlier_result_and_keeps_only_what_was_asked() {
+        // (`Hasher`, in scope here, has a `finish` of its own.)
+        let key = |x: f64| Fingerprint::finish(Fingerprint::new("q").f(x));
+        let mut work = Work::default();
+        let mut first = Table::default();
+        let v = first.get(&Table::default(), key(1.0), &mut work, || 10);
+        let w = first.get(&Table::default(), key(1.0), &mut work, || unreachable!());
+        assert_eq!((v, w, work), (10, 10, Work { runs: 1, hits: 1 }));
+        let mut second = Table::default();
+        let mut work = Work::default();
+        // The sign of zero is an input, as in `Bits`.
+        assert_ne!(key(0.0), key(-0.0));
+        assert_eq!(second.get(&first, key(1.0), &mut work, || 0), 10);
+        assert_eq!(second.get(&first, key(-0.0), &mut work, || 7), 7);
+        assert_eq!((work, second.len()), (Work { runs: 1, hits: 1 }, 2));
+        assert!(second.contains(&first, key(1.0)) && !second.contains(&first, key(2.0)));
+        assert_ne!(
+            Fingerprint::finish(Fingerprint::new("a").s("bc")),
+            Fingerprint::finish(Fingerprint::new("ab").s("c"))
+        );
     }
 }

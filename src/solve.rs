@@ -9,6 +9,7 @@ use crate::assembly::{Assembly, assemble};
 use crate::diagnostics::{self, Diagnostic};
 use crate::fabrication::{self, Fabrication};
 use crate::joints::{self, Joints};
+use crate::memo::Work;
 use crate::mesh::{self, Meshes};
 use crate::model::{self, FromBytes, GeometryBytes, GeometryStage, Model, PlateGeometry};
 use crate::robot;
@@ -105,7 +106,7 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
         }
         _ => None,
     };
-    let solution = finish(
+    let (solution, _, _) = finish(
         parsed,
         model,
         lowered,
@@ -132,6 +133,29 @@ pub struct Reuse {
     /// those the earlier joints were built from: then joints and solids
     /// without failures are taken whole.
     pub unchanged: bool,
+    /// The earlier solve's queries of the joints and mesh stages.
+    pub memos: Memos,
+}
+
+/// The queries of the joints and mesh stages of one solve, for the next
+/// to take again (each a [`crate::memo::Table`] keyed on the item's own
+/// inputs: a joint on its contact, plates, parameters and step; a plate's
+/// contours and fit checks on its joints; a solid on its contours).
+#[derive(Clone, Debug, Default)]
+pub struct Memos {
+    /// The joints stage's.
+    pub joints: joints::Memo,
+    /// The mesh stage's.
+    pub solids: mesh::Memo,
+}
+
+/// How many joints and solids [`finish`] built, and how many it took again.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Worked {
+    /// Joints.
+    pub joints: Work,
+    /// Plate solids.
+    pub solids: Work,
 }
 
 // The stages one by one, for drivers that cache some of them (the engine).
@@ -163,7 +187,9 @@ pub fn assembly_allowed(parsed: &[Diagnostic], lowered: &[Diagnostic]) -> bool {
 
 /// The solution from each stage's result: the diagnostics of parsing,
 /// lowering and assembly gathered; then, when none of them is an error, the
-/// joints and the plate solids; all diagnostics sorted.
+/// joints and the plate solids; all diagnostics sorted. Returns the memos
+/// of this solve (`reuse`'s, when the stages did not run or were taken
+/// whole) and the work done.
 pub fn finish(
     parsed: Parsed,
     model: Model,
@@ -172,7 +198,7 @@ pub fn finish(
     assembly: Option<(Assembly, Vec<Diagnostic>)>,
     reuse: Reuse,
     timings: &mut Timings,
-) -> Solution {
+) -> (Solution, Memos, Worked) {
     let mut diagnostics = parsed.diagnostics;
     diagnostics.extend(lowered);
     let assembly = assembly.map(|(assembly, found)| {
@@ -190,7 +216,18 @@ pub fn finish(
         timings.stages.push(("joints", 0.0));
         timings.stages.push(("mesh", 0.0));
         diagnostics::sort(&mut diagnostics);
-        return Solution {
+        // Taken whole: every joint and solid is a hit.
+        let worked = Worked {
+            joints: Work {
+                runs: 0,
+                hits: joints.joints.iter().filter(|j| j.is_some()).count() as u64,
+            },
+            solids: Work {
+                runs: 0,
+                hits: meshes.meshes.iter().filter(|m| m.is_some()).count() as u64,
+            },
+        };
+        let solution = Solution {
             file: parsed.file,
             model,
             contacts,
@@ -201,12 +238,19 @@ pub fn finish(
             robot: None,
             diagnostics,
         };
+        return (solution, reuse.memos, worked);
     }
+    let Memos {
+        joints: mut joints_memo,
+        solids: mut solids_memo,
+    } = reuse.memos;
+    let mut worked = Worked::default();
     let joints = match (&contacts, &assembly) {
         (Some(contacts), Some(assembly)) if clean => {
-            let (joints, found) = timings.time("joints", || {
-                joints::build_reusing(&model, contacts, assembly, reuse.joints.as_deref())
+            let (joints, found, memo, work) = timings.time("joints", || {
+                joints::build(&model, contacts, assembly, &joints_memo)
             });
+            (joints_memo, worked.joints) = (memo, work);
             diagnostics.extend(found);
             Some(Arc::new(joints))
         }
@@ -214,16 +258,16 @@ pub fn finish(
     };
     let meshes = match &joints {
         Some(joints) if !diagnostics.iter().any(Diagnostic::is_error) => {
-            let (meshes, found) = timings.time("mesh", || {
-                mesh::plate_solids_reusing(&model, joints, reuse.meshes.as_deref())
-            });
+            let (meshes, found, memo, work) =
+                timings.time("mesh", || mesh::plate_solids(&model, joints, &solids_memo));
+            (solids_memo, worked.solids) = (memo, work);
             diagnostics.extend(found);
             Some(Arc::new(meshes))
         }
         _ => None,
     };
     diagnostics::sort(&mut diagnostics);
-    Solution {
+    let solution = Solution {
         file: parsed.file,
         model,
         contacts,
@@ -233,7 +277,12 @@ pub fn finish(
         fabrication: None,
         robot: None,
         diagnostics,
-    }
+    };
+    let memos = Memos {
+        joints: joints_memo,
+        solids: solids_memo,
+    };
+    (solution, memos, worked)
 }
 
 /// The fabrication stage after [`finish`]: every plate's toolpaths, when
@@ -245,7 +294,7 @@ pub fn fabricate(
     mut solution: Solution,
     earlier: &fabrication::Memo,
     timings: &mut Timings,
-) -> (Solution, fabrication::Memo, crate::memo::Work) {
+) -> (Solution, fabrication::Memo, Work) {
     let ready = solution.meshes.is_some() && !solution.has_errors();
     let (Some(contacts), Some(joints)) = (&solution.contacts, &solution.joints) else {
         return (solution, fabrication::Memo::default(), Default::default());
@@ -293,7 +342,7 @@ pub fn robot_stage(
     solution: &mut Solution,
     memo: robot::RobotMemo,
     timings: &mut Timings,
-) -> (robot::RobotMemo, crate::memo::Work) {
+) -> (robot::RobotMemo, Work) {
     let ready =
         solution.model.robot.is_some() && solution.meshes.is_some() && !solution.has_errors();
     let (Some(contacts), Some(assembly), Some(joints), true) = (
@@ -302,7 +351,7 @@ pub fn robot_stage(
         &solution.joints,
         ready,
     ) else {
-        return (memo, crate::memo::Work::default());
+        return (memo, Work::default());
     };
     let (trajectories, found, next, work) = timings.time("robot", || {
         robot::plan(&solution.model, contacts, assembly, joints, &memo)

@@ -59,7 +59,8 @@ fn run(file: &str) -> Outcome {
             turned: false,
         })
         .collect();
-    let (joints, diagnostics) = build_closing(model, contacts, &closures, None);
+    let (joints, diagnostics, _, _) =
+        build_closing(model, contacts, &closures, &Default::default());
     let refused: Vec<(String, String)> = diagnostics
         .iter()
         .map(|d| (d.code.0.to_string(), d.message.clone()))
@@ -389,7 +390,8 @@ fn p0608_a_solid_that_cannot_be_built_is_an_error_at_its_plate() {
     let c = std::sync::Arc::make_mut(joints.contours[0].as_mut().unwrap());
     c.top.swap(1, 2);
     c.bottom.swap(1, 2);
-    let (meshes, diagnostics) = platesd::mesh::plate_solids(&s.model, &joints);
+    let (meshes, diagnostics, _, _) =
+        platesd::mesh::plate_solids(&s.model, &joints, &Default::default());
     assert!(meshes.meshes[0].is_none() && meshes.meshes[1].is_some());
     assert_eq!(diagnostics.len(), 1);
     assert_eq!(diagnostics[0].code.0, "P0608");

@@ -13,11 +13,24 @@
 //! | broad phase | every plate's geometry and the tolerances are | the source's last |
 //! | contact of a pair | the two plates' geometries and the tolerances are | shared |
 //! | assembly | the contacts, plates, sequence, `contact` statements (not joint parameters) and tolerances are | the source's last |
+//! | joint of a contact | its contact, its two plates' geometries, its joint and arguments (spans aside), its step's moving plate and insertion vector, the first plate as written and the tolerances are (`joints::joint_key`); a default's fit check, the joints accepted before it on its plates | the source's last solve's queries (`solve::Memos`) |
+//! | a plate's contours | its geometry and the keys of the joints that edit it are | the source's last solve's queries |
+//! | a plate's solid | its contours' key is | the source's last solve's queries |
+//! | fabrication of a plate | its contours (the same allocation) and their key, the machine, the angle tolerance, its flip and the names of the plates its joints join are (`fabrication::PlateKey`) | the source's last plans |
+//! | robot of a module | the `robot` statement's values and, per plate, its name, placement, step, insertion and joints are (`robot::ModuleKey`) | the source's last memo |
 //!
 //! So a comment recomputes nothing after parsing; a joint parameter only
-//! the (cheap) lowering; a custom constraint or the sequence the lowering
-//! and the assembly; moving one plate its validation, the broad phase, the
-//! contacts of its candidate pairs and the assembly.
+//! the (cheap) lowering, that joint and the contours and solids of its two
+//! plates; a custom constraint or the sequence the lowering and the
+//! assembly; moving one plate its validation, the broad phase, the
+//! contacts of its candidate pairs and the assembly. When the lowering and
+//! the assembly were both taken again and no joint or solid failed, the
+//! joints and solids are taken whole, without a query per item.
+//!
+//! The stages are pure functions of their inputs with no cache inside
+//! their results: each per-item query takes the earlier solve's memo
+//! (`memo::Table`, under a `memo::Fingerprint` of exactly the item's
+//! inputs, every field of them named) and returns this solve's.
 //!
 //! A reused result carries the spans of the text it was made from; they are
 //! moved to the current text (`spans/`), or the stage runs again if one
@@ -162,14 +175,15 @@ impl Engine {
             .as_mut()
             .map(|p| std::mem::take(&mut p.robot_memo))
             .unwrap_or_default();
-        // The joints and solids of the last solve: the stages take from
-        // them whatever inputs did not change.
+        // The joints and solids of the last solve and its queries of them:
+        // the stages take whatever inputs did not change.
         let earlier = prev
-            .as_ref()
+            .as_mut()
             .map_or_else(solve::Reuse::default, |p| solve::Reuse {
                 joints: p.solution.joints.clone(),
                 meshes: p.solution.meshes.clone(),
                 unchanged: false,
+                memos: std::mem::take(&mut p.memos),
             });
         let earlier_plans = prev
             .as_mut()
@@ -278,7 +292,7 @@ impl Engine {
         earlier.unchanged =
             counters.lower_hits > start.lower_hits && counters.assembly_hits > start.assembly_hits;
         let parse_diagnostics = parsed.diagnostics.clone();
-        let finished = solve::finish(
+        let (finished, memos, worked) = solve::finish(
             parsed,
             lowered.model,
             lowered.diagnostics.clone(),
@@ -308,24 +322,10 @@ impl Engine {
         counters.robot_runs += robot_work.runs;
         counters.robot_hits += robot_work.hits;
         let solution = Arc::new(solution);
-        if earlier_whole(&solution, &earlier_ptrs) {
-            // Taken whole: every joint and solid is a hit.
-            counters.joint_hits += solution.joints.as_ref().map_or(0, |j| {
-                j.joints.iter().filter(|j| j.is_some()).count() as u64
-            });
-            counters.solid_hits += solution.meshes.as_ref().map_or(0, |m| {
-                m.meshes.iter().filter(|m| m.is_some()).count() as u64
-            });
-        } else {
-            if let Some(j) = &solution.joints {
-                counters.joint_runs += j.work.runs;
-                counters.joint_hits += j.work.hits;
-            }
-            if let Some(m) = &solution.meshes {
-                counters.solid_runs += m.work.runs;
-                counters.solid_hits += m.work.hits;
-            }
-        }
+        counters.joint_runs += worked.joints.runs;
+        counters.joint_hits += worked.joints.hits;
+        counters.solid_runs += worked.solids.runs;
+        counters.solid_hits += worked.solids.hits;
         let snapshot = Snapshot {
             solution: Arc::clone(&solution),
             dependencies: read.dependencies,
@@ -345,6 +345,7 @@ impl Engine {
                     assembly,
                 },
                 solution,
+                memos,
                 fabrication,
                 robot_memo,
             },

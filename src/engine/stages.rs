@@ -26,6 +26,8 @@ pub(super) struct SourceState {
     pub parse_diagnostics: Vec<Diagnostic>,
     pub prior: Prior,
     pub solution: Arc<Solution>,
+    /// The joints and mesh stages' queries of this solve.
+    pub memos: crate::solve::Memos,
     /// The fabrication stage's plans of this solve, by their inputs.
     pub fabrication: crate::fabrication::Memo,
     /// The robot stage's memo of that solve (per module).

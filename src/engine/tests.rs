@@ -531,6 +531,9 @@ fn one_contacts_joint_parameter_rebuilds_one_joint_and_two_solids_of_968_plates(
         (1, 1, 2, 966),
         "{c}"
     );
+    assert!(c.joint_hits > 1800, "{c}");
+    // And it is the solution of a solve from nothing.
+    assert!(*solved.solution == plain(&source(), &edit, &files));
 }
 
 #[test]

@@ -19,8 +19,8 @@ use std::sync::Arc;
 
 use crate::diagnostics::{Code, Diagnostic, Span, code};
 use crate::geometry::{Point3, Vector3};
-use crate::joints::Key;
 use crate::joints::{ContourEdit, JointGeometry, Joints, PlateContours, Solid};
+use crate::memo::Fingerprint as Key;
 use crate::memo::{self, Bits, Same};
 use crate::model::plate::HoleLoops;
 use crate::model::{JointKind, Machine, Model};

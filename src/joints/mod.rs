@@ -12,7 +12,6 @@ pub mod adapt;
 pub mod construct;
 pub mod contours;
 pub mod crossings;
-mod key;
 pub mod solid;
 #[cfg(test)]
 pub mod testkit;
@@ -24,18 +23,20 @@ mod halflap;
 mod tenon;
 
 use std::collections::HashMap;
+use std::hash::Hash;
 use std::sync::Arc;
 
 use crate::assembly::Assembly;
 use crate::diagnostics::{Code, Diagnostic, Span, code};
-use crate::geometry::Vector3;
-use crate::model::params::Checked;
+use crate::geometry::{Frame, Point3, Vector3};
+use crate::memo::{Fingerprint, Table, Work};
+use crate::model::params::{Checked, ParamValue};
+use crate::model::plate::HoleLoops;
 use crate::model::settings::Tolerance;
 use crate::model::{ContactAction, ContactType, Joint, JointKind, Model, PlateGeometry, PlateId};
 use crate::topology::Contact;
 
 pub use contours::{ContourEdit, Overlap, PlateContours, PlateEdit};
-pub(crate) use key::{Key, KeyMap};
 pub use solid::Solid;
 
 /// Everything one joint is built from.
@@ -210,7 +211,9 @@ pub struct Adapted {
     pub because: String,
 }
 
-/// The result of the joints stage.
+/// The result of the joints stage: a pure function of the model, the
+/// contacts and the steps (no cache inside; the engine keeps a [`Memo`]
+/// beside it).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Joints {
     /// For each contact: its joint, when the contact is closed by a solved
@@ -219,37 +222,32 @@ pub struct Joints {
     /// For each plate: its final contours; `None` when two of its joints
     /// overlap (an error says which) or it has no geometry.
     pub contours: Vec<Option<Arc<PlateContours>>>,
-    /// For each plate with a geometry: a fingerprint of its geometry and of
-    /// every joint that edits it (the mesh stage reuses a solid under it).
+    /// For each plate with a geometry: the fingerprint of what its
+    /// contours are built from, its geometry and every joint that edits it
+    /// (the key of its contours query, and of its solid's).
     pub plate_keys: Vec<Option<u128>>,
-    /// How many joints and contours were built, and how many taken from
-    /// the earlier solve.
-    pub work: Work,
     /// Whether any joint or contour failed (then its diagnostic depends on
     /// the text's spans, and the result cannot be reused whole).
     pub(crate) failed: bool,
-    /// Each joint's outcome under the fingerprint of its inputs.
-    built: key::KeyMap<Result<Arc<JointGeometry>, JointError>>,
-    /// Each plate's contours under its key.
-    outlined: key::KeyMap<Result<Arc<PlateContours>, Overlap>>,
+}
+
+/// The joints stage's queries, by the fingerprints of their inputs: what
+/// one solve computed, for the next to take again (kept by the engine;
+/// the plain pipeline starts from an empty one).
+#[derive(Clone, Debug, Default)]
+pub struct Memo {
+    /// Each joint's outcome under [`joint_key`].
+    joints: Table<Result<Arc<JointGeometry>, JointError>>,
+    /// Each plate's contours under its key ([`Joints::plate_keys`]).
+    contours: Table<Result<Arc<PlateContours>, Overlap>>,
     /// The fit checks that passed, under the fingerprint of what they read.
-    fitted: key::KeyMap<()>,
+    fits: Table<()>,
 }
 
-/// How much of a stage was computed and how much reused: a measure of the
-/// work, not part of the result (two results that differ only in it are
-/// equal).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Work {
-    /// Results computed.
-    pub runs: u64,
-    /// Results taken from an earlier solve.
-    pub hits: u64,
-}
-
-impl PartialEq for Work {
-    fn eq(&self, _: &Work) -> bool {
-        true
+impl Memo {
+    /// How many results are kept (joints, contours, fit checks).
+    pub fn len(&self) -> (usize, usize, usize) {
+        (self.joints.len(), self.contours.len(), self.fits.len())
     }
 }
 
@@ -330,24 +328,17 @@ fn resolve(
 }
 
 /// The joints stage: every contact closed by a solved step gets its joint;
-/// then every plate gets its final contours.
+/// then every plate gets its final contours. Each joint, each plate's
+/// contours and each fit check is a query keyed on its own inputs (see
+/// [`joint_key`]); those `earlier` holds are taken again. Returns this
+/// solve's memo (exactly the queries it asked) and the work done; the
+/// result does not depend on `earlier`.
 pub fn build(
     model: &Model,
     contacts: &[Contact],
     assembly: &Assembly,
-) -> (Joints, Vec<Diagnostic>) {
-    build_reusing(model, contacts, assembly, None)
-}
-
-/// [`build`], taking from `previous` (the joints of an earlier solve) every
-/// joint and every plate's contours whose inputs are unchanged. The result
-/// is the same as [`build`]'s; only the work differs.
-pub fn build_reusing(
-    model: &Model,
-    contacts: &[Contact],
-    assembly: &Assembly,
-    previous: Option<&Joints>,
-) -> (Joints, Vec<Diagnostic>) {
+    earlier: &Memo,
+) -> (Joints, Vec<Diagnostic>, Memo, Work) {
     let closures: Vec<Closure> = contacts
         .iter()
         .enumerate()
@@ -368,7 +359,7 @@ pub fn build_reusing(
             })
         })
         .collect();
-    build_closing(model, contacts, &closures, previous)
+    build_closing(model, contacts, &closures, earlier)
 }
 
 /// How one contact is closed: the assembly step's moving plate and
@@ -390,25 +381,29 @@ pub struct Closure {
 }
 
 /// The joints stage on contacts closed as `closures` say (the assembly's
-/// steps, or any insertions a caller chose): [`build_reusing`] without
-/// the assembly.
+/// steps, or any insertions a caller chose): [`build`] without the
+/// assembly.
 pub fn build_closing(
     model: &Model,
     contacts: &[Contact],
     closures: &[Closure],
-    previous: Option<&Joints>,
-) -> (Joints, Vec<Diagnostic>) {
+    earlier: &Memo,
+) -> (Joints, Vec<Diagnostic>, Memo, Work) {
     let mut diagnostics = Vec::new();
     let mut out = Joints {
         joints: vec![None; contacts.len()],
         ..Joints::default()
     };
-    out.built.reserve(contacts.len());
-    out.outlined.reserve(model.plates.len());
+    let mut work = Work::default();
+    let mut memo = Memo {
+        joints: Table::with_capacity(contacts.len()),
+        contours: Table::with_capacity(model.plates.len()),
+        fits: Table::default(),
+    };
     let plate_keys: Vec<Option<u128>> = model
         .plates
         .iter()
-        .map(|p| p.geometry.as_ref().map(key::plate))
+        .map(|p| p.geometry.as_ref().map(plate_key))
         .collect();
     // Per plate: (contact, contact key, geometry) of the joints that edit it.
     let mut editors: Vec<Vec<(usize, u128, Arc<JointGeometry>)>> =
@@ -467,8 +462,8 @@ pub fn build_closing(
     // plate takes its verdicts again instead of checking every default of
     // the model anew.
     let mut fits = Fits {
-        now: key::KeyMap::default(),
-        earlier: previous.map(|prev| &prev.fitted),
+        now: Table::default(),
+        earlier: &earlier.fits,
         plates: &plate_keys,
         clean: vec![Vec::new(); model.plates.len()],
     };
@@ -484,41 +479,21 @@ pub fn build_closing(
     for p in &pending {
         let (index, contact) = (p.index, p.contact);
         let mut attempt = |joint: &Joint| -> (u128, Result<Arc<JointGeometry>, JointError>) {
-            let k = key::joint(
+            let ctx = JointContext {
+                index,
                 contact,
                 joint,
-                p.keys,
-                p.moving,
-                &p.insertion,
-                p.first,
-                &model.tolerance,
-            );
-            let outcome = match out
-                .built
-                .get(&k)
-                .or_else(|| previous.and_then(|prev| prev.built.get(&k)))
-            {
-                Some(done) => {
-                    out.work.hits += 1;
-                    done.clone()
-                }
-                None => {
-                    out.work.runs += 1;
-                    generate(&JointContext {
-                        index,
-                        contact,
-                        joint,
-                        a: p.a,
-                        b: p.b,
-                        moving: p.moving,
-                        insertion: p.insertion,
-                        first: p.first,
-                        tolerance: &model.tolerance,
-                    })
-                    .map(Arc::new)
-                }
+                a: p.a,
+                b: p.b,
+                moving: p.moving,
+                insertion: p.insertion,
+                first: p.first,
+                tolerance: &model.tolerance,
             };
-            out.built.insert(k, outcome.clone());
+            let k = joint_key(&ctx, p.keys);
+            let outcome = memo.joints.get(&earlier.joints, k, &mut work, || {
+                generate(&ctx).map(Arc::new)
+            });
             (k, outcome)
         };
         let candidates = adapt::candidates(&p.joint);
@@ -645,7 +620,7 @@ pub fn build_closing(
             }
         }
     }
-    out.fitted = fits.now;
+    memo.fits = fits.now;
     // In contact order, whatever order they were built in: an overlap
     // blames the later contact.
     for list in &mut editors {
@@ -655,11 +630,10 @@ pub fn build_closing(
         .iter()
         .enumerate()
         .map(|(p, k)| {
-            let mut key = key::Key::new("contours");
-            let k = (*k)?;
-            key.u(p as u64).u(k as u64).u((k >> 64) as u64);
+            let mut key = Fingerprint::new("contours");
+            key.u(p as u64).k((*k)?);
             for (contact, ck, _) in &editors[p] {
-                key.u(*contact as u64).u(*ck as u64).u((*ck >> 64) as u64);
+                key.u(*contact as u64).k(*ck);
             }
             Some(key.finish())
         })
@@ -671,26 +645,25 @@ pub fn build_closing(
         .map(|(p, plate)| {
             let g = plate.geometry.as_ref()?;
             let k = out.plate_keys[p]?;
-            let outcome = match previous.and_then(|prev| prev.outlined.get(&k)) {
-                Some(done) => done.clone(),
-                None => {
-                    // Only a plate whose joints changed gathers their edits.
-                    let edits: Vec<PlateEdit> = editors[p]
-                        .iter()
-                        .flat_map(|(contact, _, geometry)| {
-                            geometry.edits.iter().filter(|(plate, _)| *plate == p).map(
-                                |(plate, edit)| PlateEdit {
-                                    plate: *plate,
-                                    contact: *contact,
-                                    edit: edit.clone(),
-                                },
-                            )
-                        })
-                        .collect();
-                    PlateContours::with_edits(g, p, &edits).map(Arc::new)
-                }
-            };
-            out.outlined.insert(k, outcome.clone());
+            // The counters count joints: a plate's contours are not
+            // counted apart.
+            let mut uncounted = Work::default();
+            let outcome = memo.contours.get(&earlier.contours, k, &mut uncounted, || {
+                // Only a plate whose joints changed gathers their edits.
+                let edits: Vec<PlateEdit> = editors[p]
+                    .iter()
+                    .flat_map(|(contact, _, geometry)| {
+                        geometry.edits.iter().filter(|(plate, _)| *plate == p).map(
+                            |(plate, edit)| PlateEdit {
+                                plate: *plate,
+                                contact: *contact,
+                                edit: edit.clone(),
+                            },
+                        )
+                    })
+                    .collect();
+                PlateContours::with_edits(g, p, &edits).map(Arc::new)
+            });
             match outcome {
                 Ok(c) => Some(c),
                 Err(overlap) => {
@@ -701,7 +674,7 @@ pub fn build_closing(
             }
         })
         .collect();
-    (out, diagnostics)
+    (out, diagnostics, memo, work)
 }
 
 /// How a half-lap whose default sense the assembly turned (see
@@ -773,20 +746,15 @@ fn clash(
     plates.dedup();
     // Everything the verdict reads: the joint, and for each plate it edits
     // the plate's geometry and the joints accepted on it, in order.
-    let mut key = key::Key::new("fit");
-    key.u(index as u64).u(k as u64).u((k >> 64) as u64);
+    let mut key = Fingerprint::new("fit");
+    key.u(index as u64).k(k);
     for &p in &plates {
         let geometry = fits.plates.get(p).copied().flatten().unwrap_or(0);
         let chain = accepted.keys.get(p).copied().unwrap_or(0);
-        key.u(p as u64)
-            .u(geometry as u64)
-            .u((geometry >> 64) as u64)
-            .u(chain as u64)
-            .u((chain >> 64) as u64);
+        key.u(p as u64).k(geometry).k(chain);
     }
     let key = key.finish();
-    if fits.now.contains_key(&key) || fits.earlier.is_some_and(|e| e.contains_key(&key)) {
-        fits.now.insert(key, ());
+    if fits.now.contains(fits.earlier, key) {
         return Ok(());
     }
     for p in plates {
@@ -857,8 +825,8 @@ struct Accepted {
 /// The fit checks that passed in this solve (`now`) and in the earlier one,
 /// under the fingerprint of what each read; with the plates' geometry keys.
 struct Fits<'a> {
-    now: key::KeyMap<()>,
-    earlier: Option<&'a key::KeyMap<()>>,
+    now: Table<()>,
+    earlier: &'a Table<()>,
     plates: &'a [Option<u128>],
     /// Per plate, under the chain of its accepted joints: its faces when
     /// no two of their edges touch, for checking one more joint's holes
@@ -886,13 +854,181 @@ impl Fits<'_> {
 /// The chain of a plate's accepted joints after one more edit of joint
 /// `k` of contact `index`.
 fn chained(chain: u128, index: usize, k: u128) -> u128 {
-    let mut key = key::Key::new("accepted");
-    key.u(chain as u64)
-        .u((chain >> 64) as u64)
+    Fingerprint::new("accepted")
+        .k(chain)
         .u(index as u64)
-        .u(k as u64)
-        .u((k >> 64) as u64);
-    key.finish()
+        .k(k)
+        .finish()
+}
+
+/// The fingerprint of a plate's geometry, as the joints read it. Every
+/// field is named, so that one added to [`PlateGeometry`] must be placed
+/// here: in the key, or out of it with the reason.
+fn plate_key(g: &PlateGeometry) -> u128 {
+    let PlateGeometry {
+        top,
+        bottom,
+        holes,
+        normal,
+        thickness,
+        // Derived from the loops above (`PlateGeometry::new`).
+        top_plane: _,
+        bottom_plane: _,
+        area: _,
+        volume: _,
+        centroid: _,
+        frame: _,
+    } = g;
+    let mut k = Fingerprint::new("plate");
+    points(&mut k, top);
+    points(&mut k, bottom);
+    k.u(holes.len() as u64);
+    for HoleLoops { top, bottom } in holes {
+        points(&mut k, top);
+        points(&mut k, bottom);
+    }
+    vector(&mut k, normal).f(*thickness);
+    k.finish()
+}
+
+/// The fingerprint of everything one joint is built from: its context,
+/// with each plate's geometry as its [`plate_key`]. Every field of the
+/// context and of the contact, joint and tolerances it holds is named, so
+/// that one added to them must be placed here (a field read by a joint and
+/// left out of its key would reuse a wrong joint silently).
+pub fn joint_key(ctx: &JointContext, plates: (u128, u128)) -> u128 {
+    let JointContext {
+        // The contact's index only places diagnostics; the contact itself
+        // is below.
+        index: _,
+        contact,
+        joint,
+        // As `plates`.
+        a: _,
+        b: _,
+        moving,
+        insertion,
+        first,
+        tolerance,
+    } = ctx;
+    let Contact {
+        a,
+        b,
+        kind,
+        male,
+        faces,
+        zone,
+        area,
+        center,
+        normal,
+        frame,
+        edge,
+        inward,
+        line,
+        in_plane,
+    } = contact;
+    let Joint {
+        kind: joint_kind,
+        args,
+    } = joint;
+    let Checked { values, given } = args;
+    let Tolerance {
+        distance,
+        angle,
+        area: min_area,
+        planarity,
+    } = tolerance;
+    let mut k = Fingerprint::new("joint");
+    k.u(*a as u64).u(*b as u64).s(kind.as_str());
+    if let Some(m) = k.some(*male) {
+        k.u(m as u64);
+    }
+    faces.hash(&mut k);
+    points(&mut k, zone);
+    k.f(*area);
+    point(&mut k, center);
+    vector(&mut k, normal);
+    let Frame { origin, x, y, z } = frame;
+    point(&mut k, origin);
+    for v in [x, y, z] {
+        vector(&mut k, v);
+    }
+    for v in [edge, inward, line] {
+        if let Some(v) = k.some(v.as_ref()) {
+            vector(&mut k, v);
+        }
+    }
+    if let Some(p) = k.some(*in_plane) {
+        k.u(u64::from(p));
+    }
+    k.s(joint_kind.as_str()).u(values.len() as u64);
+    // Spans are positions in the text, not inputs.
+    for (name, (value, _span)) in values {
+        k.s(name);
+        param(&mut k, value);
+    }
+    k.u(given.len() as u64);
+    for name in given {
+        k.s(name);
+    }
+    k.k(plates.0).k(plates.1).u(*moving as u64);
+    vector(&mut k, insertion).u(*first as u64);
+    k.f(*distance).f(*angle).f(*min_area).f(*planarity);
+    k.finish()
+}
+
+fn point<'k>(k: &'k mut Fingerprint, p: &Point3) -> &'k mut Fingerprint {
+    k.f(p.x).f(p.y).f(p.z)
+}
+
+fn vector<'k>(k: &'k mut Fingerprint, v: &Vector3) -> &'k mut Fingerprint {
+    k.f(v.x).f(v.y).f(v.z)
+}
+
+fn points(k: &mut Fingerprint, ps: &[Point3]) {
+    k.u(ps.len() as u64);
+    for p in ps {
+        point(k, p);
+    }
+}
+
+/// A joint argument's value (the spans of names aside).
+fn param(k: &mut Fingerprint, value: &ParamValue) {
+    match value {
+        ParamValue::Number(v) => {
+            k.u(0).f(*v);
+        }
+        ParamValue::Point(p) => {
+            point(k.u(1), p);
+        }
+        ParamValue::Vector(v) => {
+            vector(k.u(2), v);
+        }
+        ParamValue::Choice(c) => {
+            k.u(3).s(c);
+        }
+        ParamValue::Points(ps) => points(k.u(4), ps),
+        ParamValue::Loops(ls) => {
+            k.u(5).u(ls.len() as u64);
+            for l in ls {
+                points(k, l);
+            }
+        }
+        ParamValue::Size(l, w) => {
+            k.u(6).f(*l).f(*w);
+        }
+        ParamValue::PlateList(names) | ParamValue::Names(names) => {
+            let tag = if matches!(value, ParamValue::PlateList(_)) {
+                7
+            } else {
+                8
+            };
+            k.u(tag).u(names.len() as u64);
+            for (name, _span) in names {
+                k.s(name);
+            }
+        }
+    }
 }
 
 /// `j` with every argument's span emptied.

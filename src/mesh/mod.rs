@@ -16,7 +16,8 @@ use i_triangle::float::unchecked::UncheckedTriangulatable;
 
 use crate::diagnostics::{Diagnostic, code};
 use crate::geometry::{Frame, Point2, Point3, Vector3};
-use crate::joints::{Joints, KeyMap, PlateContours, Work};
+use crate::joints::{Joints, PlateContours};
+use crate::memo::{Table, Work};
 use crate::model::Model;
 
 /// A triangle mesh, counter-clockwise triangles seen from outside.
@@ -387,21 +388,20 @@ pub fn plate_mesh(c: &PlateContours) -> Result<Mesh, MeshError> {
     })
 }
 
-/// The result of the mesh stage.
+/// The result of the mesh stage (no cache inside; the engine keeps a
+/// [`Memo`] beside it).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Meshes {
     /// Every plate's final solid, in plate order; `None` for a plate whose
     /// contours or solid could not be built (an error says why).
     pub meshes: Vec<Option<Arc<Mesh>>>,
-    /// How many solids were built, and how many taken from the earlier
-    /// solve.
-    pub work: Work,
     /// Whether any solid failed (see [`crate::joints::reusable_whole`]).
     pub(crate) failed: bool,
-    /// Each solid's outcome under its plate's key (see
-    /// [`Joints::plate_keys`]).
-    built: KeyMap<Result<Arc<Mesh>, MeshError>>,
 }
+
+/// The mesh stage's query: each plate's solid under the key of its
+/// contours ([`Joints::plate_keys`]), from one solve for the next.
+pub type Memo = Table<Result<Arc<Mesh>, MeshError>>;
 
 /// The dowels (the independent solids of the paper's Fig. 16) as parts:
 /// one closed mesh per dowel, its `n_p`-gon prism between its two end cuts
@@ -440,27 +440,16 @@ pub fn solid_mesh(s: &crate::joints::Solid) -> Mesh {
 
 /// Every plate's final solid from its contours (the mesh stage), in plate
 /// order; a plate whose solid cannot be built is `None`, with a P0608 error
-/// at its declaration.
-pub fn plate_solids(model: &Model, joints: &Joints) -> (Meshes, Vec<Diagnostic>) {
-    plate_solids_reusing(model, joints, None)
-}
-
-/// Whether the result holds no failure (see
-/// [`crate::joints::reusable_whole`]).
-pub fn reusable_whole(m: &Meshes) -> bool {
-    !m.failed
-}
-
-/// [`plate_solids`], taking from `previous` every solid whose plate's key
-/// is unchanged.
-pub fn plate_solids_reusing(
+/// at its declaration. A solid is a query keyed on its plate's contours:
+/// those `earlier` holds are taken again. Returns this solve's memo and
+/// the work done; the result does not depend on `earlier`.
+pub fn plate_solids(
     model: &Model,
     joints: &Joints,
-    previous: Option<&Meshes>,
-) -> (Meshes, Vec<Diagnostic>) {
+    earlier: &Memo,
+) -> (Meshes, Vec<Diagnostic>, Memo, Work) {
     let mut diagnostics = Vec::new();
-    let mut built = KeyMap::default();
-    built.reserve(model.plates.len());
+    let mut memo = Memo::with_capacity(model.plates.len());
     let mut work = Work::default();
     let mut failed = false;
     let meshes = model
@@ -470,17 +459,7 @@ pub fn plate_solids_reusing(
         .map(|(p, plate)| {
             let c = joints.contours.get(p)?.as_ref()?;
             let key = joints.plate_keys.get(p).copied().flatten()?;
-            let outcome = match previous.and_then(|prev| prev.built.get(&key)) {
-                Some(done) => {
-                    work.hits += 1;
-                    done.clone()
-                }
-                None => {
-                    work.runs += 1;
-                    plate_solid(c).map(Arc::new)
-                }
-            };
-            built.insert(key, outcome.clone());
+            let outcome = memo.get(earlier, key, &mut work, || plate_solid(c).map(Arc::new));
             match outcome {
                 Ok(m) => Some(m),
                 Err(MeshError(why)) => {
@@ -498,15 +477,13 @@ pub fn plate_solids_reusing(
             }
         })
         .collect();
-    (
-        Meshes {
-            meshes,
-            work,
-            failed,
-            built,
-        },
-        diagnostics,
-    )
+    (Meshes { meshes, failed }, diagnostics, memo, work)
+}
+
+/// Whether the result holds no failure (see
+/// [`crate::joints::reusable_whole`]).
+pub fn reusable_whole(m: &Meshes) -> bool {
+    !m.failed
 }
 
 /// A mesh's axis-aligned bounds (min, max); `None` when empty.
