@@ -9,7 +9,7 @@ mod common;
 use std::path::Path;
 
 use common::datasets;
-use platesd::assembly::{domains::default_domain, solve};
+use platesd::assembly::{contact_domains::default_domain, solve};
 use platesd::engine::{DiskFiles, Engine};
 use std::collections::BTreeMap;
 

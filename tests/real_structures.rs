@@ -315,7 +315,7 @@ fn side_faces_apart_by_more_than_the_angle_tolerance_touching_along_a_line_are_n
 /// then bounds the kept contacts of every order; `auto` keeps 9.
 #[test]
 fn the_icosahedron_keeps_at_most_as_many_contacts_as_auto_finds() {
-    use platesd::assembly::domains::{default_domain, reconcile_equalities};
+    use platesd::assembly::contact_domains::{default_domain, reconcile_equalities};
     use platesd::assembly::solve;
     let file = "type_plates_name_side_to_side_edge_outofplane_icosahedron.xml";
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/icosahedron.plates");

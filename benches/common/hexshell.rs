@@ -3,7 +3,7 @@
 //! insertion its default domain allows, then every plate's final contours
 //! from the joints that cut into no other.
 
-use platesd::assembly::{domains::default_domain, solve};
+use platesd::assembly::{contact_domains::default_domain, solve};
 use platesd::geometry::Vector3;
 use platesd::import::{Format, import};
 use platesd::joints::{JointContext, JointGeometry, PlateContours, PlateEdit, generate};

@@ -57,7 +57,7 @@ use std::collections::HashSet;
 use std::f64::consts::PI;
 
 use super::cells::{Space, for_each_combination, for_each_leaf};
-use super::domain::Cap;
+use super::constraint::Cap;
 use super::select::Selector;
 use super::sphere::{
     angle, cap_row, circle_crossings, coords, dot3, equal_margin_points, plane_row, toward, unit,

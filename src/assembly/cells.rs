@@ -16,8 +16,9 @@
 
 use std::f64::consts::{FRAC_PI_4, PI};
 
-use super::domain::Cap;
-use super::select::{Selector, TIE};
+use super::constraint::Cap;
+use super::margin::TIE;
+use super::select::Selector;
 use super::sphere::{angle3, coords, dot3};
 
 /// Below this radius a cell is a leaf whatever its relevant set (caps tied at

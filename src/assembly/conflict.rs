@@ -4,7 +4,7 @@
 //! which contacts conflict and which single contact, relaxed, would fix the
 //! step.
 
-use super::domain::Constraint;
+use super::constraint::Constraint;
 use super::solver::{Insertion, solve_all};
 
 fn feasible(groups: &[Vec<Constraint>], chosen: &[usize]) -> bool {

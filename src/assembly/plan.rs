@@ -31,7 +31,7 @@
 use std::cell::RefCell;
 use std::collections::HashMap;
 
-use crate::assembly::insertion::Context;
+use crate::assembly::closing::Context;
 use crate::assembly::solver::Insertion;
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::model::{ContactType, ElementKind, PlateId, Sequence};

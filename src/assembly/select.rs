@@ -5,19 +5,10 @@
 use std::cmp::Ordering;
 use std::f64::consts::PI;
 
-use super::domain::Cap;
-use super::solver::{Insertion, TOLERANCE};
+use super::constraint::Cap;
+use super::margin::{COS_SLACK, Insertion, TIE, TOLERANCE};
 use super::sphere::{coords, dot3};
 use crate::geometry::Vector3;
-
-/// Margins closer than this (radians) count as equal. It only has to cover
-/// rounding noise, so it is far below [`TOLERANCE`]: a tie never costs more
-/// than 1e-12 rad of margin.
-pub(crate) const TIE: f64 = 1e-12;
-
-/// Rounding allowance of a cosine test (dot products of unit vectors are
-/// good to a few 1e-16); candidates it lets through are checked exactly.
-pub(crate) const COS_SLACK: f64 = 1e-14;
 
 /// Keeps the best candidate seen so far.
 ///

@@ -10,25 +10,10 @@
 //! argument), so the answer is deterministic and never depends on a sample.
 
 use super::candidates;
-use super::domain::{Constraint, Domain};
+use super::constraint::{Constraint, Domain};
+pub use super::margin::{Insertion, TOLERANCE};
 use super::select::Selector;
 use crate::geometry::Vector3;
-
-/// How far (radians, or cosine for planes) a vector may miss a constraint and
-/// still satisfy it. An insertion domain that only touches a boundary, such
-/// as two opposite hemispheres, is then reliably feasible with margin 0
-/// instead of flickering with rounding.
-pub const TOLERANCE: f64 = 1e-9;
-
-/// The insertion vector of a step and how much room it leaves.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Insertion {
-    /// Unit insertion vector.
-    pub vector: Vector3,
-    /// Smallest angular margin (radians) of `vector` to the boundary of any
-    /// inequality constraint, never negative; π when there is no inequality.
-    pub margin: f64,
-}
 
 /// The unit vector with the largest angular margin to the boundaries of all
 /// inequality constraints (HalfSpace: margin `asin(v·n)`; Cone:

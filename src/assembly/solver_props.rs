@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use nalgebra::{Rotation3, Unit};
 use proptest::prelude::*;
 
-use super::domain::Constraint;
+use super::constraint::Constraint;
 use super::solver::{Insertion, solve};
 use crate::geometry::Vector3;
 

@@ -5,7 +5,7 @@
 //! each plate's slot opens from the end of the crossing it leads with
 //! (Fig. 15, see [`super::halflap`]). The default sense (the moving plate
 //! travels towards the fixed plate's centroid, see
-//! `assembly::domains::crossing_travel`) is chosen contact by contact, so
+//! `assembly::contact_domains::crossing_travel`) is chosen contact by contact, so
 //! in a reciprocal structure, where a plate carries two crossings close
 //! together, both slots may open from the same side of that plate and cut
 //! into each other (P0606), and in another structure the other sense may

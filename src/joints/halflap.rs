@@ -742,8 +742,8 @@ mod tests {
     use std::fmt::Write as _;
 
     use super::*;
-    use crate::assembly::domain::Constraint;
-    use crate::assembly::domains::default_domain;
+    use crate::assembly::constraint::Constraint;
+    use crate::assembly::contact_domains::default_domain;
     use crate::joints::testkit::{
         Built, build, contact, cuboid, joint, plate, slab, sweep_penetration,
     };
@@ -801,7 +801,7 @@ mod tests {
         )
     }
 
-    /// The default insertion of the contact (`assembly::domains`) when
+    /// The default insertion of the contact (`assembly::contact_domains`) when
     /// plate `moving` (0 or 1) moves.
     fn default_direction(a: &PlateGeometry, b: &PlateGeometry, moving: usize) -> Vector3 {
         let c = contact(a, b);

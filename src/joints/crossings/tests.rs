@@ -1,5 +1,5 @@
 use super::*;
-use crate::assembly::domains::crossing_travel;
+use crate::assembly::contact_domains::crossing_travel;
 use crate::model::PlateGeometry;
 use crate::solve::Solution;
 

@@ -10,7 +10,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use super::select::{COS_SLACK, TIE};
+use super::margin::{COS_SLACK, TIE};
 use super::sphere::{angle3, coords, dot3, unit};
 use crate::geometry::Vector3;
 

@@ -8,7 +8,7 @@
 //! fixed plate into the moving plate, every default domain lies in the
 //! hemisphere `v · n ≤ 0`.
 
-use crate::assembly::domain::Constraint;
+use crate::assembly::constraint::Constraint;
 use crate::geometry::Vector3;
 use crate::model::settings::Constraint as Written;
 use crate::model::{ContactType, PlateGeometry, PlateId};
