@@ -15,7 +15,7 @@ use super::construct::{
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
 use crate::diagnostics::code;
 use crate::geometry::{Plane, Point3, Vector3};
-use crate::model::measure::{deg, mm};
+use crate::model::measure::{deg, mm, too_large};
 use crate::model::{JointKind, PlateGeometry};
 use crate::topology::FaceRef;
 
@@ -142,23 +142,14 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     let length = hi - lo;
     let (tails, total) = centred_pattern(n, w, s, (lo + hi) / 2.0, 0.0);
     if total > length + 1e-9 {
-        let need = if n == 1 {
-            format!("1 finger of {} needs {}", mm(w), mm(total))
+        let pieces = if n == 1 {
+            format!("1 finger of {}", mm(w))
         } else {
-            format!(
-                "{n} fingers of {} with {} spacing need {}",
-                mm(w),
-                mm(s),
-                mm(total)
-            )
+            format!("{n} fingers of {} with {} spacing", mm(w), mm(s))
         };
         return Err(JointError::new(
             code::JOINT_TOO_LARGE,
-            format!(
-                "{need}; the edge is {} long: too large by {:.0}%",
-                mm(length),
-                (total / length - 1.0) * 100.0
-            ),
+            too_large(&pieces, n, total, "edge", length),
         )
         .at(blamed(ctx))
         .note("use fewer or narrower fingers, or less spacing"));
@@ -506,10 +497,11 @@ mod tests {
     use super::*;
     use crate::diagnostics::Code;
     use crate::joints::PlateContours;
-    use crate::joints::testkit::{Built, build, contact, cuboid, joint, plate, sweep_penetration};
+    use crate::joints::testkit::{
+        Built, build, contact, cuboid, joint, plate, sweep_penetration, table,
+    };
     use crate::mesh::Mesh;
     use crate::model::ContactType;
-    use std::fmt::Write;
 
     /// Thickness of both plates of the hand-made pairs.
     const T: f64 = 20.0;
@@ -988,35 +980,13 @@ mod tests {
         assert!(collides(&b, &-Vector3::z()) > 0.5);
     }
 
-    fn table(contours: &[PlateContours; 2]) -> String {
-        let r = |x: f64| if x.abs() < 5e-4 { 0.0 } else { x };
-        let mut out = String::new();
-        for (name, c) in ["face plate F (floor)", "tail plate M (wall)"]
-            .iter()
-            .zip(contours)
-        {
-            writeln!(out, "== {name}: outline, {} points", c.top.len()).unwrap();
-            for (t, b) in c.top.iter().zip(&c.bottom) {
-                writeln!(
-                    out,
-                    "top  {:.3} {:.3} {:.3} | bottom {:.3} {:.3} {:.3}",
-                    r(t.x),
-                    r(t.y),
-                    r(t.z),
-                    r(b.x),
-                    r(b.y),
-                    r(b.z)
-                )
-                .unwrap();
-            }
-        }
-        out
-    }
-
     #[test]
     fn contours_of_a_box_corner() {
         let (f, m) = box_corner(600.0);
         let b = build(&f, &m, &joint(JointKind::Dovetail, &[]), 1, -Vector3::z()).unwrap();
-        insta::assert_snapshot!(table(&b.contours));
+        insta::assert_snapshot!(table(
+            &b.contours,
+            &["face plate F (floor)", "tail plate M (wall)"]
+        ));
     }
 }

@@ -775,8 +775,10 @@ fn penetration(p: &[Point2], q: &[Point2]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::joints::testkit::{Built, build, cuboid, joint, plate, slab, sweep_penetration};
-    use crate::joints::{JointError, PlateContours};
+    use crate::joints::JointError;
+    use crate::joints::testkit::{
+        Built, build, cuboid, joint, plate, slab, sweep_penetration, table,
+    };
     use crate::mesh::Mesh;
     use crate::model::plate::{extrude, loft};
 
@@ -1390,27 +1392,6 @@ mod tests {
         assert!(e.message.contains("15°"), "{}", e.message);
     }
 
-    fn table(c: &[PlateContours; 2]) -> String {
-        let f = |x: f64| format!("{:.3}", (x * 1000.0).round() / 1000.0 + 0.0);
-        let p = |q: &Point3| format!("{} {} {}", f(q.x), f(q.y), f(q.z));
-        let mut out = String::new();
-        for (name, c) in ["a", "b"].iter().zip(c) {
-            let loops = std::iter::once(("outline".to_string(), &c.top, &c.bottom)).chain(
-                c.holes
-                    .iter()
-                    .enumerate()
-                    .map(|(i, h)| (format!("hole {i}"), &h.top, &h.bottom)),
-            );
-            for (what, top, bottom) in loops {
-                out.push_str(&format!("== plate {name} {what}\n"));
-                for (t, b) in top.iter().zip(bottom.iter()) {
-                    out.push_str(&format!("top  {} | bottom {}\n", p(t), p(b)));
-                }
-            }
-        }
-        out
-    }
-
     #[test]
     fn contours_snapshot() {
         let (a, b) = pair();
@@ -1422,6 +1403,9 @@ mod tests {
             ("sides", 6.0),
         ];
         let built = make(&a, &b, &args, -Vector3::z()).unwrap();
-        insta::assert_snapshot!("dowel_four_inclined", table(&built.contours));
+        insta::assert_snapshot!(
+            "dowel_four_inclined",
+            table(&built.contours, &["plate a", "plate b"])
+        );
     }
 }

@@ -75,7 +75,7 @@
 use crate::diagnostics::code;
 use crate::geometry::intersect::first_contact;
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
-use crate::model::measure::{deg, mm, number};
+use crate::model::measure::{deg, mm, number, too_large};
 use crate::model::{JointKind, PlateGeometry, PlateId};
 use crate::topology::FaceRef;
 
@@ -518,12 +518,12 @@ fn check_fit(ctx: &JointContext, p: &Params, length: f64) -> Result<f64, JointEr
         };
         return Err(JointError::new(
             code::FINGERS_DO_NOT_FIT,
-            format!(
-                "{}{with} need {}; the shared edge is {} long: too large by {}%",
-                describe(p.n1, p.w1, p.n2, p.w2),
-                mm(total),
-                mm(length),
-                number(100.0 * (total - length) / length)
+            too_large(
+                &format!("{}{with}", describe(p.n1, p.w1, p.n2, p.w2)),
+                p.n1 + p.n2,
+                total,
+                "shared edge",
+                length,
             ),
         )
         .at(blame)
@@ -840,7 +840,9 @@ fn check_insertion(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::joints::testkit::{Built, build, cuboid, joint, plate, slab, sweep_penetration};
+    use crate::joints::testkit::{
+        Built, build, cuboid, joint, plate, slab, sweep_penetration, table,
+    };
     use crate::model::ContactType;
     use crate::model::plate::loft;
 
@@ -1324,7 +1326,7 @@ mod tests {
         assert_eq!(e.code, code::FINGERS_DO_NOT_FIT);
         assert_eq!(
             e.message,
-            "4 fingers of 50 mm need 200 mm; the shared edge is 180 mm long: too large by 11.111%"
+            "4 fingers of 50 mm need 200 mm; the shared edge is 180 mm long: too large by 11%"
         );
         assert_eq!(e.parameter, Some("count"));
         let e = build(
@@ -1421,30 +1423,6 @@ mod tests {
         assert_closed(&built);
     }
 
-    fn table(built: &Built) -> String {
-        let r = |x: f64| (x * 1000.0).round() / 1000.0 + 0.0;
-        let mut out = String::new();
-        for (k, c) in built.contours.iter().enumerate() {
-            out.push_str(&format!(
-                "plate {} outline ({} points)\n",
-                ["a", "b"][k],
-                c.top.len()
-            ));
-            for (t, b) in c.top.iter().zip(&c.bottom) {
-                out.push_str(&format!(
-                    "top  {:.3} {:.3} {:.3} | bottom {:.3} {:.3} {:.3}\n",
-                    r(t.x),
-                    r(t.y),
-                    r(t.z),
-                    r(b.x),
-                    r(b.y),
-                    r(b.z)
-                ));
-            }
-        }
-        out
-    }
-
     #[test]
     fn snapshot_of_a_box_corner() {
         let (a, b, _) = corner(90f64.to_radians(), 20.0, 20.0, 240.0);
@@ -1456,7 +1434,7 @@ mod tests {
             dir(-1.0, 0.0, 1.0),
         )
         .unwrap();
-        insta::assert_snapshot!(table(&built));
+        insta::assert_snapshot!(table(&built.contours, &["plate a", "plate b"]));
     }
 
     #[test]

@@ -739,13 +739,12 @@ fn prism(top: &[Point3], bottom: &[Point3], pieces: &[Vec<u32>]) -> Solid {
 
 #[cfg(test)]
 mod tests {
-    use std::fmt::Write as _;
 
     use super::*;
     use crate::assembly::constraint::Constraint;
     use crate::assembly::contact_domains::default_domain;
     use crate::joints::testkit::{
-        Built, build, contact, cuboid, joint, plate, slab, sweep_penetration,
+        Built, build, contact, cuboid, joint, plate, slab, sweep_penetration, table,
     };
     use crate::model::plate::extrude;
 
@@ -1359,35 +1358,11 @@ mod tests {
         assert_eq!(e.code, code::DEGENERATE_JOINT);
     }
 
-    fn table(b: &Built) -> String {
-        let r = |x: f64| {
-            let v = (x * 1000.0).round() / 1000.0;
-            format!("{:.3}", if v == 0.0 { 0.0 } else { v })
-        };
-        let p = |q: &Point3| format!("{} {} {}", r(q.x), r(q.y), r(q.z));
-        let mut out = String::new();
-        for (name, c) in ["a", "b"].iter().zip(&b.contours) {
-            let loops = std::iter::once(("outline".to_string(), &c.top, &c.bottom)).chain(
-                c.holes
-                    .iter()
-                    .enumerate()
-                    .map(|(i, h)| (format!("hole {i}"), &h.top, &h.bottom)),
-            );
-            for (what, top, bottom) in loops {
-                writeln!(out, "plate {name} {what} ({} points)", top.len()).unwrap();
-                for (t, bo) in top.iter().zip(bottom) {
-                    writeln!(out, "top  {} | bottom {}", p(t), p(bo)).unwrap();
-                }
-            }
-        }
-        out
-    }
-
     #[test]
     fn snapshot_of_a_cross_with_a_guiding_slope() {
         let (a, b) = (a_plate(), b_plate(0.0, 200.0));
         let j = halflap(&[("slope", 15f64.to_radians()), ("depth", 0.4)]);
         let built = build(&a, &b, &j, 1, -Vector3::z()).unwrap();
-        insta::assert_snapshot!(table(&built));
+        insta::assert_snapshot!(table(&built.contours, &["plate a", "plate b"]));
     }
 }

@@ -27,7 +27,7 @@ use crate::diagnostics::code;
 use crate::geometry::intersect::{point_segment_distance, segment_distance};
 use crate::geometry::polygon::{contains, newell_normal};
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
-use crate::model::measure::mm;
+use crate::model::measure::{mm, too_large};
 use crate::model::plate::HoleLoops;
 use crate::model::{JointKind, PlateGeometry, PlateId};
 use crate::topology::FaceRef;
@@ -155,21 +155,66 @@ struct Piece {
     deep: [Point3; 4],
 }
 
+/// Appendix B's initial parameters, as written or defaulted.
+struct Params {
+    count: usize,
+    /// W_s, a tenon's width at its root.
+    w_s: f64,
+    /// W_e, at its end.
+    w_e: f64,
+    spacing: f64,
+    shift: f64,
+    clearance: f64,
+}
+
+/// M's contact side (step 1): its top edge from `t0` along ŷ₁ = â, and its
+/// bottom edge from `b0` to `b1`, found at `bu0` and `bu1` along â.
+struct Side {
+    t0: Point3,
+    b0: Point3,
+    b1: Point3,
+    a_hat: Vector3,
+    /// The top edge's length.
+    length: f64,
+    bu0: f64,
+    bu1: f64,
+}
+
+impl Side {
+    /// The point of the side's top edge at `u` along â.
+    fn root_top(&self, u: f64) -> Point3 {
+        self.t0 + self.a_hat * u
+    }
+
+    /// The point of the side's bottom edge in the section at `u` along â.
+    fn root_bot(&self, u: f64) -> Point3 {
+        self.b0 + (self.b1 - self.b0) * ((u - self.bu0) / (self.bu1 - self.bu0))
+    }
+}
+
 /// Builds the joint (paper appendix B).
 pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     let r = roles(ctx)?;
     let (gm, gf) = (r.gm, r.gf);
     let m = gm.top.len();
     let (i, j) = (r.side, (r.side + 1) % m);
-    let (t0, t1, b0, b1) = (gm.top[i], gm.top[j], gm.bottom[i], gm.bottom[j]);
-    let degenerate = |message: String| JointError::new(code::DEGENERATE_JOINT, message);
 
     // Step 1 (construction planes): ŷ₁ = â along M's contact side (its top
     // edge, as M's loop runs), ẑ₁ = n̂₁ (M's normal), ẑ₂ = n̂₂ (F's near face).
+    let (t0, t1, b0, b1) = (gm.top[i], gm.top[j], gm.bottom[i], gm.bottom[j]);
     let edge = t1 - t0;
     let a_hat = edge
         .try_normalize(1e-12)
         .ok_or_else(|| degenerate("the tenon plate's contact side has no length".into()))?;
+    let side = Side {
+        t0,
+        b0,
+        b1,
+        a_hat,
+        length: edge.norm(),
+        bu0: (b0 - t0).dot(&a_hat),
+        bu1: (b1 - t0).dot(&a_hat),
+    };
     let (near, far) = if r.near_top {
         (gf.top_plane, gf.bottom_plane)
     } else {
@@ -177,41 +222,76 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     };
     let root_plane = side_plane(gm, i);
 
-    // Parameters (appendix B, initial parameters).
-    let count = ctx.count("count");
-    let w_s = ctx.value("width");
-    let w_e = ctx.value("end_width");
-    let spacing = ctx.value("spacing");
-    let shift = ctx.value("shift");
-    let clearance = ctx.value("clearance");
-    if count == 0 {
+    let p = params(ctx)?;
+    let d = travel_in_plane(ctx, &r, &near)?;
+    let (pieces, centre) = layout(ctx, &side, &p)?;
+    let (tip_plane, stub) = tip(ctx, &side, &d, &near, &far, centre + p.shift)?;
+    let (built, chamfered, across) = cut(
+        ctx,
+        gm,
+        &side,
+        &d,
+        &p,
+        &pieces,
+        &root_plane,
+        &near,
+        &tip_plane,
+    )?;
+    check_tips(ctx, gm, &side, &p, &built, chamfered, across)?;
+    check_inside_face(ctx, gf, r.near_top, stub, &built)?;
+    Ok(geometry(ctx, &r, &built, stub))
+}
+
+fn degenerate(message: String) -> JointError {
+    JointError::new(code::DEGENERATE_JOINT, message)
+}
+
+/// The parameters (appendix B, initial parameters), refused where no tenon
+/// can be made of them.
+fn params(ctx: &JointContext) -> Result<Params, JointError> {
+    let p = Params {
+        count: ctx.count("count"),
+        w_s: ctx.value("width"),
+        w_e: ctx.value("end_width"),
+        spacing: ctx.value("spacing"),
+        shift: ctx.value("shift"),
+        clearance: ctx.value("clearance"),
+    };
+    if p.count == 0 {
         return Err(degenerate("a tenon joint needs at least one tenon".into()).at("count"));
     }
-    if w_e > w_s + EPS {
+    if p.w_e > p.w_s + EPS {
         return Err(degenerate(format!(
             "a tenon {} wide at its end and {} at its root widens towards its tip and cannot be inserted",
-            mm(w_e),
-            mm(w_s)
+            mm(p.w_e),
+            mm(p.w_s)
         ))
         .at("end_width")
         .note("make `end_width` at most `width`"));
     }
+    Ok(p)
+}
 
-    let d = travel_in_plane(ctx, &r, &near)?;
-
-    // Layout along â, from M's corner top[i]: the contact zone's extent,
-    // within the side's top and bottom edges.
-    let (z_lo, z_hi) = extent_along(&ctx.contact.zone, &t0, &a_hat);
-    let (bu0, bu1) = ((b0 - t0).dot(&a_hat), (b1 - t0).dot(&a_hat));
+/// The tenons' pattern along â, from M's corner `t0`: each tenon's start
+/// and end, centred on the contact zone's extent (within the side's top and
+/// bottom edges) and shifted; with the zone's centre.
+fn layout(
+    ctx: &JointContext,
+    side: &Side,
+    p: &Params,
+) -> Result<(Vec<(f64, f64)>, f64), JointError> {
+    let (z_lo, z_hi) = extent_along(&ctx.contact.zone, &side.t0, &side.a_hat);
+    let (bu0, bu1) = (side.bu0, side.bu1);
     if (bu1 - bu0).abs() < EPS {
         return Err(degenerate(
             "the bottom edge of the tenon plate's contact side has no length".into(),
         ));
     }
     let lo = z_lo.max(0.0).max(bu0.min(bu1));
-    let hi = z_hi.min(edge.norm()).min(bu0.max(bu1));
+    let hi = z_hi.min(side.length).min(bu0.max(bu1));
     let available = hi - lo;
     let centre = (z_lo + z_hi) / 2.0;
+    let (count, w_s, spacing, shift, clearance) = (p.count, p.w_s, p.spacing, p.shift, p.clearance);
     let (pieces, total) = centred_pattern(count, w_s, spacing, centre, shift);
     let need = total + clearance;
     if need > available + EPS {
@@ -225,7 +305,6 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         } else {
             String::new()
         };
-        let verb = if count == 1 { "needs" } else { "need" };
         let blame = if count > 1 && w_s + clearance <= available {
             "count"
         } else {
@@ -233,11 +312,12 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         };
         return Err(JointError::new(
             code::JOINT_TOO_LARGE,
-            format!(
-                "{what}{with} {verb} {}; the contact zone is {} long: too large by {:.0}%",
-                mm(need),
-                mm(available.max(0.0)),
-                (need / available.max(EPS) - 1.0) * 100.0
+            too_large(
+                &format!("{what}{with}"),
+                count,
+                need,
+                "contact zone",
+                available,
             ),
         )
         .at(blame)
@@ -264,17 +344,24 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
             mm((available - need) / 2.0)
         )));
     }
+    Ok((pieces, centre))
+}
 
-    // Points of M's contact side at `u` along â: on its top edge and on its
-    // bottom edge (the section of the side perpendicular to â).
-    let root_top = |u: f64| t0 + a_hat * u;
-    let root_bot = |u: f64| b0 + (b1 - b0) * ((u - bu0) / (bu1 - bu0));
-
-    // The tenons' length along d: through F (the ray from a root point along
-    // d meets F's far face plane, appendix B steps 7–8), or `length`.
-    let probe = root_top(centre + shift);
-    let through = line_plane(&probe, &d, &far)
-        .map(|x| (x - probe).dot(&d))
+/// The plane of the tenons' tips and whether they are stubs: F's far face
+/// for a through-tenon (the ray from a root point along d meets it,
+/// appendix B steps 7–8), or `length` along the travel from the root point
+/// at `at` along â.
+fn tip(
+    ctx: &JointContext,
+    side: &Side,
+    d: &Vector3,
+    near: &Plane,
+    far: &Plane,
+    at: f64,
+) -> Result<(Plane, bool), JointError> {
+    let probe = side.root_top(at);
+    let through = line_plane(&probe, d, far)
+        .map(|x| (x - probe).dot(d))
         .filter(|s| *s > EPS)
         .ok_or_else(|| {
             JointError::new(
@@ -283,38 +370,56 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
             )
             .note("insert the tenon plate towards the mortise plate's face (the `side_to_face` default domain)")
         })?;
-    let tip_plane = match ctx.given("length").then(|| ctx.value("length")) {
-        Some(l) if l > through + ctx.tolerance.distance => {
-            return Err(JointError::new(
-                code::TENON_TOO_LONG,
-                format!(
-                    "a tenon of {} is longer than the mortise plate is thick along the insertion ({}): too long by {}",
-                    mm(l),
-                    mm(through),
-                    mm(l - through)
-                ),
-            )
-            .at("length")
-            .note("shorten `length`, or leave it out for a through-tenon"));
-        }
-        Some(l) if l < through - ctx.tolerance.distance => Some(Plane {
-            origin: probe + d * l,
-            normal: near.normal,
-        }),
-        _ => None,
-    };
-    let stub = tip_plane.is_some();
-    let tip_plane = tip_plane.unwrap_or(far);
+    match ctx.given("length").then(|| ctx.value("length")) {
+        Some(l) if l > through + ctx.tolerance.distance => Err(JointError::new(
+            code::TENON_TOO_LONG,
+            format!(
+                "a tenon of {} is longer than the mortise plate is thick along the insertion ({}): too long by {}",
+                mm(l),
+                mm(through),
+                mm(l - through)
+            ),
+        )
+        .at("length")
+        .note("shorten `length`, or leave it out for a through-tenon")),
+        Some(l) if l < through - ctx.tolerance.distance => Ok((
+            Plane {
+                origin: probe + d * l,
+                normal: near.normal,
+            },
+            true,
+        )),
+        _ => Ok((*far, false)),
+    }
+}
 
-    // The tenons and their mortises. An insertion out of M's plane
-    // (beyond the angle tolerance) chamfers the tenons (appendix B, "sheared
-    // and/or chamfered"): the face of M that the travel leaves is replaced
-    // by the plane through the root's edge on that face that contains the
-    // travel, so that every face of the tenon contains it; the mortise is
-    // the tenon's section by F, and a tenon swept back along its travel
-    // stays inside it.
-    let delta = (w_s - w_e) / 2.0;
-    let half = clearance / 2.0;
+/// The tenons and their mortises, with whether the tenons are chamfered
+/// and the sine of the travel's angle out of M's plane.
+///
+/// An insertion out of M's plane (beyond the angle tolerance) chamfers the
+/// tenons (appendix B, "sheared and/or chamfered"): the face of M that the
+/// travel leaves is replaced by the plane through the root's edge on that
+/// face that contains the travel, so that every face of the tenon contains
+/// it; the mortise is the tenon's section by F, and a tenon swept back
+/// along its travel stays inside it.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the planes and pattern of appendix B's construction, each computed once by `generate`"
+)]
+fn cut(
+    ctx: &JointContext,
+    gm: &PlateGeometry,
+    side: &Side,
+    d: &Vector3,
+    p: &Params,
+    pieces: &[(f64, f64)],
+    root_plane: &Plane,
+    near: &Plane,
+    tip_plane: &Plane,
+) -> Result<(Vec<Piece>, bool, f64), JointError> {
+    let (a_hat, d) = (side.a_hat, *d);
+    let delta = (p.w_s - p.w_e) / 2.0;
+    let (clearance, half) = (p.clearance, p.clearance / 2.0);
     let across = d.dot(&gm.normal);
     let chamfered = across.clamp(-1.0, 1.0).asin().abs() > ctx.tolerance.angle;
     let wall = |face: &Plane, through: Point3| -> Result<Plane, JointError> {
@@ -329,19 +434,19 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     };
     let (top_face, bottom_face) = match (chamfered, across > 0.0) {
         // Travelling towards M's top side: the bottom face is chamfered.
-        (true, true) => (gm.top_plane, wall(&gm.bottom_plane, b0)?),
-        (true, false) => (wall(&gm.top_plane, t0)?, gm.bottom_plane),
+        (true, true) => (gm.top_plane, wall(&gm.bottom_plane, side.b0)?),
+        (true, false) => (wall(&gm.top_plane, side.t0)?, gm.bottom_plane),
         (false, _) => (gm.top_plane, gm.bottom_plane),
     };
-    let mut built: Vec<Piece> = Vec::with_capacity(count);
-    for &(u0, u1) in &pieces {
+    let mut built: Vec<Piece> = Vec::with_capacity(p.count);
+    for &(u0, u1) in pieces {
         // The lateral face at each end of the tenon: through the side's
         // section at `u`, towards the tip point moved inwards by δ along â
         // (the taper W_s → W_e) and along d onto the tip plane.
         let lateral = |u: f64, inwards: f64, outwards: f64| -> Result<Plane, JointError> {
-            let p = root_top(u);
-            let across = root_bot(u) - p;
-            let tip = line_plane(&(p + a_hat * inwards), &d, &tip_plane).ok_or_else(|| {
+            let p = side.root_top(u);
+            let across = side.root_bot(u) - p;
+            let tip = line_plane(&(p + a_hat * inwards), &d, tip_plane).ok_or_else(|| {
                 JointError::new(
                     code::INSERTION_NOT_FOLLOWED,
                     "the insertion runs along the mortise plate's faces",
@@ -394,14 +499,26 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
             ])
         };
         built.push(Piece {
-            root: loop_on(&t_l0, &t_l1, &top_face, &bottom_face, &root_plane)?,
-            tip: loop_on(&t_l0, &t_l1, &top_face, &bottom_face, &tip_plane)?,
-            near: loop_on(&m_l0, &m_l1, &m_top, &m_bot, &near)?,
-            deep: loop_on(&m_l0, &m_l1, &m_top, &m_bot, &tip_plane)?,
+            root: loop_on(&t_l0, &t_l1, &top_face, &bottom_face, root_plane)?,
+            tip: loop_on(&t_l0, &t_l1, &top_face, &bottom_face, tip_plane)?,
+            near: loop_on(&m_l0, &m_l1, &m_top, &m_bot, near)?,
+            deep: loop_on(&m_l0, &m_l1, &m_top, &m_bot, tip_plane)?,
         });
     }
+    Ok((built, chamfered, across))
+}
 
-    // A chamfer must leave the tenons some thickness at their tip.
+/// Refuses tenons that a chamfer leaves no thickness at their tip, or that
+/// the clearance leaves no width.
+fn check_tips(
+    ctx: &JointContext,
+    gm: &PlateGeometry,
+    side: &Side,
+    p: &Params,
+    built: &[Piece],
+    chamfered: bool,
+    across: f64,
+) -> Result<(), JointError> {
     if chamfered {
         let thinnest = built
             .iter()
@@ -419,8 +536,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
             .note("insert the tenon plate closer to its own plane (the `side_to_face` default domain keeps it there), or use stub tenons (`length`)"));
         }
     }
-
-    // Clearance must leave the tenons some width.
+    let a_hat = side.a_hat;
     let narrowest = built
         .iter()
         .flat_map(|p| {
@@ -435,21 +551,25 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     if narrowest <= ctx.tolerance.distance {
         return Err(degenerate(format!(
             "a clearance of {} leaves the tenons {} wide (tenons {} wide at the root, {} at the end)",
-            mm(clearance),
+            mm(p.clearance),
             mm(narrowest),
-            mm(w_s),
-            mm(w_e)
+            mm(p.w_s),
+            mm(p.w_e)
         ))
         .at("clearance")
         .note("make `clearance` smaller than the tenons' end width"));
     }
+    Ok(())
+}
 
-    check_inside_face(ctx, gf, r.near_top, stub, &built)?;
-
+/// The joint's geometry from its tenons: M's side gets them as one outline
+/// edit, F a hole (or, for stubs, a pocket) per mortise.
+fn geometry(ctx: &JointContext, r: &Roles, built: &[Piece], stub: bool) -> JointGeometry {
+    let gf = r.gf;
     let female = ctx.other(r.male);
     let mut geometry = JointGeometry::new(JointKind::Tenon);
-    let mut points = Vec::with_capacity(4 * count);
-    for p in &built {
+    let mut points = Vec::with_capacity(4 * built.len());
+    for p in built {
         // The loop runs from top[i] to top[i+1]: root at the start, tip,
         // root at the end.
         points.push((p.root[0], p.root[3]));
@@ -476,10 +596,17 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         };
         geometry.edits.push((female, edit));
     }
+    geometry.edits.insert(
+        0,
+        (
+            r.male,
+            ContourEdit::Outline {
+                side: r.side,
+                points,
+            },
+        ),
+    );
     geometry
-        .edits
-        .insert(0, (r.male, ContourEdit::Outline { side: i, points }));
-    Ok(geometry)
 }
 
 /// A mortise must lie strictly inside F's faces, clear of F's holes and of
@@ -627,7 +754,7 @@ fn loops_distance(a: &[Point2], b: &[Point2]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::joints::testkit::{Built, build, cuboid, joint, plate, sweep_penetration};
+    use crate::joints::testkit::{Built, build, cuboid, joint, plate, sweep_penetration, table};
     use crate::model::Joint;
     use crate::model::plate::loft;
 
@@ -1203,36 +1330,10 @@ mod tests {
         assert!(sweep(&b, mirrored) > 0.5);
     }
 
-    fn table(b: &Built, names: [&str; 2]) -> String {
-        let r = |x: f64| {
-            let s = format!("{x:.3}");
-            if s == "-0.000" {
-                "0.000".to_string()
-            } else {
-                s
-            }
-        };
-        let p = |q: &Point3| format!("{} {} {}", r(q.x), r(q.y), r(q.z));
-        let mut out = String::new();
-        for (k, c) in b.contours.iter().enumerate() {
-            let mut section = |title: String, top: &[Point3], bottom: &[Point3]| {
-                out.push_str(&format!("== {title} ==\n"));
-                for (t, bo) in top.iter().zip(bottom) {
-                    out.push_str(&format!("top  {} | bottom {}\n", p(t), p(bo)));
-                }
-            };
-            section(format!("{} outline", names[k]), &c.top, &c.bottom);
-            for (n, h) in c.holes.iter().enumerate() {
-                section(format!("{} hole {n}", names[k]), &h.top, &h.bottom);
-            }
-        }
-        out
-    }
-
     #[test]
     fn contours_of_a_tilted_insertion() {
         let j = tenon(&[("count", 2.0), ("width", 50.0), ("spacing", 40.0)]);
         let b = on_floor(&wall(50.0, 250.0), &j, in_wall_plane(20f64.to_radians()));
-        insta::assert_snapshot!(table(&b, ["floor", "wall"]));
+        insta::assert_snapshot!(table(&b.contours, &["floor", "wall"]));
     }
 }

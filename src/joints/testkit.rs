@@ -261,6 +261,39 @@ pub fn sweep_penetration(
     worst
 }
 
+/// The contours of a joint's plates as a snapshot reads them: for each
+/// plate (named by `names`) its outline, then each hole, one line per
+/// vertex, top and bottom, to 3 decimals (a `-0.000` written `0.000`). The
+/// one table every joint's snapshot uses.
+pub fn table(contours: &[PlateContours], names: &[&str]) -> String {
+    use std::fmt::Write as _;
+    let r = |x: f64| {
+        let s = format!("{x:.3}");
+        if s == "-0.000" {
+            "0.000".to_string()
+        } else {
+            s
+        }
+    };
+    let p = |q: &Point3| format!("{} {} {}", r(q.x), r(q.y), r(q.z));
+    let mut out = String::new();
+    for (name, c) in names.iter().zip(contours) {
+        let loops = std::iter::once(("outline".to_string(), &c.top, &c.bottom)).chain(
+            c.holes
+                .iter()
+                .enumerate()
+                .map(|(i, h)| (format!("hole {i}"), &h.top, &h.bottom)),
+        );
+        for (what, top, bottom) in loops {
+            let _ = writeln!(out, "== {name} {what} ({} points)", top.len());
+            for (t, b) in top.iter().zip(bottom) {
+                let _ = writeln!(out, "top  {} | bottom {}", p(t), p(b));
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -278,5 +311,15 @@ mod tests {
         assert_eq!(sweep_penetration(&mo, &m, &-Vector3::z(), 30.0, 10), 0.0);
         // …but one sliding through it does.
         assert!(sweep_penetration(&mo, &m, &Vector3::z(), 30.0, 10) > 1.0);
+    }
+
+    #[test]
+    fn the_table_lists_each_loop_of_each_plate() {
+        let g = cuboid([0.0, 0.0, 0.0], [100.0, 50.0, 10.0]);
+        let c = PlateContours::of(&g);
+        let t = table(std::slice::from_ref(&c), &["a"]);
+        assert!(t.starts_with("== a outline (4 points)\ntop  "), "{t}");
+        assert_eq!(t.lines().count(), 5);
+        assert!(!t.contains("-0.000"), "{t}");
     }
 }

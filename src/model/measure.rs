@@ -36,6 +36,26 @@ pub(crate) fn number(x: f64) -> String {
     if s == "-0" { "0".into() } else { s.into() }
 }
 
+/// The message of a pattern of pieces longer than its place, in the one
+/// wording every joint uses (`2 tenons of 50 mm with 50 mm spacing need
+/// 150 mm; the contact zone is 108.7 mm long: too large by 38%`): `pieces`
+/// describes the pattern and `count` chooses the verb. The excess is a
+/// whole percentage, or finer when under 1% so that it never reads `0%`.
+pub(crate) fn too_large(pieces: &str, count: usize, need: f64, place: &str, length: f64) -> String {
+    let verb = if count == 1 { "needs" } else { "need" };
+    let head = format!("{pieces} {verb} {}; the {place}", mm(need));
+    let excess = (need / length - 1.0) * 100.0;
+    if !(length > 0.0) || !excess.is_finite() {
+        return format!("{head} has no length: nothing fits");
+    }
+    let by = if excess >= 1.0 {
+        format!("{excess:.0}")
+    } else {
+        number(excess)
+    };
+    format!("{head} is {} long: too large by {by}%", mm(length))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -52,5 +72,27 @@ mod tests {
         assert_eq!(number(-0.0004), "-4e-4");
         assert_eq!(mm2(2400.4), "2400 mm²");
         assert_eq!(deg(std::f64::consts::FRAC_PI_2), "90°");
+    }
+
+    #[test]
+    fn a_pattern_too_large_reads_the_same_for_every_joint() {
+        assert_eq!(
+            too_large(
+                "2 tenons of 50 mm with 50 mm spacing",
+                2,
+                150.0,
+                "contact zone",
+                108.7
+            ),
+            "2 tenons of 50 mm with 50 mm spacing need 150 mm; the contact zone is 108.7 mm long: too large by 38%"
+        );
+        assert_eq!(
+            too_large("1 finger of 40 mm", 1, 40.0, "edge", 39.9),
+            "1 finger of 40 mm needs 40 mm; the edge is 39.9 mm long: too large by 0.251%"
+        );
+        assert_eq!(
+            too_large("1 tenon of 20 mm", 1, 20.0, "contact zone", 0.0),
+            "1 tenon of 20 mm needs 20 mm; the contact zone has no length: nothing fits"
+        );
     }
 }
