@@ -7,7 +7,6 @@
 use i_triangle::float::triangulatable::Triangulatable;
 
 use super::Point2;
-use super::intersect::point_segment_distance;
 
 /// A vertex of one of the loops given to [`convex_pieces`]: loop `ring`
 /// (0 the outline, `1 + j` hole `j`), vertex `index`.
@@ -167,15 +166,6 @@ pub fn convex_hull(points: &[Point2]) -> Vec<Point2> {
     }
     hull.pop();
     hull
-}
-
-/// The distance from `p` to the nearest edge of `ring` (closed), infinite
-/// for an empty ring.
-pub fn distance_to_loop(ring: &[Point2], p: &Point2) -> f64 {
-    let n = ring.len();
-    (0..n)
-        .map(|i| point_segment_distance(p, &ring[i], &ring[(i + 1) % n]))
-        .fold(f64::INFINITY, f64::min)
 }
 
 #[cfg(test)]

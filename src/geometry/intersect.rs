@@ -25,6 +25,15 @@ pub fn point_segment_distance(p: &Point2, a: &Point2, b: &Point2) -> f64 {
     (p - (a + ab * t)).norm()
 }
 
+/// Distance from `p` to the nearest edge of the closed `ring`; infinite
+/// for an empty ring. The one point-to-ring distance of the crate.
+pub fn point_ring_distance(p: &Point2, ring: &[Point2]) -> f64 {
+    let n = ring.len();
+    (0..n)
+        .map(|i| point_segment_distance(p, &ring[i], &ring[(i + 1) % n]))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Twice the signed area of the triangle `abc` (positive if counter-clockwise).
 fn orient(a: &Point2, b: &Point2, c: &Point2) -> f64 {
     (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)

@@ -16,7 +16,7 @@ use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
 use crate::diagnostics::code;
 use crate::geometry::{Plane, Point3, Vector3};
 use crate::model::measure::{deg, mm, too_large};
-use crate::model::{JointKind, PlateGeometry};
+use crate::model::{JointKind, PlateGeometry, PlateId};
 use crate::topology::FaceRef;
 
 /// A (top point, bottom point) pair of a contour edit.
@@ -24,8 +24,102 @@ type Pair = (Point3, Point3);
 
 /// Builds the sunrise dovetail of an `edgewise` contact.
 pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
+    let r = roles(ctx)?;
+    let (contact, gm, gf) = (ctx.contact, r.gm, r.gf);
+    let sin_tol = ctx.tolerance.angle.sin().max(1e-9);
+    let d = travel(ctx, &r, sin_tol)?;
+    let p = params(ctx)?;
+    let (axis, centre) = (r.axis, contact.center);
+
+    // Layout along â: n tails of width w with gap s, centred on the zone's
+    // extent along the contact line (appendix C, "C: centre of the joint").
+    let (lo, hi) = extent_along(&contact.zone, &centre, &axis);
+    let length = hi - lo;
+    let (tails, total) = centred_pattern(p.n, p.w, p.s, (lo + hi) / 2.0, 0.0);
+    if total > length + 1e-9 {
+        let pieces = if p.n == 1 {
+            format!("1 finger of {}", mm(p.w))
+        } else {
+            format!("{} fingers of {} with {} spacing", p.n, mm(p.w), mm(p.s))
+        };
+        return Err(JointError::new(
+            code::JOINT_TOO_LARGE,
+            too_large(&pieces, p.n, total, "edge", length),
+        )
+        .at(blamed(ctx))
+        .note("use fewer or narrower fingers, or less spacing"));
+    }
+
+    let fingers = finger_planes(&tails, &centre, &axis, &d, p.alpha)?;
+    let (m_points, f_points) = corners(&r, &fingers, p.n, p.clearance)?;
+    check_widths(&m_points, &f_points, &centre, &axis, p.n, p.clearance)?;
+
+    let mut geometry = JointGeometry::new(JointKind::Dovetail);
+    for k in 0..p.n {
+        let tail = &m_points[4 * k..4 * k + 4];
+        geometry.add.push((r.male, ruled(tail)));
+        let notch = &f_points[4 * k..4 * k + 4];
+        geometry.subtract.push((r.female, ruled(notch)));
+    }
+    let m_points = in_loop_order(gm, r.side_m, &axis, m_points);
+    let f_points = in_loop_order(gf, r.side_f, &axis, f_points);
+    // Exactly within: a point a hair beyond the end of the side would fold
+    // the outline back over the plate's corner.
+    let noise = 1e-7;
+    within_side(gm, r.side_m, &m_points, "tail plate", p.alpha, noise)?;
+    within_side(gf, r.side_f, &f_points, "face plate", p.alpha, noise)?;
+    geometry.edits.push((
+        r.male,
+        ContourEdit::Outline {
+            side: r.side_m,
+            points: m_points,
+        },
+    ));
+    geometry.edits.push((
+        r.female,
+        ContourEdit::Outline {
+            side: r.side_f,
+            points: f_points,
+        },
+    ));
+    Ok(geometry)
+}
+
+fn degenerate(m: String) -> JointError {
+    JointError::new(code::DEGENERATE_JOINT, m)
+}
+
+fn insertion(m: String) -> JointError {
+    JointError::new(code::INSERTION_NOT_FOLLOWED, m)
+        .note("move the tail plate down onto the face plate, or down and inwards over its edge (the `edgewise` default domain)")
+}
+
+/// The plates of the contact in their roles, and the faces and sides the
+/// joint is built on.
+struct Roles<'a> {
+    /// The tail plate M.
+    male: PlateId,
+    /// The face plate F.
+    female: PlateId,
+    gm: &'a PlateGeometry,
+    gf: &'a PlateGeometry,
+    /// M's contact side i.
+    side_m: usize,
+    /// F's edge side j.
+    side_f: usize,
+    /// F's near face (the one M stands on) and far face.
+    f_near: Plane,
+    f_far: Plane,
+    /// F's edge side's plane.
+    f_edge: Plane,
+    /// M's inner face (towards F's interior).
+    m_inner: Plane,
+    /// â, the contact line's direction.
+    axis: Vector3,
+}
+
+fn roles<'a>(ctx: &JointContext<'a>) -> Result<Roles<'a>, JointError> {
     let contact = ctx.contact;
-    let degenerate = |m: String| JointError::new(code::DEGENERATE_JOINT, m);
     let male = contact.male.ok_or_else(|| {
         degenerate("the contact has no tail plate (a dovetail needs an `edgewise` contact)".into())
     })?;
@@ -36,13 +130,11 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     } else {
         (contact.faces.1, contact.faces.0)
     };
-    // M's contact side i.
     let FaceRef::Side(side_m) = face_m else {
         return Err(degenerate(
             "the tail plate touches the face plate with a hole's side, not an outline side".into(),
         ));
     };
-    // F's near face (the one M stands on) and far face.
     let (f_near, f_far, near_top) = match face_f {
         FaceRef::Top => (gf.top_plane, gf.bottom_plane, true),
         FaceRef::Bottom => (gf.bottom_plane, gf.top_plane, false),
@@ -79,7 +171,6 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     })?;
     let f_edge = side_plane(gf, side_f);
 
-    // M's inner face (towards F's interior) and outer face.
     let m_inner = if gm.top_plane.normal.dot(&inward) >= 0.0 {
         gm.top_plane
     } else {
@@ -90,14 +181,26 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
             "the tail plate's faces do not face the face plate's interior: they cannot bound the tails".into(),
         ));
     }
+    Ok(Roles {
+        male,
+        female,
+        gm,
+        gf,
+        side_m,
+        side_f,
+        f_near,
+        f_far,
+        f_edge,
+        m_inner,
+        axis,
+    })
+}
 
-    // The relative travel d of M (the paper's v̂).
-    let d = ctx.travel(male);
-    let insertion = |m: String| {
-        JointError::new(code::INSERTION_NOT_FOLLOWED, m)
-            .note("move the tail plate down onto the face plate, or down and inwards over its edge (the `edgewise` default domain)")
-    };
-    let along = d.cross(&axis).norm();
+/// The relative travel d of M (the paper's v̂), refused where the tails
+/// cannot follow it.
+fn travel(ctx: &JointContext, r: &Roles, sin_tol: f64) -> Result<Vector3, JointError> {
+    let d = ctx.travel(r.male);
+    let along = d.cross(&r.axis).norm();
     if along < sin_tol {
         return Err(insertion(format!(
             "the tail plate travels along the joint's edge ({} off it): every finger plane would contain the edge, the planes are undefined",
@@ -108,7 +211,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     // domain): a tail plate that slides along F's faces, inwards over its
     // edge, enters notches open at F's edge, which go through F's
     // thickness. Only a travel away from F cannot be followed.
-    let crossing = -d.dot(&f_near.normal);
+    let crossing = -d.dot(&r.f_near.normal);
     if crossing < -sin_tol {
         return Err(insertion(format!(
             "the tail plate travels away from the face plate ({} out of its face): its tails would come through the face plate",
@@ -117,65 +220,66 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     }
     // Inwards over the edge, never out of F's interior: M's inner face
     // would sweep through F.
-    let over = d.dot(&m_inner.normal);
+    let over = d.dot(&r.m_inner.normal);
     if over < -sin_tol {
         return Err(insertion(format!(
             "the tail plate travels {} outwards across its own faces, from the face plate's interior: its inner face would cut through the face plate",
             deg((-over).clamp(-1.0, 1.0).asin())
         )));
     }
+    Ok(d)
+}
 
-    // Parameters (model/joints.rs DOVETAIL).
-    let n = ctx.count("count");
-    let w = ctx.value("width");
-    let s = ctx.value("spacing");
-    let alpha = ctx.value("spread");
-    let clearance = ctx.value("clearance");
-    if n == 0 {
+/// The parameters (model/joints.rs DOVETAIL).
+struct Params {
+    n: usize,
+    w: f64,
+    s: f64,
+    alpha: f64,
+    clearance: f64,
+}
+
+fn params(ctx: &JointContext) -> Result<Params, JointError> {
+    let p = Params {
+        n: ctx.count("count"),
+        w: ctx.value("width"),
+        s: ctx.value("spacing"),
+        alpha: ctx.value("spread"),
+        clearance: ctx.value("clearance"),
+    };
+    if p.n == 0 {
         return Err(degenerate("the joint has no finger".into()).at("count"));
     }
+    Ok(p)
+}
 
-    // Layout along â: n tails of width w with gap s, centred on the zone's
-    // extent along the contact line (appendix C, "C: centre of the joint").
-    let centre = contact.center;
-    let (lo, hi) = extent_along(&contact.zone, &centre, &axis);
-    let length = hi - lo;
-    let (tails, total) = centred_pattern(n, w, s, (lo + hi) / 2.0, 0.0);
-    if total > length + 1e-9 {
-        let pieces = if n == 1 {
-            format!("1 finger of {}", mm(w))
-        } else {
-            format!("{n} fingers of {} with {} spacing", mm(w), mm(s))
-        };
-        return Err(JointError::new(
-            code::JOINT_TOO_LARGE,
-            too_large(&pieces, n, total, "edge", length),
-        )
-        .at(blamed(ctx))
-        .note("use fewer or narrower fingers, or less spacing"));
-    }
-
-    // Step 2 and 3: the finger planes C_j, j = 0..2n-1, two per tail, each
-    // through the point E_j of the contact line at u_j and spanned by d and
-    // â_c,j = R_d(θ_j)·â, θ_j = (π − α)/2 + j·α/(2n − 1): a fan from −α/2 to
-    // +α/2 about the plane perpendicular to â.
-    let planes = 2 * n;
+/// Steps 2 and 3: the finger planes C_j, j = 0..2n-1, two per tail, each
+/// through the point E_j of the contact line at u_j and spanned by d and
+/// â_c,j = R_d(θ_j)·â, θ_j = (π − α)/2 + j·α/(2n − 1): a fan from −α/2 to
+/// +α/2 about the plane perpendicular to â. Each is oriented out of its
+/// tail: the first plane of a tail faces −â, the second +â.
+fn finger_planes(
+    tails: &[(f64, f64)],
+    centre: &Point3,
+    axis: &Vector3,
+    d: &Vector3,
+    alpha: f64,
+) -> Result<Vec<Plane>, JointError> {
+    let planes = 2 * tails.len();
     let mut fingers: Vec<Plane> = Vec::with_capacity(planes);
     for j in 0..planes {
         let (a, b) = tails[j / 2];
         let u = if j % 2 == 0 { a } else { b };
         let e = centre + axis * u;
         let theta = (std::f64::consts::PI - alpha) / 2.0 + j as f64 * alpha / (planes - 1) as f64;
-        let a_c = rotation(&d, theta, &axis);
-        let mut c = plane_spanned(e, &d, &a_c).ok_or_else(|| {
+        let a_c = rotation(d, theta, axis);
+        let mut c = plane_spanned(e, d, &a_c).ok_or_else(|| {
             insertion(format!(
                 "finger plane {} is undefined: the travel lies along its direction",
                 j + 1
             ))
         })?;
-        // Orient each plane out of its tail: the first plane of a tail
-        // faces −â, the second +â.
-        let out = c.normal.dot(&axis);
+        let out = c.normal.dot(axis);
         if out.abs() < 1e-9 {
             return Err(degenerate(format!(
                 "finger plane {} contains the joint's edge",
@@ -187,9 +291,19 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         }
         fingers.push(c);
     }
+    Ok(fingers)
+}
 
-    // The tails shrink by clearance/2 on each lateral face, the notches
-    // grow by as much (the brief's clearance rule).
+/// The corners of the tails (M) and notches (F), each as top and bottom
+/// point, four per tail. The tails shrink by clearance/2 on each lateral
+/// face, the notches grow by as much (the brief's clearance rule).
+fn corners(
+    r: &Roles,
+    fingers: &[Plane],
+    n: usize,
+    clearance: f64,
+) -> Result<(Vec<Pair>, Vec<Pair>), JointError> {
+    let (gm, gf) = (r.gm, r.gf);
     let m_planes: Vec<Plane> = fingers
         .iter()
         .map(|c| offset(c, -clearance / 2.0))
@@ -216,10 +330,10 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
                 corner(&gm.bottom_plane, near, c, j)?,
             ))
         };
-        m_points.push(m_pair(&f_near, ca, 2 * k)?);
-        m_points.push(m_pair(&f_far, ca, 2 * k)?);
-        m_points.push(m_pair(&f_far, cb, 2 * k + 1)?);
-        m_points.push(m_pair(&f_near, cb, 2 * k + 1)?);
+        m_points.push(m_pair(&r.f_near, ca, 2 * k)?);
+        m_points.push(m_pair(&r.f_far, ca, 2 * k)?);
+        m_points.push(m_pair(&r.f_far, cb, 2 * k + 1)?);
+        m_points.push(m_pair(&r.f_near, cb, 2 * k + 1)?);
         // F's edit: per tail a notch (e_a, in_a, in_b, e_b); e on F's edge
         // side, in on M's inner face, top points on F's top plane.
         let (ca, cb) = (&f_planes[2 * k], &f_planes[2 * k + 1]);
@@ -229,43 +343,12 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
                 corner(&gf.bottom_plane, bound, c, j)?,
             ))
         };
-        f_points.push(f_pair(&f_edge, ca, 2 * k)?);
-        f_points.push(f_pair(&m_inner, ca, 2 * k)?);
-        f_points.push(f_pair(&m_inner, cb, 2 * k + 1)?);
-        f_points.push(f_pair(&f_edge, cb, 2 * k + 1)?);
+        f_points.push(f_pair(&r.f_edge, ca, 2 * k)?);
+        f_points.push(f_pair(&r.m_inner, ca, 2 * k)?);
+        f_points.push(f_pair(&r.m_inner, cb, 2 * k + 1)?);
+        f_points.push(f_pair(&r.f_edge, cb, 2 * k + 1)?);
     }
-
-    check_widths(&m_points, &f_points, &centre, &axis, n, clearance)?;
-
-    let mut geometry = JointGeometry::new(JointKind::Dovetail);
-    for k in 0..n {
-        let tail = &m_points[4 * k..4 * k + 4];
-        geometry.add.push((male, ruled(tail)));
-        let notch = &f_points[4 * k..4 * k + 4];
-        geometry.subtract.push((female, ruled(notch)));
-    }
-    let m_points = in_loop_order(gm, side_m, &axis, m_points);
-    let f_points = in_loop_order(gf, side_f, &axis, f_points);
-    // Exactly within: a point a hair beyond the end of the side would fold
-    // the outline back over the plate's corner.
-    let noise = 1e-7;
-    within_side(gm, side_m, &m_points, "tail plate", alpha, noise)?;
-    within_side(gf, side_f, &f_points, "face plate", alpha, noise)?;
-    geometry.edits.push((
-        male,
-        ContourEdit::Outline {
-            side: side_m,
-            points: m_points,
-        },
-    ));
-    geometry.edits.push((
-        female,
-        ContourEdit::Outline {
-            side: side_f,
-            points: f_points,
-        },
-    ));
-    Ok(geometry)
+    Ok((m_points, f_points))
 }
 
 /// The first of the layout's parameters that was written (the fit check's

@@ -48,6 +48,7 @@
 //! Messages name the plates by their role in the step (moving, fixed).
 
 use crate::diagnostics::code;
+use crate::geometry::intersect::point_ring_distance;
 use crate::geometry::polygon::contains;
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
 use crate::model::{ContactType, JointKind, PlateGeometry, PlateId};
@@ -387,19 +388,6 @@ fn exit(face: &Face, o: &Point2, u: &nalgebra::Vector2<f64>) -> Exit {
     )
 }
 
-/// Distance of `p` from the closed ring.
-fn ring_distance(ring: &[Point2], p: &Point2) -> f64 {
-    let n = ring.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (ring[i], ring[(i + 1) % n]);
-            let e = b - a;
-            let s = ((p - a).dot(&e) / e.norm_squared().max(1e-300)).clamp(0.0, 1.0);
-            (p - (a + e * s)).norm()
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Whether segments `p q` and `a b` cross at a point inside both.
 fn segments_cross(p: &Point2, q: &Point2, a: &Point2, b: &Point2) -> bool {
     let d = q - p;
@@ -457,7 +445,7 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
             })?;
             floors[f][k] = floor;
             let f2 = frame.to_plane(&floor);
-            let margin = ring_distance(&face.outline2, &f2);
+            let margin = point_ring_distance(&f2, &face.outline2);
             if !contains(&face.outline2, &f2) || margin <= INSIDE {
                 let outside = if contains(&face.outline2, &f2) {
                     0.0
@@ -688,7 +676,7 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
             .filter(|&i| i != side && i != (side + 1) % n)
             .map(|i| face.outline2[i])
             .chain(face.holes2.iter().flatten().copied())
-            .any(|v| contains(&poly2, &v) && ring_distance(&poly2, &v) > INSIDE);
+            .any(|v| contains(&poly2, &v) && point_ring_distance(&v, &poly2) > INSIDE);
         if crosses || swallowed {
             return Err(degenerate(format!(
                 "the slot in {name} would cut through its outline or one of its holes beside side {side}"

@@ -24,7 +24,7 @@ use super::construct::{
 };
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
 use crate::diagnostics::code;
-use crate::geometry::intersect::{point_segment_distance, segment_distance};
+use crate::geometry::intersect::{point_ring_distance, segment_distance};
 use crate::geometry::polygon::{contains, newell_normal};
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
 use crate::model::measure::{mm, too_large};
@@ -676,7 +676,7 @@ fn check_inside_face(
             let outside = l
                 .iter()
                 .filter(|q| !contains(outline, q))
-                .map(|q| loop_distance(outline, q))
+                .map(|q| point_ring_distance(q, outline))
                 .fold(0.0, f64::max);
             if outside > 0.0 || loops_distance(l, outline) <= margin {
                 return Err(breakout(k, face, outside));
@@ -730,13 +730,6 @@ fn check_inside_face(
 /// Whether two loops share area (a vertex of one inside the other).
 fn overlap(a: &[Point2], b: &[Point2]) -> bool {
     a.iter().any(|q| contains(b, q)) || b.iter().any(|q| contains(a, q))
-}
-
-/// Distance from `p` to the boundary of a loop.
-fn loop_distance(l: &[Point2], p: &Point2) -> f64 {
-    (0..l.len())
-        .map(|k| point_segment_distance(p, &l[k], &l[(k + 1) % l.len()]))
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// Distance between the boundaries of two loops (0 where they cross).
