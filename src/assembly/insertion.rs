@@ -15,7 +15,7 @@ use crate::assembly::steps::{Step, Steps, module_label, steps};
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::geometry::Vector3;
 use crate::model::{
-    ContactAction, ContactType, ElementKind, Model, PlateGeometry, PlateId, Sequence,
+    ContactAction, ContactDecl, ContactType, ElementKind, Model, PlateGeometry, PlateId, Sequence,
 };
 use crate::topology::sweep::Obstacles;
 use crate::topology::{Contact, plate_distance, touching_length};
@@ -124,6 +124,59 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
         };
         return (none, diagnostics);
     }
+    let (decl_of, mut discarded) = declarations(model, contacts, &mut diagnostics);
+    let plates: Vec<Option<&PlateGeometry>> =
+        model.plates.iter().map(|p| p.geometry.as_ref()).collect();
+    // The senses of the crossings, chosen together so that their slots fit,
+    // before the order (they are the crossings' insertion domains).
+    let mut crossings =
+        crate::joints::crossings::choose(model, contacts, &discarded, &|c: &Contact| {
+            crossing_travel(c, &plates)
+        });
+    let mut ctx = Context {
+        model,
+        contacts,
+        plates,
+        decl_of,
+        crossings: crossings.travel.clone(),
+    };
+    // `auto` modules: their order is planned first, and the contacts the
+    // planner gives up are discarded as if written `none`.
+    let (plans, planned) = plan::plan_turning(&mut ctx, &mut crossings, &discarded);
+    diagnostics.extend(planned);
+    for p in &plans {
+        for &c in &p.discarded {
+            discarded[c] = true;
+        }
+    }
+    let sequence = if plans.is_empty() {
+        Cow::Borrowed(&model.sequence)
+    } else {
+        Cow::Owned(plan::apply(&model.sequence, &plans))
+    };
+
+    let (solved, placed, contact_step) = solve_steps(&ctx, &sequence, &discarded, &mut diagnostics);
+    (
+        Assembly {
+            steps: solved,
+            placed,
+            contact_step,
+            discarded,
+            plans,
+            turned: crossings.turned,
+        },
+        diagnostics,
+    )
+}
+
+/// Which contact each `contact` statement speaks of, and the contacts
+/// written `none`; a statement on plates not in contact, or with a joint
+/// made for another contact type, is an error.
+fn declarations(
+    model: &Model,
+    contacts: &[Contact],
+    diagnostics: &mut Vec<Diagnostic>,
+) -> (Vec<Option<usize>>, Vec<bool>) {
     let index_of = |a: PlateId, b: PlateId| {
         let key = (a.min(b), a.max(b));
         contacts.binary_search_by(|c| (c.a, c.b).cmp(&key)).ok()
@@ -134,39 +187,7 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
     let mut discarded = vec![false; contacts.len()];
     for (d, decl) in model.contacts.iter().enumerate() {
         let Some(c) = index_of(decl.a, decl.b) else {
-            let (pa, pb) = (&model.plates[decl.a], &model.plates[decl.b]);
-            let mut diag = Diagnostic::error(
-                code::NOT_IN_CONTACT,
-                decl.span,
-                format!("`{}` and `{}` are not in contact", pa.name, pb.name),
-            )
-            .with_label("no contact between these plates");
-            let mut way_out = "delete the statement, or move the plates into contact";
-            if let (Some(ga), Some(gb)) = (&pa.geometry, &pb.geometry) {
-                let gap = plate_distance(ga, gb);
-                if gap <= model.tolerance.distance {
-                    // They touch, but not over a face (section 4.1: a
-                    // contact zone is an area two faces share).
-                    let line = touching_length(ga, gb, &model.tolerance);
-                    diag = diag.with_label("they touch, but share no face");
-                    diag = diag.with_note(if line > model.tolerance.distance {
-                        format!(
-                            "they touch along a {} line, not over a face; contacts need an overlapping face",
-                            crate::model::measure::mm(line)
-                        )
-                    } else {
-                        "they touch at a point, not over a face; contacts need an overlapping face"
-                            .to_string()
-                    });
-                    way_out = "delete the statement, or move a plate so that a face of one lies on a face or side of the other";
-                } else {
-                    diag = diag.with_note(format!(
-                        "the plates are {gap:.2} mm apart; contacts are found within {} mm (`tolerance(distance: …)`)",
-                        model.tolerance.distance
-                    ));
-                }
-            }
-            diagnostics.push(diag.with_note(way_out));
+            diagnostics.push(not_in_contact(model, decl));
             continue;
         };
         decl_of[c] = Some(d);
@@ -200,37 +221,57 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
             ContactAction::Keep { .. } => {}
         }
     }
+    (decl_of, discarded)
+}
 
-    let plates: Vec<Option<&PlateGeometry>> =
-        model.plates.iter().map(|p| p.geometry.as_ref()).collect();
-    // The senses of the crossings, chosen together so that their slots fit,
-    // before the order (they are the crossings' insertion domains).
-    let mut crossings =
-        crate::joints::crossings::choose(model, contacts, &discarded, &|c: &Contact| {
-            crossing_travel(c, &plates)
-        });
-    let mut ctx = Context {
-        model,
-        contacts,
-        plates,
-        decl_of,
-        crossings: crossings.travel.clone(),
-    };
-    // `auto` modules: their order is planned first, and the contacts the
-    // planner gives up are discarded as if written `none`.
-    let (plans, planned) = plan::plan_turning(&mut ctx, &mut crossings, &discarded);
-    diagnostics.extend(planned);
-    for p in &plans {
-        for &c in &p.discarded {
-            discarded[c] = true;
+/// P0501 for a `contact` statement on plates that are not in contact, with
+/// how far apart they are or how they touch.
+fn not_in_contact(model: &Model, decl: &ContactDecl) -> Diagnostic {
+    let (pa, pb) = (&model.plates[decl.a], &model.plates[decl.b]);
+    let mut diag = Diagnostic::error(
+        code::NOT_IN_CONTACT,
+        decl.span,
+        format!("`{}` and `{}` are not in contact", pa.name, pb.name),
+    )
+    .with_label("no contact between these plates");
+    let mut way_out = "delete the statement, or move the plates into contact";
+    if let (Some(ga), Some(gb)) = (&pa.geometry, &pb.geometry) {
+        let gap = plate_distance(ga, gb);
+        if gap <= model.tolerance.distance {
+            // They touch, but not over a face (section 4.1: a
+            // contact zone is an area two faces share).
+            let line = touching_length(ga, gb, &model.tolerance);
+            diag = diag.with_label("they touch, but share no face");
+            diag = diag.with_note(if line > model.tolerance.distance {
+                format!(
+                    "they touch along a {} line, not over a face; contacts need an overlapping face",
+                    crate::model::measure::mm(line)
+                )
+            } else {
+                "they touch at a point, not over a face; contacts need an overlapping face"
+                    .to_string()
+            });
+            way_out = "delete the statement, or move a plate so that a face of one lies on a face or side of the other";
+        } else {
+            diag = diag.with_note(format!(
+                "the plates are {gap:.2} mm apart; contacts are found within {} mm (`tolerance(distance: …)`)",
+                model.tolerance.distance
+            ));
         }
     }
-    let sequence = if plans.is_empty() {
-        Cow::Borrowed(&model.sequence)
-    } else {
-        Cow::Owned(plan::apply(&model.sequence, &plans))
-    };
+    diag.with_note(way_out)
+}
 
+/// Each step of `sequence` solved in turn: the contacts it closes (kept
+/// ones, between its moving plates and its fixed group) and its insertion
+/// vector; with the placed order and each contact's step.
+fn solve_steps(
+    ctx: &Context<'_>,
+    sequence: &Sequence,
+    discarded: &[bool],
+    diagnostics: &mut Vec<Diagnostic>,
+) -> (Vec<SolvedStep>, Vec<PlateId>, Vec<Option<usize>>) {
+    let (model, contacts) = (ctx.model, ctx.contacts);
     // Adjacency of kept contacts, per plate.
     let mut touching: Vec<Vec<usize>> = vec![Vec::new(); model.plates.len()];
     for (i, c) in contacts.iter().enumerate() {
@@ -243,7 +284,7 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
     let mut contact_step = vec![None; contacts.len()];
     let mut solved = Vec::new();
     // Which side of the current step a plate is on: 1 moving, 2 fixed.
-    let Steps { placed, steps } = steps(&sequence);
+    let Steps { placed, steps } = steps(sequence);
     let mut obstacles = Obstacles::new(
         placed
             .iter()
@@ -297,31 +338,21 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
             contact_step[c] = Some(k);
         }
         let insertion = solve_step(
-            &ctx,
-            &sequence,
+            ctx,
+            sequence,
             (&step, moving, fixed),
             &closed,
             &mut obstacles,
-            &mut diagnostics,
+            diagnostics,
         );
         solved.push(SolvedStep {
-            module: module_label(&sequence, step.module),
+            module: module_label(sequence, step.module),
             step,
             contacts: closed.into_iter().map(|(c, _)| c).collect(),
             insertion,
         });
     }
-    (
-        Assembly {
-            steps: solved,
-            placed,
-            contact_step,
-            discarded,
-            plans,
-            turned: crossings.turned,
-        },
-        diagnostics,
-    )
+    (solved, placed, contact_step)
 }
 
 /// Where a contact's constraint comes from: its `contact` statement's

@@ -45,7 +45,7 @@ pub(crate) fn too_large(pieces: &str, count: usize, need: f64, place: &str, leng
     let verb = if count == 1 { "needs" } else { "need" };
     let head = format!("{pieces} {verb} {}; the {place}", mm(need));
     let excess = (need / length - 1.0) * 100.0;
-    if !(length > 0.0) || !excess.is_finite() {
+    if length.is_nan() || length <= 0.0 || !excess.is_finite() {
         return format!("{head} has no length: nothing fits");
     }
     let by = if excess >= 1.0 {
