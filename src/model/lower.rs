@@ -1,9 +1,10 @@
 //! Lowering: syntax tree + geometry bytes → [`Model`] and diagnostics.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use crate::diagnostics::{Diagnostic, Span, code};
-use crate::import::Format;
+use crate::import::{Format, RawPlate};
 use crate::model::geometry::{FromBytes, GeometryStage, Imported};
 use crate::model::joints::{ContactType, Joint, JointKind};
 use crate::model::names::{Symbol, suggest};
@@ -99,246 +100,27 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
         geometry,
     };
     let statements = &file.statements;
-
-    // Units: at most once, before any length.
-    let mut units_seen: Option<Span> = None;
-    for (i, s) in statements.iter().enumerate() {
-        let Statement::Units { unit, span } = s else {
-            continue;
-        };
-        if let Some(first) = units_seen {
-            lw.diagnostics.push(
-                Diagnostic::error(code::UNITS_MISPLACED, *span, "`units` is given twice")
-                    .with_label("second `units`")
-                    .with_related(first, "first given here"),
-            );
-            continue;
-        }
-        units_seen = Some(*span);
-        match LengthUnit::from_name(&unit.name) {
-            Some(u) => lw.units.length = u,
-            None => lw.diagnostics.push(
-                Diagnostic::error(
-                    code::OUT_OF_RANGE,
-                    unit.span,
-                    format!("`{}` is not a length unit", unit.name),
-                )
-                .with_label("expected `mm`, `cm` or `m`"),
-            ),
-        }
-        if let Some(before) = statements[..i].iter().find(|s| writes_number(s)) {
-            lw.diagnostics.push(
-                Diagnostic::error(
-                    code::UNITS_MISPLACED,
-                    *span,
-                    "`units` comes after a statement that already wrote numbers",
-                )
-                .with_label("too late")
-                .with_related(before.span(), "numbers written here")
-                .with_note("move `units` to the top of the file"),
-            );
-        }
-    }
-
+    lw.units(statements);
     let tolerance = lw.tolerance(statements);
     let geometry_tolerance = GeometryTolerance {
         planarity: tolerance.planarity,
         angle: tolerance.angle,
     };
-
-    // Pass 1: imports and inline plates, in declaration order; the scope.
-    let mut scope = Scope::default();
-    let mut imports: Vec<Import> = Vec::new();
-    let mut plates: Vec<Plate> = Vec::new();
-    let mut named_modules: Vec<NamedModuleDecl<'_>> = Vec::new();
-    for s in statements {
-        match s {
-            Statement::Import {
-                path, name, args, ..
-            } => {
-                let index = imports.len();
-                // A duplicate name: the file is still read so that its own
-                // errors show, but its plates join no model (nothing can
-                // refer to them, and 400 copies of one file would each be
-                // solved: 58 s and 2.4 GB in issue 14).
-                let declared = lw.declare(&mut scope, name, Symbol::Import(index));
-                let broken = lw.import(
-                    path,
-                    name,
-                    args.as_ref(),
-                    &geometry_tolerance,
-                    declared.then_some(&mut plates),
-                    &mut imports,
-                );
-                scope.broken_imports.push(broken);
-            }
-            Statement::Plate {
-                name,
-                value: PlateExpr::Call(call),
-                ..
-            } => {
-                let id = plates.len();
-                let declared = lw.declare(&mut scope, name, Symbol::Plate(id));
-                let geometry = lw.inline_plate(&name.name, call, &geometry_tolerance);
-                if !declared {
-                    // Checked for its own errors, but a plate whose name is
-                    // taken is no plate of the model (see imports above).
-                    continue;
-                }
-                plates.push(Plate {
-                    name: name.name.clone(),
-                    origin: PlateOrigin::Inline,
-                    span: name.span,
-                    alias_span: None,
-                    geometry,
-                });
-            }
-            Statement::Module {
-                name, auto, items, ..
-            } => {
-                let index = named_modules.len();
-                if lw.declare(&mut scope, name, Symbol::Module(index)) {
-                    named_modules.push(NamedModuleDecl {
-                        name: &name.name,
-                        name_span: name.span,
-                        auto: *auto,
-                        items,
-                    });
-                }
-            }
-            _ => {}
-        }
-    }
-
-    // Declarations that failed to parse still claim their names.
-    for ident in &file.unparsed_names {
-        scope
-            .symbols
-            .entry(ident.name.clone())
-            .or_insert((Symbol::Unparsed, ident.span));
-    }
-
-    // Pass 2: aliases (they may refer to imports declared after them).
-    let mut aliased: BTreeMap<PlateId, Span> = BTreeMap::new();
-    for s in statements {
-        let Statement::Plate {
-            name,
-            value: PlateExpr::Ref(r),
-            ..
-        } = s
-        else {
-            continue;
-        };
-        match scope.resolve(r, &imports, &plates, false, false) {
-            Ok(Target::Plates(ps)) if ps.len() == 1 => {
-                let p = ps[0];
-                if let Some(first) = aliased.get(&p) {
-                    lw.diagnostics.push(
-                        Diagnostic::error(
-                            code::DUPLICATE_NAME,
-                            name.span,
-                            format!("plate `{}` already has a name", plates[p].name),
-                        )
-                        .with_label("second name")
-                        .with_related(*first, "named here"),
-                    );
-                    continue;
-                }
-                if !matches!(plates[p].origin, PlateOrigin::Import { .. }) {
-                    lw.diagnostics.push(
-                        Diagnostic::error(
-                            code::DUPLICATE_NAME,
-                            r.span(),
-                            format!("`{}` is already a plate name", plates[p].name),
-                        )
-                        .with_label("an alias names an imported plate")
-                        .with_note("use the existing name instead of a second one"),
-                    );
-                    continue;
-                }
-                if lw.declare(&mut scope, name, Symbol::Plate(p)) {
-                    aliased.insert(p, name.span);
-                    plates[p].name = name.name.clone();
-                    plates[p].alias_span = Some(name.span);
-                }
-            }
-            Ok(_) => {}
-            Err(Some(d)) => lw.diagnostics.push(d),
-            Err(None) => {}
-        }
-    }
+    let (mut scope, imports, mut plates, named_modules) =
+        lw.declarations(file, &geometry_tolerance);
+    lw.aliases(statements, &mut scope, &imports, &mut plates);
 
     // The sequence and its modules.
-    let mut sequence_stmt = None;
-    for s in statements {
-        if let Statement::Sequence { auto, items, span } = s {
-            let decl = SequenceDecl {
-                auto: *auto,
-                items: items.as_ref(),
-            };
-            match sequence_stmt {
-                None => sequence_stmt = Some((decl, *span)),
-                Some((_, first)) => lw.diagnostics.push(
-                    Diagnostic::error(
-                        code::DUPLICATE_STATEMENT,
-                        *span,
-                        "`sequence` is given twice",
-                    )
-                    .with_label("second sequence")
-                    .with_related(first, "first given here")
-                    .with_note("the model has one assembly sequence; merge the two"),
-                ),
-            }
-        }
-    }
-    let (sequence, seq_diags) = sequence::build(
-        &scope,
-        &imports,
-        &plates,
-        &named_modules,
-        sequence_stmt.map(|(decl, _)| decl),
-    );
+    let sequence_stmt = lw.sequence_statement(statements);
+    let (sequence, seq_diags) =
+        sequence::build(&scope, &imports, &plates, &named_modules, sequence_stmt);
     lw.diagnostics.extend(seq_diags);
 
     // Joints, contacts, machine, robot, output.
     let joint_defaults = lw.joint_defaults(statements);
     let contacts = lw.contacts(statements, &scope, &imports, &plates);
-    let machine = lw.once_any(statements, "machine", |s| match s {
-        Statement::Machine { name, args, span } => Some((name, args, *span)),
-        _ => None,
-    });
-    let machine = machine.map(|(name, args, span)| {
-        let c = params::check(
-            args,
-            settings::MACHINE,
-            0,
-            "machine",
-            &lw.units,
-            &mut lw.diagnostics,
-        );
-        let mut machine = Machine::from_checked(name.name.clone(), &c);
-        machine.spans.statement = span;
-        machine.flip = flip_plates(&c, &scope, &imports, &plates, &mut lw.diagnostics);
-        machine
-    });
-    let robot = lw.once_any(statements, "robot", |s| match s {
-        Statement::Robot { name, args, span } => Some((name, args, *span)),
-        _ => None,
-    });
-    let robot = robot.map(|(name, args, span)| {
-        let c = params::check(
-            args,
-            settings::ROBOT,
-            0,
-            "robot",
-            &lw.units,
-            &mut lw.diagnostics,
-        );
-        Robot {
-            span,
-            ..Robot::from_checked(name.name.clone(), &c)
-        }
-    });
+    let machine = lw.machine(statements, &scope, &imports, &plates);
+    let robot = lw.robot(statements);
     let output = lw
         .once_any(statements, "output", |s| match s {
             Statement::Output { path, span } => Some((path, (), *span)),
@@ -360,6 +142,269 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
         output,
     };
     (model, lw.diagnostics)
+}
+
+impl Lowering<'_> {
+    /// `units`: at most once, before any length.
+    fn units(&mut self, statements: &[Statement]) {
+        let mut units_seen: Option<Span> = None;
+        for (i, s) in statements.iter().enumerate() {
+            let Statement::Units { unit, span } = s else {
+                continue;
+            };
+            if let Some(first) = units_seen {
+                self.diagnostics.push(
+                    Diagnostic::error(code::UNITS_MISPLACED, *span, "`units` is given twice")
+                        .with_label("second `units`")
+                        .with_related(first, "first given here"),
+                );
+                continue;
+            }
+            units_seen = Some(*span);
+            match LengthUnit::from_name(&unit.name) {
+                Some(u) => self.units.length = u,
+                None => self.diagnostics.push(
+                    Diagnostic::error(
+                        code::OUT_OF_RANGE,
+                        unit.span,
+                        format!("`{}` is not a length unit", unit.name),
+                    )
+                    .with_label("expected `mm`, `cm` or `m`"),
+                ),
+            }
+            if let Some(before) = statements[..i].iter().find(|s| writes_number(s)) {
+                self.diagnostics.push(
+                    Diagnostic::error(
+                        code::UNITS_MISPLACED,
+                        *span,
+                        "`units` comes after a statement that already wrote numbers",
+                    )
+                    .with_label("too late")
+                    .with_related(before.span(), "numbers written here")
+                    .with_note("move `units` to the top of the file"),
+                );
+            }
+        }
+    }
+
+    /// Pass 1: imports and inline plates, in declaration order, and named
+    /// modules; the scope of their names (declarations that failed to
+    /// parse still claim theirs).
+    fn declarations<'f>(
+        &mut self,
+        file: &'f ast::File,
+        geometry_tolerance: &GeometryTolerance,
+    ) -> (Scope, Vec<Import>, Vec<Plate>, Vec<NamedModuleDecl<'f>>) {
+        let statements = &file.statements;
+        let mut scope = Scope::default();
+        let mut imports: Vec<Import> = Vec::new();
+        let mut plates: Vec<Plate> = Vec::new();
+        let mut named_modules: Vec<NamedModuleDecl<'_>> = Vec::new();
+        for s in statements {
+            match s {
+                Statement::Import {
+                    path, name, args, ..
+                } => {
+                    let index = imports.len();
+                    // A duplicate name: the file is still read so that its own
+                    // errors show, but its plates join no model (nothing can
+                    // refer to them, and 400 copies of one file would each be
+                    // solved: 58 s and 2.4 GB in issue 14).
+                    let declared = self.declare(&mut scope, name, Symbol::Import(index));
+                    let broken = self.import(
+                        path,
+                        name,
+                        args.as_ref(),
+                        geometry_tolerance,
+                        declared.then_some(&mut plates),
+                        &mut imports,
+                    );
+                    scope.broken_imports.push(broken);
+                }
+                Statement::Plate {
+                    name,
+                    value: PlateExpr::Call(call),
+                    ..
+                } => {
+                    let id = plates.len();
+                    let declared = self.declare(&mut scope, name, Symbol::Plate(id));
+                    let geometry = self.inline_plate(&name.name, call, geometry_tolerance);
+                    if !declared {
+                        // Checked for its own errors, but a plate whose name is
+                        // taken is no plate of the model (see imports above).
+                        continue;
+                    }
+                    plates.push(Plate {
+                        name: name.name.clone(),
+                        origin: PlateOrigin::Inline,
+                        span: name.span,
+                        alias_span: None,
+                        geometry,
+                    });
+                }
+                Statement::Module {
+                    name, auto, items, ..
+                } => {
+                    let index = named_modules.len();
+                    if self.declare(&mut scope, name, Symbol::Module(index)) {
+                        named_modules.push(NamedModuleDecl {
+                            name: &name.name,
+                            name_span: name.span,
+                            auto: *auto,
+                            items,
+                        });
+                    }
+                }
+                _ => {}
+            }
+        }
+
+        // Declarations that failed to parse still claim their names.
+        for ident in &file.unparsed_names {
+            scope
+                .symbols
+                .entry(ident.name.clone())
+                .or_insert((Symbol::Unparsed, ident.span));
+        }
+        (scope, imports, plates, named_modules)
+    }
+
+    /// Pass 2: aliases (they may refer to imports declared after them).
+    fn aliases(
+        &mut self,
+        statements: &[Statement],
+        scope: &mut Scope,
+        imports: &[Import],
+        plates: &mut [Plate],
+    ) {
+        let mut aliased: BTreeMap<PlateId, Span> = BTreeMap::new();
+        for s in statements {
+            let Statement::Plate {
+                name,
+                value: PlateExpr::Ref(r),
+                ..
+            } = s
+            else {
+                continue;
+            };
+            match scope.resolve(r, imports, plates, false, false) {
+                Ok(Target::Plates(ps)) if ps.len() == 1 => {
+                    let p = ps[0];
+                    if let Some(first) = aliased.get(&p) {
+                        self.diagnostics.push(
+                            Diagnostic::error(
+                                code::DUPLICATE_NAME,
+                                name.span,
+                                format!("plate `{}` already has a name", plates[p].name),
+                            )
+                            .with_label("second name")
+                            .with_related(*first, "named here"),
+                        );
+                        continue;
+                    }
+                    if !matches!(plates[p].origin, PlateOrigin::Import { .. }) {
+                        self.diagnostics.push(
+                            Diagnostic::error(
+                                code::DUPLICATE_NAME,
+                                r.span(),
+                                format!("`{}` is already a plate name", plates[p].name),
+                            )
+                            .with_label("an alias names an imported plate")
+                            .with_note("use the existing name instead of a second one"),
+                        );
+                        continue;
+                    }
+                    if self.declare(scope, name, Symbol::Plate(p)) {
+                        aliased.insert(p, name.span);
+                        plates[p].name = name.name.clone();
+                        plates[p].alias_span = Some(name.span);
+                    }
+                }
+                Ok(_) => {}
+                Err(Some(d)) => self.diagnostics.push(d),
+                Err(None) => {}
+            }
+        }
+    }
+
+    /// The `sequence` statement (at most one).
+    fn sequence_statement<'f>(&mut self, statements: &'f [Statement]) -> Option<SequenceDecl<'f>> {
+        let mut sequence_stmt = None;
+        for s in statements {
+            if let Statement::Sequence { auto, items, span } = s {
+                let decl = SequenceDecl {
+                    auto: *auto,
+                    items: items.as_ref(),
+                };
+                match sequence_stmt {
+                    None => sequence_stmt = Some((decl, *span)),
+                    Some((_, first)) => self.diagnostics.push(
+                        Diagnostic::error(
+                            code::DUPLICATE_STATEMENT,
+                            *span,
+                            "`sequence` is given twice",
+                        )
+                        .with_label("second sequence")
+                        .with_related(first, "first given here")
+                        .with_note("the model has one assembly sequence; merge the two"),
+                    ),
+                }
+            }
+        }
+        sequence_stmt.map(|(decl, _)| decl)
+    }
+
+    /// The `machine` statement (at most one), with its plates to flip.
+    fn machine(
+        &mut self,
+        statements: &[Statement],
+        scope: &Scope,
+        imports: &[Import],
+        plates: &[Plate],
+    ) -> Option<Machine> {
+        let machine = self.once_any(statements, "machine", |s| match s {
+            Statement::Machine { name, args, span } => Some((name, args, *span)),
+            _ => None,
+        });
+        let machine = machine.map(|(name, args, span)| {
+            let c = params::check(
+                args,
+                settings::MACHINE,
+                0,
+                "machine",
+                &self.units,
+                &mut self.diagnostics,
+            );
+            let mut machine = Machine::from_checked(name.name.clone(), &c);
+            machine.spans.statement = span;
+            machine.flip = flip_plates(&c, scope, imports, plates, &mut self.diagnostics);
+            machine
+        });
+        machine
+    }
+
+    /// The `robot` statement (at most one).
+    fn robot(&mut self, statements: &[Statement]) -> Option<Robot> {
+        let robot = self.once_any(statements, "robot", |s| match s {
+            Statement::Robot { name, args, span } => Some((name, args, *span)),
+            _ => None,
+        });
+        let robot = robot.map(|(name, args, span)| {
+            let c = params::check(
+                args,
+                settings::ROBOT,
+                0,
+                "robot",
+                &self.units,
+                &mut self.diagnostics,
+            );
+            Robot {
+                span,
+                ..Robot::from_checked(name.name.clone(), &c)
+            }
+        });
+        robot
+    }
 }
 
 impl Lowering<'_> {
@@ -455,41 +500,7 @@ impl Lowering<'_> {
         plates: Option<&mut Vec<Plate>>,
         imports: &mut Vec<Import>,
     ) -> bool {
-        let mut scale = self.units.length.to_mm();
-        if let Some(args) = args {
-            for a in &args.positional {
-                self.diagnostics.push(
-                    Diagnostic::error(
-                        code::UNKNOWN_PARAMETER,
-                        a.span(),
-                        "unexpected value without a name",
-                    )
-                    .with_label("`import` takes `units: mm|cm|m`"),
-                );
-            }
-            for a in &args.named {
-                if a.key.name != "units" {
-                    let mut d = Diagnostic::error(
-                        code::UNKNOWN_PARAMETER,
-                        a.key.span,
-                        format!("`import` has no parameter `{}`", a.key.name),
-                    )
-                    .with_label("expected `units`");
-                    if suggest(&a.key.name, ["units"]).is_some() {
-                        d = d.with_note("did you mean `units`?");
-                    }
-                    self.diagnostics.push(d);
-                    continue;
-                }
-                match self
-                    .units
-                    .choice(&a.value, &["mm", "cm", "m"], "length unit")
-                {
-                    Ok(u) => scale = LengthUnit::from_name(u).map_or(1.0, LengthUnit::to_mm),
-                    Err(d) => self.diagnostics.push(d),
-                }
-            }
-        }
+        let scale = self.import_scale(args);
         let index = imports.len();
         imports.push(Import {
             name: name.name.clone(),
@@ -498,60 +509,8 @@ impl Lowering<'_> {
             path_span: path.span,
             plates: Vec::new(),
         });
-        let Some(format) = Format::from_path(&path.value) else {
-            self.diagnostics.push(
-                Diagnostic::error(
-                    code::UNSUPPORTED_FORMAT,
-                    path.span,
-                    format!("platesd cannot read `{}`", path.value),
-                )
-                .with_label("unknown geometry format")
-                .with_note("use a `.xml` (polyline pairs), `.obj` or `.json` file"),
-            );
+        let Some(raw) = self.read_import(path, scale, tol) else {
             return true;
-        };
-        let raw = match self.geometry.import(&path.value, format, scale, tol) {
-            Imported::Plates(raw) => raw,
-            Imported::Unreadable(reason) => {
-                let (code, reason) = code::split_reason(&reason, code::GEOMETRY_UNREADABLE);
-                self.diagnostics.push(
-                    Diagnostic::error(
-                        code,
-                        path.span,
-                        format!("cannot read `{}`: {reason}", path.value),
-                    )
-                    .with_label("imported here")
-                    .with_note("the path is relative to the `.plates` file"),
-                );
-                return true;
-            }
-            Imported::NotLoaded => {
-                self.diagnostics.push(
-                    Diagnostic::error(
-                        code::GEOMETRY_UNREADABLE,
-                        path.span,
-                        format!("`{}` was not loaded", path.value),
-                    )
-                    .with_label("imported here"),
-                );
-                return true;
-            }
-            Imported::Failed(e) => {
-                let at = match (e.line, e.column) {
-                    (Some(l), Some(c)) => format!(" (line {l}, column {c})"),
-                    (Some(l), None) => format!(" (line {l})"),
-                    _ => String::new(),
-                };
-                self.diagnostics.push(
-                    Diagnostic::error(
-                        e.code,
-                        path.span,
-                        format!("`{}`: {}{at}", path.value, e.message),
-                    )
-                    .with_label("imported here"),
-                );
-                return true;
-            }
         };
         // `None`: the import's name is a duplicate, its plates join no model.
         let Some(plates) = plates else {
@@ -609,6 +568,119 @@ impl Lowering<'_> {
                 geometry,
             });
         }
+        self.import_warnings(path, &beams, invalid);
+        false
+    }
+
+    /// The length unit of an `import`'s coordinates, as a scale to mm: its
+    /// `units:`, or the file's.
+    fn import_scale(&mut self, args: Option<&Args>) -> f64 {
+        let mut scale = self.units.length.to_mm();
+        if let Some(args) = args {
+            for a in &args.positional {
+                self.diagnostics.push(
+                    Diagnostic::error(
+                        code::UNKNOWN_PARAMETER,
+                        a.span(),
+                        "unexpected value without a name",
+                    )
+                    .with_label("`import` takes `units: mm|cm|m`"),
+                );
+            }
+            for a in &args.named {
+                if a.key.name != "units" {
+                    let mut d = Diagnostic::error(
+                        code::UNKNOWN_PARAMETER,
+                        a.key.span,
+                        format!("`import` has no parameter `{}`", a.key.name),
+                    )
+                    .with_label("expected `units`");
+                    if suggest(&a.key.name, ["units"]).is_some() {
+                        d = d.with_note("did you mean `units`?");
+                    }
+                    self.diagnostics.push(d);
+                    continue;
+                }
+                match self
+                    .units
+                    .choice(&a.value, &["mm", "cm", "m"], "length unit")
+                {
+                    Ok(u) => scale = LengthUnit::from_name(u).map_or(1.0, LengthUnit::to_mm),
+                    Err(d) => self.diagnostics.push(d),
+                }
+            }
+        }
+        scale
+    }
+
+    /// The plates of an imported file, unvalidated; `None` (with the
+    /// error) when its format is unknown or it cannot be read.
+    fn read_import(
+        &mut self,
+        path: &ast::StringLit,
+        scale: f64,
+        tol: &GeometryTolerance,
+    ) -> Option<Arc<Vec<RawPlate>>> {
+        let Some(format) = Format::from_path(&path.value) else {
+            self.diagnostics.push(
+                Diagnostic::error(
+                    code::UNSUPPORTED_FORMAT,
+                    path.span,
+                    format!("platesd cannot read `{}`", path.value),
+                )
+                .with_label("unknown geometry format")
+                .with_note("use a `.xml` (polyline pairs), `.obj` or `.json` file"),
+            );
+            return None;
+        };
+        match self.geometry.import(&path.value, format, scale, tol) {
+            Imported::Plates(raw) => Some(raw),
+            Imported::Unreadable(reason) => {
+                let (code, reason) = code::split_reason(&reason, code::GEOMETRY_UNREADABLE);
+                self.diagnostics.push(
+                    Diagnostic::error(
+                        code,
+                        path.span,
+                        format!("cannot read `{}`: {reason}", path.value),
+                    )
+                    .with_label("imported here")
+                    .with_note("the path is relative to the `.plates` file"),
+                );
+                return None;
+            }
+            Imported::NotLoaded => {
+                self.diagnostics.push(
+                    Diagnostic::error(
+                        code::GEOMETRY_UNREADABLE,
+                        path.span,
+                        format!("`{}` was not loaded", path.value),
+                    )
+                    .with_label("imported here"),
+                );
+                return None;
+            }
+            Imported::Failed(e) => {
+                let at = match (e.line, e.column) {
+                    (Some(l), Some(c)) => format!(" (line {l}, column {c})"),
+                    (Some(l), None) => format!(" (line {l})"),
+                    _ => String::new(),
+                };
+                self.diagnostics.push(
+                    Diagnostic::error(
+                        e.code,
+                        path.span,
+                        format!("`{}`: {}{at}", path.value, e.message),
+                    )
+                    .with_label("imported here"),
+                );
+                return None;
+            }
+        }
+    }
+
+    /// The import's summaries: plates more like beams (P0410), and the
+    /// invalid plates beyond those shown (P0108).
+    fn import_warnings(&mut self, path: &ast::StringLit, beams: &[String], invalid: usize) {
         if !beams.is_empty() {
             const SHOWN: usize = 5;
             let more = beams.len().saturating_sub(SHOWN);
@@ -650,7 +722,6 @@ impl Lowering<'_> {
                 .with_label("imported here"),
             );
         }
-        false
     }
 
     fn inline_plate(

@@ -225,9 +225,30 @@ pub(crate) fn build(
     let mut diagnostics = std::mem::take(&mut b.diagnostics);
     let mut modules = b.modules;
 
-    // Uses of named modules: exactly once.
+    module_uses(named, &b.uses, statement.is_some(), &mut diagnostics);
+    parents_and_cycles(&mut modules, root, named, &mut diagnostics);
+    plates_once(&modules, root, plates, sequence, &mut diagnostics);
+
+    (
+        Sequence {
+            modules,
+            root: Some(root),
+            explicit: statement.is_some(),
+        },
+        diagnostics,
+    )
+}
+
+/// Each named module used exactly once: a warning for one never used, an
+/// error for every use after the first.
+fn module_uses(
+    named: &[NamedModuleDecl<'_>],
+    uses: &[Vec<Span>],
+    explicit: bool,
+    diagnostics: &mut Vec<Diagnostic>,
+) {
     for (i, decl) in named.iter().enumerate() {
-        let uses = &b.uses[i];
+        let uses = &uses[i];
         if uses.is_empty() {
             let mut d = Diagnostic::warning(
                 code::MODULE_UNUSED,
@@ -235,7 +256,7 @@ pub(crate) fn build(
                 format!("module `{}` is never used", decl.name),
             )
             .with_label("declared here");
-            d = if statement.is_some() {
+            d = if explicit {
                 d.with_note("add it to the `sequence` or to another module")
             } else {
                 d.with_note("there is no `sequence`: every plate is one step, in declaration order")
@@ -255,8 +276,16 @@ pub(crate) fn build(
             );
         }
     }
+}
 
-    // Parents, and cycles among named modules (a module reachable from itself).
+/// Each module's parent, and the named modules that contain themselves (an
+/// error; their cycles are cut so that later walks terminate).
+fn parents_and_cycles(
+    modules: &mut [Module],
+    root: usize,
+    named: &[NamedModuleDecl<'_>],
+    diagnostics: &mut Vec<Diagnostic>,
+) {
     for m in 0..modules.len() {
         for e in modules[m].elements.clone() {
             if let ElementKind::Module(c) = e.kind
@@ -267,7 +296,7 @@ pub(crate) fn build(
             }
         }
     }
-    let cyclic = find_cycles(&modules, named.len());
+    let cyclic = find_cycles(modules, named.len());
     for &m in &cyclic {
         diagnostics.push(
             Diagnostic::error(
@@ -279,14 +308,23 @@ pub(crate) fn build(
         );
     }
     if !cyclic.is_empty() {
-        // Cut the cycles so that later walks terminate.
-        for m in &mut modules {
+        for m in modules.iter_mut() {
             m.elements
                 .retain(|e| !matches!(e.kind, ElementKind::Module(c) if cyclic.contains(&c)));
         }
     }
+}
 
-    // Every plate at most once; plates missing from an explicit sequence.
+/// Every plate at most once in the sequence and its modules (an error for
+/// each repeat), and, for a written sequence, a warning for each plate it
+/// leaves out.
+fn plates_once(
+    modules: &[Module],
+    root: usize,
+    plates: &[Plate],
+    sequence: Option<&ItemList>,
+    diagnostics: &mut Vec<Diagnostic>,
+) {
     let mut seen: BTreeMap<PlateId, Span> = BTreeMap::new();
     let mut stack = vec![root];
     let mut visited = vec![false; modules.len()];
@@ -347,15 +385,6 @@ pub(crate) fn build(
             );
         }
     }
-
-    (
-        Sequence {
-            modules,
-            root: Some(root),
-            explicit: statement.is_some(),
-        },
-        diagnostics,
-    )
 }
 
 /// Named modules that reach themselves through their elements.
