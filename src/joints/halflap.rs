@@ -48,6 +48,7 @@
 //! Messages name the plates by their role in the step (moving, fixed).
 
 use crate::diagnostics::code;
+use crate::geometry::intersect::point_ring_distance;
 use crate::geometry::polygon::contains;
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
 use crate::model::{ContactType, JointKind, PlateGeometry, PlateId};
@@ -387,19 +388,6 @@ fn exit(face: &Face, o: &Point2, u: &nalgebra::Vector2<f64>) -> Exit {
     )
 }
 
-/// Distance of `p` from the closed ring.
-fn ring_distance(ring: &[Point2], p: &Point2) -> f64 {
-    let n = ring.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (ring[i], ring[(i + 1) % n]);
-            let e = b - a;
-            let s = ((p - a).dot(&e) / e.norm_squared().max(1e-300)).clamp(0.0, 1.0);
-            (p - (a + e * s)).norm()
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Whether segments `p q` and `a b` cross at a point inside both.
 fn segments_cross(p: &Point2, q: &Point2, a: &Point2, b: &Point2) -> bool {
     let d = q - p;
@@ -457,7 +445,7 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
             })?;
             floors[f][k] = floor;
             let f2 = frame.to_plane(&floor);
-            let margin = ring_distance(&face.outline2, &f2);
+            let margin = point_ring_distance(&f2, &face.outline2);
             if !contains(&face.outline2, &f2) || margin <= INSIDE {
                 let outside = if contains(&face.outline2, &f2) {
                     0.0
@@ -688,7 +676,7 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
             .filter(|&i| i != side && i != (side + 1) % n)
             .map(|i| face.outline2[i])
             .chain(face.holes2.iter().flatten().copied())
-            .any(|v| contains(&poly2, &v) && ring_distance(&poly2, &v) > INSIDE);
+            .any(|v| contains(&poly2, &v) && point_ring_distance(&v, &poly2) > INSIDE);
         if crosses || swallowed {
             return Err(degenerate(format!(
                 "the slot in {name} would cut through its outline or one of its holes beside side {side}"
@@ -739,13 +727,12 @@ fn prism(top: &[Point3], bottom: &[Point3], pieces: &[Vec<u32>]) -> Solid {
 
 #[cfg(test)]
 mod tests {
-    use std::fmt::Write as _;
 
     use super::*;
-    use crate::assembly::domain::Constraint;
-    use crate::assembly::domains::default_domain;
+    use crate::assembly::constraint::Constraint;
+    use crate::assembly::contact_domains::default_domain;
     use crate::joints::testkit::{
-        Built, build, contact, cuboid, joint, plate, slab, sweep_penetration,
+        Built, build, contact, cuboid, joint, plate, slab, sweep_penetration, table,
     };
     use crate::model::plate::extrude;
 
@@ -801,7 +788,7 @@ mod tests {
         )
     }
 
-    /// The default insertion of the contact (`assembly::domains`) when
+    /// The default insertion of the contact (`assembly::contact_domains`) when
     /// plate `moving` (0 or 1) moves.
     fn default_direction(a: &PlateGeometry, b: &PlateGeometry, moving: usize) -> Vector3 {
         let c = contact(a, b);
@@ -1359,35 +1346,11 @@ mod tests {
         assert_eq!(e.code, code::DEGENERATE_JOINT);
     }
 
-    fn table(b: &Built) -> String {
-        let r = |x: f64| {
-            let v = (x * 1000.0).round() / 1000.0;
-            format!("{:.3}", if v == 0.0 { 0.0 } else { v })
-        };
-        let p = |q: &Point3| format!("{} {} {}", r(q.x), r(q.y), r(q.z));
-        let mut out = String::new();
-        for (name, c) in ["a", "b"].iter().zip(&b.contours) {
-            let loops = std::iter::once(("outline".to_string(), &c.top, &c.bottom)).chain(
-                c.holes
-                    .iter()
-                    .enumerate()
-                    .map(|(i, h)| (format!("hole {i}"), &h.top, &h.bottom)),
-            );
-            for (what, top, bottom) in loops {
-                writeln!(out, "plate {name} {what} ({} points)", top.len()).unwrap();
-                for (t, bo) in top.iter().zip(bottom) {
-                    writeln!(out, "top  {} | bottom {}", p(t), p(bo)).unwrap();
-                }
-            }
-        }
-        out
-    }
-
     #[test]
     fn snapshot_of_a_cross_with_a_guiding_slope() {
         let (a, b) = (a_plate(), b_plate(0.0, 200.0));
         let j = halflap(&[("slope", 15f64.to_radians()), ("depth", 0.4)]);
         let built = build(&a, &b, &j, 1, -Vector3::z()).unwrap();
-        insta::assert_snapshot!(table(&built));
+        insta::assert_snapshot!(table(&built.contours, &["plate a", "plate b"]));
     }
 }
