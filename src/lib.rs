@@ -12,6 +12,7 @@ pub mod engine;
 pub mod fabrication;
 pub mod format;
 pub mod geometry;
+pub mod ide;
 pub mod import;
 pub mod joints;
 pub mod line_index;

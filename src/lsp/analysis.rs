@@ -5,10 +5,11 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use tower_lsp_server::ls_types::{Location, Position, Range, Uri};
+use tower_lsp_server::ls_types::{Position, Range, Uri};
 
 use crate::diagnostics::{Code, Span};
-use crate::lsp::convert::{Encoding, Positions, Rebase, SourceText};
+use crate::ide::{self, Rebase};
+use crate::lsp::convert::{Encoding, Positions, SourceText};
 use crate::lsp::solver::Snapshot;
 use crate::solve::Solution;
 
@@ -71,6 +72,15 @@ impl View {
     pub fn text(&self) -> &str {
         &self.solved.source.text
     }
+
+    /// The solve as `crate::ide` reads it.
+    pub fn ide(&self) -> ide::View<'_> {
+        ide::View {
+            solution: self.solution(),
+            text: self.text(),
+            rebase: self.rebase,
+        }
+    }
 }
 
 /// A document as a read-only request sees it.
@@ -119,22 +129,24 @@ impl Analysis {
         self.current.positions(self.encoding)
     }
 
-    /// The byte offset of a position of the current text in `view`'s text,
-    /// or `None` if the edits since that solve touch it.
-    pub fn offset_in(&self, view: &View, position: Position) -> Option<usize> {
-        view.rebase.to_old(self.positions().offset(position))
+    /// The byte offset in the current text of a position.
+    pub fn offset(&self, position: Position) -> usize {
+        self.positions().offset(position)
     }
 
-    /// The range in the current text of a span of `view`'s text, or `None`
-    /// if it was edited since.
-    pub fn range_of(&self, view: &View, span: Span) -> Option<Range> {
-        view.rebase.to_new(span).map(|s| self.positions().range(s))
+    /// The range of a span of the current text.
+    pub fn range(&self, span: Span) -> Range {
+        self.positions().range(span)
     }
 
-    /// A location in this document of a span of `view`'s text.
-    pub fn location(&self, view: &View, span: Span) -> Option<Location> {
-        self.range_of(view, span)
-            .map(|range| Location::new(self.uri.clone(), range))
+    /// The document as `crate::ide` reads it: byte offsets, no protocol.
+    pub fn ide(&self) -> ide::Analysis<'_> {
+        ide::Analysis {
+            path: &self.path,
+            current: &self.current.text,
+            model: self.model.ide(),
+            latest: self.latest.ide(),
+        }
     }
 }
 

@@ -9,17 +9,30 @@
 //! passed as the other; [`Positions`] is the only code that turns one into
 //! an LSP [`Position`].
 //!
-//! [`Rebase`] maps spans of the text a solve was made from onto the text the
-//! editor has now, which differs while a solve is pending or while the text
-//! has a syntax error and the last good model is shown.
+//! The answers of [`crate::ide`] (platesd's own types, located by byte spans
+//! of the editor's current text) become LSP types here too, one function a
+//! request family: `ide` never sees a `Position`, a `Uri` or a protocol
+//! struct. Solves made from an older text are mapped onto the current one
+//! by [`crate::ide::Rebase`], in `ide`.
 
 use std::path::{Component, Path, PathBuf};
 use std::str::FromStr;
 
-use tower_lsp_server::ls_types::{Position, PositionEncodingKind, Range, Uri};
+use std::collections::HashMap;
+
+use tower_lsp_server::ls_types::{
+    self as lsp, CodeAction, CodeActionKind, CodeActionOrCommand, CompletionItem,
+    CompletionItemKind, CompletionResponse, DocumentLink, DocumentSymbol, Documentation,
+    HoverContents, InlayHintLabel, InlayHintTooltip, Location, MarkupContent, MarkupKind,
+    ParameterInformation, ParameterLabel, Position, PositionEncodingKind, Range, SemanticToken,
+    SemanticTokenModifier, SemanticTokenType, SemanticTokens, SemanticTokensLegend, SignatureHelp,
+    SignatureInformation, SymbolKind, TextEdit, Uri, WorkspaceEdit,
+};
 
 use crate::diagnostics::Span;
+use crate::ide::{self, Edit};
 use crate::line_index::{LineIndex, WideLineCol};
+use crate::lsp::analysis::Analysis;
 
 /// How the client counts columns.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -185,76 +198,6 @@ impl Positions<'_> {
     }
 }
 
-/// Maps offsets between an old and a new version of a text that differ in
-/// one region: the common prefix keeps its offsets, the common suffix moves
-/// by the change in length, and the changed region has no counterpart.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Rebase {
-    /// Length of the common prefix.
-    prefix: usize,
-    /// Where the common suffix starts in the old text.
-    old_suffix: usize,
-    /// Where the common suffix starts in the new text.
-    new_suffix: usize,
-}
-
-impl Rebase {
-    /// The mapping from `old` to `new`.
-    pub fn new(old: &str, new: &str) -> Rebase {
-        if old == new {
-            return Rebase {
-                prefix: old.len(),
-                old_suffix: old.len(),
-                new_suffix: new.len(),
-            };
-        }
-        let (a, b) = (old.as_bytes(), new.as_bytes());
-        let mut prefix = a.iter().zip(b).take_while(|(x, y)| x == y).count();
-        while !old.is_char_boundary(prefix) || !new.is_char_boundary(prefix) {
-            prefix -= 1;
-        }
-        let room = a.len().min(b.len()) - prefix;
-        let mut suffix = a
-            .iter()
-            .rev()
-            .zip(b.iter().rev())
-            .take(room)
-            .take_while(|(x, y)| x == y)
-            .count();
-        while !old.is_char_boundary(a.len() - suffix) || !new.is_char_boundary(b.len() - suffix) {
-            suffix -= 1;
-        }
-        Rebase {
-            prefix,
-            old_suffix: a.len() - suffix,
-            new_suffix: b.len() - suffix,
-        }
-    }
-
-    /// An old span in the new text, or `None` if the change touches it.
-    pub fn to_new(&self, span: Span) -> Option<Span> {
-        if span.end <= self.prefix {
-            Some(span)
-        } else if span.start >= self.old_suffix {
-            let shift = |o: usize| o - self.old_suffix + self.new_suffix;
-            Some(Span::new(shift(span.start), shift(span.end)))
-        } else {
-            None
-        }
-    }
-
-    /// A new offset in the old text, or `None` inside the changed region.
-    pub fn to_old(&self, offset: usize) -> Option<usize> {
-        if offset <= self.prefix {
-            Some(offset)
-        } else if offset >= self.new_suffix {
-            Some(offset - self.new_suffix + self.old_suffix)
-        } else {
-            None
-        }
-    }
-}
-
 /// The file a URI names, when it is a `file:` URI.
 pub fn uri_to_path(uri: &Uri) -> Option<PathBuf> {
     let is_file = uri.scheme().as_str().eq_ignore_ascii_case("file");
@@ -288,6 +231,259 @@ pub fn normalize(path: &Path) -> PathBuf {
     out
 }
 
+/// A hover.
+pub fn hover(a: &Analysis, h: ide::hover::Hover) -> lsp::Hover {
+    lsp::Hover {
+        contents: HoverContents::Markup(markdown(h.markdown)),
+        range: h.span.map(|s| a.range(s)),
+    }
+}
+
+fn markdown(value: String) -> MarkupContent {
+    MarkupContent {
+        kind: MarkupKind::Markdown,
+        value,
+    }
+}
+
+/// A definition: in this document, or in a geometry file at the start of a
+/// line.
+pub fn definition(a: &Analysis, target: ide::navigation::Target) -> Option<Location> {
+    match target {
+        ide::navigation::Target::Here(span) => Some(Location::new(a.uri.clone(), a.range(span))),
+        ide::navigation::Target::File { path, line } => {
+            let uri = path_to_uri(&normalize(&path))?;
+            let at = Position::new(line, 0);
+            Some(Location::new(uri, Range::new(at, at)))
+        }
+    }
+}
+
+/// Spans of this document as locations.
+pub fn locations(a: &Analysis, spans: Vec<Span>) -> Vec<Location> {
+    spans
+        .into_iter()
+        .map(|s| Location::new(a.uri.clone(), a.range(s)))
+        .collect()
+}
+
+/// The outline.
+pub fn symbols(a: &Analysis, symbols: Vec<ide::navigation::Symbol>) -> Vec<DocumentSymbol> {
+    use ide::navigation::SymbolKind as K;
+    symbols
+        .into_iter()
+        .map(|s| {
+            #[expect(deprecated, reason = "`deprecated` is a required field of the type")]
+            DocumentSymbol {
+                name: s.name,
+                detail: s.detail,
+                kind: match s.kind {
+                    K::Import => SymbolKind::NAMESPACE,
+                    K::Plate => SymbolKind::STRUCT,
+                    K::Module => SymbolKind::MODULE,
+                    K::Sequence => SymbolKind::ARRAY,
+                    K::Setup => SymbolKind::OBJECT,
+                    K::Contact => SymbolKind::EVENT,
+                },
+                tags: None,
+                deprecated: None,
+                range: a.range(s.span),
+                selection_range: a.range(s.selection),
+                children: None,
+            }
+        })
+        .collect()
+}
+
+/// Each import's link to its geometry file.
+pub fn links(a: &Analysis, links: Vec<ide::navigation::Link>) -> Vec<DocumentLink> {
+    links
+        .into_iter()
+        .filter_map(|l| {
+            let path = normalize(&l.path);
+            Some(DocumentLink {
+                range: a.range(l.span),
+                target: Some(path_to_uri(&path)?),
+                tooltip: Some(format!("open {}", path.display())),
+                data: None,
+            })
+        })
+        .collect()
+}
+
+/// Completions.
+pub fn completion(items: Vec<ide::completion::Item>) -> CompletionResponse {
+    use ide::completion::Kind as K;
+    CompletionResponse::Array(
+        items
+            .into_iter()
+            .map(|it| CompletionItem {
+                label: it.label,
+                kind: Some(match it.kind {
+                    K::Keyword => CompletionItemKind::KEYWORD,
+                    K::Choice => CompletionItemKind::ENUM_MEMBER,
+                    K::Function => CompletionItemKind::FUNCTION,
+                    K::Module => CompletionItemKind::MODULE,
+                    K::Unit => CompletionItemKind::UNIT,
+                    K::Plate => CompletionItemKind::STRUCT,
+                    K::Parameter => CompletionItemKind::PROPERTY,
+                }),
+                detail: Some(it.detail),
+                insert_text: it.insert,
+                documentation: it
+                    .documentation
+                    .map(|d| Documentation::MarkupContent(markdown(d))),
+                ..CompletionItem::default()
+            })
+            .collect(),
+    )
+}
+
+/// A signature.
+pub fn signature(s: ide::signature::Signature) -> SignatureHelp {
+    let parameters = s
+        .parameters
+        .into_iter()
+        .map(|(label, doc)| ParameterInformation {
+            label: ParameterLabel::Simple(label),
+            documentation: Some(Documentation::MarkupContent(markdown(doc))),
+        })
+        .collect();
+    SignatureHelp {
+        signatures: vec![SignatureInformation {
+            label: s.label,
+            documentation: None,
+            parameters: Some(parameters),
+            active_parameter: s.active,
+        }],
+        active_signature: Some(0),
+        active_parameter: s.active,
+    }
+}
+
+/// Inlay hints.
+pub fn inlay_hints(a: &Analysis, hints: Vec<ide::inlay::InlayHint>) -> Vec<lsp::InlayHint> {
+    let positions = a.positions();
+    hints
+        .into_iter()
+        .map(|h| lsp::InlayHint {
+            position: positions.position(h.offset),
+            label: InlayHintLabel::String(h.label),
+            kind: None,
+            text_edits: None,
+            tooltip: Some(InlayHintTooltip::String(h.tooltip)),
+            padding_left: None,
+            padding_right: None,
+            data: None,
+        })
+        .collect()
+}
+
+/// Edits of the current text.
+pub fn edits(a: &Analysis, edits: Vec<Edit>) -> Vec<TextEdit> {
+    edits
+        .into_iter()
+        .map(|e| TextEdit::new(a.range(e.span), e.text))
+        .collect()
+}
+
+/// Edits of this document as a workspace edit; none as the empty edit.
+pub fn workspace_edit(a: &Analysis, list: Vec<Edit>) -> WorkspaceEdit {
+    if list.is_empty() {
+        return WorkspaceEdit::default();
+    }
+    WorkspaceEdit {
+        changes: Some(HashMap::from([(a.uri.clone(), edits(a, list))])),
+        ..WorkspaceEdit::default()
+    }
+}
+
+/// Code actions; their diagnostics located in the latest solve's text, as
+/// they were published.
+pub fn code_actions(a: &Analysis, actions: Vec<ide::actions::Action>) -> Vec<CodeActionOrCommand> {
+    let published = a.latest.solved.source.positions(a.encoding);
+    actions
+        .into_iter()
+        .map(|action| {
+            CodeActionOrCommand::CodeAction(CodeAction {
+                title: action.title,
+                kind: Some(match action.kind {
+                    ide::actions::ActionKind::QuickFix => CodeActionKind::QUICKFIX,
+                    ide::actions::ActionKind::Rewrite => CodeActionKind::REFACTOR_REWRITE,
+                }),
+                diagnostics: Some(
+                    action
+                        .diagnostics
+                        .iter()
+                        .map(|d| crate::lsp::diagnostics::to_lsp(d, &a.uri, &published))
+                        .collect(),
+                ),
+                edit: Some(WorkspaceEdit {
+                    changes: Some(HashMap::from([(a.uri.clone(), edits(a, action.edits))])),
+                    ..WorkspaceEdit::default()
+                }),
+                is_preferred: action.preferred.then_some(true),
+                ..CodeAction::default()
+            })
+        })
+        .collect()
+}
+
+/// The custom token type of unresolved names.
+pub const UNRESOLVED: &str = "unresolvedReference";
+
+/// The token types and modifiers the server uses, in the index order of
+/// [`ide::tokens::Kind`].
+pub fn legend() -> SemanticTokensLegend {
+    SemanticTokensLegend {
+        token_types: vec![
+            SemanticTokenType::STRUCT,
+            SemanticTokenType::TYPE,
+            SemanticTokenType::NAMESPACE,
+            SemanticTokenType::new(UNRESOLVED),
+        ],
+        token_modifiers: vec![SemanticTokenModifier::DECLARATION],
+    }
+}
+
+/// The tokens of the whole document, in the negotiated encoding, each
+/// relative to the previous one. Tokens may not overlap, and a token is on
+/// one line: others are left out.
+pub fn semantic_tokens(a: &Analysis, tokens: Vec<ide::tokens::Token>) -> SemanticTokens {
+    let positions = a.positions();
+    let mut data = Vec::with_capacity(tokens.len());
+    let (mut line, mut column) = (0, 0);
+    let mut end_of_last = 0;
+    for t in tokens {
+        if t.span.start < end_of_last {
+            continue;
+        }
+        let range = positions.range(t.span);
+        if range.start.line != range.end.line {
+            continue;
+        }
+        let delta_line = range.start.line - line;
+        let delta_start = if delta_line == 0 {
+            range.start.character - column
+        } else {
+            range.start.character
+        };
+        data.push(SemanticToken {
+            delta_line,
+            delta_start,
+            length: range.end.character - range.start.character,
+            token_type: t.kind as u32,
+            token_modifiers_bitset: u32::from(t.decl),
+        });
+        (line, column) = (range.start.line, range.start.character);
+        end_of_last = t.span.end;
+    }
+    SemanticTokens {
+        result_id: None,
+        data,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -316,19 +512,54 @@ mod tests {
     }
 
     #[test]
-    fn a_rebase_keeps_the_prefix_and_shifts_the_suffix() {
-        let old = "plate a; plate b;";
-        let new = "plate a; // x\nplate b;";
-        let r = Rebase::new(old, new);
-        assert_eq!(r.to_new(Span::new(6, 7)), Some(Span::new(6, 7)));
-        let b = old.rfind('b').unwrap();
-        let nb = new.rfind('b').unwrap();
-        assert_eq!(r.to_new(Span::new(b, b + 1)), Some(Span::new(nb, nb + 1)));
-        assert_eq!(r.to_old(nb), Some(b));
-        assert_eq!(r.to_old(new.find('x').unwrap()), None);
+    fn semantic_tokens_are_encoded_relative_to_the_previous_one() {
+        let text = "plate a = extrude(outline: [(0,0,0), (100,0,0), (100,100,0), (0,100,0)], thickness: 10);
+module m = [a, b];
+sequence [m];
+";
+        let a = Analysis::of_text(text);
+        let tokens = semantic_tokens(&a, ide::tokens::semantic_tokens(&a.ide())).data;
+        let got: Vec<(u32, u32, u32, u32, u32)> = tokens
+            .iter()
+            .map(|t| {
+                (
+                    t.delta_line,
+                    t.delta_start,
+                    t.length,
+                    t.token_type,
+                    t.token_modifiers_bitset,
+                )
+            })
+            .collect();
+        use ide::tokens::Kind;
         assert_eq!(
-            Rebase::new(old, old).to_new(Span::new(0, 17)),
-            Some(Span::new(0, 17))
+            got,
+            [
+                (0, 6, 1, Kind::Plate as u32, 1),
+                (1, 7, 1, Kind::Module as u32, 1),
+                (0, 5, 1, Kind::Plate as u32, 0),
+                (0, 3, 1, Kind::Unresolved as u32, 0),
+                (1, 10, 1, Kind::Module as u32, 0),
+            ]
+        );
+        assert_eq!(
+            legend().token_types[Kind::Unresolved as usize].as_str(),
+            UNRESOLVED
+        );
+    }
+
+    #[test]
+    fn a_link_is_a_file_uri_of_the_normalised_path() {
+        let text = "import \"./parts/../parts/g.json\" as g;\n";
+        let a = Analysis::of_text(text);
+        let links = links(&a, ide::navigation::document_links(&a.ide()));
+        assert_eq!(links.len(), 1);
+        let target = links[0].target.as_ref().unwrap().as_str();
+        assert!(
+            target.starts_with("file://")
+                && target.ends_with("/parts/g.json")
+                && !target.contains(".."),
+            "{target}"
         );
     }
 

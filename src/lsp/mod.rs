@@ -3,18 +3,19 @@
 //!
 //! # Layout
 //!
-//! - [`server`]: the protocol's entry points, thin;
+//! - [`server`]: the protocol's entry points, thin: each read-only request
+//!   converts its position to a byte offset, asks [`crate::ide`] (which
+//!   computes every answer over the syntax tree, the model and the
+//!   solution, in platesd's own types) and converts the answer back;
 //! - [`state`]: the session, an actor that owns every open document
 //!   ([`document`]), the settings ([`settings`]) and the solver
 //!   ([`solver`], the seam where the incremental engine goes);
-//! - [`convert`]: byte spans ↔ LSP positions, paths ↔ URIs, nowhere else;
-//! - one file per request family, each a pure function of an
-//!   [`analysis::Analysis`]: [`hover`], [`navigation`] (definition,
-//!   references, symbols), [`completion`] (with [`context`]), [`inlay`],
-//!   [`actions`], sharing [`resolve`] (what names refer to) and [`describe`]
-//!   (how quantities read); [`diagnostics`] and [`artefacts`] serve the
-//!   session.
-//!
+//! - [`convert`]: byte spans ↔ LSP positions, paths ↔ URIs, `ide`'s answers
+//!   → LSP types, nowhere else; [`diagnostics`] converts the pipeline's;
+//! - [`transport`]: the framing between stdio and tower-lsp;
+//! - [`analysis`]: the snapshot a request reads; [`artefacts`], [`files`]
+//!   and [`watching`] serve the session.
+
 //! # Which kind of handler to write when
 //!
 //! - **It changes what the server knows** (a notification: text, settings,
@@ -24,13 +25,15 @@
 //!   notifications keep their order; the session applies them one at a
 //!   time and owns all follow-up work (debounce, solve, publish).
 //! - **It reads** (a request about a document: hover, definition,
-//!   completion, …): write `fn(&Analysis, …) -> Option<Answer>` in the
-//!   family's file, and call it from [`server`] through `Server::read`,
+//!   completion, …): write `fn(&ide::Analysis, offset, …) -> Option<Answer>`
+//!   in the family's file of [`crate::ide`], with `Answer` a type of its
+//!   own located by spans of the current text, its conversion to LSP in
+//!   [`convert`], and call both from [`server`] through `Server::read`,
 //!   which gets a snapshot from the session and runs the function on the
 //!   blocking pool. It sees an immutable snapshot, may take its time, and
-//!   a panic in it becomes an error answer. Positions go through the
-//!   snapshot's `offset_in` / `range_of`, which map between the editor's
-//!   current text and the text the model was solved from.
+//!   a panic in it becomes an error answer. Offsets of the current text
+//!   map onto the text a model was solved from through its view
+//!   (`to_solved` / `to_current`).
 //! - **It acts on the session's state and answers** (`platesd.build`): a
 //!   [`state::Message`] carrying a oneshot sender for the answer; slow work
 //!   (I/O, solving) goes to the blocking pool from the session, which
@@ -38,29 +41,16 @@
 //!
 //! Formatting is not offered: there is no formatter in the crate yet.
 
-pub mod actions;
 pub mod analysis;
 pub mod artefacts;
-pub mod completion;
-pub mod context;
 pub mod convert;
-pub mod describe;
 pub mod diagnostics;
 pub mod document;
 pub mod files;
-pub mod formatting;
-pub mod glossary;
-pub mod hover;
-pub mod inlay;
-pub mod navigation;
-pub mod rename;
-pub mod resolve;
 pub mod server;
 pub mod settings;
-pub mod signature;
 pub mod solver;
 pub mod state;
-pub mod tokens;
 pub mod transport;
 pub mod watching;
 

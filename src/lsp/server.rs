@@ -11,13 +11,13 @@ use tower_lsp_server::jsonrpc::{Error, ErrorCode, Result};
 use tower_lsp_server::ls_types::*;
 use tower_lsp_server::{Client, LanguageServer};
 
-use crate::lsp::analysis::Analysis;
-use crate::lsp::convert::{Encoding, uri_to_path};
-use crate::lsp::settings::{self, Artefacts};
-use crate::lsp::state::{self, Handle, Message};
-use crate::lsp::{
+use crate::ide::{
     actions, completion, formatting, hover, inlay, navigation, rename, signature, tokens,
 };
+use crate::lsp::analysis::Analysis;
+use crate::lsp::convert::{self, Encoding, uri_to_path};
+use crate::lsp::settings::{self, Artefacts};
+use crate::lsp::state::{self, Handle, Message};
 
 /// The command that builds a document's artefacts.
 pub const BUILD_COMMAND: &str = "platesd.build";
@@ -160,7 +160,7 @@ fn capabilities(encoding: Encoding) -> ServerCapabilities {
         inlay_hint_provider: Some(OneOf::Left(true)),
         semantic_tokens_provider: Some(
             SemanticTokensOptions {
-                legend: tokens::legend(),
+                legend: convert::legend(),
                 full: Some(SemanticTokensFullOptions::Bool(true)),
                 range: None,
                 work_done_progress_options: WorkDoneProgressOptions::default(),
@@ -357,7 +357,7 @@ impl LanguageServer for Server {
     async fn hover(&self, p: HoverParams) -> Result<Option<Hover>> {
         let at = p.text_document_position_params;
         self.read(at.text_document.uri, "hover", move |a| {
-            hover::hover(&a, at.position)
+            hover::hover(&a.ide(), a.offset(at.position)).map(|h| convert::hover(&a, h))
         })
         .await
     }
@@ -368,7 +368,9 @@ impl LanguageServer for Server {
     ) -> Result<Option<GotoDefinitionResponse>> {
         let at = p.text_document_position_params;
         self.read(at.text_document.uri, "definition", move |a| {
-            navigation::definition(&a, at.position).map(GotoDefinitionResponse::Scalar)
+            navigation::definition(&a.ide(), a.offset(at.position))
+                .and_then(|t| convert::definition(&a, t))
+                .map(GotoDefinitionResponse::Scalar)
         })
         .await
     }
@@ -377,7 +379,8 @@ impl LanguageServer for Server {
         let at = p.text_document_position;
         let include = p.context.include_declaration;
         self.read(at.text_document.uri, "references", move |a| {
-            navigation::references(&a, at.position, include)
+            navigation::references(&a.ide(), a.offset(at.position), include)
+                .map(|spans| convert::locations(&a, spans))
         })
         .await
     }
@@ -387,7 +390,10 @@ impl LanguageServer for Server {
         p: DocumentSymbolParams,
     ) -> Result<Option<DocumentSymbolResponse>> {
         self.read(p.text_document.uri, "document symbols", |a| {
-            Some(DocumentSymbolResponse::Nested(navigation::symbols(&a)))
+            let symbols = navigation::symbols(&a.ide());
+            Some(DocumentSymbolResponse::Nested(convert::symbols(
+                &a, symbols,
+            )))
         })
         .await
     }
@@ -395,7 +401,7 @@ impl LanguageServer for Server {
     async fn completion(&self, p: CompletionParams) -> Result<Option<CompletionResponse>> {
         let at = p.text_document_position;
         self.read(at.text_document.uri, "completion", move |a| {
-            completion::completion(&a, at.position)
+            completion::completion(&a.ide(), a.offset(at.position)).map(convert::completion)
         })
         .await
     }
@@ -407,14 +413,15 @@ impl LanguageServer for Server {
         // solve, so waiting loses nothing.
         let range = p.range;
         self.read_solved(p.text_document.uri, true, "inlay hints", move |a| {
-            Some(inlay::inlay_hints(&a, range))
+            let hints = inlay::inlay_hints(&a.ide(), a.positions().span(range));
+            Some(convert::inlay_hints(&a, hints))
         })
         .await
     }
 
     async fn formatting(&self, p: DocumentFormattingParams) -> Result<Option<Vec<TextEdit>>> {
         self.read(p.text_document.uri, "formatting", |a| {
-            formatting::formatting(&a)
+            formatting::formatting(&a.ide()).map(|e| convert::edits(&a, e))
         })
         .await
     }
@@ -422,7 +429,8 @@ impl LanguageServer for Server {
     async fn code_action(&self, p: CodeActionParams) -> Result<Option<CodeActionResponse>> {
         let range = p.range;
         self.read(p.text_document.uri, "code actions", move |a| {
-            Some(actions::code_actions(&a, range))
+            let actions = actions::code_actions(&a.ide(), a.positions().span(range));
+            Some(convert::code_actions(&a, actions))
         })
         .await
     }
@@ -435,7 +443,8 @@ impl LanguageServer for Server {
         // the solve of that text (or the last good model mapped onto it).
         let at = p.position;
         self.read_or_refuse(p.text_document.uri, true, "prepare rename", move |a| {
-            rename::prepare(&a, at).map(PrepareRenameResponse::Range)
+            rename::prepare(&a.ide(), a.offset(at))
+                .map(|span| PrepareRenameResponse::Range(a.range(span)))
         })
         .await
     }
@@ -444,7 +453,8 @@ impl LanguageServer for Server {
         let at = p.text_document_position;
         let new_name = p.new_name;
         self.read_or_refuse(at.text_document.uri, true, "rename", move |a| {
-            rename::rename(&a, at.position, &new_name)
+            rename::rename(&a.ide(), a.offset(at.position), &new_name)
+                .map(|edits| convert::workspace_edit(&a, edits))
         })
         .await
     }
@@ -454,7 +464,10 @@ impl LanguageServer for Server {
         p: SemanticTokensParams,
     ) -> Result<Option<SemanticTokensResult>> {
         self.read(p.text_document.uri, "semantic tokens", |a| {
-            Some(SemanticTokensResult::Tokens(tokens::semantic_tokens(&a)))
+            let tokens = tokens::semantic_tokens(&a.ide());
+            Some(SemanticTokensResult::Tokens(convert::semantic_tokens(
+                &a, tokens,
+            )))
         })
         .await
     }
@@ -462,14 +475,15 @@ impl LanguageServer for Server {
     async fn signature_help(&self, p: SignatureHelpParams) -> Result<Option<SignatureHelp>> {
         let at = p.text_document_position_params;
         self.read(at.text_document.uri, "signature help", move |a| {
-            signature::signature_help(&a, at.position)
+            signature::signature_help(&a.ide(), a.offset(at.position)).map(convert::signature)
         })
         .await
     }
 
     async fn document_link(&self, p: DocumentLinkParams) -> Result<Option<Vec<DocumentLink>>> {
         self.read(p.text_document.uri, "document links", |a| {
-            Some(navigation::document_links(&a))
+            let links = navigation::document_links(&a.ide());
+            Some(convert::links(&a, links))
         })
         .await
     }

@@ -23,33 +23,51 @@
 //! those the one with the largest margin. A new family of fixes is one
 //! function from a diagnostic to [`Fix`]es, called from [`code_actions`].
 
-use std::collections::HashMap;
-
-use tower_lsp_server::ls_types::{
-    CodeAction, CodeActionKind, CodeActionOrCommand, Range, TextEdit, WorkspaceEdit,
-};
-
 use crate::assembly::plan;
 use crate::diagnostics::{Diagnostic, Span, code};
-use crate::lsp::analysis::{Analysis, View};
-use crate::lsp::diagnostics::to_lsp;
-use crate::lsp::resolve::{contact_decl, is_identifier, plate_ref_text};
+use crate::ide::resolve::{contact_decl, is_identifier, plate_ref_text};
+use crate::ide::{Analysis, Edit, View};
 use crate::model::{ElementKind, Model, Sequence};
 use crate::syntax::ast::{Call, ContactSpec, JointSpec, Statement};
 
 /// A candidate fix of one diagnostic, before the best one is chosen.
 struct Fix {
     title: String,
-    edit: TextEdit,
+    edit: Edit,
     /// How good a fix it is: the largest wins the preference; `None` for a
     /// fix that is never preferred.
     rank: Option<(u8, f64)>,
 }
 
-/// The quick fixes for the diagnostics that touch `range`.
-pub fn code_actions(a: &Analysis, range: Range) -> Vec<CodeActionOrCommand> {
+/// What an action is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActionKind {
+    /// A fix of diagnostics.
+    QuickFix,
+    /// A rewrite that keeps the meaning (the planned order written out).
+    Rewrite,
+}
+
+/// One code action: edits of the current text.
+#[derive(Clone, Debug)]
+pub struct Action<'a> {
+    /// What the editor offers.
+    pub title: String,
+    /// What it is.
+    pub kind: ActionKind,
+    /// The diagnostics of the latest solve it fixes (spans of that
+    /// solve's text, as the editor was sent them).
+    pub diagnostics: Vec<&'a Diagnostic>,
+    /// Its edits, in order.
+    pub edits: Vec<Edit>,
+    /// Whether it is the one to apply on "fix all" or a single key.
+    pub preferred: bool,
+}
+
+/// The quick fixes for the diagnostics that touch `wanted` (a span of the
+/// current text), then the rewrites of the `auto`s it touches.
+pub fn code_actions<'a>(a: &Analysis<'a>, wanted: Span) -> Vec<Action<'a>> {
     let view = &a.latest;
-    let wanted = a.positions().span(range);
     let touches = |d: &Diagnostic| {
         view.rebase
             .to_new(d.span)
@@ -58,13 +76,13 @@ pub fn code_actions(a: &Analysis, range: Range) -> Vec<CodeActionOrCommand> {
     let mut out = Vec::new();
     let diagnostics = &view.solution().diagnostics;
     for d in diagnostics.iter().filter(|d| touches(d)) {
-        let mut fixes = did_you_mean(a, view, d);
+        let mut fixes = did_you_mean(view, d);
         if d.code == code::INFEASIBLE_STEP {
-            fixes.extend(default_insertion(a, view, d));
+            fixes.extend(default_insertion(view, d));
             fixes.extend(discard(a, view, d));
         }
         if d.code == code::MISSING_ARGUMENT {
-            fixes.extend(missing_arguments(a, view, d));
+            fixes.extend(missing_arguments(view, d));
         }
         let best = fixes
             .iter()
@@ -73,25 +91,23 @@ pub fn code_actions(a: &Analysis, range: Range) -> Vec<CodeActionOrCommand> {
             .max_by(|(_, x), (_, y)| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)))
             .map(|(i, _)| i);
         for (i, f) in fixes.into_iter().enumerate() {
-            out.push(fix(a, view, f.title, f.edit, &[d], best == Some(i)));
+            out.push(fix(f.title, f.edit, &[d], best == Some(i)));
         }
     }
     if diagnostics
         .iter()
         .any(|d| d.code == code::PLATE_NOT_IN_SEQUENCE && touches(d))
     {
-        out.extend(add_missing(a, view));
+        out.extend(add_missing(view));
     }
     out.extend(plan_actions(a, view, wanted));
-    out.into_iter()
-        .map(CodeActionOrCommand::CodeAction)
-        .collect()
+    out
 }
 
 /// "did you mean `X`?" on a diagnostic whose span is the misspelt name:
 /// the name replaced by `X`. A suggestion that is not a plain name
 /// (`box.lid` for an id) is left to the user.
-fn did_you_mean(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
+fn did_you_mean(view: &View, d: &Diagnostic) -> Vec<Fix> {
     let written = view.text().get(d.span.start..d.span.end).unwrap_or("");
     let word = |s: &str| {
         !s.is_empty()
@@ -108,7 +124,7 @@ fn did_you_mean(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
         .filter_map(|s| {
             Some(Fix {
                 title: format!("Change to `{s}`"),
-                edit: TextEdit::new(a.range_of(view, d.span)?, s.to_string()),
+                edit: Edit::new(view.to_current(d.span)?, s.to_string()),
                 rank: Some((1, 0.0)),
             })
         })
@@ -125,7 +141,7 @@ fn margin_of(note: &str) -> Option<f64> {
 /// P0301's note "replacing the insertion constraint of contact (A, B) by
 /// its default makes the step feasible": the contact statement without its
 /// `insertion …`, its joint kept.
-fn default_insertion(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
+fn default_insertion(view: &View, d: &Diagnostic) -> Vec<Fix> {
     let s = view.solution();
     let mut out = Vec::new();
     for note in &d.notes {
@@ -169,12 +185,12 @@ fn default_insertion(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
         }) else {
             continue;
         };
-        let Some(range) = a.range_of(view, Span::new(joint_end, insertion.end)) else {
+        let Some(range) = view.to_current(Span::new(joint_end, insertion.end)) else {
             continue;
         };
         out.push(Fix {
             title: format!("Use the default insertion of contact {pair}, keeping its joint"),
-            edit: TextEdit::new(range, String::new()),
+            edit: Edit::new(range, String::new()),
             rank: margin_of(note).map(|m| (3, m)),
         });
     }
@@ -183,7 +199,7 @@ fn default_insertion(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
 
 /// P0213: the missing arguments' keys, at the end of the call's arguments,
 /// for the user to give their values.
-fn missing_arguments(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
+fn missing_arguments(view: &View, d: &Diagnostic) -> Vec<Fix> {
     let s = view.solution();
     let Some(call) = calls(&s.file.statements).find(|c| c.name.span == d.span) else {
         return Vec::new();
@@ -212,7 +228,7 @@ fn missing_arguments(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
     } else {
         format!(", {}", keys.join(", "))
     };
-    let Some(range) = a.range_of(view, Span::new(at, at)) else {
+    let Some(range) = view.to_current(Span::new(at, at)) else {
         return Vec::new();
     };
     vec![Fix {
@@ -220,7 +236,7 @@ fn missing_arguments(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
             [one] => format!("Add the argument `{one}`"),
             _ => format!("Add the arguments {}", keys.join(", ").trim_end()),
         },
-        edit: TextEdit::new(range, insert),
+        edit: Edit::new(range, insert),
         // The value is still to be written: a scaffold, never applied
         // unasked.
         rank: None,
@@ -252,44 +268,32 @@ fn calls(statements: &[Statement]) -> impl Iterator<Item = &Call> {
     })
 }
 
-fn fix(
-    a: &Analysis,
-    view: &View,
+fn fix<'a>(
     title: String,
-    edit: TextEdit,
-    diagnostics: &[&Diagnostic],
+    edit: Edit,
+    diagnostics: &[&'a Diagnostic],
     preferred: bool,
-) -> CodeAction {
-    let positions = view.solved.source.positions(a.encoding);
-    CodeAction {
+) -> Action<'a> {
+    Action {
         title,
-        kind: Some(CodeActionKind::QUICKFIX),
-        diagnostics: Some(
-            diagnostics
-                .iter()
-                .map(|d| to_lsp(d, &a.uri, &positions))
-                .collect(),
-        ),
-        edit: Some(WorkspaceEdit {
-            changes: Some(HashMap::from([(a.uri.clone(), vec![edit])])),
-            ..WorkspaceEdit::default()
-        }),
-        is_preferred: preferred.then_some(true),
-        ..CodeAction::default()
+        kind: ActionKind::QuickFix,
+        diagnostics: diagnostics.to_vec(),
+        edits: vec![edit],
+        preferred,
     }
 }
 
 /// An edit that appends `line` at the end of the current text, on a line
 /// of its own.
-fn append(a: &Analysis, line: &str) -> TextEdit {
-    let text = &a.current.text;
-    let end = a.positions().position(text.len());
+fn append(a: &Analysis, line: &str) -> Edit {
+    let text = a.current;
+    let end = text.len();
     let sep = if text.is_empty() || text.ends_with('\n') {
         ""
     } else {
         "\n"
     };
-    TextEdit::new(Range::new(end, end), format!("{sep}{line}\n"))
+    Edit::new(Span::new(end, end), format!("{sep}{line}\n"))
 }
 
 fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
@@ -335,8 +339,8 @@ fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
         // A pair with a `contact` statement already: replace it, since a
         // second statement for the pair would be an error (P0218).
         let edit = match contact_decl(model, moving, other) {
-            Some(k) => match a.range_of(view, model.contacts[k].span) {
-                Some(range) => TextEdit::new(range, statement),
+            Some(k) => match view.to_current(model.contacts[k].span) {
+                Some(range) => Edit::new(range, statement),
                 None => continue,
             },
             None => append(a, &statement),
@@ -350,7 +354,7 @@ fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
     out
 }
 
-fn add_missing(a: &Analysis, view: &View) -> Option<CodeAction> {
+fn add_missing<'a>(view: &View<'a>) -> Option<Action<'a>> {
     let s = view.solution();
     let model = &s.model;
     let missing: Vec<(&Diagnostic, usize)> = s
@@ -390,13 +394,13 @@ fn add_missing(a: &Analysis, view: &View) -> Option<CodeAction> {
     } else {
         format!(", {}", names.join(", "))
     };
-    let at = a.range_of(view, Span::new(close, close))?;
+    let at = view.to_current(Span::new(close, close))?;
     let title = match names.as_slice() {
         [one] => format!("Add `{one}` to the sequence"),
         _ => "Add the missing plates to the sequence".to_string(),
     };
     let ds: Vec<&Diagnostic> = missing.iter().map(|(d, _)| *d).collect();
-    Some(fix(a, view, title, TextEdit::new(at, insert), &ds, true))
+    Some(fix(title, Edit::new(at, insert), &ds, true))
 }
 
 /// How each element of `module` is written in a list, in its order in
@@ -431,7 +435,7 @@ pub fn planned_items(model: &Model, sequence: &Sequence, module: usize) -> Vec<S
 
 /// For each `auto` under the cursor: write its order out as a list; and
 /// for its P0305 warning, write the discarded contacts as `none`.
-fn plan_actions(a: &Analysis, view: &View, wanted: Span) -> Vec<CodeAction> {
+fn plan_actions<'a>(a: &Analysis, view: &View<'a>, wanted: Span) -> Vec<Action<'a>> {
     let s = view.solution();
     let (Some(assembly), Some(contacts)) = (&s.assembly, &s.contacts) else {
         return Vec::new();
@@ -462,16 +466,14 @@ fn plan_actions(a: &Analysis, view: &View, wanted: Span) -> Vec<CodeAction> {
         });
         let Some(end) = list_end else { continue };
         let list = format!("[{}]", planned_items(model, &sequence, p.module).join(", "));
-        if let Some(range) = a.range_of(view, Span::new(p.span.start, end)) {
+        if let Some(range) = view.to_current(Span::new(p.span.start, end)) {
             let mut action = fix(
-                a,
-                view,
                 "Write the planned order out".to_string(),
-                TextEdit::new(range, list),
+                Edit::new(range, list),
                 &[],
                 false,
             );
-            action.kind = Some(CodeActionKind::REFACTOR_REWRITE);
+            action.kind = ActionKind::Rewrite;
             out.push(action);
         }
         if p.discarded.is_empty() {
@@ -486,8 +488,8 @@ fn plan_actions(a: &Analysis, view: &View, wanted: Span) -> Vec<CodeAction> {
                 plate_ref_text(model, x),
                 plate_ref_text(model, y)
             );
-            match contact_decl(model, x, y).and_then(|k| a.range_of(view, model.contacts[k].span)) {
-                Some(range) => edits.push(TextEdit::new(range, statement)),
+            match contact_decl(model, x, y).and_then(|k| view.to_current(model.contacts[k].span)) {
+                Some(range) => edits.push(Edit::new(range, statement)),
                 None => appended.push(statement),
             }
         }
@@ -500,8 +502,6 @@ fn plan_actions(a: &Analysis, view: &View, wanted: Span) -> Vec<CodeAction> {
             .filter(|d| d.code == code::PLAN_DISCARDED && d.span == p.span)
             .collect();
         let mut action = fix(
-            a,
-            view,
             format!(
                 "Write the {} discarded contacts as `none`",
                 p.discarded.len()
@@ -510,11 +510,7 @@ fn plan_actions(a: &Analysis, view: &View, wanted: Span) -> Vec<CodeAction> {
             &warning,
             true,
         );
-        if let Some(changes) = action.edit.as_mut().and_then(|e| e.changes.as_mut())
-            && let Some(list) = changes.get_mut(&a.uri)
-        {
-            list.extend(edits);
-        }
+        action.edits.extend(edits);
         out.push(action);
     }
     out

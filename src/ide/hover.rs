@@ -5,21 +5,30 @@
 
 use std::fmt::Write;
 
-use tower_lsp_server::ls_types::{Hover, HoverContents, MarkupContent, MarkupKind, Position};
-
 use crate::assembly::SolvedStep;
-use crate::lsp::analysis::Analysis;
-use crate::lsp::describe::{area, constraint_text, joint, joint_values, parameter, step_summary};
-use crate::lsp::glossary;
-use crate::lsp::resolve::{self, Entity, Hit};
+use crate::diagnostics::Span;
+use crate::ide::Analysis;
+use crate::ide::describe::{area, constraint_text, joint, joint_values, parameter, step_summary};
+use crate::ide::glossary;
+use crate::ide::resolve::{self, Entity, Hit};
 use crate::model::params;
 use crate::model::{ContactAction, ContactType, ElementKind, PlateId, PlateOrigin};
 use crate::solve::Solution;
 
-/// The hover at `position`, if there is something to say.
-pub fn hover(a: &Analysis, position: Position) -> Option<Hover> {
+/// What a hover shows: Markdown, and the span of the current text it is
+/// about (`None` if that was edited since the solve).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Hover {
+    /// The text, in Markdown.
+    pub markdown: String,
+    /// What it is about.
+    pub span: Option<Span>,
+}
+
+/// The hover at `offset` of the current text, if there is something to say.
+pub fn hover(a: &Analysis, offset: usize) -> Option<Hover> {
     let view = &a.model;
-    let offset = a.offset_in(view, position)?;
+    let offset = view.to_solved(offset)?;
     let s = view.solution();
     let hit = resolve::hit(&s.file, &s.model, offset);
     // A keyword wins over the statement around it (`insertion`, `none` and
@@ -35,7 +44,7 @@ pub fn hover(a: &Analysis, position: Position) -> Option<Hover> {
         && !(word == "contact" && hit.is_some())
         && let Some(text) = glossary::keyword(word)
     {
-        return Some(markdown(text, a.range_of(view, span)));
+        return Some(markdown(text, view.to_current(span)));
     }
     let (text, span) = match hit? {
         Hit::Name(o) => {
@@ -62,17 +71,11 @@ pub fn hover(a: &Analysis, position: Position) -> Option<Hover> {
         } => (glossary::choice(&form, param, &value), span),
         Hit::Setup { form, span } => (glossary::setup(&s.model, form), span),
     };
-    Some(markdown(text, a.range_of(view, span)))
+    Some(markdown(text, view.to_current(span)))
 }
 
-fn markdown(value: String, range: Option<tower_lsp_server::ls_types::Range>) -> Hover {
-    Hover {
-        contents: HoverContents::Markup(MarkupContent {
-            kind: MarkupKind::Markdown,
-            value,
-        }),
-        range,
-    }
+fn markdown(markdown: String, span: Option<Span>) -> Hover {
+    Hover { markdown, span }
 }
 
 /// The step in which element `element` of module `module` is inserted.

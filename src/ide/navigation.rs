@@ -2,22 +2,35 @@
 //! `textDocument/documentSymbol`: plates, modules and imports, from the
 //! model (the last one without syntax errors while the text has one).
 
-use tower_lsp_server::ls_types::{
-    DocumentLink, DocumentSymbol, Location, Position, Range, SymbolKind,
-};
+use std::path::PathBuf;
 
 use crate::diagnostics::Span;
 use crate::driver;
-use crate::lsp::analysis::{Analysis, View};
-use crate::lsp::convert::{normalize, path_to_uri};
-use crate::lsp::resolve::{self, Entity, Hit, Occurrence};
+use crate::ide::resolve::{self, Entity, Hit, Occurrence};
+use crate::ide::{Analysis, View};
 use crate::model::PlateOrigin;
 use crate::syntax::ast::{ContactSpec, PlateExpr, Statement};
 
-/// Where the thing at `position` is defined.
-pub fn definition(a: &Analysis, position: Position) -> Option<Location> {
+/// Where something is defined.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Target {
+    /// In this document, at a span of its current text.
+    Here(Span),
+    /// In another file (a geometry file, relative paths resolved against
+    /// the document's folder but not normalised), at the start of a
+    /// 0-based line.
+    File {
+        /// The file.
+        path: PathBuf,
+        /// The line.
+        line: u32,
+    },
+}
+
+/// Where the thing at `offset` of the current text is defined.
+pub fn definition(a: &Analysis, offset: usize) -> Option<Target> {
     let view = &a.model;
-    let offset = a.offset_in(view, position)?;
+    let offset = view.to_solved(offset)?;
     let s = view.solution();
     match resolve::hit(&s.file, &s.model, offset)? {
         Hit::ImportPath { import, .. } => geometry_file(a, view, import, None),
@@ -32,7 +45,7 @@ pub fn definition(a: &Analysis, position: Position) -> Option<Location> {
                 .into_iter()
                 .find(|d| d.decl && d.entity == o.entity);
             match decl {
-                Some(d) => a.location(view, d.span),
+                Some(d) => view.to_current(d.span).map(Target::Here),
                 // An imported plate without alias, named by its import.
                 None => match &o.entity {
                     Entity::Plate(p) => match &s.model.plates[*p].origin {
@@ -51,15 +64,11 @@ pub fn definition(a: &Analysis, position: Position) -> Option<Location> {
 
 /// The geometry file of an import, at the start of `line` (1-based) if
 /// known, else at its start.
-fn geometry_file(a: &Analysis, view: &View, import: usize, line: Option<u32>) -> Option<Location> {
+fn geometry_file(a: &Analysis, view: &View, import: usize, line: Option<u32>) -> Option<Target> {
     let relative = &view.solution().model.imports[import].path;
-    let path = normalize(&driver::base_dir(&a.path).join(relative));
-    let uri = path_to_uri(&path)?;
+    let path = driver::base_dir(a.path).join(relative);
     let line = line.map_or(0, |l| l.saturating_sub(1));
-    Some(Location::new(
-        uri,
-        Range::new(Position::new(line, 0), Position::new(line, 0)),
-    ))
+    Some(Target::File { path, line })
 }
 
 fn occurrences(view: &View) -> Vec<Occurrence> {
@@ -67,14 +76,11 @@ fn occurrences(view: &View) -> Vec<Occurrence> {
     resolve::occurrences(&s.file, &s.model)
 }
 
-/// Every place that names the plate, module or import at `position`.
-pub fn references(
-    a: &Analysis,
-    position: Position,
-    include_declaration: bool,
-) -> Option<Vec<Location>> {
+/// Every place (spans of the current text) that names the plate, module or
+/// import at `offset` of the current text.
+pub fn references(a: &Analysis, offset: usize, include_declaration: bool) -> Option<Vec<Span>> {
     let view = &a.model;
-    let offset = a.offset_in(view, position)?;
+    let offset = view.to_solved(offset)?;
     let s = view.solution();
     let entity = match resolve::hit(&s.file, &s.model, offset)? {
         Hit::Name(o) => o.entity,
@@ -85,14 +91,46 @@ pub fn references(
         occurrences(view)
             .into_iter()
             .filter(|o| o.entity == entity && (include_declaration || !o.decl))
-            .filter_map(|o| a.location(view, o.span))
+            .filter_map(|o| view.to_current(o.span))
             .collect(),
     )
 }
 
+/// What a symbol of the outline is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SymbolKind {
+    /// An import.
+    Import,
+    /// A plate.
+    Plate,
+    /// A module.
+    Module,
+    /// The sequence.
+    Sequence,
+    /// The joints block, a machine or a robot.
+    Setup,
+    /// A contact statement.
+    Contact,
+}
+
+/// One statement of the outline.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Symbol {
+    /// Its name.
+    pub name: String,
+    /// What to show beside it.
+    pub detail: Option<String>,
+    /// What it is.
+    pub kind: SymbolKind,
+    /// The statement, in the current text.
+    pub span: Span,
+    /// What to select when it is chosen: its name, or the statement.
+    pub selection: Span,
+}
+
 /// The outline of the document: imports, plates, modules, the sequence,
 /// the joints block, contacts, machine, robot.
-pub fn symbols(a: &Analysis) -> Vec<DocumentSymbol> {
+pub fn symbols(a: &Analysis) -> Vec<Symbol> {
     let view = &a.model;
     let s = view.solution();
     let text = view.text();
@@ -102,7 +140,7 @@ pub fn symbols(a: &Analysis) -> Vec<DocumentSymbol> {
             Statement::Import { path, name, .. } => (
                 name.name.clone(),
                 Some(path.value.clone()),
-                SymbolKind::NAMESPACE,
+                SymbolKind::Import,
                 name.span,
             ),
             Statement::Plate { name, value, .. } => (
@@ -111,13 +149,13 @@ pub fn symbols(a: &Analysis) -> Vec<DocumentSymbol> {
                     PlateExpr::Call(c) => c.name.name.clone(),
                     PlateExpr::Ref(r) => slice(text, r.span()).to_string(),
                 }),
-                SymbolKind::STRUCT,
+                SymbolKind::Plate,
                 name.span,
             ),
             Statement::Module { name, items, .. } => (
                 name.name.clone(),
                 Some(format!("{} elements", items.items.len())),
-                SymbolKind::MODULE,
+                SymbolKind::Module,
                 name.span,
             ),
             Statement::Sequence { items, span, .. } => (
@@ -126,13 +164,13 @@ pub fn symbols(a: &Analysis) -> Vec<DocumentSymbol> {
                     Some(items) => format!("{} elements", items.items.len()),
                     None => "auto".into(),
                 }),
-                SymbolKind::ARRAY,
+                SymbolKind::Sequence,
                 *span,
             ),
             Statement::Joints { entries, span } => (
                 "joints".into(),
                 Some(format!("{} defaults", entries.len())),
-                SymbolKind::OBJECT,
+                SymbolKind::Setup,
                 *span,
             ),
             Statement::Contact {
@@ -150,39 +188,35 @@ pub fn symbols(a: &Analysis) -> Vec<DocumentSymbol> {
                     ContactSpec::None(_) => "none".into(),
                     ContactSpec::Joint { .. } => "joint".into(),
                 }),
-                SymbolKind::EVENT,
+                SymbolKind::Contact,
                 *span,
             ),
             Statement::Machine { name, .. } => (
                 name.name.clone(),
                 Some("machine".into()),
-                SymbolKind::OBJECT,
+                SymbolKind::Setup,
                 name.span,
             ),
             Statement::Robot { name, .. } => (
                 name.name.clone(),
                 Some("robot".into()),
-                SymbolKind::OBJECT,
+                SymbolKind::Setup,
                 name.span,
             ),
             _ => continue,
         };
-        let (Some(range), Some(selection_range)) = (
-            a.range_of(view, statement.span()),
-            a.range_of(view, selection),
+        let (Some(span), Some(selection)) = (
+            view.to_current(statement.span()),
+            view.to_current(selection),
         ) else {
             continue;
         };
-        #[expect(deprecated, reason = "`deprecated` is a required field of the type")]
-        out.push(DocumentSymbol {
+        out.push(Symbol {
             name,
             detail,
             kind,
-            tags: None,
-            deprecated: None,
-            range,
-            selection_range,
-            children: None,
+            span,
+            selection,
         });
     }
     out
@@ -193,8 +227,17 @@ fn slice(text: &str, span: Span) -> &str {
     text.get(span.start..span.end).unwrap_or("")
 }
 
-/// `textDocument/documentLink`: each import's path opens its geometry file.
-pub fn document_links(a: &Analysis) -> Vec<DocumentLink> {
+/// A span of the current text that opens a file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Link {
+    /// Where.
+    pub span: Span,
+    /// The file (resolved against the document's folder, not normalised).
+    pub path: PathBuf,
+}
+
+/// Each import's path (inside its quotes) opens its geometry file.
+pub fn document_links(a: &Analysis) -> Vec<Link> {
     let view = &a.model;
     let s = view.solution();
     s.model
@@ -207,12 +250,9 @@ pub fn document_links(a: &Analysis) -> Vec<DocumentLink> {
                 (literal.start + 1).min(literal.end),
                 literal.end.saturating_sub(1).max(literal.start),
             );
-            let path = normalize(&driver::base_dir(&a.path).join(&import.path));
-            Some(DocumentLink {
-                range: a.range_of(view, inner)?,
-                target: Some(path_to_uri(&path)?),
-                tooltip: Some(format!("open {}", path.display())),
-                data: None,
+            Some(Link {
+                span: view.to_current(inner)?,
+                path: driver::base_dir(a.path).join(&import.path),
             })
         })
         .collect()
@@ -225,17 +265,17 @@ mod tests {
     #[test]
     fn an_import_path_links_to_its_file() {
         let text = "import \"parts/g.json\" as g;\n";
-        let a = Analysis::of_text(text);
-        let links = document_links(&a);
+        let f = crate::ide::Fixture::new(text);
+        let links = document_links(&f.analysis());
         assert_eq!(links.len(), 1);
-        let target = links[0].target.as_ref().unwrap().as_str();
         assert!(
-            target.starts_with("file://") && target.ends_with("/parts/g.json"),
-            "{target}"
+            links[0].path.ends_with("parts/g.json"),
+            "{:?}",
+            links[0].path
         );
         let start = text.find("parts").unwrap();
         assert_eq!(
-            a.positions().span(links[0].range),
+            links[0].span,
             Span::new(start, start + "parts/g.json".len())
         );
     }

@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use crate::lsp::describe::joint_values;
+use crate::ide::describe::joint_values;
 use crate::model::params::{self, Param};
 use crate::model::units::Kind;
 use crate::model::{ContactType, Model};

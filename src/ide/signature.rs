@@ -6,20 +6,27 @@
 //! Worked out from the text before the cursor (as completion is), since the
 //! call being typed rarely parses.
 
-use tower_lsp_server::ls_types::{
-    Documentation, MarkupContent, MarkupKind, ParameterInformation, ParameterLabel, Position,
-    SignatureHelp, SignatureInformation,
-};
+use crate::ide::Analysis;
+use crate::ide::context::{self, Context};
+use crate::ide::describe::parameter;
+use crate::ide::resolve::schema_of;
 
-use crate::lsp::analysis::Analysis;
-use crate::lsp::context::{self, Context};
-use crate::lsp::describe::parameter;
-use crate::lsp::resolve::schema_of;
+/// A form's signature: `dowel(count: 2, radius: 4)`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Signature {
+    /// The whole signature.
+    pub label: String,
+    /// Each parameter: its part of the label (`count: 2`) and its
+    /// documentation in Markdown.
+    pub parameters: Vec<(String, String)>,
+    /// The parameter being written, by index.
+    pub active: Option<u32>,
+}
 
-/// The signature of the form whose arguments the cursor is in.
-pub fn signature_help(a: &Analysis, position: Position) -> Option<SignatureHelp> {
-    let text = &a.current.text;
-    let offset = a.positions().offset(position);
+/// The signature of the form whose arguments `offset` of the current text
+/// is in.
+pub fn signature_help(a: &Analysis, offset: usize) -> Option<Signature> {
+    let text = a.current;
     let Context::Args {
         form,
         value_of,
@@ -40,13 +47,7 @@ pub fn signature_help(a: &Analysis, position: Position) -> Option<SignatureHelp>
     let parameters = schema
         .iter()
         .zip(&labels)
-        .map(|(p, l)| ParameterInformation {
-            label: ParameterLabel::Simple(l.clone()),
-            documentation: Some(Documentation::MarkupContent(MarkupContent {
-                kind: MarkupKind::Markdown,
-                value: parameter(&form, p),
-            })),
-        })
+        .map(|(p, l)| (l.clone(), parameter(&form, p)))
         .collect();
     // The key whose value is being written, else the first one not given.
     let active = match &value_of {
@@ -56,15 +57,10 @@ pub fn signature_help(a: &Analysis, position: Position) -> Option<SignatureHelp>
             .position(|p| !given.iter().any(|g| g == p.name)),
     };
     let active = active.and_then(|i| u32::try_from(i).ok());
-    Some(SignatureHelp {
-        signatures: vec![SignatureInformation {
-            label,
-            documentation: None,
-            parameters: Some(parameters),
-            active_parameter: active,
-        }],
-        active_signature: Some(0),
-        active_parameter: active,
+    Some(Signature {
+        label,
+        parameters,
+        active,
     })
 }
 
@@ -75,19 +71,16 @@ mod tests {
     #[test]
     fn the_parameter_being_written_is_active() {
         let text = "plate a = extrude(outline: [(0,0,0), (100,0,0), (100,100,0), (0,100,0)], thickness: 10);\ncontact(a, a): dowel(count: 2, radius: );\n";
-        let a = Analysis::of_text(text);
-        let at = |needle: &str| {
-            let i = text.rfind(needle).unwrap() + needle.len();
-            a.positions().position(i)
-        };
+        let f = crate::ide::Fixture::new(text);
+        let a = f.analysis();
+        let at = |needle: &str| text.rfind(needle).unwrap() + needle.len();
         let help = signature_help(&a, at("radius: ")).unwrap();
-        let sig = &help.signatures[0];
-        assert!(sig.label.starts_with("dowel(count: "), "{}", sig.label);
-        assert_eq!(help.active_parameter, Some(1));
+        assert!(help.label.starts_with("dowel(count: "), "{}", help.label);
+        assert_eq!(help.active, Some(1));
         let help = signature_help(&a, at("dowel(")).unwrap();
-        assert_eq!(help.active_parameter, Some(0));
+        assert_eq!(help.active, Some(0));
         let help = signature_help(&a, at("extrude(")).unwrap();
-        assert!(help.signatures[0].label.starts_with("extrude(outline: "));
+        assert!(help.label.starts_with("extrude(outline: "));
         assert!(signature_help(&a, at("contact(")).is_none());
     }
 }

@@ -6,13 +6,9 @@
 //! shows why (a keyword, a name already taken, an imported plate that has
 //! no name of its own).
 
-use std::collections::HashMap;
-
-use tower_lsp_server::ls_types::{Position, Range, TextEdit, WorkspaceEdit};
-
 use crate::diagnostics::Span;
-use crate::lsp::analysis::{Analysis, View};
-use crate::lsp::resolve::{self, Entity, Hit, import_by_name, is_identifier, module_names};
+use crate::ide::resolve::{self, Entity, Hit, import_by_name, is_identifier, module_names};
+use crate::ide::{Analysis, Edit, View};
 use crate::syntax::ast;
 
 /// What a rename at a position would change: the name under the cursor
@@ -24,38 +20,37 @@ struct Target {
     spans: Vec<Span>,
 }
 
-/// The range of the name a rename at `position` would change.
-pub fn prepare(a: &Analysis, position: Position) -> Result<Range, String> {
+/// The span (of the current text) of the name a rename at `offset` would
+/// change.
+pub fn prepare(a: &Analysis, offset: usize) -> Result<Span, String> {
     let view = &a.model;
-    let target = target(a, view, position)?;
-    a.range_of(view, target.at).ok_or_else(changed)
+    let target = target(view, offset)?;
+    view.to_current(target.at).ok_or_else(changed)
 }
 
-/// The edit that renames what is at `position` to `new_name`.
-pub fn rename(a: &Analysis, position: Position, new_name: &str) -> Result<WorkspaceEdit, String> {
+/// The edits of the current text that rename what is at `offset` to
+/// `new_name`: none if it already has that name.
+pub fn rename(a: &Analysis, offset: usize, new_name: &str) -> Result<Vec<Edit>, String> {
     let view = &a.model;
-    let target = target(a, view, position)?;
+    let target = target(view, offset)?;
     if new_name == target.name {
-        return Ok(WorkspaceEdit::default());
+        return Ok(Vec::new());
     }
     check_name(view, new_name, &target.entity)?;
     let mut edits = Vec::new();
     for span in &target.spans {
-        let range = a.range_of(view, *span).ok_or_else(changed)?;
-        edits.push(TextEdit::new(range, new_name.to_string()));
+        let span = view.to_current(*span).ok_or_else(changed)?;
+        edits.push(Edit::new(span, new_name));
     }
-    Ok(WorkspaceEdit {
-        changes: Some(HashMap::from([(a.uri.clone(), edits)])),
-        ..WorkspaceEdit::default()
-    })
+    Ok(edits)
 }
 
 fn changed() -> String {
     "the text changed here since the last solve; try again once it is solved".into()
 }
 
-fn target(a: &Analysis, view: &View, position: Position) -> Result<Target, String> {
-    let offset = a.offset_in(view, position).ok_or_else(changed)?;
+fn target(view: &View, offset: usize) -> Result<Target, String> {
+    let offset = view.to_solved(offset).ok_or_else(changed)?;
     let s = view.solution();
     let Some(Hit::Name(hit)) = resolve::hit(&s.file, &s.model, offset) else {
         return Err("only the name of a plate, a module or an import can be renamed".into());
@@ -129,7 +124,7 @@ fn check_name(view: &View, new_name: &str, entity: &Entity) -> Result<(), String
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lsp::convert::{Encoding, SourceText};
+    use crate::ide::{Fixture, apply};
 
     const SRC: &str =
         "plate a = extrude(outline: [(0,0,0), (100,0,0), (100,100,0), (0,100,0)], thickness: 10);
@@ -139,39 +134,18 @@ sequence [m];
 contact(a, b): dowel(count: 2);
 ";
 
-    fn analysis(text: &str) -> Analysis {
-        Analysis::of_text(text)
+    fn at(text: &str, needle: &str) -> usize {
+        text.rfind(needle).unwrap()
     }
 
-    fn at(text: &str, needle: &str) -> Position {
-        let i = text.rfind(needle).unwrap();
-        let line = text[..i].matches('\n').count() as u32;
-        let col = (i - text[..i].rfind('\n').map_or(0, |n| n + 1)) as u32;
-        Position::new(line, col)
-    }
-
-    fn renamed(text: &str, edit: &WorkspaceEdit) -> String {
-        let edits = edit.changes.as_ref().unwrap().values().next().unwrap();
-        let a = SourceText::new(text.into());
-        let positions = a.positions(Encoding::Utf8);
-        let mut spans: Vec<(std::ops::Range<usize>, &str)> = edits
-            .iter()
-            .map(|e| {
-                let s = positions.span(e.range);
-                (s.start..s.end, e.new_text.as_str())
-            })
-            .collect();
-        spans.sort_by_key(|(r, _)| std::cmp::Reverse(r.start));
-        let mut out = text.to_string();
-        for (r, new) in spans {
-            out.replace_range(r, new);
-        }
-        out
+    fn renamed(text: &str, edits: &[Edit]) -> String {
+        apply(text, edits)
     }
 
     #[test]
     fn a_plate_and_a_module_are_renamed_everywhere() {
-        let a = analysis(SRC);
+        let f = Fixture::new(SRC);
+        let a = f.analysis();
         let edit = rename(&a, at(SRC, "a, b]"), "floor").unwrap();
         let out = renamed(SRC, &edit);
         assert!(out.contains("plate floor = "), "{out}");
@@ -185,11 +159,13 @@ contact(a, b): dowel(count: 2);
         );
         let name = prepare(&a, at(SRC, "m];")).unwrap();
         assert_eq!((name.start, name.end), (at(SRC, "m];"), at(SRC, "];")));
+        assert_eq!(rename(&a, at(SRC, "m];"), "m").unwrap(), []);
     }
 
     #[test]
     fn bad_and_taken_names_are_refused() {
-        let a = analysis(SRC);
+        let f = Fixture::new(SRC);
+        let a = f.analysis();
         let at_a = at(SRC, "a, b]");
         assert!(rename(&a, at_a, "plate").unwrap_err().contains("keyword"));
         assert!(rename(&a, at_a, "1a").unwrap_err().contains("not a name"));

@@ -2,11 +2,10 @@
 //! assembly step, the step's insertion vector and margin, as
 //! ` ↓(0.00, 0.00, -1.00) 90°`.
 
-use tower_lsp_server::ls_types::{InlayHint, InlayHintLabel, InlayHintTooltip, Range};
-
+use crate::diagnostics::Span;
 use crate::geometry::Vector3;
-use crate::lsp::analysis::Analysis;
-use crate::lsp::describe::{degrees, step_summary, vector};
+use crate::ide::Analysis;
+use crate::ide::describe::{degrees, step_summary, vector};
 
 /// An arrow for the vector's dominant axis, to read the direction at a
 /// glance: ↓ ↑ along z, → ← along x, ↗ ↙ along y (into and out of a plan).
@@ -23,15 +22,25 @@ pub fn arrow(v: &Vector3) -> char {
     }
 }
 
-/// The hints inside `range` of the current text, from the latest solve
+/// A hint shown after a place of the current text.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InlayHint {
+    /// The place (a byte offset of the current text).
+    pub offset: usize,
+    /// What is shown.
+    pub label: String,
+    /// What a hover over it shows.
+    pub tooltip: String,
+}
+
+/// The hints inside `wanted` of the current text, from the latest solve
 /// (the server asks for one of the current text): never the last good
 /// model's, whose vectors would not be those of the text shown.
-pub fn inlay_hints(a: &Analysis, range: Range) -> Vec<InlayHint> {
+pub fn inlay_hints(a: &Analysis, wanted: Span) -> Vec<InlayHint> {
     let view = &a.latest;
     let Some(assembly) = &view.solution().assembly else {
         return Vec::new();
     };
-    let wanted = a.positions().span(range);
     let mut hints = plan_hints(a, wanted);
     hints.extend(assembly.steps.iter().filter_map(|st| {
         let insertion = st.insertion.as_ref()?;
@@ -40,26 +49,21 @@ pub fn inlay_hints(a: &Analysis, range: Range) -> Vec<InlayHint> {
             return None;
         }
         Some(InlayHint {
-            position: a.positions().position(at.end),
-            label: InlayHintLabel::String(format!(
+            offset: at.end,
+            label: format!(
                 " {}{} {}",
                 arrow(&insertion.vector),
                 vector(&insertion.vector),
                 degrees(insertion.margin)
-            )),
-            kind: None,
-            text_edits: None,
-            tooltip: Some(InlayHintTooltip::String(step_summary(st))),
-            padding_left: None,
-            padding_right: None,
-            data: None,
+            ),
+            tooltip: step_summary(st),
         })
     }));
     hints
 }
 
 /// After each `auto`, the order the planner found: ` [a, b, c, …]`.
-fn plan_hints(a: &Analysis, wanted: crate::diagnostics::Span) -> Vec<InlayHint> {
+fn plan_hints(a: &Analysis, wanted: Span) -> Vec<InlayHint> {
     const SHOWN: usize = 8;
     let view = &a.model;
     let s = view.solution();
@@ -75,23 +79,18 @@ fn plan_hints(a: &Analysis, wanted: crate::diagnostics::Span) -> Vec<InlayHint> 
             if at.end < wanted.start || at.end > wanted.end {
                 return None;
             }
-            let names = crate::lsp::actions::planned_items(&s.model, &sequence, plan.module);
+            let names = crate::ide::actions::planned_items(&s.model, &sequence, plan.module);
             let mut shown: Vec<String> = names.iter().take(SHOWN).cloned().collect();
             if names.len() > SHOWN {
                 shown.push(format!("… ({} in all)", names.len()));
             }
             Some(InlayHint {
-                position: a.positions().position(at.end),
-                label: InlayHintLabel::String(format!(" [{}]", shown.join(", "))),
-                kind: None,
-                text_edits: None,
-                tooltip: Some(InlayHintTooltip::String(format!(
+                offset: at.end,
+                label: format!(" [{}]", shown.join(", ")),
+                tooltip: format!(
                     "the assembly order `auto` found ({} discarded contacts)",
                     plan.discarded.len()
-                ))),
-                padding_left: None,
-                padding_right: None,
-                data: None,
+                ),
             })
         })
         .collect()
