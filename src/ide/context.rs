@@ -1,9 +1,13 @@
-//! Where the cursor is, syntactically, for completion: a small lexer over
-//! the text before the cursor and a pass that tracks the open brackets.
+//! Where the cursor is, syntactically, for completion and signature help:
+//! the syntax's lexer (`syntax::lexical`, the one the parser's recovery
+//! uses) over the text before the cursor, and a pass that tracks the open
+//! brackets.
 //!
 //! Completion is asked in the middle of typing, where the text rarely
 //! parses; the syntax tree (which leaves out statements with errors) knows
 //! nothing of the statement being written. This pass only needs the tokens.
+
+use crate::syntax::lexical::{Lexer, TokenKind};
 
 /// What may be written at the cursor.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -55,72 +59,28 @@ enum Tok {
     Punct(char),
 }
 
-/// The tokens of `text`; `None` if it ends inside a string, a comment or
-/// a number (nothing to complete there).
+/// The tokens of `text`, from the syntax's lexer (the grammar's token
+/// shapes); `None` if it ends inside a string, a comment or a number
+/// (nothing to complete there). A string ends at a line break, as the
+/// grammar has it.
 fn tokens(text: &str) -> Option<Vec<Tok>> {
+    let mut lexer = Lexer::new(text, 0);
     let mut out = Vec::new();
-    let mut chars = text.char_indices().peekable();
-    while let Some((i, c)) = chars.next() {
-        match c {
-            c if c.is_whitespace() => {}
-            '/' if text[i..].starts_with("//") => {
-                let end = text[i..].find('\n')?;
-                while chars.peek().is_some_and(|(j, _)| *j < i + end) {
-                    chars.next();
-                }
-            }
-            '/' if text[i..].starts_with("/*") => {
-                let end = text[i + 2..].find("*/")? + i + 4;
-                while chars.peek().is_some_and(|(j, _)| *j < end) {
-                    chars.next();
-                }
-            }
-            '"' => {
-                let mut closed = false;
-                while let Some((_, d)) = chars.next() {
-                    match d {
-                        '\\' => {
-                            chars.next();
-                        }
-                        '"' => {
-                            closed = true;
-                            break;
-                        }
-                        _ => {}
-                    }
-                }
-                if !closed {
-                    return None;
-                }
-                out.push(Tok::Str);
-            }
-            c if c.is_ascii_alphabetic() || c == '_' => {
-                let mut end = i + c.len_utf8();
-                while let Some(&(j, d)) = chars.peek() {
-                    if d.is_ascii_alphanumeric() || d == '_' || d == '-' {
-                        end = j + d.len_utf8();
-                        chars.next();
-                    } else {
-                        break;
-                    }
-                }
-                out.push(Tok::Ident(text[i..end].to_string()));
-            }
-            c if c.is_ascii_digit() => {
-                let mut last = c;
-                while let Some(&(_, d)) = chars.peek() {
-                    let exponent_sign = (d == '-' || d == '+') && matches!(last, 'e' | 'E');
-                    if d.is_ascii_alphanumeric() || d == '.' || exponent_sign {
-                        last = d;
-                        chars.next();
-                    } else {
-                        break;
-                    }
-                }
-                out.push(Tok::Number);
-            }
-            c => out.push(Tok::Punct(c)),
-        }
+    for t in lexer.by_ref() {
+        let word = &text[t.span.start..t.span.end];
+        out.push(match t.kind {
+            TokenKind::Word => Tok::Ident(word.to_string()),
+            TokenKind::Number if t.span.end == text.len() => return None,
+            TokenKind::Number => Tok::Number,
+            TokenKind::String { closed } if !closed && t.span.end == text.len() => return None,
+            TokenKind::String { .. } => Tok::Str,
+            TokenKind::Punct(b) => Tok::Punct(char::from(b)),
+            TokenKind::Other => Tok::Punct(word.chars().next().unwrap_or(' ')),
+            TokenKind::UnterminatedComment => return None,
+        });
+    }
+    if lexer.ended_in_line_comment() {
+        return None;
     }
     Some(out)
 }
@@ -170,7 +130,7 @@ pub fn at(before: &str) -> Context {
                 let owner = match prev {
                     Some(Tok::Ident(n)) if stack.is_empty() => match statement.as_deref() {
                         Some("contact") if n == "contact" => Owner::Contact,
-                        Some(s @ ("machine" | "robot")) => Owner::Form(s.to_string()),
+                        Some(s @ ("machine" | "robot" | "import")) => Owner::Form(s.to_string()),
                         _ => Owner::Form(n.clone()),
                     },
                     Some(Tok::Ident(n)) => Owner::Form(n.clone()),
@@ -341,5 +301,51 @@ mod tests {
         assert_eq!(at("contact(a, b): dowel(count: 1"), Context::Nothing);
         assert_eq!(at("/* done */ "), Context::Statement);
         assert_eq!(at("import \"a;b\" as x; "), Context::Statement);
+    }
+
+    #[test]
+    fn the_grammar_s_tokens_decide() {
+        // A string ends at a line break, as the grammar has it: what
+        // follows is code again.
+        assert_eq!(at("import \"a\n as x; plate p = "), Context::PlateValue);
+        // An escaped quote does not close a string; a closed one with
+        // brackets inside opens none.
+        assert_eq!(at("import \"a\\\"(b"), Context::Nothing);
+        // `import "…" as NAME(`: the import's arguments (`units`), not
+        // a form called NAME.
+        assert_eq!(at("import \"(\" as x("), args("import", &[]));
+        // A `//` comment ends at a line break, `\r` included; a block
+        // comment spans lines.
+        assert_eq!(at("units mm; // x\rsequence ["), Context::Items);
+        assert_eq!(at("sequence [a, /* b,\n c */ "), Context::Items);
+        assert_eq!(at("sequence [a, /* b,\n c "), Context::Nothing);
+        // A number with its exponent and unit is one token; the cursor
+        // right after one (`1.`) has nothing to offer.
+        assert_eq!(
+            at("contact(a, b): dowel(radius: 1.5e-3m, "),
+            args("dowel", &["radius"])
+        );
+        assert_eq!(at("contact(a, b): dowel(count: 1."), Context::Nothing);
+        // A byte-order mark is trivia.
+        assert_eq!(at("\u{feff}plate p = "), Context::PlateValue);
+    }
+
+    #[test]
+    fn forms_inside_forms_keep_their_own_keys() {
+        assert_eq!(
+            at("plate p = loft(top: [(0,0,0), (1,0,0)], bottom: [(0, 0, -1)], "),
+            args("loft", &["top", "bottom"])
+        );
+        assert_eq!(
+            at("contact(a, b): dowel(count: 1) insertion cone("),
+            args("cone", &[])
+        );
+        assert_eq!(at("robot r(reach: 2, "), args("robot", &["reach"]));
+        assert_eq!(at("tolerance("), args("tolerance", &[]));
+        assert_eq!(
+            at("contact(a, b): tenon(count: 1) insertion direction((0, 0, -1)) "),
+            Context::AfterJoint
+        );
+        assert_eq!(at("contact(a, b): none "), Context::Nothing);
     }
 }

@@ -4,11 +4,13 @@
 
 use std::fmt::Write;
 
+use crate::diagnostics::Span;
 use crate::ide::describe::joint_values;
 use crate::model::params::{self, Param};
 use crate::model::units::Kind;
 use crate::model::{ContactType, Model};
 use crate::syntax::ast;
+use crate::syntax::lexical::{Lexer, Token, TokenKind};
 use crate::topology::Contact;
 
 /// The form and meaning of a keyword (LANGUAGE.md, "Statements").
@@ -186,28 +188,29 @@ pub fn setup(model: &Model, form: &str) -> String {
     }
 }
 
-/// The keyword at `offset` of `text`, if the word there is one.
-pub fn keyword_at(text: &str, offset: usize) -> Option<(&str, crate::diagnostics::Span)> {
-    let is_word = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
-    let offset = offset.min(text.len());
-    if !text.is_char_boundary(offset) {
+/// The keyword at `offset` of `text`, if the word there is one, from the
+/// syntax's lexer over `statement` (the span of the statement around it):
+/// a keyword in a comment or a string is no keyword.
+pub fn keyword_at(text: &str, statement: Span, offset: usize) -> Option<(&str, Span)> {
+    let end = statement.end.min(text.len());
+    if !text.is_char_boundary(statement.start) || !text.is_char_boundary(end) {
         return None;
     }
-    let start = text[..offset]
-        .char_indices()
-        .rev()
-        .take_while(|(_, c)| is_word(*c))
-        .last()
-        .map_or(offset, |(i, _)| i);
-    let end = offset
-        + text[offset..]
-            .find(|c: char| !is_word(c))
-            .unwrap_or(text.len() - offset);
-    let word = &text[start..end];
-    // `box.plate` is an id, not the keyword.
-    let after_dot = text[..start].ends_with('.');
-    (ast::KEYWORDS.contains(&word) && !after_dot)
-        .then(|| (word, crate::diagnostics::Span::new(start, end)))
+    let mut previous: Option<Token> = None;
+    for t in Lexer::new(&text[..end], statement.start) {
+        if t.span.start > offset {
+            break;
+        }
+        if t.kind == TokenKind::Word && offset <= t.span.end {
+            // `box.plate` is an id, not the keyword.
+            let after_dot = previous
+                .is_some_and(|p| p.kind == TokenKind::Punct(b'.') && p.span.end == t.span.start);
+            let word = &text[t.span.start..t.span.end];
+            return (ast::KEYWORDS.contains(&word) && !after_dot).then_some((word, t.span));
+        }
+        previous = Some(t);
+    }
+    None
 }
 
 #[cfg(test)]
@@ -225,9 +228,24 @@ mod tests {
     #[test]
     fn the_keyword_under_the_cursor() {
         let text = "plate a = box.plate;";
-        assert_eq!(keyword_at(text, 2).map(|(w, _)| w), Some("plate"));
-        assert_eq!(keyword_at(text, 5).map(|(w, _)| w), Some("plate"));
-        assert_eq!(keyword_at(text, 7), None);
-        assert_eq!(keyword_at(text, 16), None);
+        let all = Span::new(0, text.len());
+        assert_eq!(keyword_at(text, all, 2).map(|(w, _)| w), Some("plate"));
+        assert_eq!(keyword_at(text, all, 5), Some(("plate", Span::new(0, 5))));
+        assert_eq!(keyword_at(text, all, 7), None);
+        assert_eq!(keyword_at(text, all, 16), None);
+    }
+
+    #[test]
+    fn a_keyword_in_a_comment_or_a_string_is_none() {
+        let text = "import \"plate.json\" /* as */ as g;";
+        let all = Span::new(0, text.len());
+        let at = |needle: &str| text.find(needle).unwrap() + 1;
+        assert_eq!(keyword_at(text, all, at("plate")), None);
+        assert_eq!(keyword_at(text, all, at("as */")), None);
+        assert_eq!(
+            keyword_at(text, all, at("as g")).map(|(w, _)| w),
+            Some("as")
+        );
+        assert_eq!(keyword_at(text, all, 1).map(|(w, _)| w), Some("import"));
     }
 }

@@ -36,11 +36,11 @@ pub fn hover(a: &Analysis, offset: usize) -> Option<Hover> {
     // statement, where it is in a comment. A contact statement's own
     // `contact` keeps the contact's hover: that is where one looks for it.
     if matches!(hit, None | Some(Hit::Contact { .. }))
-        && s.file.statements.iter().any(|st| {
+        && let Some(statement) = s.file.statements.iter().find(|st| {
             let sp = st.span();
             sp.start <= offset && offset <= sp.end
         })
-        && let Some((word, span)) = glossary::keyword_at(view.text(), offset)
+        && let Some((word, span)) = glossary::keyword_at(view.text(), statement.span(), offset)
         && !(word == "contact" && hit.is_some())
         && let Some(text) = glossary::keyword(word)
     {

@@ -44,6 +44,8 @@ pub(crate) struct Lexer<'a> {
     src: &'a str,
     pos: usize,
     line_start: bool,
+    /// Whether a `//` comment ran to the end of the source.
+    open_line_comment: bool,
 }
 
 fn is_ident_start(b: u8) -> bool {
@@ -64,7 +66,15 @@ impl<'a> Lexer<'a> {
             src,
             pos,
             line_start,
+            open_line_comment: false,
         }
+    }
+
+    /// Whether the source ends inside a `//` comment (no line break after
+    /// it), once the lexer has reached the end: the language server's
+    /// cursor context, which has nothing to offer there.
+    pub fn ended_in_line_comment(&self) -> bool {
+        self.open_line_comment
     }
 
     fn peek(&self, ahead: usize) -> Option<u8> {
@@ -88,6 +98,7 @@ impl<'a> Lexer<'a> {
                     while self.pos < bytes.len() && !matches!(bytes[self.pos], b'\n' | b'\r') {
                         self.pos += 1;
                     }
+                    self.open_line_comment = self.pos == bytes.len();
                 }
                 Some(b'/') if self.peek(1) == Some(b'*') => {
                     match self.src[self.pos + 2..].find("*/") {
@@ -340,6 +351,20 @@ mod tests {
         Lexer::new(src, 0)
             .map(|t| (t.kind, &src[t.span.start..t.span.end]))
             .collect()
+    }
+
+    #[test]
+    fn a_line_comment_at_the_end_is_told() {
+        let ended = |src: &str| {
+            let mut lexer = Lexer::new(src, 0);
+            lexer.by_ref().for_each(drop);
+            lexer.ended_in_line_comment()
+        };
+        assert!(ended("a; // b"));
+        assert!(!ended("a; // b\n"));
+        assert!(!ended("a; // b\rc"));
+        assert!(!ended("a; /* // */"));
+        assert!(!ended("\"//\""));
     }
 
     #[test]
