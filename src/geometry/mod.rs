@@ -91,9 +91,29 @@ impl Frame {
     }
 }
 
+/// A direction as every message, hover and inlay hint writes it: `(x, y, z)`
+/// with two decimals each, `-0.00` written `0.00`, e.g. `(0.71, 0.00, -0.71)`
+/// for an insertion vector. The one vector format of the crate.
+pub fn vector_text(v: &Vector3) -> String {
+    let r = |x: f64| (x * 100.0).round() / 100.0 + 0.0;
+    format!("({:.2}, {:.2}, {:.2})", r(v.x), r(v.y), r(v.z))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn vectors_read_with_two_decimals_and_no_negative_zero() {
+        assert_eq!(
+            vector_text(&Vector3::new(0.0, -0.0001, -1.0)),
+            "(0.00, 0.00, -1.00)"
+        );
+        assert_eq!(
+            vector_text(&Vector3::new(0.70711, -0.004, 0.005)),
+            "(0.71, 0.00, 0.01)"
+        );
+    }
 
     #[test]
     fn frame_from_z_x_is_orthonormal_and_right_handed() {

@@ -4,16 +4,10 @@
 use std::fmt::Write;
 
 use crate::assembly::SolvedStep;
-use crate::geometry::Vector3;
+use crate::geometry::vector_text;
 use crate::model::params::{self, Param, ParamValue, Range};
 use crate::model::units::Kind;
 use crate::model::{Constraint, Joint, JointKind};
-
-/// A vector with two decimals, `-0.00` written `0.00`.
-pub fn vector(v: &Vector3) -> String {
-    let r = |x: f64| (x * 100.0).round() / 100.0 + 0.0;
-    format!("({:.2}, {:.2}, {:.2})", r(v.x), r(v.y), r(v.z))
-}
 
 /// An angle in degrees, radians given: `90°`, `42.5°`.
 pub fn degrees(radians: f64) -> String {
@@ -35,7 +29,7 @@ pub fn step_summary(s: &SolvedStep) -> String {
             "step {} of `{}`: inserted along {}, margin {}",
             s.step.index,
             s.module,
-            vector(&i.vector),
+            vector_text(&i.vector),
             degrees(i.margin)
         ),
         None if s.contacts.is_empty() => format!(
@@ -81,9 +75,9 @@ fn number(v: f64, kind: Kind) -> String {
 pub fn constraint_text(c: &Constraint) -> String {
     match c {
         Constraint::Cone { axis, half_angle } => {
-            format!("`cone({}, {})`", vector(axis), degrees(*half_angle))
+            format!("`cone({}, {})`", vector_text(axis), degrees(*half_angle))
         }
-        Constraint::Direction(v) => format!("`direction({})`", vector(v)),
+        Constraint::Direction(v) => format!("`direction({})`", vector_text(v)),
     }
 }
 
@@ -160,11 +154,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn vectors_and_angles_read_well() {
-        assert_eq!(
-            vector(&Vector3::new(0.0, -0.0001, -1.0)),
-            "(0.00, 0.00, -1.00)"
-        );
+    fn angles_read_well() {
         assert_eq!(degrees(std::f64::consts::FRAC_PI_2), "90°");
         assert_eq!(degrees(0.5f64.to_radians()), "0.5°");
     }

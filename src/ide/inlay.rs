@@ -3,9 +3,9 @@
 //! ` ↓(0.00, 0.00, -1.00) 90°`.
 
 use crate::diagnostics::Span;
-use crate::geometry::Vector3;
+use crate::geometry::{Vector3, vector_text};
 use crate::ide::Analysis;
-use crate::ide::describe::{degrees, step_summary, vector};
+use crate::ide::describe::{degrees, step_summary};
 
 /// An arrow for the vector's dominant axis, to read the direction at a
 /// glance: ↓ ↑ along z, → ← along x, ↗ ↙ along y (into and out of a plan).
@@ -53,7 +53,7 @@ pub fn inlay_hints(a: &Analysis, wanted: Span) -> Vec<InlayHint> {
             label: format!(
                 " {}{} {}",
                 arrow(&insertion.vector),
-                vector(&insertion.vector),
+                vector_text(&insertion.vector),
                 degrees(insertion.margin)
             ),
             tooltip: step_summary(st),

@@ -74,7 +74,7 @@
 
 use crate::diagnostics::code;
 use crate::geometry::intersect::first_contact;
-use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
+use crate::geometry::{Frame, Plane, Point2, Point3, Vector3, vector_text};
 use crate::model::measure::{deg, mm, number};
 use crate::model::{JointKind, PlateGeometry, PlateId};
 use crate::topology::FaceRef;
@@ -444,10 +444,6 @@ fn describe(n1: usize, w1: f64, n2: usize, w2: f64) -> String {
     } else {
         format!("{n1} {} of {} and {n2} of {}", fingers(n1), mm(w1), mm(w2))
     }
-}
-
-fn vector(v: &Vector3) -> String {
-    format!("({}, {}, {})", number(v.x), number(v.y), number(v.z))
 }
 
 /// The finger joint's parameters (appendix D, "Initial parameters").
@@ -821,7 +817,7 @@ fn check_insertion(
                 e = e.note(format!(
                     "out of plane, fingers slide in only between the planes of the two plates: within {} of {} (perpendicular to the edge); constrain the step's insertion there",
                     deg(half),
-                    vector(&insertion)
+                    vector_text(&insertion)
                 ));
             }
             return Err(e);
@@ -1298,7 +1294,7 @@ mod tests {
         assert_eq!(e.code, code::INSERTION_NOT_FOLLOWED);
         assert!(e.message.contains("16.699°"), "{}", e.message);
         assert!(
-            e.notes[0].contains("within 45° of (-0.707, 0, 0.707)"),
+            e.notes[0].contains("within 45° of (-0.71, 0.00, 0.71)"),
             "{:?}",
             e.notes
         );

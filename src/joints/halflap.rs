@@ -49,7 +49,7 @@
 
 use crate::diagnostics::code;
 use crate::geometry::polygon::contains;
-use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
+use crate::geometry::{Frame, Plane, Point2, Point3, Vector3, vector_text};
 use crate::model::{ContactType, JointKind, PlateGeometry, PlateId};
 
 use super::construct::{offset, three_planes};
@@ -96,10 +96,10 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         return Err(JointError::new(
             code::INSERTION_NOT_FOLLOWED,
             format!(
-                "the step inserts along ({}), {:.1}° off the crossing line ({}); a half-lap slides only along the crossing line",
-                fmt_vec(&ctx.insertion),
+                "the step inserts along {}, {:.1}° off the crossing line {}; a half-lap slides only along the crossing line",
+                vector_text(&ctx.insertion),
                 off.to_degrees(),
-                fmt_vec(&line)
+                vector_text(&line)
             ),
         )
         .note(
@@ -207,14 +207,6 @@ fn label(ctx: &JointContext, p: PlateId) -> &'static str {
     } else {
         "the fixed plate"
     }
-}
-
-fn fmt_vec(v: &Vector3) -> String {
-    let c = |x: f64| {
-        let r = (x * 1000.0).round() / 1000.0;
-        if r == 0.0 { 0.0 } else { r }
-    };
-    format!("{}, {}, {}", c(v.x), c(v.y), c(v.z))
 }
 
 fn cross2(a: &nalgebra::Vector2<f64>, b: &nalgebra::Vector2<f64>) -> f64 {
@@ -1344,6 +1336,14 @@ mod tests {
             assert_eq!(e.code, code::INSERTION_NOT_FOLLOWED);
             assert!(e.message.contains("off the crossing line"), "{}", e.message);
         }
+        // Vectors read as the hovers and inlay hints write them.
+        let e = build(&a, &b, &halflap(&[]), 1, Vector3::x()).err().unwrap();
+        assert!(
+            e.message
+                .starts_with("the step inserts along (1.00, 0.00, 0.00), 90.0° off"),
+            "{}",
+            e.message
+        );
         // Within the angle tolerance (0.5°) the insertion counts as along it.
         let nearly = Vector3::new(0.2f64.to_radians().sin(), 0.0, -1.0);
         assert!(build(&a, &b, &halflap(&[]), 1, nearly).is_ok());
