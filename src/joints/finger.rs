@@ -1301,7 +1301,7 @@ mod tests {
         // The same seen from a moving.
         let e = build(&a, &b, &j, 0, dir(-1.0, 0.0, 0.3)).err().unwrap();
         assert_eq!(e.code, code::INSERTION_NOT_FOLLOWED);
-        assert!(e.notes[0].contains("(0.707, 0, -0.707)"), "{:?}", e.notes);
+        assert!(e.notes[0].contains("(0.71, 0.00, -0.71)"), "{:?}", e.notes);
         // Along the edge.
         let e = build(&a, &b, &j, 1, dir(-1.0, 0.5, 1.0)).err().unwrap();
         assert_eq!(e.code, code::INSERTION_NOT_FOLLOWED);
