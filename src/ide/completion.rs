@@ -183,7 +183,7 @@ fn parameters(form: &str, given: &[String]) -> Vec<Item> {
             "unit of the file's coordinates",
         )];
     } else {
-        resolve::schema_of(form)
+        crate::model::schema_of(form)
     };
     let Some(schema) = schema else {
         return Vec::new();
@@ -207,7 +207,7 @@ fn values(form: &str, key: &str) -> Vec<Item> {
             .map(|u| item(*u, Kind::Unit, "unit of the file's coordinates"))
             .collect();
     }
-    let param = resolve::schema_of(form).and_then(|s| s.iter().find(|p| p.name == key));
+    let param = crate::model::schema_of(form).and_then(|s| s.iter().find(|p| p.name == key));
     match param.map(|p| p.kind) {
         Some(units::Kind::Choice(names)) => {
             names.iter().map(|n| item(*n, Kind::Choice, key)).collect()

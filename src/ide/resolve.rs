@@ -1,13 +1,20 @@
 //! What the names of a syntax tree refer to in its model, and what lies at
 //! an offset: the shared ground of hover, navigation and code actions.
 //!
+//! Names are resolved by the model's own resolver (`model/refs.rs`, the one
+//! lowering used), over the scope rebuilt from the tree and the model; the
+//! parameters of a form come from the model's one table,
+//! [`model::schema_of`].
+//!
 //! Everything here works on one solve's tree and model, in that solve's
 //! byte offsets; the handlers map offsets to and from the editor's text.
 
 use crate::diagnostics::Span;
+use crate::model::names::Symbol;
 use crate::model::params::Param;
+use crate::model::refs::{Scope, Target};
 use crate::model::units::Kind;
-use crate::model::{self, ContactType, JointKind, Model, PlateId, PlateOrigin, settings};
+use crate::model::{ContactType, JointKind, Model, PlateId, PlateOrigin, schema_of};
 use crate::syntax::ast::{
     self, Args, Call, ContactSpec, Ident, Item, ItemList, JointSpec, PlateExpr, PlateRef,
     Statement, Value,
@@ -42,7 +49,8 @@ pub struct Occurrence {
 /// Every name in `file`, resolved in `model`, in source order.
 pub fn occurrences(file: &ast::File, model: &Model) -> Vec<Occurrence> {
     let mut out = Vec::new();
-    let modules = module_names(file);
+    let scope = Scope::of_model(file, model);
+    let modules = &scope;
     let mut push = |entity, span, decl, through_import| {
         out.push(Occurrence {
             entity,
@@ -54,28 +62,28 @@ pub fn occurrences(file: &ast::File, model: &Model) -> Vec<Occurrence> {
     for s in &file.statements {
         match s {
             Statement::Import { name, .. } => {
-                if let Some(i) = import_by_name(model, &name.name) {
+                if let Some(Symbol::Import(i)) = scope.symbol(&name.name) {
                     push(Entity::Import(i), name.span, true, false);
                 }
             }
             Statement::Plate { name, value, .. } => {
-                if let Some(p) = model.plate_by_name(&name.name) {
+                if let Some(Symbol::Plate(p)) = scope.symbol(&name.name) {
                     push(Entity::Plate(p), name.span, true, false);
                 }
                 if let PlateExpr::Ref(r) = value {
-                    reference(model, &modules, r, &mut push);
+                    reference(model, modules, r, &mut push);
                 }
             }
             Statement::Module { name, items, .. } => {
                 push(Entity::Module(name.name.clone()), name.span, true, false);
-                list(model, &modules, items, &mut push);
+                list(model, modules, items, &mut push);
             }
             Statement::Sequence {
                 items: Some(items), ..
-            } => list(model, &modules, items, &mut push),
+            } => list(model, modules, items, &mut push),
             Statement::Contact { a, b, .. } => {
-                reference(model, &modules, a, &mut push);
-                reference(model, &modules, b, &mut push);
+                reference(model, modules, a, &mut push);
+                reference(model, modules, b, &mut push);
             }
             _ => {}
         }
@@ -101,80 +109,50 @@ pub fn import_by_name(model: &Model, name: &str) -> Option<usize> {
 
 fn list(
     model: &Model,
-    modules: &[&Ident],
+    scope: &Scope,
     items: &ItemList,
     push: &mut impl FnMut(Entity, Span, bool, bool),
 ) {
     for item in &items.items {
         match item {
-            Item::Ref(r) => reference(model, modules, r, push),
-            Item::List(inner) => list(model, modules, inner, push),
+            Item::Ref(r) => reference(model, scope, r, push),
+            Item::List(inner) => list(model, scope, inner, push),
         }
     }
 }
 
+/// A reference, resolved as lowering resolved it: a plate, a module, or
+/// (`IMPORT.N`, `IMPORT.ID`, `IMPORT.*`) the import and the one plate it
+/// names, if it names one.
 fn reference(
     model: &Model,
-    modules: &[&Ident],
+    scope: &Scope,
     r: &PlateRef,
     push: &mut impl FnMut(Entity, Span, bool, bool),
 ) {
+    let resolved = scope.resolve(r, &model.imports, &model.plates, true, true);
     match r {
-        PlateRef::Name(n) => {
-            if let Some(p) = model.plate_by_name(&n.name) {
-                push(Entity::Plate(p), n.span, false, false);
-            } else if modules.iter().any(|m| m.name == n.name) {
-                push(Entity::Module(n.name.clone()), n.span, false, false);
+        PlateRef::Name(n) => match resolved {
+            Ok(Target::Plates(ps)) if ps.len() == 1 => {
+                push(Entity::Plate(ps[0]), n.span, false, false)
             }
-        }
+            Ok(Target::Module(_)) => push(Entity::Module(n.name.clone()), n.span, false, false),
+            _ => {}
+        },
         PlateRef::Index { import, span, .. }
         | PlateRef::Id { import, span, .. }
         | PlateRef::All { import, span } => {
-            let Some(i) = import_by_name(model, &import.name) else {
+            let Some(Symbol::Import(i)) = scope.symbol(&import.name) else {
                 return;
             };
             push(Entity::Import(i), import.span, false, false);
-            if let Some(p) = plate_of_ref(model, r) {
-                push(Entity::Plate(p), *span, false, true);
+            if let (Ok(Target::Plates(ps)), false) = (resolved, matches!(r, PlateRef::All { .. })) {
+                if let [p] = ps[..] {
+                    push(Entity::Plate(p), *span, false, true);
+                }
             }
         }
     }
-}
-
-/// The plate a reference names, if it names exactly one.
-pub fn plate_of_ref(model: &Model, r: &PlateRef) -> Option<PlateId> {
-    match r {
-        PlateRef::Name(n) => model.plate_by_name(&n.name),
-        PlateRef::Index { import, index, .. } => {
-            let i = import_by_name(model, &import.name)?;
-            let index = usize::try_from(*index).ok()?;
-            model.imports[i].plates.get(index).copied()
-        }
-        PlateRef::Id { import, id, .. } => {
-            let i = import_by_name(model, &import.name)?;
-            model.imports[i].plates.iter().copied().find(|&p| {
-                matches!(&model.plates[p].origin, PlateOrigin::Import { id: Some(x), .. } if x == id)
-            })
-        }
-        PlateRef::All { .. } => None,
-    }
-}
-
-/// The parameter schema of a form (`dowel`, `machine`, `cone`, …).
-pub fn schema_of(form: &str) -> Option<&'static [Param]> {
-    if let Some(kind) = JointKind::from_name(form) {
-        return Some(kind.schema());
-    }
-    Some(match form {
-        "machine" => settings::MACHINE,
-        "robot" => settings::ROBOT,
-        "tolerance" => settings::TOLERANCE,
-        "extrude" => model::EXTRUDE,
-        "loft" => model::LOFT,
-        "cone" => settings::CONE,
-        "direction" => settings::DIRECTION,
-        _ => return None,
-    })
 }
 
 /// What lies at an offset, besides names.
@@ -440,6 +418,44 @@ contact(a, b): dowel(count: 2);
             hit(&s.file, &s.model, at("thickness")),
             Some(Hit::Param { form, .. }) if form == "extrude"
         ));
+    }
+
+    #[test]
+    fn references_through_imports_and_aliases_resolve_as_lowering_resolved_them() {
+        let text = "import \"tests/data/ibois/type_plates_name_top_to_top_pairs.xml\" as box;
+module m = [box.0, lid, a];
+plate lid = box.1;
+plate a = extrude(outline: [(0,0,900), (100,0,900), (100,100,900), (0,100,900)], thickness: 10);
+sequence [m, box.*];
+";
+        let f = crate::ide::Fixture::new(text);
+        let s = f.analysis().model.solution();
+        assert!(!s.model.imports[0].plates.is_empty(), "{:?}", s.diagnostics);
+        let written = |o: &Occurrence| &text[o.span.start..o.span.end];
+        let got: Vec<(&str, Entity, bool, bool)> = occurrences(&s.file, &s.model)
+            .iter()
+            .map(|o| (written(o), o.entity.clone(), o.decl, o.through_import))
+            .collect();
+        let (p0, p1) = (s.model.imports[0].plates[0], s.model.imports[0].plates[1]);
+        let a = s.model.plate_by_name("a").unwrap();
+        let m = || Entity::Module("m".into());
+        assert_eq!(
+            got,
+            [
+                ("box", Entity::Import(0), true, false),
+                ("m", m(), true, false),
+                ("box", Entity::Import(0), false, false),
+                ("box.0", Entity::Plate(p0), false, true),
+                ("lid", Entity::Plate(p1), false, false),
+                ("a", Entity::Plate(a), false, false),
+                ("lid", Entity::Plate(p1), true, false),
+                ("box", Entity::Import(0), false, false),
+                ("box.1", Entity::Plate(p1), false, true),
+                ("a", Entity::Plate(a), true, false),
+                ("m", m(), false, false),
+                ("box", Entity::Import(0), false, false),
+            ]
+        );
     }
 
     #[test]

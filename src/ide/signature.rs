@@ -9,7 +9,7 @@
 use crate::ide::Analysis;
 use crate::ide::context::{self, Context};
 use crate::ide::describe::parameter;
-use crate::ide::resolve::schema_of;
+use crate::model::schema_of;
 
 /// A form's signature: `dowel(count: 2, radius: 4)`.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -16,7 +16,7 @@ pub(crate) mod measure;
 pub mod names;
 pub mod params;
 pub mod plate;
-mod refs;
+pub(crate) mod refs;
 pub mod sequence;
 pub mod settings;
 pub mod units;
@@ -145,6 +145,25 @@ pub struct Model {
     pub robot: Option<Robot>,
     /// The output directory as written, relative to the source.
     pub output: Option<String>,
+}
+
+/// The parameter schema of a form (`dowel`, `machine`, `cone`, `extrude`,
+/// …): the one table from a form's name to its parameters, for lowering's
+/// checks and the language server's hovers, completions and signatures.
+pub fn schema_of(form: &str) -> Option<&'static [params::Param]> {
+    if let Some(kind) = JointKind::from_name(form) {
+        return Some(kind.schema());
+    }
+    Some(match form {
+        "machine" => settings::MACHINE,
+        "robot" => settings::ROBOT,
+        "tolerance" => settings::TOLERANCE,
+        "extrude" => EXTRUDE,
+        "loft" => LOFT,
+        "cone" => settings::CONE,
+        "direction" => settings::DIRECTION,
+        _ => return None,
+    })
 }
 
 impl Model {

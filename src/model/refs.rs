@@ -1,12 +1,12 @@
 //! Resolution of plate references (`NAME`, `IMPORT.INDEX`, `IMPORT.ID`,
 //! `IMPORT.*`) against the file's one namespace.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::model::names::{Symbol, suggest};
-use crate::model::{Import, Plate, PlateId, PlateOrigin};
-use crate::syntax::ast::{Ident, PlateRef};
+use crate::model::{Import, Model, Plate, PlateId, PlateOrigin};
+use crate::syntax::ast::{self, Ident, PlateExpr, PlateRef, Statement};
 
 /// The names in scope, built before any reference is resolved so that
 /// declarations may come after their uses.
@@ -33,6 +33,81 @@ pub(crate) enum Target {
 pub(crate) type Resolution = Result<Target, Option<Diagnostic>>;
 
 impl Scope {
+    /// The scope lowering resolved `file`'s references in, rebuilt from
+    /// the tree and the model it gave: the same names, declared in the same
+    /// order (imports, inline plates and modules in statement order, a
+    /// duplicate losing to the first; names whose declaration did not
+    /// parse; aliases), so that [`Scope::resolve`] answers as it did in
+    /// lowering. For the language server, which resolves the tree's names
+    /// again to find what is under the cursor. No import counts as broken
+    /// here: a reference into one still names the import.
+    pub(crate) fn of_model(file: &ast::File, model: &Model) -> Scope {
+        let mut scope = Scope::default();
+        let mut declare = |name: &Ident, symbol: Symbol| {
+            let free = !scope.symbols.contains_key(&name.name);
+            if free {
+                scope.symbols.insert(name.name.clone(), (symbol, name.span));
+            }
+            free
+        };
+        let inline: HashMap<Span, PlateId> = model
+            .plates
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| matches!(p.origin, PlateOrigin::Inline))
+            .map(|(i, p)| (p.span, i))
+            .collect();
+        let (mut imports, mut modules) = (0, 0);
+        for s in &file.statements {
+            match s {
+                Statement::Import { name, .. } => {
+                    if model
+                        .imports
+                        .get(imports)
+                        .is_some_and(|i| i.name_span == name.span)
+                    {
+                        let _ = declare(name, Symbol::Import(imports));
+                    }
+                    imports += 1;
+                }
+                Statement::Plate {
+                    name,
+                    value: PlateExpr::Call(_),
+                    ..
+                } => {
+                    if let Some(&p) = inline.get(&name.span) {
+                        let _ = declare(name, Symbol::Plate(p));
+                    }
+                }
+                // A named module's index counts the declared ones only.
+                Statement::Module { name, .. } => {
+                    if declare(name, Symbol::Module(modules)) {
+                        modules += 1;
+                    }
+                }
+                _ => {}
+            }
+        }
+        for ident in &file.unparsed_names {
+            let _ = declare(ident, Symbol::Unparsed);
+        }
+        for (p, plate) in model.plates.iter().enumerate() {
+            if let Some(span) = plate.alias_span {
+                scope
+                    .symbols
+                    .entry(plate.name.clone())
+                    .or_insert((Symbol::Plate(p), span));
+            }
+        }
+        scope.broken_imports = vec![false; model.imports.len()];
+        scope
+    }
+
+    /// What `name` is declared as, if anything.
+    pub(crate) fn symbol(&self, name: &str) -> Option<Symbol> {
+        self.symbols.get(name).map(|(s, _)| *s)
+    }
+
     fn unknown(&self, ident: &Ident, wanted: &str, accept: impl Fn(Symbol) -> bool) -> Diagnostic {
         let candidates = self
             .symbols
