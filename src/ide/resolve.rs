@@ -146,10 +146,10 @@ fn reference(
                 return;
             };
             push(Entity::Import(i), import.span, false, false);
-            if let (Ok(Target::Plates(ps)), false) = (resolved, matches!(r, PlateRef::All { .. })) {
-                if let [p] = ps[..] {
-                    push(Entity::Plate(p), *span, false, true);
-                }
+            if let (Ok(Target::Plates(ps)), false) = (resolved, matches!(r, PlateRef::All { .. }))
+                && let [p] = ps[..]
+            {
+                push(Entity::Plate(p), *span, false, true);
             }
         }
     }

@@ -80,10 +80,8 @@ impl Scope {
                     }
                 }
                 // A named module's index counts the declared ones only.
-                Statement::Module { name, .. } => {
-                    if declare(name, Symbol::Module(modules)) {
-                        modules += 1;
-                    }
+                Statement::Module { name, .. } if declare(name, Symbol::Module(modules)) => {
+                    modules += 1;
                 }
                 _ => {}
             }
