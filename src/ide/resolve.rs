@@ -4,7 +4,7 @@
 //! Names are resolved by the model's own resolver (`model/refs.rs`, the one
 //! lowering used), over the scope rebuilt from the tree and the model; the
 //! parameters of a form come from the model's one table,
-//! [`model::schema_of`].
+//! [`crate::model::schema_of`].
 //!
 //! Everything here works on one solve's tree and model, in that solve's
 //! byte offsets; the handlers map offsets to and from the editor's text.

@@ -38,8 +38,6 @@
 //!   [`state::Message`] carrying a oneshot sender for the answer; slow work
 //!   (I/O, solving) goes to the blocking pool from the session, which
 //!   never blocks.
-//!
-//! Formatting is not offered: there is no formatter in the crate yet.
 
 pub mod analysis;
 pub mod artefacts;
