@@ -47,3 +47,29 @@ pub fn two_layer_grid(side: usize) -> String {
 pub fn side_for(plates: usize) -> usize {
     (((plates as f64) / 2.0).sqrt().round() as usize).max(1)
 }
+
+/// The same plates as [`two_layer_grid`], as the polyline-pair XML that the
+/// `wood` library reads (`tests/data/ibois`): per plate its bottom outline,
+/// then its top one, each closed by its first point, in the order of the
+/// `.plates` file (the floor, then the upper layer, row by row).
+pub fn two_layer_grid_xml(side: usize) -> String {
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"utf-8\"?><input_polylines>");
+    for layer in 0..2 {
+        let (offset, z) = if layer == 0 { (0.0, 0.0) } else { (50.0, 10.0) };
+        for i in 0..side {
+            for j in 0..side {
+                let (x0, y0) = (offset + 100.0 * i as f64, offset + 100.0 * j as f64);
+                let (x1, y1) = (x0 + 100.0, y0 + 100.0);
+                for zz in [z, z + 10.0] {
+                    s.push_str("<Polyline>");
+                    for (x, y) in [(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)] {
+                        let _ = write!(s, "<point><x>{x:?}</x><y>{y:?}</y><z>{zz:?}</z></point>");
+                    }
+                    s.push_str("</Polyline>");
+                }
+            }
+        }
+    }
+    s.push_str("</input_polylines>\n");
+    s
+}
