@@ -83,6 +83,11 @@ fn main() {
         .filter(|s| 2 * s * s <= max)
         .collect();
     if test {
+        let line: Vec<(f64, f64)> = [1.0, 10.0, 100.0].iter().map(|&x| (x, 3.0 * x)).collect();
+        assert!(
+            exponent(&line).is_some_and(|e| (e - 1.0).abs() < 1e-9),
+            "the exponent fit is off"
+        );
         for &side in &sides {
             xml_grid_is_the_plates_grid(side);
         }
@@ -118,13 +123,20 @@ fn main() {
     println!("| input | plates | contacts (platesd / wood) | wood | platesd | wood / platesd |");
     println!("|---|---:|---:|---:|---:|---:|");
     let mut ratios = Vec::new();
-    for (label, path) in &inputs {
-        let row = compare(&mut peer, label, path, reps);
-        if let Err(why) = row.as_ref() {
-            println!("wood: stopped at {label}, {why}");
-            break;
+    let mut grids = Vec::new();
+    for (k, (label, path)) in inputs.iter().enumerate() {
+        match compare(&mut peer, label, path, reps) {
+            Ok(row) => {
+                ratios.push(row.wood_ms / row.platesd_ms);
+                if k >= DATASETS.len() {
+                    grids.push(row);
+                }
+            }
+            Err(why) => {
+                println!("wood: stopped at {label}, {why}");
+                break;
+            }
         }
-        ratios.extend(row.ok());
     }
     println!("load after: {}", load_average());
     if !ratios.is_empty() {
@@ -136,12 +148,46 @@ fn main() {
             ratios.len()
         );
     }
+    let fit = |f: fn(&Row) -> f64| {
+        exponent(
+            &grids
+                .iter()
+                .map(|r| (r.plates as f64, f(r)))
+                .collect::<Vec<_>>(),
+        )
+    };
+    if let (Some(w), Some(p)) = (fit(|r| r.wood_ms), fit(|r| r.platesd_ms)) {
+        println!("exponents over the grids: wood {w:.2}, platesd {p:.2}");
+    }
     peer.quit();
 }
 
+/// The least-squares slope of log `y` against log `x` (as in the growth
+/// benchmark); `None` under two points or for a non-positive value.
+fn exponent(points: &[(f64, f64)]) -> Option<f64> {
+    if points.len() < 2 || points.iter().any(|&(x, y)| x <= 0.0 || y <= 0.0) {
+        return None;
+    }
+    let logs: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x.ln(), y.ln())).collect();
+    let n = logs.len() as f64;
+    let (mx, my) = logs
+        .iter()
+        .fold((0.0, 0.0), |(a, b), &(x, y)| (a + x / n, b + y / n));
+    let sxx: f64 = logs.iter().map(|&(x, _)| (x - mx) * (x - mx)).sum();
+    let sxy: f64 = logs.iter().map(|&(x, y)| (x - mx) * (y - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// One input's medians.
+struct Row {
+    plates: usize,
+    wood_ms: f64,
+    platesd_ms: f64,
+}
+
 /// One input: both sides timed in turn, `reps` times; prints the row and
-/// returns the ratio of the medians.
-fn compare(peer: &mut Peer, label: &str, path: &Path, reps: usize) -> Result<f64, String> {
+/// returns the medians.
+fn compare(peer: &mut Peer, label: &str, path: &Path, reps: usize) -> Result<Row, String> {
     let plates = plates_of(path)?;
     let refs: Vec<Option<&PlateGeometry>> = plates.iter().map(Some).collect();
     let tol = Tolerance::default();
@@ -168,7 +214,11 @@ fn compare(peer: &mut Peer, label: &str, path: &Path, reps: usize) -> Result<f64
         ms(a),
         ms(b)
     );
-    Ok(ratio)
+    Ok(Row {
+        plates: plates.len(),
+        wood_ms: a,
+        platesd_ms: b,
+    })
 }
 
 /// A file's valid plates, as the topology benchmark reads them.
