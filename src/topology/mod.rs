@@ -155,13 +155,20 @@ pub(crate) const NOISE: f64 = 1e-7;
 /// The same as [`contacts_of_pairs`] over [`candidate_pairs`], with each
 /// plate's faces prepared once for both.
 pub fn detect(plates: &[Option<&PlateGeometry>], tol: &Tolerance) -> Vec<Contact> {
+    detect_counted(plates, tol).0
+}
+
+/// [`detect`], with the number of candidate pairs its broad phase found
+/// (what the engine counts as pairs run).
+pub fn detect_counted(plates: &[Option<&PlateGeometry>], tol: &Tolerance) -> (Vec<Contact>, usize) {
     let prepared = prepare(plates, |_| true);
     let lim = zone::Limits::new(tol);
     let pairs = broad::candidate_pairs(&prepared, lim.distance);
-    narrow(&prepared, &pairs, &lim)
+    let contacts = narrow(&prepared, &pairs, &lim)
         .into_iter()
         .flatten()
-        .collect()
+        .collect();
+    (contacts, pairs.len())
 }
 
 /// The broad phase alone: the pairs `(i, j)`, `i < j`, sorted, of plates
