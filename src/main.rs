@@ -146,8 +146,9 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
         Mode::Check
     };
     // One engine for all the files: a geometry file two sources import is
-    // read by its format's reader once.
-    let mut engine = Engine::new();
+    // read by its format's reader once. Each source is solved once, so the
+    // contacts are not kept per pair.
+    let mut engine = Engine::one_shot();
     let mut exit = EXIT_OK;
     for path in &args.files {
         let mut timings = Timings::default();

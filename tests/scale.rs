@@ -105,3 +105,27 @@ fn a_generated_grid_builds_the_same_model_json_and_report() {
     }
     insta::assert_snapshot!(format!("grid_{}_plates", 2 * side * side), summary);
 }
+
+/// The CLI's one-shot engine (`Engine::one_shot`, issue 12) keeps no
+/// contact per pair, and solves as the caching engine does: the same
+/// solution, the same pairs counted as run.
+#[test]
+fn a_one_shot_engine_keeps_no_pair_and_solves_alike() {
+    use platesd::engine::{DiskFiles, Engine};
+    use platesd::solve::Timings;
+    let text = grid::two_layer_grid(4);
+    let path = std::path::Path::new("/nonexistent/grid.plates");
+    let (mut cached, mut one_shot) = (Engine::new(), Engine::one_shot());
+    let (mut t1, mut t2) = (Timings::default(), Timings::default());
+    let a = cached.solve(path, &text, &DiskFiles, &mut t1);
+    let b = one_shot.solve(path, &text, &DiskFiles, &mut t2);
+    assert!(!a.solution.has_errors(), "{:?}", a.solution.diagnostics);
+    assert_eq!(a.solution.contacts.as_ref().map(Vec::len), Some(97));
+    assert_eq!(*a.solution, *b.solution);
+    assert!(cached.cache_sizes().pairs > 0);
+    assert_eq!(one_shot.cache_sizes().pairs, 0);
+    assert_eq!(
+        cached.counters().to_string(),
+        one_shot.counters().to_string()
+    );
+}

@@ -86,6 +86,9 @@ pub struct Engine {
     geometry: GeometryCaches,
     pairs: Shared<Option<Contact>>,
     counters: Counters,
+    /// Each source is solved once (`Engine::one_shot`): contacts are not
+    /// kept per pair.
+    one_shot: bool,
 }
 
 /// How many results the engine holds, per cache (for tests and logs).
@@ -105,6 +108,19 @@ impl Engine {
     /// An engine with empty caches.
     pub fn new() -> Engine {
         Engine::default()
+    }
+
+    /// An engine for a driver that solves each source once (`platesd
+    /// check` and `build`): the topology stage computes the contacts
+    /// without keeping each candidate pair's result under its key, which
+    /// no later solve would ask for. The solutions are those of
+    /// [`Engine::new`]; imports and plate validations are still shared by
+    /// the sources.
+    pub fn one_shot() -> Engine {
+        Engine {
+            one_shot: true,
+            ..Engine::default()
+        }
     }
 
     /// Solves the source `text` at `path` (geometry paths resolve relative
@@ -220,7 +236,7 @@ impl Engine {
             prev_fps,
             &mut previous,
             &lowered,
-            &mut self.pairs,
+            (!self.one_shot).then_some(&mut self.pairs),
             counters,
             timings,
         ) {

@@ -280,14 +280,15 @@ pub(super) fn lower(
 /// The topology stage, when every plate is valid: the previous contacts if
 /// no plate and no tolerance changed; else the broad phase, and the narrow
 /// phase of only those candidate pairs whose two plates are new together.
-/// When the model has an invalid plate, the stage is skipped and gives
+/// Without `pairs` (a one-shot engine), both phases over every pair and
+/// nothing kept per pair. When the model has an invalid plate, the stage is skipped and gives
 /// back the previous state to keep.
 pub(super) fn topology(
     prev: Option<TopologyState>,
     prev_fps: Option<Vec<Fingerprint>>,
     previous: &mut Previous,
     lowered: &Lowered,
-    pairs: &mut Shared<Option<Contact>>,
+    pairs: Option<&mut Shared<Option<Contact>>>,
     counters: &mut Counters,
     timings: &mut Timings,
 ) -> Result<(Vec<Fingerprint>, TopologyState, Vec<Contact>), Option<TopologyState>> {
@@ -324,6 +325,18 @@ pub(super) fn topology(
         prev = Some(t);
     }
     counters.broad_runs += 1;
+    let Some(pairs) = pairs else {
+        let (contacts, pair_count) = topology::detect_counted(&plates, &model.tolerance);
+        counters.pair_runs += pair_count as u64;
+        let state = TopologyState {
+            key,
+            contacts: None,
+            pair_count,
+            pair_keys: Keys::new(),
+        };
+        timings.stages.push(("topology", ms(start)));
+        return Ok((plate_fps, state, contacts));
+    };
     let (state, contacts) = narrow(&plates, &plate_fps, key, pairs, counters, model);
     let empty = Keys::new();
     pairs.claim(
