@@ -41,7 +41,7 @@ pub(super) fn intersecting(
     if line.norm() <= lim.sin_angle {
         return None;
     }
-    let (depth, lo, hi) = crossing_extent(solids, a, b, (i, j));
+    let (depth, lo, hi) = crossing_extent_in(&mut ws.crossing, solids, a, b, (i, j));
     if depth.is_nan() || depth <= lim.distance {
         return None;
     }
@@ -93,21 +93,41 @@ pub(super) fn crossing_extent(
     b: &Prepared<'_>,
     (i, j): (PlateId, PlateId),
 ) -> (f64, f64, f64) {
+    crossing_extent_in(&mut Scratch::default(), solids, a, b, (i, j))
+}
+
+/// Buffers of the crossing test, kept across pairs ([`Workspace`]).
+#[derive(Default)]
+pub(super) struct Scratch {
+    /// The crossing's vertices for one pair of pieces.
+    points: Vec<Point3>,
+    /// `p`'s points against `q`'s planes, then `q`'s against `p`'s: see
+    /// [`distances`].
+    dp: Vec<f64>,
+    dq: Vec<f64>,
+}
+
+/// [`crossing_extent`] with the buffers of `s`.
+fn crossing_extent_in(
+    s: &mut Scratch,
+    solids: &mut Cache,
+    a: &Prepared<'_>,
+    b: &Prepared<'_>,
+    (i, j): (PlateId, PlateId),
+) -> (f64, f64, f64) {
     let na = a.plate.normal;
     let (pa, pb) = solids.pair((i, a.plate), (j, b.plate));
-    let mut points = Vec::new();
     let (mut depth, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
     for p in pa {
         for q in pb {
             if !p.bounds.overlaps(&q.bounds) {
                 continue;
             }
-            points.clear();
-            crossing_points(p, q, &mut points);
-            let d = width(p, q, &points);
+            crossing_points(p, q, s);
+            let d = width(p, q, &s.points);
             if d > ON {
                 depth = depth.max(d);
-                for x in &points {
+                for x in &s.points {
                     let h = na.dot(&x.coords);
                     lo = lo.min(h);
                     hi = hi.max(h);
@@ -118,24 +138,79 @@ pub(super) fn crossing_extent(
     (depth, lo, hi)
 }
 
-/// The vertices of the convex polyhedron `p ∩ q` (with repeats).
-fn crossing_points(p: &Piece, q: &Piece, out: &mut Vec<Point3>) {
-    out.extend(p.points.iter().filter(|v| q.contains(v, ON)));
-    out.extend(q.points.iter().filter(|v| p.contains(v, ON)));
-    edges_through(p, q, out);
-    edges_through(q, p, out);
+/// The signed distance of every point of `p` to every plane of `q`, one row
+/// of `q.planes.len()` per point, computed as [`Piece::contains`] does.
+fn distances(p: &Piece, q: &Piece, out: &mut Vec<f64>) {
+    out.clear();
+    for v in &p.points {
+        out.extend(q.planes.iter().map(|(n, d, _)| n.dot(&v.coords) - d));
+    }
 }
 
-/// Where the edges of `p` cross the planes of `q`, inside `q`.
-fn edges_through(p: &Piece, q: &Piece, out: &mut Vec<Point3>) {
+/// Whether one plane (a column of `dist`, rows of `m`) has every point
+/// beyond it by more than `2 · ON`: then no point of that piece, on its
+/// vertices or its edges, is within `ON` of the other piece (a point of an
+/// edge is as far beyond as the nearer end, rounding a billion times
+/// smaller than the margin).
+fn beyond_a_plane(dist: &[f64], m: usize) -> bool {
+    (0..m).any(|k| dist.iter().skip(k).step_by(m).all(|&s| s > 2.0 * ON))
+}
+
+/// The vertices of the convex polyhedron `p ∩ q` (with repeats), into
+/// `s.points`: each piece's vertices inside the other, then the points
+/// where each one's edges cross the other's planes, inside it. The
+/// distances of vertices to planes are computed once per pair of pieces
+/// and shared by the vertex and edge tests; a piece entirely beyond a
+/// plane of the other gives none of its points.
+fn crossing_points(p: &Piece, q: &Piece, s: &mut Scratch) {
+    s.points.clear();
+    distances(p, q, &mut s.dp);
+    distances(q, p, &mut s.dq);
+    let (mq, mp) = (q.planes.len(), p.planes.len());
+    let p_out = mq > 0 && beyond_a_plane(&s.dp, mq);
+    let q_out = mp > 0 && beyond_a_plane(&s.dq, mp);
+    if p_out && q_out {
+        return;
+    }
+    if !p_out {
+        inside_points(&p.points, &s.dp, mq, &mut s.points);
+    }
+    if !q_out {
+        inside_points(&q.points, &s.dq, mp, &mut s.points);
+    }
+    if !p_out {
+        edges_through(p, q, &s.dp, &mut s.points);
+    }
+    if !q_out {
+        edges_through(q, p, &s.dq, &mut s.points);
+    }
+}
+
+/// The `points` within `ON` of every plane, by their rows of `m` distances.
+fn inside_points(points: &[Point3], dist: &[f64], m: usize, out: &mut Vec<Point3>) {
+    if m == 0 {
+        out.extend_from_slice(points);
+        return;
+    }
+    for (v, row) in points.iter().zip(dist.chunks_exact(m)) {
+        if row.iter().all(|&d| d <= ON) {
+            out.push(*v);
+        }
+    }
+}
+
+/// Where the edges of `p` cross the planes of `q`, inside `q`; `dist` is
+/// [`distances`]`(p, q)`.
+fn edges_through(p: &Piece, q: &Piece, dist: &[f64], out: &mut Vec<Point3>) {
+    let m = q.planes.len();
     for (u, w) in p.edges() {
-        let (u, w) = (p.points[u], p.points[w]);
-        for (n, d, _) in &q.planes {
-            let (su, sw) = (n.dot(&u.coords) - d, n.dot(&w.coords) - d);
+        let (du, dw) = (&dist[u * m..(u + 1) * m], &dist[w * m..(w + 1) * m]);
+        let (pu, pw) = (p.points[u], p.points[w]);
+        for (&su, &sw) in du.iter().zip(dw) {
             if (su < 0.0) == (sw < 0.0) || su == sw {
                 continue;
             }
-            let x = u + (w - u) * (su / (su - sw));
+            let x = pu + (pw - pu) * (su / (su - sw));
             if q.contains(&x, ON) {
                 out.push(x);
             }
@@ -212,4 +287,139 @@ fn section_of_piece(q: &Piece, normal: &Vector3, h: f64, frame: &Frame) -> Vec<P
         }
     }
     convex_hull(&pts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Point3;
+    use crate::model::plate::{GeometryTolerance, Loops, PlateGeometry};
+    use crate::topology::solid::{Rings, pieces};
+    use proptest::prelude::*;
+
+    /// The crossing's vertices as they were computed before the shared
+    /// distance tables and the test against each plane (kept to compare).
+    fn old_crossing_points(p: &Piece, q: &Piece, out: &mut Vec<Point3>) {
+        out.extend(p.points.iter().filter(|v| q.contains(v, ON)));
+        out.extend(q.points.iter().filter(|v| p.contains(v, ON)));
+        old_edges_through(p, q, out);
+        old_edges_through(q, p, out);
+    }
+
+    fn old_edges_through(p: &Piece, q: &Piece, out: &mut Vec<Point3>) {
+        for (u, w) in p.edges() {
+            let (u, w) = (p.points[u], p.points[w]);
+            for (n, d, _) in &q.planes {
+                let (su, sw) = (n.dot(&u.coords) - d, n.dot(&w.coords) - d);
+                if (su < 0.0) == (sw < 0.0) || su == sw {
+                    continue;
+                }
+                let x = u + (w - u) * (su / (su - sw));
+                if q.contains(&x, ON) {
+                    out.push(x);
+                }
+            }
+        }
+    }
+
+    /// A plate: a star-shaped outline (convex or not, so one or several
+    /// pieces) of `radii` around `center`, tilted by `tilt` about x then
+    /// `turn` about z, `thickness` thick, its top scaled by `bevel` about
+    /// its centre (a bevelled plate when not 1).
+    fn plate(
+        radii: &[f64],
+        center: [f64; 3],
+        (tilt, turn): (f64, f64),
+        thickness: f64,
+        bevel: f64,
+    ) -> Option<PlateGeometry> {
+        let n = radii.len();
+        let frame = |x: f64, y: f64, z: f64| {
+            let (y, z) = (
+                y * tilt.cos() - z * tilt.sin(),
+                y * tilt.sin() + z * tilt.cos(),
+            );
+            let (x, y) = (
+                x * turn.cos() - y * turn.sin(),
+                x * turn.sin() + y * turn.cos(),
+            );
+            Point3::new(x + center[0], y + center[1], z + center[2])
+        };
+        let ring = |z: f64, scale: f64| -> Vec<Point3> {
+            (0..n)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / n as f64;
+                    let r = radii[k] * scale;
+                    frame(r * a.cos(), r * a.sin(), z)
+                })
+                .collect()
+        };
+        let loops = Loops {
+            top: ring(thickness, bevel),
+            bottom: ring(0.0, 1.0),
+            holes: Vec::new(),
+        };
+        PlateGeometry::new("p", loops, &GeometryTolerance::default()).ok()
+    }
+
+    fn plate_strategy() -> impl Strategy<Value = Option<PlateGeometry>> {
+        (
+            prop::collection::vec(20.0f64..120.0, 3..9),
+            prop::array::uniform3(-60.0f64..60.0),
+            (-1.6f64..1.6, -3.2f64..3.2),
+            2.0f64..40.0,
+            prop_oneof![Just(1.0), 0.8f64..1.2],
+        )
+            .prop_map(|(radii, c, angles, t, bevel)| plate(&radii, c, angles, t, bevel))
+    }
+
+    proptest! {
+        #![proptest_config(crate::proptest_support::config(256))]
+        /// The crossing's vertices are the old function's, in the same
+        /// order, bit for bit, for every pair of pieces of two random plates.
+        #[test]
+        fn crossing_points_are_the_old_ones(a in plate_strategy(), b in plate_strategy()) {
+            let (Some(a), Some(b)) = (a, b) else { return Ok(()) };
+            let (pa, pb) = (pieces(&a, &Rings::of(&a)), pieces(&b, &Rings::of(&b)));
+            let mut s = Scratch::default();
+            for p in &pa {
+                for q in &pb {
+                    let mut old = Vec::new();
+                    old_crossing_points(p, q, &mut old);
+                    crossing_points(p, q, &mut s);
+                    prop_assert_eq!(&s.points, &old);
+                    crossing_points(q, p, &mut s);
+                    old.clear();
+                    old_crossing_points(q, p, &mut old);
+                    prop_assert_eq!(&s.points, &old);
+                }
+            }
+        }
+    }
+
+    /// Two plates far apart, and two crossing at right angles: the first
+    /// gives no point, the second the eight corners of their common box.
+    #[test]
+    fn crossing_points_of_apart_and_crossing_plates() {
+        let square = [50.0f64 * std::f64::consts::SQRT_2; 4];
+        let flat = plate(&square, [0.0, 0.0, 0.0], (0.0, 0.0), 10.0, 1.0).unwrap();
+        let far = plate(&square, [500.0, 0.0, 0.0], (0.0, 0.0), 10.0, 1.0).unwrap();
+        let upright = plate(
+            &square,
+            [0.0, 0.0, -40.0],
+            (std::f64::consts::FRAC_PI_2, 0.0),
+            10.0,
+            1.0,
+        )
+        .unwrap();
+        let one = |g: &PlateGeometry| pieces(g, &Rings::of(g)).remove(0);
+        let mut s = Scratch::default();
+        crossing_points(&one(&flat), &one(&far), &mut s);
+        assert!(s.points.is_empty());
+        crossing_points(&one(&flat), &one(&upright), &mut s);
+        let mut old = Vec::new();
+        old_crossing_points(&one(&flat), &one(&upright), &mut old);
+        assert_eq!(s.points, old);
+        assert!(width(&one(&flat), &one(&upright), &s.points) > 5.0);
+    }
 }

@@ -12,12 +12,15 @@ use crate::geometry::boolean::{Intersector, Region};
 /// the pairs that do touch.
 pub(super) struct Workspace {
     pub x: Intersector,
+    /// The crossing test's buffers.
+    pub crossing: super::crossing::Scratch,
 }
 
 impl Workspace {
     pub fn new() -> Workspace {
         Workspace {
             x: Intersector::new(),
+            crossing: super::crossing::Scratch::default(),
         }
     }
 }
