@@ -626,12 +626,50 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
 
     // Appendix D, step 3: how far the fingers go and the notches come back.
     let mid = lateral(&origin, &axis, centre);
+    let (stops_a, stops_b) = stops(ctx, &sa, &sb, &mid)?;
+
+    // The joint follows the insertion: each plate travels towards the
+    // finger that fills its notch, and across Σ where neither has a finger.
+    let open_stretch = total < length - EPS || spacing > EPS;
+    check_insertion(
+        ctx,
+        [(&sa, &stops_a), (&sb, &stops_b)],
+        &mid,
+        &axis,
+        open_stretch,
+    )?;
+
+    let mut geometry = JointGeometry::new(JointKind::Finger);
+    for (side, stops, who) in [(&sa, &stops_a, Owner::A), (&sb, &stops_b, Owner::B)] {
+        let list = stretches(&pieces, who, clearance, (lo, hi));
+        let points = cut_side(ctx, (side, stops, who), &list, &axis, &mid, &mut geometry)?;
+        geometry.edits.push((
+            side.plate,
+            ContourEdit::Outline {
+                side: side.index,
+                points,
+            },
+        ));
+    }
+    Ok(geometry)
+}
+
+/// Appendix D, step 3: how far each plate's fingers go and its notches
+/// come back (`mid`: the section across the edge at the pattern's centre).
+fn stops(
+    ctx: &JointContext,
+    sa: &Side,
+    sb: &Side,
+    mid: &Plane,
+) -> Result<(Stops, Stops), JointError> {
+    let (contact, tol) = (ctx.contact, ctx.tolerance);
+    let sin_tol = tol.angle.sin();
     let in_plane = contact
         .in_plane
         .unwrap_or_else(|| ctx.a.normal.cross(&ctx.b.normal).norm() <= sin_tol);
-    let (stops_a, stops_b) = if in_plane {
+    Ok(if in_plane {
         let t = ctx.a.thickness.max(ctx.b.thickness);
-        let (tip_a, tip_b) = (in_plane_tip(&sa, t), in_plane_tip(&sb, t));
+        let (tip_a, tip_b) = (in_plane_tip(sa, t), in_plane_tip(sb, t));
         // At a fold, a finger built in its own plate's plane would stick
         // out of the other plate's faces by about t·tan(fold) and leave an
         // equal void: its top and bottom follow the mating plate's faces
@@ -652,102 +690,90 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         };
         (
             Stops {
-                finger: finger(tip_a, &sa, &sb),
+                finger: finger(tip_a, sa, sb),
                 notch: [Stop::At(tip_b); 2],
             },
             Stops {
-                finger: finger(tip_b, &sb, &sa),
+                finger: finger(tip_b, sb, sa),
                 notch: [Stop::At(tip_a); 2],
             },
         )
     } else {
         (
-            section_stops(&sa, &sb, &mid, tol.distance)?,
-            section_stops(&sb, &sa, &mid, tol.distance)?,
+            section_stops(sa, sb, mid, tol.distance)?,
+            section_stops(sb, sa, mid, tol.distance)?,
         )
-    };
+    })
+}
 
-    // The joint follows the insertion: each plate travels towards the
-    // finger that fills its notch, and across Σ where neither has a finger.
-    let open_stretch = total < length - EPS || spacing > EPS;
-    check_insertion(
-        ctx,
-        [(&sa, &stops_a), (&sb, &stops_b)],
-        &mid,
-        &axis,
-        open_stretch,
-    )?;
-
-    let mut geometry = JointGeometry::new(JointKind::Finger);
-    for (side, stops, who) in [(&sa, &stops_a, Owner::A), (&sb, &stops_b, Owner::B)] {
-        let list = stretches(&pieces, who, clearance, (lo, hi));
-        let mut points: Vec<(Point3, Point3)> = Vec::with_capacity(4 * list.len());
-        for (k, st) in list.iter().enumerate() {
-            let ends = if st.state == State::Finger {
-                &stops.finger
-            } else {
-                &stops.notch
-            };
-            let (lat0, lat1) = (
-                lateral(&origin, &axis, st.lo),
-                lateral(&origin, &axis, st.hi),
-            );
-            // A finger that ends on the mating plate's faces (at a fold)
-            // leaves its own plate's faces at the side: its top and bottom
-            // are faces of their own from the side on, so its outline
-            // points start and end on the side.
-            let leaves_faces = matches!(ends[0], Stop::Into(..));
-            let after_previous = k > 0 && list[k - 1].hi == st.lo && !leaves_faces;
-            let before_next = list.get(k + 1).is_some_and(|n| n.lo == st.hi) && !leaves_faces;
-            if !after_previous {
-                points.push(side.pair_on_side(&lat0)?);
-            }
-            points.push(side.pair(ends, &lat0)?);
-            points.push(side.pair(ends, &lat1)?);
-            if !before_next {
-                points.push(side.pair_on_side(&lat1)?);
-            }
-            let (s0, s1) = (side.section(ends, &lat0)?, side.section(ends, &lat1)?);
-            if s0.len() < 3 {
-                return Err(degenerate(
-                    "a finger has no depth: the plates' slabs do not cross at the edge",
-                ));
-            }
-            let solid = Solid::ruled(&s1, &s0);
-            match st.state {
-                State::Finger => geometry.add.push((side.plate, solid)),
-                State::Notch => geometry.subtract.push((side.plate, solid)),
-            }
+/// One plate's side cut into its fingers and notches: the solids go into
+/// `geometry`, and the side's new outline points are returned, refused if
+/// the notches would cut through the plate's outline.
+fn cut_side(
+    ctx: &JointContext,
+    (side, stops, who): (&Side, &Stops, Owner),
+    list: &[Stretch],
+    axis: &Vector3,
+    mid: &Plane,
+    geometry: &mut JointGeometry,
+) -> Result<Vec<(Point3, Point3)>, JointError> {
+    let (origin, tol) = (ctx.contact.center, ctx.tolerance);
+    let mut points: Vec<(Point3, Point3)> = Vec::with_capacity(4 * list.len());
+    for (k, st) in list.iter().enumerate() {
+        let ends = if st.state == State::Finger {
+            &stops.finger
+        } else {
+            &stops.notch
+        };
+        let (lat0, lat1) = (lateral(&origin, axis, st.lo), lateral(&origin, axis, st.hi));
+        // A finger that ends on the mating plate's faces (at a fold)
+        // leaves its own plate's faces at the side: its top and bottom
+        // are faces of their own from the side on, so its outline
+        // points start and end on the side.
+        let leaves_faces = matches!(ends[0], Stop::Into(..));
+        let after_previous = k > 0 && list[k - 1].hi == st.lo && !leaves_faces;
+        let before_next = list.get(k + 1).is_some_and(|n| n.lo == st.hi) && !leaves_faces;
+        if !after_previous {
+            points.push(side.pair_on_side(&lat0)?);
         }
-        if !side.forward {
-            points.reverse();
+        points.push(side.pair(ends, &lat0)?);
+        points.push(side.pair(ends, &lat1)?);
+        if !before_next {
+            points.push(side.pair_on_side(&lat1)?);
         }
-        if !side.stays_simple(&points, 1e-3 * tol.distance) {
-            let (top, bottom) = side.pair(&stops.notch, &mid)?;
-            let (ot, ob) = side.pair_on_side(&mid)?;
-            let depth = [(top, ot), (bottom, ob)]
-                .iter()
-                .map(|(p, o)| -(p - o).dot(&side.across))
-                .fold(0.0, f64::max);
-            let which = if who == Owner::A { "first" } else { "second" };
-            return Err(JointError::new(
-                code::JOINT_TOO_LARGE,
-                format!(
-                    "the notches of the {which} plate, {} deep, would cut through its outline: the plate is too narrow behind its side, or its corners too sharp",
-                    mm(depth)
-                ),
-            )
-            .note("use fewer or narrower fingers away from the sharp corner, or discard the contact with `contact(A, B): none;`"));
+        let (s0, s1) = (side.section(ends, &lat0)?, side.section(ends, &lat1)?);
+        if s0.len() < 3 {
+            return Err(degenerate(
+                "a finger has no depth: the plates' slabs do not cross at the edge",
+            ));
         }
-        geometry.edits.push((
-            side.plate,
-            ContourEdit::Outline {
-                side: side.index,
-                points,
-            },
-        ));
+        let solid = Solid::ruled(&s1, &s0);
+        match st.state {
+            State::Finger => geometry.add.push((side.plate, solid)),
+            State::Notch => geometry.subtract.push((side.plate, solid)),
+        }
     }
-    Ok(geometry)
+    if !side.forward {
+        points.reverse();
+    }
+    if !side.stays_simple(&points, 1e-3 * tol.distance) {
+        let (top, bottom) = side.pair(&stops.notch, mid)?;
+        let (ot, ob) = side.pair_on_side(mid)?;
+        let depth = [(top, ot), (bottom, ob)]
+            .iter()
+            .map(|(p, o)| -(p - o).dot(&side.across))
+            .fold(0.0, f64::max);
+        let which = if who == Owner::A { "first" } else { "second" };
+        return Err(JointError::new(
+            code::JOINT_TOO_LARGE,
+            format!(
+                "the notches of the {which} plate, {} deep, would cut through its outline: the plate is too narrow behind its side, or its corners too sharp",
+                mm(depth)
+            ),
+        )
+        .note("use fewer or narrower fingers away from the sharp corner, or discard the contact with `contact(A, B): none;`"));
+    }
+    Ok(points)
 }
 
 /// The outward normal of plate `side`'s notch floor in `lat` (pointing

@@ -366,7 +366,7 @@ impl Lowering<'_> {
             Statement::Machine { name, args, span } => Some((name, args, *span)),
             _ => None,
         });
-        let machine = machine.map(|(name, args, span)| {
+        machine.map(|(name, args, span)| {
             let c = params::check(
                 args,
                 settings::MACHINE,
@@ -379,8 +379,7 @@ impl Lowering<'_> {
             machine.spans.statement = span;
             machine.flip = flip_plates(&c, scope, imports, plates, &mut self.diagnostics);
             machine
-        });
-        machine
+        })
     }
 
     /// The `robot` statement (at most one).
@@ -389,7 +388,7 @@ impl Lowering<'_> {
             Statement::Robot { name, args, span } => Some((name, args, *span)),
             _ => None,
         });
-        let robot = robot.map(|(name, args, span)| {
+        robot.map(|(name, args, span)| {
             let c = params::check(
                 args,
                 settings::ROBOT,
@@ -402,8 +401,7 @@ impl Lowering<'_> {
                 span,
                 ..Robot::from_checked(name.name.clone(), &c)
             }
-        });
-        robot
+        })
     }
 }
 
@@ -646,7 +644,7 @@ impl Lowering<'_> {
                     .with_label("imported here")
                     .with_note("the path is relative to the `.plates` file"),
                 );
-                return None;
+                None
             }
             Imported::NotLoaded => {
                 self.diagnostics.push(
@@ -657,7 +655,7 @@ impl Lowering<'_> {
                     )
                     .with_label("imported here"),
                 );
-                return None;
+                None
             }
             Imported::Failed(e) => {
                 let at = match (e.line, e.column) {
@@ -673,7 +671,7 @@ impl Lowering<'_> {
                     )
                     .with_label("imported here"),
                 );
-                return None;
+                None
             }
         }
     }
