@@ -6,7 +6,7 @@
 //!
 //! | stage | reused when | kept |
 //! |---|---|---|
-//! | parse | the text is the same, or an edit touched only comments and whitespace between statements (`reparse.rs`: the tree is moved, not parsed) | the source's last tree |
+//! | parse | the text is the same, or an edit touched only comments and whitespace between statements (`reparse.rs`: the tree is moved, not parsed); an edit within one statement parses that statement alone and splices it in | the source's last tree |
 //! | lowering | the tree was reused and every geometry file read the same bytes; otherwise it runs again, cheaply, with the two caches below | the source's last model |
 //! | import | a file's bytes, format, scale and tolerances are | shared by all sources |
 //! | plate validation | a plate's loops and tolerances are | shared |
@@ -206,7 +206,7 @@ impl Engine {
         };
 
         let moved = match reuse {
-            Reuse::None => None,
+            Reuse::None | Reuse::Spliced => None,
             Reuse::Same => Some(None),
             Reuse::Shifted(shift) => Some(Some(shift)),
         };

@@ -137,6 +137,9 @@ pub(super) enum Reuse {
     Same,
     /// The same statements, moved by a trivia edit.
     Shifted(Shift),
+    /// One statement parsed again and spliced in, the others moved: the
+    /// tree differs, so what follows runs as after a fresh parse.
+    Spliced,
 }
 
 /// The parse stage.
@@ -173,7 +176,8 @@ pub(super) fn parse(
     (solve::parse(text, timings), Reuse::None)
 }
 
-/// The previous tree for `text`: the same, or moved by a trivia edit.
+/// The previous tree for `text`: the same, moved by a trivia edit, or with
+/// one statement parsed again.
 fn reuse_tree(p: &SourceState, text: &str) -> Option<(ast::File, Reuse)> {
     if p.text == text {
         return Some((p.solution.file.clone(), Reuse::Same));
@@ -181,7 +185,10 @@ fn reuse_tree(p: &SourceState, text: &str) -> Option<(ast::File, Reuse)> {
     if !p.parse_diagnostics.is_empty() {
         return None;
     }
-    let shift = reparse::trivia_edit(&p.text, &p.solution.file, text)?;
+    let Some(shift) = reparse::trivia_edit(&p.text, &p.solution.file, text) else {
+        let (file, _) = reparse::statement_edit(&p.text, &p.solution.file, text)?;
+        return Some((file, Reuse::Spliced));
+    };
     let mut file = p.solution.file.clone();
     let mut mover = Mover::new(&shift);
     mover.file(&mut file);

@@ -150,8 +150,10 @@ fn whitespace_inside_a_statement_relowers_and_reuses_the_rest() {
     step(&mut engine, &source(), &text, &files);
     let spaced = text.replacen("thickness: 10);", "thickness:   10 );", 1);
     let (_, c) = step(&mut engine, &source(), &spaced, &files);
+    // Only the edited statement is parsed again (`reparse.rs`), so the parse
+    // counts as a hit; the tree changed, so the lowering runs.
     assert_eq!(
-        (c.parse_runs, c.lower_runs, c.plate_runs, c.plate_hits),
+        (c.parse_hits, c.lower_runs, c.plate_runs, c.plate_hits),
         (1, 1, 0, 18),
         "{c}"
     );

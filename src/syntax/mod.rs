@@ -109,6 +109,28 @@ pub fn parse(source: &str) -> Parsed {
     }
 }
 
+/// The one statement of `source[lo..hi]`, parsed as [`parse`] would parse
+/// it in place (spans are offsets into `source`), if that range cuts into
+/// exactly one statement and it parses without a single diagnostic; else
+/// `None`. For reparsing one edited statement: `lo` must be where the
+/// previous statement ended (or 0), so that the cut starts outside any
+/// string or comment; the caller checks what follows the statement up to
+/// `hi` (which the range ends, not the file).
+pub(crate) fn statement_at(source: &str, lo: usize, hi: usize) -> Option<ast::Statement> {
+    let window = source.get(lo..hi)?;
+    let mut chunks = recover::split(window).into_iter();
+    let (mut chunk, None) = (chunks.next()?, chunks.next()) else {
+        return None;
+    };
+    if !chunk.parse || !chunk.diagnostics.is_empty() {
+        return None;
+    }
+    chunk.span = Span::new(chunk.span.start + lo, chunk.span.end + lo);
+    let mut diags = Vec::new();
+    let statement = parser::statement(source, &chunk, &mut diags)?;
+    diags.is_empty().then_some(statement)
+}
+
 /// Collects diagnostics up to [`MAX_ERRORS`] errors.
 #[derive(Default)]
 struct Sink {
