@@ -267,6 +267,32 @@ mod tests {
     }
 
     #[test]
+    fn every_splice_of_a_one_byte_edit_is_the_fresh_parse() {
+        let old = format!("{THREE}joints {{ edgewise: finger(count: 10); }}\nunits m;\n");
+        let parsed = syntax::parse(&old);
+        assert!(parsed.diagnostics.is_empty());
+        let mut spliced = 0;
+        for i in 0..=old.len() {
+            let mut edits: Vec<String> = ["x", " ", ";", "/", "\"", "*", "\n", "1", "}"]
+                .iter()
+                .map(|c| format!("{}{c}{}", &old[..i], &old[i..]))
+                .collect();
+            if i < old.len() {
+                edits.push(format!("{}{}", &old[..i], &old[i + 1..]));
+            }
+            for new in edits {
+                if let Some((file, _)) = statement_edit(&old, &parsed.file, &new) {
+                    let fresh = syntax::parse(&new);
+                    assert!(fresh.diagnostics.is_empty(), "{new}");
+                    assert_eq!(file, fresh.file, "{new}");
+                    spliced += 1;
+                }
+            }
+        }
+        assert!(spliced > 100, "{spliced}");
+    }
+
+    #[test]
     fn trivia_follows_the_grammar() {
         assert!(trivia(" \t\r\n// a\n/* b\n */ ", false));
         assert!(trivia("", false));
