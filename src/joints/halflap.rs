@@ -391,12 +391,30 @@ fn segments_cross(p: &Point2, q: &Point2, a: &Point2, b: &Point2) -> bool {
 }
 
 /// The slot of plate `p` (step 5 and 6).
-fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
+/// What every step of cutting one plate's slot reads: the plate `g` (named
+/// `name`), the other plate `h`, `g`'s frame and its two faces projected
+/// into it.
+struct SlotSite<'a> {
+    name: &'static str,
+    other: &'static str,
+    g: &'a PlateGeometry,
+    h: &'a PlateGeometry,
+    frame: Frame,
+    faces: [Face<'a>; 2],
+    /// The number of sides of `g`.
+    n: usize,
+    cut: &'a Cut,
+}
+
+fn slot_site<'a>(
+    ctx: &JointContext<'a>,
+    p: PlateId,
+    cut: &'a Cut,
+) -> Result<SlotSite<'a>, JointError> {
     let name = label(ctx, p);
     let other = label(ctx, ctx.other(p));
     let g = ctx.geometry(p);
     let h = ctx.geometry(ctx.other(p));
-    let degenerate = |m: String| JointError::new(code::DEGENERATE_JOINT, m);
     let frame = Frame::from_z(g.top_plane.origin, g.normal)
         .ok_or_else(|| degenerate(format!("{name} has no normal")))?;
     let project = |l: &[Point3]| l.iter().map(|x| frame.to_plane(x)).collect::<Vec<_>>();
@@ -415,6 +433,44 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
         },
     ];
     let n = g.top.len();
+    Ok(SlotSite {
+        name,
+        other,
+        g,
+        h,
+        frame,
+        faces,
+        n,
+        cut,
+    })
+}
+
+impl SlotSite<'_> {
+    /// Where a ray from `o` along `dir` in `face` meets side `side`, and its
+    /// parameter along the side.
+    fn on_side(
+        &self,
+        face: &Face,
+        o: &Point3,
+        dir: &Vector3,
+        side: usize,
+    ) -> Option<(Point3, f64)> {
+        let (frame, n) = (&self.frame, self.n);
+        let d2 = nalgebra::Vector2::new(dir.dot(&frame.x), dir.dot(&frame.y));
+        let (a2, b2) = (face.outline2[side], face.outline2[(side + 1) % n]);
+        let (_, s) = ray_segment(&frame.to_plane(o), &d2, &a2, &b2)?;
+        let (a, b) = (face.outline[side], face.outline[(side + 1) % n]);
+        Some((a + (b - a) * s, s))
+    }
+}
+
+fn degenerate(m: String) -> JointError {
+    JointError::new(code::DEGENERATE_JOINT, m)
+}
+
+fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
+    let site = slot_site(ctx, p, cut)?;
+    let (name, h, frame, faces) = (site.name, site.h, &site.frame, &site.faces);
     let u = nalgebra::Vector2::new(cut.open.dot(&frame.x), cut.open.dot(&frame.y))
         .try_normalize(1e-12)
         .ok_or_else(|| degenerate(format!("the crossing line is not in the plane of {name}")))?;
@@ -424,7 +480,71 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
         offset(&h.bottom_plane, cut.clearance / 2.0),
     ];
 
-    // Floors and the sides the walls leave through, per face and wall.
+    let (floors, sides, exits) = floors(&site, &walls, &u)?;
+    let (side, wall_side, corner) = exit_side(&site, sides, exits)?;
+    let entries = entries(&site, &floors, wall_side)?;
+    let (runs, mouth_s) = runs(&site, &walls, &floors, &entries, side)?;
+
+    // In the loop's running order: the wall met first along the side (across
+    // a corner, the wall on the first of the two sides).
+    let (k1, k2) = match corner {
+        Some(_) if wall_side[0] == side => (0, 1),
+        Some(_) => (1, 0),
+        None if mouth_s[0][0] <= mouth_s[0][1] => (0, 1),
+        None => (1, 0),
+    };
+    let polygon = |f: usize| -> Vec<Point3> {
+        let mut pts = runs[f][k1].clone();
+        pts.extend(runs[f][k2].iter().rev());
+        pts
+    };
+    // The outline's new points; the slot's solid also holds the corner
+    // vertex the slot takes out (the outline then runs from the second
+    // entry back to that vertex and out again, a fold the contours drop).
+    let (edit_top, edit_bottom) = (polygon(0), polygon(1));
+    let (top, bottom) = match corner {
+        Some(c) => {
+            let mut t = edit_top.clone();
+            t.push(faces[0].outline[c]);
+            let mut b = edit_bottom.clone();
+            b.push(faces[1].outline[c]);
+            (t, b)
+        }
+        None => (edit_top.clone(), edit_bottom.clone()),
+    };
+
+    check_outline(&site, (&top, &bottom), side, corner)?;
+
+    let pieces: Vec<Vec<u32>> = if top.len() == 6 {
+        // A funnel is not convex: its mouth and its straight part as two faces.
+        vec![vec![0, 1, 4, 5], vec![1, 2, 3, 4]]
+    } else {
+        vec![(0..top.len() as u32).collect()]
+    };
+    let solid = prism(&top, &bottom, &pieces);
+    let points = edit_top.into_iter().zip(edit_bottom).collect();
+    Ok(Slot {
+        side,
+        points,
+        solid,
+    })
+}
+
+/// The floors of the slot per face and wall (the other plate's faces,
+/// widened by clearance/2, meet the split plane), with the sides both
+/// walls leave through and each wall's exits; refused where the slot would
+/// cut the plate in two or fall into a hole.
+#[expect(
+    clippy::type_complexity,
+    reason = "the floors and exits of two walls on two faces, read once by `slot`"
+)]
+fn floors(
+    site: &SlotSite,
+    walls: &[Plane; 2],
+    u: &nalgebra::Vector2<f64>,
+) -> Result<([[Point3; 2]; 2], Option<Vec<usize>>, Vec<Vec<usize>>), JointError> {
+    let (name, other, frame, faces, cut) =
+        (site.name, site.other, &site.frame, &site.faces, site.cut);
     let mut floors = [[Point3::origin(); 2]; 2];
     let mut sides: Option<Vec<usize>> = None;
     let mut exits: Vec<Vec<usize>> = Vec::new();
@@ -459,7 +579,7 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
                 ))
                 .note("change `depth`, or move the hole away from the crossing"));
             }
-            match exit(face, &f2, &u) {
+            match exit(face, &f2, u) {
                 Exit::Sides(s) => {
                     sides = Some(match sides {
                         None => s.clone(),
@@ -481,10 +601,20 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
             }
         }
     }
-    // The side each wall leaves through: one side for both (the usual
-    // slot), or, across a corner, two consecutive sides, each wall through
-    // its own on the top and on the bottom (the slot then takes the corner
-    // vertex between them out of the outline).
+    Ok((floors, sides, exits))
+}
+
+/// The side each wall leaves through: one side for both (the usual slot),
+/// or, across a corner, two consecutive sides, each wall through its own on
+/// the top and on the bottom (the slot then takes the corner vertex between
+/// them out of the outline). Returns the first side, each wall's side and
+/// the corner vertex.
+fn exit_side(
+    site: &SlotSite,
+    sides: Option<Vec<usize>>,
+    exits: Vec<Vec<usize>>,
+) -> Result<(usize, [usize; 2], Option<usize>), JointError> {
+    let (name, other, n, cut) = (site.name, site.other, site.n, site.cut);
     let per_wall = |k: usize| -> Option<usize> {
         let (t, b) = (exits.get(k)?, exits.get(2 + k)?);
         t.iter().copied().find(|x| b.contains(x))
@@ -520,20 +650,23 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
         .note("write `slope: 0deg` for this contact, or move the crossing away from the corner"));
     }
 
-    // The entry points on the side, per face and wall, and their parameter
-    // along the side.
-    let on_side = |face: &Face, o: &Point3, dir: &Vector3, side: usize| -> Option<(Point3, f64)> {
-        let d2 = nalgebra::Vector2::new(dir.dot(&frame.x), dir.dot(&frame.y));
-        let (a2, b2) = (face.outline2[side], face.outline2[(side + 1) % n]);
-        let (_, s) = ray_segment(&frame.to_plane(o), &d2, &a2, &b2)?;
-        let (a, b) = (face.outline[side], face.outline[(side + 1) % n]);
-        Some((a + (b - a) * s, s))
-    };
+    Ok((side, wall_side, corner))
+}
+
+/// The entry points on the side, per face and wall, and their parameter
+/// along the side.
+fn entries(
+    site: &SlotSite,
+    floors: &[[Point3; 2]; 2],
+    wall_side: [usize; 2],
+) -> Result<[[(Point3, f64); 2]; 2], JointError> {
+    let (name, faces, cut) = (site.name, &site.faces, site.cut);
     let mut entries = [[(Point3::origin(), 0.0); 2]; 2];
     for (f, face) in faces.iter().enumerate() {
         for k in 0..2 {
-            let (e, s) =
-                on_side(face, &floors[f][k], &cut.open, wall_side[k]).ok_or_else(|| {
+            let (e, s) = site
+                .on_side(face, &floors[f][k], &cut.open, wall_side[k])
+                .ok_or_else(|| {
                     degenerate(format!(
                         "the slot in {name} runs along side {}",
                         wall_side[k]
@@ -542,6 +675,31 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
             entries[f][k] = (e, s.clamp(0.0, 1.0));
         }
     }
+    Ok(entries)
+}
+
+/// Per face and wall, the points of the slot's wall from the mouth inwards
+/// (entry, [hinge,] floor), and each mouth's parameter along the side.
+#[expect(
+    clippy::type_complexity,
+    reason = "the runs of two walls on two faces, read once by `slot`"
+)]
+fn runs(
+    site: &SlotSite,
+    walls: &[Plane; 2],
+    floors: &[[Point3; 2]; 2],
+    entries: &[[(Point3, f64); 2]; 2],
+    side: usize,
+) -> Result<([[Vec<Point3>; 2]; 2], [[f64; 2]; 2]), JointError> {
+    let (name, other, g, h, faces, n, cut) = (
+        site.name,
+        site.other,
+        site.g,
+        site.h,
+        &site.faces,
+        site.n,
+        site.cut,
+    );
     // Wall lengths, entry to floor along the crossing line.
     let wall_length = |f: usize, k: usize| (entries[f][k].0 - floors[f][k]).dot(&cut.open);
     let shortest = (0..2)
@@ -573,7 +731,7 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
                         "the guiding slope of the slot in {name} is undefined"
                     ))
                 })?;
-                let (e, s) = on_side(face, &c, &dir, side).ok_or_else(|| {
+                let (e, s) = site.on_side(face, &c, &dir, side).ok_or_else(|| {
                     degenerate(format!(
                         "the guiding slope of the slot in {name} runs along side {side}"
                     ))
@@ -611,41 +769,21 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
         }
     }
 
-    // In the loop's running order: the wall met first along the side (across
-    // a corner, the wall on the first of the two sides).
-    let (k1, k2) = match corner {
-        Some(_) if wall_side[0] == side => (0, 1),
-        Some(_) => (1, 0),
-        None if mouth_s[0][0] <= mouth_s[0][1] => (0, 1),
-        None => (1, 0),
-    };
-    let polygon = |f: usize| -> Vec<Point3> {
-        let mut pts = runs[f][k1].clone();
-        pts.extend(runs[f][k2].iter().rev());
-        pts
-    };
-    // The outline's new points; the slot's solid also holds the corner
-    // vertex the slot takes out (the outline then runs from the second
-    // entry back to that vertex and out again, a fold the contours drop).
-    let (edit_top, edit_bottom) = (polygon(0), polygon(1));
-    let (top, bottom) = match corner {
-        Some(c) => {
-            let mut t = edit_top.clone();
-            t.push(faces[0].outline[c]);
-            let mut b = edit_bottom.clone();
-            b.push(faces[1].outline[c]);
-            (t, b)
-        }
-        None => (edit_top.clone(), edit_bottom.clone()),
-    };
-    let beside = |i: usize| i == side || Some(i) == corner;
+    Ok((runs, mouth_s))
+}
 
+/// The slot must not cut through another part of the outline or a hole.
+fn check_outline(
+    site: &SlotSite,
+    (top, bottom): (&[Point3], &[Point3]),
+    side: usize,
+    corner: Option<usize>,
+) -> Result<(), JointError> {
+    let (name, other, frame, faces, n) = (site.name, site.other, &site.frame, &site.faces, site.n);
+    let beside = |i: usize| i == side || Some(i) == corner;
     // The slot must not cut through another part of the outline or a hole.
     for (f, face) in faces.iter().enumerate() {
-        let poly2: Vec<Point2> = [&top, &bottom][f]
-            .iter()
-            .map(|x| frame.to_plane(x))
-            .collect();
+        let poly2: Vec<Point2> = [top, bottom][f].iter().map(|x| frame.to_plane(x)).collect();
         let m = poly2.len();
         let others: Vec<(Point2, Point2)> = (0..n)
             .filter(|&i| !beside(i))
@@ -679,19 +817,7 @@ fn slot(ctx: &JointContext, p: PlateId, cut: &Cut) -> Result<Slot, JointError> {
         }
     }
 
-    let pieces: Vec<Vec<u32>> = if top.len() == 6 {
-        // A funnel is not convex: its mouth and its straight part as two faces.
-        vec![vec![0, 1, 4, 5], vec![1, 2, 3, 4]]
-    } else {
-        vec![(0..top.len() as u32).collect()]
-    };
-    let solid = prism(&top, &bottom, &pieces);
-    let points = edit_top.into_iter().zip(edit_bottom).collect();
-    Ok(Slot {
-        side,
-        points,
-        solid,
-    })
+    Ok(())
 }
 
 /// The closed prism between matched loops `top` and `bottom`, its top and
