@@ -54,6 +54,26 @@ pub fn report(
         diagnostics.len()
     );
 
+    plates_section(&mut out, model, contacts, assembly, &index);
+    contacts_section(&mut out, model, contacts, assembly, &index, kept);
+    planned_orders(&mut out, model, contacts, assembly);
+    steps_section(&mut out, model, contacts, assembly, &index);
+    if let Some(joints) = joints {
+        joints_section(&mut out, model, contacts, &index, joints);
+    }
+    warnings_section(&mut out, source, text, diagnostics);
+    out
+}
+
+/// "Plates": each plate's thickness, area, holes, contacts and the step
+/// that inserts it.
+fn plates_section(
+    out: &mut String,
+    model: &Model,
+    contacts: &[Contact],
+    assembly: &Assembly,
+    index: &[Option<usize>],
+) {
     let mut step_of_plate = vec![None; model.plates.len()];
     for s in &assembly.steps {
         for &p in assembly.moving(s) {
@@ -87,7 +107,18 @@ pub fn report(
             step
         );
     }
+}
 
+/// "Contacts": the kept contacts with their step and insertion, then the
+/// ones discarded by a `contact` statement.
+fn contacts_section(
+    out: &mut String,
+    model: &Model,
+    contacts: &[Contact],
+    assembly: &Assembly,
+    index: &[Option<usize>],
+    kept: usize,
+) {
     let _ = writeln!(out, "\n## Contacts\n");
     if kept == 0 {
         let _ = writeln!(out, "No contacts.");
@@ -136,9 +167,17 @@ pub fn report(
             );
         }
     }
+}
 
-    planned_orders(&mut out, model, contacts, assembly);
-
+/// "Assembly steps": each step's module, plates, contacts, insertion and
+/// margin.
+fn steps_section(
+    out: &mut String,
+    model: &Model,
+    contacts: &[Contact],
+    assembly: &Assembly,
+    index: &[Option<usize>],
+) {
     let _ = writeln!(out, "\n## Assembly steps\n");
     if assembly.steps.is_empty() {
         let _ = writeln!(out, "No steps.");
@@ -186,28 +225,27 @@ pub fn report(
             );
         }
     }
+}
 
-    if let Some(joints) = joints {
-        joints_section(&mut out, model, contacts, &index, joints);
+/// "Warnings": each warning at its line and column.
+fn warnings_section(out: &mut String, source: &str, text: &str, diagnostics: &[Diagnostic]) {
+    if diagnostics.is_empty() {
+        return;
     }
-
-    if !diagnostics.is_empty() {
-        let lines = LineIndex::new(text);
-        let _ = writeln!(out, "\n## Warnings\n");
-        for d in diagnostics {
-            let at = lines.line_col(text, d.span.start);
-            let _ = writeln!(
-                out,
-                "- `{source}:{}:{}` {}[{}]: {}",
-                at.line + 1,
-                at.col + 1,
-                d.severity.as_str(),
-                d.code,
-                d.message
-            );
-        }
+    let lines = LineIndex::new(text);
+    let _ = writeln!(out, "\n## Warnings\n");
+    for d in diagnostics {
+        let at = lines.line_col(text, d.span.start);
+        let _ = writeln!(
+            out,
+            "- `{source}:{}:{}` {}[{}]: {}",
+            at.line + 1,
+            at.col + 1,
+            d.severity.as_str(),
+            d.code,
+            d.message
+        );
     }
-    out
 }
 
 /// The margin of a step (section 4.2: the angle by which its insertion
