@@ -408,47 +408,8 @@ pub fn build_closing(
     // Per plate: (contact, contact key, geometry) of the joints that edit it.
     let mut editors: Vec<Vec<(usize, u128, Arc<JointGeometry>)>> =
         vec![Vec::new(); model.plates.len()];
-    let statements = statements_by_pair(model);
-    let mut shared = HashMap::new();
     // Every contact closed by a solved step, with its joint.
-    let mut pending = Vec::new();
-    for closure in closures {
-        let index = closure.contact;
-        let Some(contact) = contacts.get(index) else {
-            continue;
-        };
-        let (Some(a), Some(b), Some(ka), Some(kb)) = (
-            model.plates[contact.a].geometry.as_ref(),
-            model.plates[contact.b].geometry.as_ref(),
-            plate_keys[contact.a],
-            plate_keys[contact.b],
-        ) else {
-            continue;
-        };
-        let decl = statements
-            .get(&(contact.a.min(contact.b), contact.a.max(contact.b)))
-            .map(|&i| &model.contacts[i]);
-        let Some((joint, bare, first, origin)) =
-            resolve(model, decl, contact, closure.span, &mut shared)
-        else {
-            continue;
-        };
-        let moving = closure.moving;
-        pending.push(Pending {
-            index,
-            contact,
-            joint,
-            bare,
-            first,
-            origin,
-            moving,
-            insertion: closure.insertion,
-            turned: closure.turned,
-            a,
-            b,
-            keys: (ka, kb),
-        });
-    }
+    let mut pending = pending(model, contacts, closures, &plate_keys);
     // The designer's joints first, then the defaults, which adapt to them
     // (each in contact order).
     pending.sort_by_key(|p| (adapt::built_late(&p.joint), p.index));
@@ -478,7 +439,7 @@ pub fn build_closing(
     }
     for p in &pending {
         let (index, contact) = (p.index, p.contact);
-        let mut attempt = |joint: &Joint| -> (u128, Result<Arc<JointGeometry>, JointError>) {
+        let mut attempt = |joint: &Joint| -> (u128, Outcome) {
             let ctx = JointContext {
                 index,
                 contact,
@@ -496,76 +457,8 @@ pub fn build_closing(
             });
             (k, outcome)
         };
-        let candidates = adapt::candidates(&p.joint);
-        let (mut k, mut outcome) = attempt(&p.joint);
-        let mut chosen: (Arc<Joint>, Option<Arc<Adapted>>) = (Arc::clone(&p.bare), None);
-        if !candidates.is_empty() {
-            // A default that does not fit, or that cuts into a joint
-            // accepted before it, adapts.
-            let because = match &outcome {
-                Ok(g) => clash(model, contacts, index, (k, g), &accepted, &mut fits).err(),
-                Err(e) if adapt::adapts(p.joint.kind, e.code.0) => Some(e.message.clone()),
-                Err(_) => None,
-            };
-            if let Some(because) = because {
-                // The clash of the last candidate that could be built.
-                let mut clashed = None;
-                let found = candidates.iter().find_map(|(joint, changes)| {
-                    let (k, o) = attempt(joint);
-                    let g = o.as_ref().ok()?;
-                    if let Err(c) = clash(model, contacts, index, (k, g), &accepted, &mut fits) {
-                        clashed = Some(c);
-                        return None;
-                    }
-                    Some((k, o, joint, changes))
-                });
-                match found {
-                    Some((ck, o, joint, changes)) => {
-                        k = ck;
-                        outcome = o;
-                        chosen = (
-                            Arc::new(without_spans(joint)),
-                            Some(Arc::new(Adapted {
-                                changed: adapt::describe(joint.kind, changes),
-                                written: adapt::written(joint.kind, changes),
-                                because,
-                            })),
-                        );
-                    }
-                    None => {
-                        let smallest = candidates
-                            .last()
-                            .map(|(j, ch)| adapt::written(j.kind, ch))
-                            .unwrap_or_default();
-                        match (clashed, &mut outcome) {
-                            // Smaller, it fits its contact but not beside
-                            // another joint: that is the error.
-                            (Some(c), _) => {
-                                outcome = Err(JointError::new(
-                                    code::JOINTS_OVERLAP,
-                                    format!("no size of the default fits: {c}"),
-                                )
-                                .note(format!(
-                                    "where another joint already links the plates (a crossing plate's half-lap), discard this contact with `contact({}, {}): none;`; else write both joints with sizes that fit side by side",
-                                    model.plates[contact.a].name, model.plates[contact.b].name
-                                )));
-                            }
-                            (None, Err(e)) if p.joint.kind == JointKind::Halflap => {
-                                e.notes.push(
-                                    "the default's other depths (0.2 to 0.8 of the crossing) do not fit either".to_string(),
-                                );
-                            }
-                            (None, Err(e)) => {
-                                e.notes.push(format!(
-                                    "smaller versions of the default (down to `{smallest}`) do not fit either"
-                                ));
-                            }
-                            (None, Ok(_)) => {}
-                        }
-                    }
-                }
-            }
-        }
+        let (k, outcome, mut chosen) =
+            adapted(model, contacts, p, &accepted, &mut fits, &mut attempt);
         if p.turned && outcome.is_ok() {
             chosen.1 = Some(Arc::new(turned(
                 model,
@@ -638,17 +531,187 @@ pub fn build_closing(
             Some(key.finish())
         })
         .collect();
-    out.contours = model
+    out.contours = plate_contours(
+        model,
+        contacts,
+        (&mut memo.contours, &earlier.contours),
+        &editors,
+        &out.plate_keys,
+        &mut out.failed,
+        &mut diagnostics,
+    );
+    (out, diagnostics, memo, work)
+}
+
+/// The contacts closed by solved steps whose plates both have geometry,
+/// each with the joint it gets (its `contact` statement's, or its type's
+/// default).
+fn pending<'a>(
+    model: &'a Model,
+    contacts: &'a [Contact],
+    closures: &[Closure],
+    plate_keys: &[Option<u128>],
+) -> Vec<Pending<'a>> {
+    let statements = statements_by_pair(model);
+    let mut shared = HashMap::new();
+    let mut pending = Vec::new();
+    for closure in closures {
+        let index = closure.contact;
+        let Some(contact) = contacts.get(index) else {
+            continue;
+        };
+        let (Some(a), Some(b), Some(ka), Some(kb)) = (
+            model.plates[contact.a].geometry.as_ref(),
+            model.plates[contact.b].geometry.as_ref(),
+            plate_keys[contact.a],
+            plate_keys[contact.b],
+        ) else {
+            continue;
+        };
+        let decl = statements
+            .get(&(contact.a.min(contact.b), contact.a.max(contact.b)))
+            .map(|&i| &model.contacts[i]);
+        let Some((joint, bare, first, origin)) =
+            resolve(model, decl, contact, closure.span, &mut shared)
+        else {
+            continue;
+        };
+        let moving = closure.moving;
+        pending.push(Pending {
+            index,
+            contact,
+            joint,
+            bare,
+            first,
+            origin,
+            moving,
+            insertion: closure.insertion,
+            turned: closure.turned,
+            a,
+            b,
+            keys: (ka, kb),
+        });
+    }
+    pending
+}
+
+/// A joint as built, or why it cannot be.
+type Outcome = Result<Arc<JointGeometry>, JointError>;
+
+/// The joint a contact gets, with how it was adapted from the one asked.
+type Chosen = (Arc<Joint>, Option<Arc<Adapted>>);
+
+/// Each plate's contours under its key.
+type ContoursTable = Table<Result<Arc<PlateContours>, Overlap>>;
+
+/// One pending joint as built, adapted where it is a default that does
+/// not fit, or cuts into a joint accepted before it: its key, its outcome
+/// and the joint chosen (with how it was adapted).
+fn adapted(
+    model: &Model,
+    contacts: &[Contact],
+    p: &Pending,
+    accepted: &Accepted,
+    fits: &mut Fits<'_>,
+    attempt: &mut dyn FnMut(&Joint) -> (u128, Outcome),
+) -> (u128, Outcome, Chosen) {
+    let (index, contact) = (p.index, p.contact);
+    let candidates = adapt::candidates(&p.joint);
+    let (mut k, mut outcome) = attempt(&p.joint);
+    let mut chosen: (Arc<Joint>, Option<Arc<Adapted>>) = (Arc::clone(&p.bare), None);
+    if !candidates.is_empty() {
+        // A default that does not fit, or that cuts into a joint
+        // accepted before it, adapts.
+        let because = match &outcome {
+            Ok(g) => clash(model, contacts, index, (k, g), accepted, fits).err(),
+            Err(e) if adapt::adapts(p.joint.kind, e.code.0) => Some(e.message.clone()),
+            Err(_) => None,
+        };
+        if let Some(because) = because {
+            // The clash of the last candidate that could be built.
+            let mut clashed = None;
+            let found = candidates.iter().find_map(|(joint, changes)| {
+                let (k, o) = attempt(joint);
+                let g = o.as_ref().ok()?;
+                if let Err(c) = clash(model, contacts, index, (k, g), accepted, fits) {
+                    clashed = Some(c);
+                    return None;
+                }
+                Some((k, o, joint, changes))
+            });
+            match found {
+                Some((ck, o, joint, changes)) => {
+                    k = ck;
+                    outcome = o;
+                    chosen = (
+                        Arc::new(without_spans(joint)),
+                        Some(Arc::new(Adapted {
+                            changed: adapt::describe(joint.kind, changes),
+                            written: adapt::written(joint.kind, changes),
+                            because,
+                        })),
+                    );
+                }
+                None => {
+                    let smallest = candidates
+                        .last()
+                        .map(|(j, ch)| adapt::written(j.kind, ch))
+                        .unwrap_or_default();
+                    match (clashed, &mut outcome) {
+                        // Smaller, it fits its contact but not beside
+                        // another joint: that is the error.
+                        (Some(c), _) => {
+                            outcome = Err(JointError::new(
+                                code::JOINTS_OVERLAP,
+                                format!("no size of the default fits: {c}"),
+                            )
+                            .note(format!(
+                                "where another joint already links the plates (a crossing plate's half-lap), discard this contact with `contact({}, {}): none;`; else write both joints with sizes that fit side by side",
+                                model.plates[contact.a].name, model.plates[contact.b].name
+                            )));
+                        }
+                        (None, Err(e)) if p.joint.kind == JointKind::Halflap => {
+                            e.notes.push(
+                                "the default's other depths (0.2 to 0.8 of the crossing) do not fit either".to_string(),
+                            );
+                        }
+                        (None, Err(e)) => {
+                            e.notes.push(format!(
+                                "smaller versions of the default (down to `{smallest}`) do not fit either"
+                            ));
+                        }
+                        (None, Ok(_)) => {}
+                    }
+                }
+            }
+        }
+    }
+    (k, outcome, chosen)
+}
+
+/// Each plate's contours from the joints that edit it (`editors`, in
+/// contact order), taken from the earlier solve where its key is the same;
+/// an overlap of two joints' edits is an error.
+fn plate_contours(
+    model: &Model,
+    contacts: &[Contact],
+    (now, earlier): (&mut ContoursTable, &ContoursTable),
+    editors: &[Vec<(usize, u128, Arc<JointGeometry>)>],
+    plate_keys: &[Option<u128>],
+    failed: &mut bool,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Vec<Option<Arc<PlateContours>>> {
+    model
         .plates
         .iter()
         .enumerate()
         .map(|(p, plate)| {
             let g = plate.geometry.as_ref()?;
-            let k = out.plate_keys[p]?;
+            let k = plate_keys[p]?;
             // The counters count joints: a plate's contours are not
             // counted apart.
             let mut uncounted = Work::default();
-            let outcome = memo.contours.get(&earlier.contours, k, &mut uncounted, || {
+            let outcome = now.get(earlier, k, &mut uncounted, || {
                 // Only a plate whose joints changed gathers their edits.
                 let edits: Vec<PlateEdit> = editors[p]
                     .iter()
@@ -667,14 +730,13 @@ pub fn build_closing(
             match outcome {
                 Ok(c) => Some(c),
                 Err(overlap) => {
-                    out.failed = true;
+                    *failed = true;
                     diagnostics.push(overlap_diagnostic(model, contacts, &overlap));
                     None
                 }
             }
         })
-        .collect();
-    (out, diagnostics, memo, work)
+        .collect()
 }
 
 /// How a half-lap whose default sense the assembly turned (see
