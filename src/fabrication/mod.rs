@@ -18,7 +18,7 @@ use std::hash::Hash;
 use std::sync::Arc;
 
 use crate::diagnostics::{Code, Diagnostic, Span, code};
-use crate::geometry::{Point3, Vector3};
+use crate::geometry::{Plane, Point3, Vector3};
 use crate::joints::{ContourEdit, JointGeometry, Joints, PlateContours, Solid};
 use crate::memo::Fingerprint as Key;
 use crate::memo::{self, Bits, Same};
@@ -785,255 +785,20 @@ fn plan_or_refuse(key: &PlateInputs) -> (Option<Arc<PlatePlan>>, Vec<Finding>) {
         joints,
         findings: Vec::new(),
     };
-    if let Some((l, w)) = key.machine.bed {
-        let (l, w) = (l.0, w.0);
-        let fits = (stock[0] <= l + 1e-6 && stock[1] <= w + 1e-6)
-            || (stock[0] <= w + 1e-6 && stock[1] <= l + 1e-6);
-        if !fits {
-            pl.refuse(
-                code::LARGER_THAN_BED,
-                At::Plate,
-                format!(
-                    "the plate's stock is {:.1} x {:.1} mm, larger than the machine's bed ({l:.1} x {w:.1} mm)",
-                    stock[0], stock[1]
-                ),
-                "use a machine with a larger `bed`, or split the plate",
-            );
-        }
-    }
-    let (low_outline, high_outline, high_plane, high_flat, low_plane, low_flat) = if key.flipped {
-        (
-            &c.top,
-            &c.bottom,
-            &c.bottom_plane,
-            c.flatness.1,
-            &c.top_plane,
-            c.flatness.0,
-        )
-    } else {
-        (
-            &c.bottom,
-            &c.top,
-            &c.top_plane,
-            c.flatness.0,
-            &c.bottom_plane,
-            c.flatness.1,
-        )
-    };
-    let hole_faces = |h: &HoleLoops| {
-        if key.flipped {
-            (h.top.clone(), h.bottom.clone())
-        } else {
-            (h.bottom.clone(), h.top.clone())
-        }
-    };
+    pl.check_bed(&stock);
+    let faces = Faces::of(c, key.flipped);
     let mut cuts = Vec::new();
-    let mut holes = Vec::new();
-    // 1. Inner loops; dowel holes are set aside for 2.
-    for (k, h) in c.holes.iter().enumerate() {
-        let (low, high) = hole_faces(h);
-        let owner = high.iter().chain(&low).find_map(|p| pl.owner_of(p));
-        let dowel = owner
-            .and_then(|o| pl.joint(o))
-            .is_some_and(|j| j.1 == JointKind::Dowel);
-        if dowel {
-            holes.push((high.clone(), low.clone(), owner, true));
-            continue;
-        }
-        let l = pl.setup_loop(&low, &high, false, high_plane, high_flat);
-        if let Some(cut) = pl.loop_cut(&l, CutKind::InnerLoop, &format!("hole {}", k + 1)) {
-            cuts.push(cut);
-        }
-    }
-    // 2. Dowel holes and blind pockets.
-    for (high, low, owner, through) in holes {
-        let (u, l) = (
-            high.iter()
-                .map(|p| pl.setup.to_setup(p))
-                .collect::<Vec<_>>(),
-            low.iter().map(|p| pl.setup.to_setup(p)).collect::<Vec<_>>(),
-        );
-        if let Some(cut) = pl.dowel_cut(&u, &l, owner, through) {
-            cuts.push(cut);
-        }
-    }
-    for (k, s) in c.pockets.iter().enumerate() {
-        let n = s.vertices.len() / 2;
-        let owner = s.vertices.iter().find_map(|p| pl.owner_of(p));
-        let a: Vec<Point3> = s.vertices[..n]
-            .iter()
-            .map(|p| pl.setup.to_setup(p))
-            .collect();
-        let b: Vec<Point3> = s.vertices[n..]
-            .iter()
-            .map(|p| pl.setup.to_setup(p))
-            .collect();
-        let at_face = |ps: &[Point3], z: f64| ps.iter().any(|p| (p.z - z).abs() < 0.5);
-        let (mouth, floor) = if at_face(&a, thickness) {
-            (a, b)
-        } else if at_face(&b, thickness) {
-            (b, a)
-        } else {
-            let what = pl.name(owner, &format!("pocket {}", k + 1));
-            pl.refuse(
-                code::OPENS_ON_TABLE_FACE,
-                pl.at(owner),
-                format!(
-                    "`{what}` opens only on the face on the table; it cannot be cut in this set-up"
-                ),
-                "lay the plate the other face down: add it to `flip: [...]` in the `machine` statement",
-            );
-            continue;
-        };
-        let dowel = owner
-            .and_then(|o| pl.joint(o))
-            .is_some_and(|j| j.1 == JointKind::Dowel);
-        if dowel {
-            if let Some(cut) = pl.dowel_cut(&mouth, &floor, owner, false) {
-                cuts.push(cut);
-            }
-            continue;
-        }
-        // A blind pocket (a stub mortise): the loop at the mouth, down to
-        // the floor, then its floor cleared by a snake.
-        let depth = floor.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
-        let mut mouth = mouth;
-        if toolpath::signed_area(&mouth) > 0.0 {
-            mouth.reverse();
-        }
-        let name = pl.name(owner, &format!("pocket {}", k + 1));
-        if let Some((w, _, _)) = toolpath::narrowest_gap(&mouth, 2.0 * pl.r) {
-            pl.refuse(
-                code::NARROWER_THAN_TOOL,
-                pl.at(owner),
-                format!(
-                    "`{name}`: a pocket {w:.1} mm wide is narrower than the tool (⌀ {:.1} mm)",
-                    2.0 * pl.r
-                ),
-                "use a smaller `tool` in the `machine` statement, or widen the joint",
-            );
-            continue;
-        }
-        let flat: Vec<Point3> = mouth.iter().map(|p| Point3::new(p.x, p.y, 0.0)).collect();
-        let (stations, notches) =
-            toolpath::loop_3axis(&flat, pl.r, 1.0, key.machine.notch, key.angle_tolerance);
-        let m = &key.machine;
-        let levels = toolpath::levels(thickness, depth, m.stepdown.0);
-        let safe = thickness + m.safe_height.0;
-        let mut moves = toolpath::loop_moves(&stations, &levels, safe);
-        let inner: Vec<Point3> = stations
-            .iter()
-            .map(|s| Point3::new(s.low.x, s.low.y, depth))
-            .collect();
-        moves.extend(toolpath::snake(&inner, Vector3::x(), pl.r, safe, |p| {
-            Pose {
-                tip: p,
-                axis: Vector3::z(),
-            }
-        }));
-        cuts.push(Cut {
-            name,
-            kind: CutKind::Hole,
-            moves,
-            passes: levels.len(),
-            notches,
-            last_pass: stations
-                .iter()
-                .map(|s| Point3::new(s.low.x, s.low.y, depth))
-                .collect(),
-        });
-    }
+    pl.holes(&mut cuts);
+    pl.pockets(&mut cuts);
     // 3. Surfaces: chamfers and guiding slopes on the upper face.
-    let outline = pl.setup_loop(low_outline, high_outline, true, high_plane, high_flat);
-    let n = high_outline.len();
-    let low_off = low_outline
-        .iter()
-        .position(|p| low_plane.signed_distance(p).abs() > 1e-6 + 2.0 * low_flat);
-    if let Some(i) = low_off {
-        let owner = pl.owner_of(&low_outline[i]);
-        let what = pl.name(owner, "a chamfer");
-        pl.refuse(
-            code::OPENS_ON_TABLE_FACE,
-            pl.at(owner),
-            format!(
-                "`{what}` has a surface on the face on the table; it cannot be cut in this set-up"
-            ),
-            "lay the plate the other face down: add it to `flip: [...]` in the `machine` statement",
-        );
-    }
-    let upper: Vec<Point3> = high_outline.iter().map(|p| pl.setup.to_setup(p)).collect();
-    let off: Vec<bool> = high_outline
-        .iter()
-        .map(|p| high_plane.signed_distance(p).abs() > 1e-6 + 2.0 * high_flat)
-        .collect();
-    let mut i = 0;
-    while n > 0 && i < n {
-        if !off[i] || off[(i + n - 1) % n] && i != 0 {
-            i += 1;
-            continue;
-        }
-        // A run of off-plane points from i, with its on-plane neighbours.
-        let start = (i + n - 1) % n;
-        let mut face = vec![upper[start]];
-        let mut j = i;
-        while off[j % n] && face.len() <= n {
-            face.push(upper[j % n]);
-            j += 1;
-        }
-        face.push(upper[j % n]);
-        let owner = pl.owner_of(&high_outline[i]);
-        let mut normal = toolpath::newell(&face);
-        if normal.z < 0.0 {
-            normal = -normal;
-        }
-        let tilt = normal.z.clamp(-1.0, 1.0).acos();
-        let m = &key.machine;
-        let name = pl.name(owner, "chamfer");
-        let five = m.axes == 5;
-        if five && tilt > m.max_tilt.0 + 1e-9 {
-            pl.refuse(
-                code::TILT_BEYOND_MAX,
-                pl.at(owner),
-                format!(
-                    "`{name}`: surfacing needs the tool tilted {:.1}°, beyond `max_tilt` ({:.1}°)",
-                    tilt.to_degrees(),
-                    m.max_tilt.0.to_degrees()
-                ),
-                "raise `max_tilt` in the `machine` statement if the head allows it",
-            );
-        } else {
-            let r = pl.r;
-            let along = face[face.len() - 1] - face[0];
-            let safe = thickness + m.safe_height.0;
-            let moves = toolpath::snake(&face, along, r, safe, |p| {
-                if five {
-                    Pose {
-                        tip: p,
-                        axis: normal,
-                    }
-                } else {
-                    // A flat end vertical over a slope: lifted so that its
-                    // uphill edge does not dig in.
-                    Pose {
-                        tip: p + Vector3::z() * (r * tilt.tan()),
-                        axis: Vector3::z(),
-                    }
-                }
-            });
-            cuts.push(Cut {
-                name,
-                kind: CutKind::Surface,
-                moves,
-                passes: 1,
-                notches: 0,
-                last_pass: Vec::new(),
-            });
-        }
-        i = j;
-        if j >= n {
-            break;
-        }
-    }
+    let outline = pl.setup_loop(
+        faces.low_outline,
+        faces.high_outline,
+        true,
+        faces.high_plane,
+        faces.high_flat,
+    );
+    pl.surfaces(&faces, &mut cuts);
     // 4. The outer contour, last.
     if let Some(cut) = pl.loop_cut(&outline, CutKind::Contour, "contour") {
         cuts.push(cut);
@@ -1088,6 +853,318 @@ fn plan_or_refuse(key: &PlateInputs) -> (Option<Arc<PlatePlan>>, Vec<Finding>) {
         })),
         pl.findings,
     )
+}
+
+/// The plate's two faces as set up: the one on the table (low) and the
+/// one the tool works from (high), with their outlines and flatness.
+struct Faces<'a> {
+    low_outline: &'a [Point3],
+    high_outline: &'a [Point3],
+    high_plane: &'a Plane,
+    high_flat: f64,
+    low_plane: &'a Plane,
+    low_flat: f64,
+}
+
+impl<'a> Faces<'a> {
+    fn of(c: &'a PlateContours, flipped: bool) -> Faces<'a> {
+        let (low_outline, high_outline, high_plane, high_flat, low_plane, low_flat) = if flipped {
+            (
+                &c.top,
+                &c.bottom,
+                &c.bottom_plane,
+                c.flatness.1,
+                &c.top_plane,
+                c.flatness.0,
+            )
+        } else {
+            (
+                &c.bottom,
+                &c.top,
+                &c.top_plane,
+                c.flatness.0,
+                &c.bottom_plane,
+                c.flatness.1,
+            )
+        };
+        Faces {
+            low_outline,
+            high_outline,
+            high_plane,
+            high_flat,
+            low_plane,
+            low_flat,
+        }
+    }
+}
+
+impl Planner<'_> {
+    /// Refuses a plate whose stock is larger than the machine's bed.
+    fn check_bed(&mut self, stock: &[f64; 3]) {
+        let key = self.key;
+        if let Some((l, w)) = key.machine.bed {
+            let (l, w) = (l.0, w.0);
+            let fits = (stock[0] <= l + 1e-6 && stock[1] <= w + 1e-6)
+                || (stock[0] <= w + 1e-6 && stock[1] <= l + 1e-6);
+            if !fits {
+                self.refuse(
+                    code::LARGER_THAN_BED,
+                    At::Plate,
+                    format!(
+                        "the plate's stock is {:.1} x {:.1} mm, larger than the machine's bed ({l:.1} x {w:.1} mm)",
+                        stock[0], stock[1]
+                    ),
+                    "use a machine with a larger `bed`, or split the plate",
+                );
+            }
+        }
+    }
+
+    /// Steps 1 and 2 of the cut order: the inner loops, then the dowel
+    /// holes (set aside while the loops are cut), into `cuts`.
+    fn holes(&mut self, cuts: &mut Vec<Cut>) {
+        let (key, c) = (self.key, &*self.key.contours);
+        let faces = Faces::of(c, key.flipped);
+        let (high_plane, high_flat) = (faces.high_plane, faces.high_flat);
+        let hole_faces = |h: &HoleLoops| {
+            if key.flipped {
+                (h.top.clone(), h.bottom.clone())
+            } else {
+                (h.bottom.clone(), h.top.clone())
+            }
+        };
+        let mut holes = Vec::new();
+        // 1. Inner loops; dowel holes are set aside for 2.
+        for (k, h) in c.holes.iter().enumerate() {
+            let (low, high) = hole_faces(h);
+            let owner = high.iter().chain(&low).find_map(|p| self.owner_of(p));
+            let dowel = owner
+                .and_then(|o| self.joint(o))
+                .is_some_and(|j| j.1 == JointKind::Dowel);
+            if dowel {
+                holes.push((high.clone(), low.clone(), owner, true));
+                continue;
+            }
+            let l = self.setup_loop(&low, &high, false, high_plane, high_flat);
+            if let Some(cut) = self.loop_cut(&l, CutKind::InnerLoop, &format!("hole {}", k + 1)) {
+                cuts.push(cut);
+            }
+        }
+        // 2. Dowel holes and blind pockets.
+        for (high, low, owner, through) in holes {
+            let (u, l) = (
+                high.iter()
+                    .map(|p| self.setup.to_setup(p))
+                    .collect::<Vec<_>>(),
+                low.iter()
+                    .map(|p| self.setup.to_setup(p))
+                    .collect::<Vec<_>>(),
+            );
+            if let Some(cut) = self.dowel_cut(&u, &l, owner, through) {
+                cuts.push(cut);
+            }
+        }
+    }
+
+    /// The rest of step 2: blind pockets (stub mortises, and dowels' blind
+    /// holes), into `cuts`; refused where a pocket opens only on the face
+    /// on the table or is narrower than the tool.
+    fn pockets(&mut self, cuts: &mut Vec<Cut>) {
+        let (key, c, thickness) = (self.key, &*self.key.contours, self.thickness);
+        for (k, s) in c.pockets.iter().enumerate() {
+            let n = s.vertices.len() / 2;
+            let owner = s.vertices.iter().find_map(|p| self.owner_of(p));
+            let a: Vec<Point3> = s.vertices[..n]
+                .iter()
+                .map(|p| self.setup.to_setup(p))
+                .collect();
+            let b: Vec<Point3> = s.vertices[n..]
+                .iter()
+                .map(|p| self.setup.to_setup(p))
+                .collect();
+            let at_face = |ps: &[Point3], z: f64| ps.iter().any(|p| (p.z - z).abs() < 0.5);
+            let (mouth, floor) = if at_face(&a, thickness) {
+                (a, b)
+            } else if at_face(&b, thickness) {
+                (b, a)
+            } else {
+                let what = self.name(owner, &format!("pocket {}", k + 1));
+                self.refuse(
+                    code::OPENS_ON_TABLE_FACE,
+                    self.at(owner),
+                    format!(
+                        "`{what}` opens only on the face on the table; it cannot be cut in this set-up"
+                    ),
+                    "lay the plate the other face down: add it to `flip: [...]` in the `machine` statement",
+                );
+                continue;
+            };
+            let dowel = owner
+                .and_then(|o| self.joint(o))
+                .is_some_and(|j| j.1 == JointKind::Dowel);
+            if dowel {
+                if let Some(cut) = self.dowel_cut(&mouth, &floor, owner, false) {
+                    cuts.push(cut);
+                }
+                continue;
+            }
+            // A blind pocket (a stub mortise): the loop at the mouth, down to
+            // the floor, then its floor cleared by a snake.
+            let depth = floor.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+            let mut mouth = mouth;
+            if toolpath::signed_area(&mouth) > 0.0 {
+                mouth.reverse();
+            }
+            let name = self.name(owner, &format!("pocket {}", k + 1));
+            if let Some((w, _, _)) = toolpath::narrowest_gap(&mouth, 2.0 * self.r) {
+                self.refuse(
+                    code::NARROWER_THAN_TOOL,
+                    self.at(owner),
+                    format!(
+                        "`{name}`: a pocket {w:.1} mm wide is narrower than the tool (⌀ {:.1} mm)",
+                        2.0 * self.r
+                    ),
+                    "use a smaller `tool` in the `machine` statement, or widen the joint",
+                );
+                continue;
+            }
+            let flat: Vec<Point3> = mouth.iter().map(|p| Point3::new(p.x, p.y, 0.0)).collect();
+            let (stations, notches) =
+                toolpath::loop_3axis(&flat, self.r, 1.0, key.machine.notch, key.angle_tolerance);
+            let m = &key.machine;
+            let levels = toolpath::levels(thickness, depth, m.stepdown.0);
+            let safe = thickness + m.safe_height.0;
+            let mut moves = toolpath::loop_moves(&stations, &levels, safe);
+            let inner: Vec<Point3> = stations
+                .iter()
+                .map(|s| Point3::new(s.low.x, s.low.y, depth))
+                .collect();
+            moves.extend(toolpath::snake(&inner, Vector3::x(), self.r, safe, |p| {
+                Pose {
+                    tip: p,
+                    axis: Vector3::z(),
+                }
+            }));
+            cuts.push(Cut {
+                name,
+                kind: CutKind::Hole,
+                moves,
+                passes: levels.len(),
+                notches,
+                last_pass: stations
+                    .iter()
+                    .map(|s| Point3::new(s.low.x, s.low.y, depth))
+                    .collect(),
+            });
+        }
+    }
+
+    /// Step 3: the surfaces, chamfers and guiding slopes on the upper face,
+    /// each snaked; refused where one lies on the face on the table or
+    /// needs a tilt beyond the head's.
+    fn surfaces(&mut self, faces: &Faces, cuts: &mut Vec<Cut>) {
+        let (key, thickness) = (self.key, self.thickness);
+        let Faces {
+            low_outline,
+            high_outline,
+            high_plane,
+            high_flat,
+            low_plane,
+            low_flat,
+        } = *faces;
+        let n = high_outline.len();
+        let low_off = low_outline
+            .iter()
+            .position(|p| low_plane.signed_distance(p).abs() > 1e-6 + 2.0 * low_flat);
+        if let Some(i) = low_off {
+            let owner = self.owner_of(&low_outline[i]);
+            let what = self.name(owner, "a chamfer");
+            self.refuse(
+                code::OPENS_ON_TABLE_FACE,
+                self.at(owner),
+                format!(
+                    "`{what}` has a surface on the face on the table; it cannot be cut in this set-up"
+                ),
+                "lay the plate the other face down: add it to `flip: [...]` in the `machine` statement",
+            );
+        }
+        let upper: Vec<Point3> = high_outline
+            .iter()
+            .map(|p| self.setup.to_setup(p))
+            .collect();
+        let off: Vec<bool> = high_outline
+            .iter()
+            .map(|p| high_plane.signed_distance(p).abs() > 1e-6 + 2.0 * high_flat)
+            .collect();
+        let mut i = 0;
+        while n > 0 && i < n {
+            if !off[i] || off[(i + n - 1) % n] && i != 0 {
+                i += 1;
+                continue;
+            }
+            // A run of off-plane points from i, with its on-plane neighbours.
+            let start = (i + n - 1) % n;
+            let mut face = vec![upper[start]];
+            let mut j = i;
+            while off[j % n] && face.len() <= n {
+                face.push(upper[j % n]);
+                j += 1;
+            }
+            face.push(upper[j % n]);
+            let owner = self.owner_of(&high_outline[i]);
+            let mut normal = toolpath::newell(&face);
+            if normal.z < 0.0 {
+                normal = -normal;
+            }
+            let tilt = normal.z.clamp(-1.0, 1.0).acos();
+            let m = &key.machine;
+            let name = self.name(owner, "chamfer");
+            let five = m.axes == 5;
+            if five && tilt > m.max_tilt.0 + 1e-9 {
+                self.refuse(
+                    code::TILT_BEYOND_MAX,
+                    self.at(owner),
+                    format!(
+                        "`{name}`: surfacing needs the tool tilted {:.1}°, beyond `max_tilt` ({:.1}°)",
+                        tilt.to_degrees(),
+                        m.max_tilt.0.to_degrees()
+                    ),
+                    "raise `max_tilt` in the `machine` statement if the head allows it",
+                );
+            } else {
+                let r = self.r;
+                let along = face[face.len() - 1] - face[0];
+                let safe = thickness + m.safe_height.0;
+                let moves = toolpath::snake(&face, along, r, safe, |p| {
+                    if five {
+                        Pose {
+                            tip: p,
+                            axis: normal,
+                        }
+                    } else {
+                        // A flat end vertical over a slope: lifted so that its
+                        // uphill edge does not dig in.
+                        Pose {
+                            tip: p + Vector3::z() * (r * tilt.tan()),
+                            axis: Vector3::z(),
+                        }
+                    }
+                });
+                cuts.push(Cut {
+                    name,
+                    kind: CutKind::Surface,
+                    moves,
+                    passes: 1,
+                    notches: 0,
+                    last_pass: Vec::new(),
+                });
+            }
+            i = j;
+            if j >= n {
+                break;
+            }
+        }
+    }
 }
 
 /// Tool-tip path length and time of `cuts`, from the last pose of one
