@@ -161,25 +161,7 @@ impl Engine {
             && let Some(p) = prev.take()
         {
             // Nothing changed: every stage's result is the previous one.
-            counters.lower_hits += 1;
-            if p.solution.contacts.is_some() {
-                counters.broad_hits += 1;
-                let pairs = p.prior.topology.as_ref().map_or(0, |t| t.pair_count);
-                counters.pair_hits += pairs as u64;
-            }
-            counters.assembly_hits += u64::from(p.solution.assembly.is_some());
-            counters.joint_hits += p.solution.joints.as_ref().map_or(0, |j| {
-                j.joints.iter().filter(|j| j.is_some()).count() as u64
-            });
-            counters.solid_hits += p.solution.meshes.as_ref().map_or(0, |m| {
-                m.meshes.iter().filter(|m| m.is_some()).count() as u64
-            });
-            counters.fabrication_hits += p.fabrication.len() as u64;
-            counters.robot_hits += p
-                .solution
-                .robot
-                .as_ref()
-                .map_or(0, |r| r.programs.len() as u64);
+            count_unchanged(counters, &p);
             let snapshot = Snapshot {
                 solution: Arc::clone(&p.solution),
                 dependencies: read.dependencies,
@@ -187,35 +169,12 @@ impl Engine {
             self.sources.insert(id, p);
             return snapshot;
         }
-        let robot_memo = prev
-            .as_mut()
-            .map(|p| std::mem::take(&mut p.robot_memo))
-            .unwrap_or_default();
-        // The joints and solids of the last solve and its queries of them:
-        // the stages take whatever inputs did not change.
-        let earlier = prev
-            .as_mut()
-            .map_or_else(solve::Reuse::default, |p| solve::Reuse {
-                joints: p.solution.joints.clone(),
-                meshes: p.solution.meshes.clone(),
-                unchanged: false,
-                memos: std::mem::take(&mut p.memos),
-            });
-        let earlier_plans = prev
-            .as_mut()
-            .map(|p| std::mem::take(&mut p.fabrication))
-            .unwrap_or_default();
-        // The last solve's plans, when it raised no fabrication diagnostic
-        // (those point into the old text): taken whole below if the joints
-        // and solids are.
-        let earlier_fabrication = prev.as_ref().and_then(|p| {
-            let own = p
-                .solution
-                .diagnostics
-                .iter()
-                .any(|d| d.code.0.starts_with("P07"));
-            p.solution.fabrication.clone().filter(|_| !own)
-        });
+        let Earlier {
+            robot_memo,
+            reuse: earlier,
+            plans: earlier_plans,
+            fabrication: earlier_fabrication,
+        } = Earlier::take(prev.as_mut());
         let (prior, mut previous) = match prev {
             Some(p) => (Some(p.prior), Previous::new(p.solution)),
             None => (None, Previous::None),
@@ -282,22 +241,8 @@ impl Engine {
             }
         };
 
-        let empty = Keys::new();
-        let (used_imports, used_plates) = match lowered.used {
-            Some((imports, plates)) => {
-                self.geometry
-                    .imports
-                    .claim(old_imports.as_ref().unwrap_or(&empty), &imports);
-                self.geometry
-                    .plates
-                    .claim(old_plates.as_ref().unwrap_or(&empty), &plates);
-                (imports, plates)
-            }
-            None => (
-                old_imports.unwrap_or_default(),
-                old_plates.unwrap_or_default(),
-            ),
-        };
+        let (used_imports, used_plates) =
+            claim_geometry(&mut self.geometry, lowered.used, old_imports, old_plates);
         // The model (spans aside), the contacts and the steps are the last
         // solve's: its joints and solids are this one's.
         let mut earlier = earlier;
@@ -317,23 +262,12 @@ impl Engine {
             earlier,
             timings,
         );
-        let whole = earlier_fabrication.filter(|_| {
-            earlier_whole(&finished, &earlier_ptrs)
-                && finished.meshes.is_some()
-                && !finished.has_errors()
-        });
-        let (mut solution, fabrication, planned) = match whole {
-            Some(whole) => {
-                // One hit per plate the memo holds, as a lookup of each
-                // would count.
-                let hits = earlier_plans.len() as u64;
-                let solution = solve::fabricate_whole(finished, &whole, timings);
-                (solution, earlier_plans, crate::memo::Work { runs: 0, hits })
-            }
-            None => solve::fabricate(finished, &earlier_plans, timings),
-        };
-        counters.fabrication_runs += planned.runs;
-        counters.fabrication_hits += planned.hits;
+        let (mut solution, fabrication) = fabrication_stage(
+            finished,
+            (earlier_fabrication, earlier_plans, &earlier_ptrs),
+            counters,
+            timings,
+        );
         let (robot_memo, robot_work) = solve::robot_stage(&mut solution, robot_memo, timings);
         counters.robot_runs += robot_work.runs;
         counters.robot_hits += robot_work.hits;
@@ -418,4 +352,137 @@ fn earlier_whole(
 /// and `..` are kept, `.` dropped): the key of a source and of a dependency.
 pub fn absolute(path: &Path) -> PathBuf {
     std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
+}
+
+/// Counts, as hits, every result of the last solve that an unchanged
+/// source takes again.
+fn count_unchanged(counters: &mut Counters, p: &SourceState) {
+    counters.lower_hits += 1;
+    if p.solution.contacts.is_some() {
+        counters.broad_hits += 1;
+        let pairs = p.prior.topology.as_ref().map_or(0, |t| t.pair_count);
+        counters.pair_hits += pairs as u64;
+    }
+    counters.assembly_hits += u64::from(p.solution.assembly.is_some());
+    counters.joint_hits += p.solution.joints.as_ref().map_or(0, |j| {
+        j.joints.iter().filter(|j| j.is_some()).count() as u64
+    });
+    counters.solid_hits += p.solution.meshes.as_ref().map_or(0, |m| {
+        m.meshes.iter().filter(|m| m.is_some()).count() as u64
+    });
+    counters.fabrication_hits += p.fabrication.len() as u64;
+    counters.robot_hits += p
+        .solution
+        .robot
+        .as_ref()
+        .map_or(0, |r| r.programs.len() as u64);
+}
+
+/// The fabrication stage: the last solve's plans taken whole when its
+/// joints and solids are this one's and nothing failed, else plate by
+/// plate from its memo.
+#[expect(
+    clippy::type_complexity,
+    reason = "the last solve's plans, memo and joints/solids identities, read once by `solve`"
+)]
+fn fabrication_stage(
+    finished: Solution,
+    (earlier_fabrication, earlier_plans, earlier_ptrs): (
+        Option<Arc<crate::fabrication::Fabrication>>,
+        crate::fabrication::Memo,
+        &(
+            Option<*const crate::joints::Joints>,
+            Option<*const crate::mesh::Meshes>,
+        ),
+    ),
+    counters: &mut Counters,
+    timings: &mut Timings,
+) -> (Solution, crate::fabrication::Memo) {
+    let whole = earlier_fabrication.filter(|_| {
+        earlier_whole(&finished, earlier_ptrs)
+            && finished.meshes.is_some()
+            && !finished.has_errors()
+    });
+    let (solution, fabrication, planned) = match whole {
+        Some(whole) => {
+            // One hit per plate the memo holds, as a lookup of each
+            // would count.
+            let hits = earlier_plans.len() as u64;
+            let solution = solve::fabricate_whole(finished, &whole, timings);
+            (solution, earlier_plans, crate::memo::Work { runs: 0, hits })
+        }
+        None => solve::fabricate(finished, &earlier_plans, timings),
+    };
+    counters.fabrication_runs += planned.runs;
+    counters.fabrication_hits += planned.hits;
+    (solution, fabrication)
+}
+
+/// The imports and plate validations this solve used (`used`, when the
+/// lowering ran), claimed in the shared caches in place of the last
+/// solve's; or the last solve's, kept.
+fn claim_geometry(
+    geometry: &mut GeometryCaches,
+    used: Option<(Keys, Keys)>,
+    old_imports: Option<Keys>,
+    old_plates: Option<Keys>,
+) -> (Keys, Keys) {
+    let empty = Keys::new();
+    match used {
+        Some((imports, plates)) => {
+            geometry
+                .imports
+                .claim(old_imports.as_ref().unwrap_or(&empty), &imports);
+            geometry
+                .plates
+                .claim(old_plates.as_ref().unwrap_or(&empty), &plates);
+            (imports, plates)
+        }
+        None => (
+            old_imports.unwrap_or_default(),
+            old_plates.unwrap_or_default(),
+        ),
+    }
+}
+
+/// What a solve takes from the source's last one for its later stages.
+struct Earlier {
+    robot_memo: crate::robot::RobotMemo,
+    /// The joints and solids of the last solve and its queries of them:
+    /// the stages take whatever inputs did not change.
+    reuse: solve::Reuse,
+    plans: crate::fabrication::Memo,
+    /// The last solve's plans, when it raised no fabrication diagnostic
+    /// (those point into the old text): taken whole if the joints and
+    /// solids are.
+    fabrication: Option<Arc<crate::fabrication::Fabrication>>,
+}
+
+impl Earlier {
+    fn take(prev: Option<&mut SourceState>) -> Earlier {
+        let Some(p) = prev else {
+            return Earlier {
+                robot_memo: Default::default(),
+                reuse: solve::Reuse::default(),
+                plans: Default::default(),
+                fabrication: None,
+            };
+        };
+        let own = p
+            .solution
+            .diagnostics
+            .iter()
+            .any(|d| d.code.0.starts_with("P07"));
+        Earlier {
+            robot_memo: std::mem::take(&mut p.robot_memo),
+            reuse: solve::Reuse {
+                joints: p.solution.joints.clone(),
+                meshes: p.solution.meshes.clone(),
+                unchanged: false,
+                memos: std::mem::take(&mut p.memos),
+            },
+            plans: std::mem::take(&mut p.fabrication),
+            fabrication: p.solution.fabrication.clone().filter(|_| !own),
+        }
+    }
 }
