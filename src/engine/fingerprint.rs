@@ -17,12 +17,12 @@ use std::hash::{DefaultHasher, Hasher as _};
 use crate::diagnostics::Span;
 use crate::geometry::{Frame, Plane, Point3, Vector3};
 use crate::import::Format;
-use crate::model::params::ParamValue;
+use crate::model::params::{Checked, ParamValue};
 use crate::model::plate::{GeometryTolerance, HoleLoops, Loops};
 use crate::model::settings::Constraint;
 use crate::model::{
-    ContactAction, ContactDecl, ContactType, ElementKind, Joint, JointKind, Model, PlateGeometry,
-    PlateOrigin, Tolerance,
+    ContactAction, ContactDecl, ContactType, Element, ElementKind, Joint, JointDefault, JointKind,
+    Model, Module, Plate, PlateGeometry, PlateOrigin, Sequence, Tolerance,
 };
 
 /// A 128-bit hash of a stage's inputs.
@@ -106,22 +106,25 @@ impl Hasher {
     }
 
     fn plane(&mut self, p: &Plane) {
-        self.point(&p.origin);
-        self.vector(&p.normal);
+        let Plane { origin, normal } = p;
+        self.point(origin);
+        self.vector(normal);
     }
 
     fn frame(&mut self, f: &Frame) {
-        self.point(&f.origin);
-        self.vector(&f.x);
-        self.vector(&f.y);
-        self.vector(&f.z);
+        let Frame { origin, x, y, z } = f;
+        self.point(origin);
+        self.vector(x);
+        self.vector(y);
+        self.vector(z);
     }
 
     fn holes(&mut self, holes: &[HoleLoops]) {
         self.usize(holes.len());
         for h in holes {
-            self.points(&h.top);
-            self.points(&h.bottom);
+            let HoleLoops { top, bottom } = h;
+            self.points(top);
+            self.points(bottom);
         }
     }
 
@@ -147,15 +150,22 @@ pub(super) fn file_read(read: &Result<Vec<u8>, String>) -> Fingerprint {
 }
 
 fn geometry_tolerance(h: &mut Hasher, tol: &GeometryTolerance) {
-    h.f64(tol.planarity);
-    h.f64(tol.angle);
+    let GeometryTolerance { planarity, angle } = tol;
+    h.f64(*planarity);
+    h.f64(*angle);
 }
 
 fn tolerance(h: &mut Hasher, tol: &Tolerance) {
-    h.f64(tol.distance);
-    h.f64(tol.angle);
-    h.f64(tol.area);
-    h.f64(tol.planarity);
+    let Tolerance {
+        distance,
+        angle,
+        area,
+        planarity,
+    } = tol;
+    h.f64(*distance);
+    h.f64(*angle);
+    h.f64(*area);
+    h.f64(*planarity);
 }
 
 /// An import: the file's bytes, its format, its scale and the tolerances
@@ -178,9 +188,10 @@ pub(super) fn import(
 /// words an error; see the engine's plate cache).
 pub(super) fn validation(loops: &Loops, tol: &GeometryTolerance) -> Fingerprint {
     let mut h = Hasher::new("validation");
-    h.points(&loops.top);
-    h.points(&loops.bottom);
-    h.holes(&loops.holes);
+    let Loops { top, bottom, holes } = loops;
+    h.points(top);
+    h.points(bottom);
+    h.holes(holes);
     geometry_tolerance(&mut h, tol);
     h.finish()
 }
@@ -188,17 +199,30 @@ pub(super) fn validation(loops: &Loops, tol: &GeometryTolerance) -> Fingerprint 
 /// A validated plate, every field: what the topology stage reads of it.
 pub(super) fn plate(g: &PlateGeometry) -> Fingerprint {
     let mut h = Hasher::new("plate");
-    h.points(&g.top);
-    h.points(&g.bottom);
-    h.holes(&g.holes);
-    h.plane(&g.top_plane);
-    h.plane(&g.bottom_plane);
-    h.vector(&g.normal);
-    h.f64(g.thickness);
-    h.f64(g.area);
-    h.f64(g.volume);
-    h.point(&g.centroid);
-    h.frame(&g.frame);
+    let PlateGeometry {
+        top,
+        bottom,
+        holes,
+        top_plane,
+        bottom_plane,
+        normal,
+        thickness,
+        area,
+        volume,
+        centroid,
+        frame,
+    } = g;
+    h.points(top);
+    h.points(bottom);
+    h.holes(holes);
+    h.plane(top_plane);
+    h.plane(bottom_plane);
+    h.vector(normal);
+    h.f64(*thickness);
+    h.f64(*area);
+    h.f64(*volume);
+    h.point(centroid);
+    h.frame(frame);
     h.finish()
 }
 
@@ -237,14 +261,33 @@ pub(super) fn pair(a: Fingerprint, b: Fingerprint, tol: &Tolerance) -> Fingerpri
 /// result's spans can be carried over to the current model's
 /// ([`super::spans::Table`]).
 pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Vec<Span>) {
+    let Model {
+        units: _, // lowering has scaled every length to millimetres
+        tolerance: tol,
+        imports: _, // read through the plates' origins and geometries
+        plates,
+        sequence,
+        joint_defaults,
+        contacts,
+        machine: _, // the fabrication stage's
+        robot: _,   // the robot stage's
+        output: _,  // the driver's
+    } = model;
     let mut h = Hasher::new("assembly");
     let mut spans = Vec::new();
     h.fp(topology);
-    tolerance(&mut h, &model.tolerance);
-    h.usize(model.plates.len());
-    for p in &model.plates {
-        h.str(&p.name);
-        match &p.origin {
+    tolerance(&mut h, tol);
+    h.usize(plates.len());
+    for p in plates {
+        let Plate {
+            name,
+            origin,
+            span,
+            alias_span,
+            geometry: _, // through `topology`
+        } = p;
+        h.str(name);
+        match origin {
             PlateOrigin::Inline => h.tag(0),
             PlateOrigin::Import {
                 import,
@@ -259,17 +302,29 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
                 h.u64(line.map_or(u64::MAX, u64::from));
             }
         }
-        spans.push(p.span);
-        h.tag(u8::from(p.alias_span.is_some()));
-        spans.extend(p.alias_span);
+        spans.push(*span);
+        h.tag(u8::from(alias_span.is_some()));
+        spans.extend(*alias_span);
     }
-    let seq = &model.sequence;
-    h.usize(seq.modules.len());
-    for m in &seq.modules {
-        h.opt_str(m.name.as_deref());
-        h.usize(m.elements.len());
-        for e in &m.elements {
-            match e.kind {
+    let Sequence {
+        modules,
+        root,
+        explicit,
+    } = sequence;
+    h.usize(modules.len());
+    for m in modules {
+        let Module {
+            name,
+            elements,
+            span,
+            parent,
+            auto,
+        } = m;
+        h.opt_str(name.as_deref());
+        h.usize(elements.len());
+        for e in elements {
+            let Element { kind, span } = e;
+            match *kind {
                 ElementKind::Plate(p) => {
                     h.tag(0);
                     h.usize(p);
@@ -279,24 +334,26 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
                     h.usize(c);
                 }
             }
-            spans.push(e.span);
+            spans.push(*span);
         }
-        spans.push(m.span);
-        h.u64(m.parent.map_or(u64::MAX, |p| p as u64));
-        h.tag(u8::from(m.auto.is_some()));
-        spans.extend(m.auto);
+        spans.push(*span);
+        h.u64(parent.map_or(u64::MAX, |p| p as u64));
+        h.tag(u8::from(auto.is_some()));
+        spans.extend(*auto);
     }
-    h.u64(seq.root.map_or(u64::MAX, |r| r as u64));
-    h.tag(u8::from(seq.explicit));
-    h.usize(model.contacts.len());
-    for decl in &model.contacts {
+    h.u64(root.map_or(u64::MAX, |r| r as u64));
+    h.tag(u8::from(*explicit));
+    h.usize(contacts.len());
+    for decl in contacts {
         contact_decl(&mut h, &mut spans, decl);
     }
-    match model.joint_defaults.get(&ContactType::Intersecting) {
+    // The `intersecting` default's arguments (a half-lap's decide where
+    // its slots fit); its span only words diagnostics of the joints stage.
+    match joint_defaults.get(&ContactType::Intersecting) {
         None => h.tag(0),
-        Some(d) => {
+        Some(JointDefault { joint, span: _ }) => {
             h.tag(1);
-            joint_args(&mut h, &d.joint);
+            joint_args(&mut h, joint);
         }
     }
     (h.finish(), spans)
@@ -304,9 +361,13 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
 
 /// A joint's kind and arguments (without their spans).
 fn joint_args(h: &mut Hasher, j: &Joint) {
-    h.str(j.kind.as_str());
-    h.usize(j.args.values.len());
-    for (name, (value, _)) in &j.args.values {
+    let Joint {
+        kind,
+        args: Checked { values, given },
+    } = j;
+    h.str(kind.as_str());
+    h.usize(values.len());
+    for (name, (value, _span)) in values {
         h.str(name);
         match value {
             ParamValue::Number(v) => {
@@ -319,16 +380,23 @@ fn joint_args(h: &mut Hasher, j: &Joint) {
             }
         }
     }
-    h.usize(j.args.given.len());
-    for name in &j.args.given {
+    h.usize(given.len());
+    for name in given {
         h.str(name);
     }
 }
 
 fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
-    h.usize(decl.a);
-    h.usize(decl.b);
-    match &decl.action {
+    let ContactDecl {
+        a,
+        b,
+        action,
+        span,
+        joint_span,
+    } = decl;
+    h.usize(*a);
+    h.usize(*b);
+    match action {
         ContactAction::Discard => h.tag(0),
         ContactAction::Keep { joint, insertion } => {
             h.tag(1);
@@ -355,8 +423,8 @@ fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
             }
         }
     }
-    spans.push(decl.span);
-    spans.push(decl.joint_span);
+    spans.push(*span);
+    spans.push(*joint_span);
 }
 
 fn constraint(h: &mut Hasher, c: &Constraint) {
