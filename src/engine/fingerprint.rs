@@ -250,7 +250,8 @@ pub(super) fn pair(a: Fingerprint, b: Fingerprint, tol: &Tolerance) -> Fingerpri
 /// topology fingerprint, of which they are a function, and which covers
 /// the plate geometries), the plates' names and origins, the sequence, the
 /// `contact` statements (their joint's kind; the parameters of a half-lap
-/// only), the `intersecting` joints default and the tolerances: all that
+/// only), the `intersecting` joints default, whether there is a `side_to_side`
+/// one, and the tolerances: all that
 /// `assemble` reads of the model (the half-laps' parameters decide where
 /// their slots fit, and so the senses of the crossings, see
 /// `joints::crossings`). Not the other joint defaults or parameters, the
@@ -348,7 +349,10 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
         contact_decl(&mut h, &mut spans, decl);
     }
     // The `intersecting` default's arguments (a half-lap's decide where
-    // its slots fit); its span only words diagnostics of the joints stage.
+    // its slots fit) and, of the others, whether there is a `side_to_side`
+    // one (the assembly gives up a default seam between plates a crossing
+    // links only when there is not, see `assembly::plan`); the spans of
+    // defaults only word diagnostics of the joints stage.
     match joint_defaults.get(&ContactType::Intersecting) {
         None => h.tag(0),
         Some(JointDefault { joint, span: _ }) => {
@@ -356,6 +360,9 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
             joint_args(&mut h, joint);
         }
     }
+    h.tag(u8::from(
+        joint_defaults.contains_key(&ContactType::SideToSide),
+    ));
     (h.finish(), spans)
 }
 
@@ -466,5 +473,38 @@ mod tests {
         // The two lanes differ: the fingerprint is not one hash twice.
         let f = file_read(&Ok(b"plate".to_vec())).0;
         assert_ne!(f as u64, (f >> 64) as u64);
+    }
+}
+
+#[cfg(test)]
+mod assembly_key {
+    use super::*;
+    use crate::model::GeometryBytes;
+
+    fn key(text: &str) -> Fingerprint {
+        let parsed = crate::syntax::parse(text);
+        let (model, diagnostics) = crate::model::lower(&parsed.file, &GeometryBytes::new());
+        assert!(diagnostics.is_empty(), "{diagnostics:?}");
+        assembly(&model, Fingerprint(0)).0
+    }
+
+    const PLATES: &str = "\
+plate a = extrude(outline: [(0,0,0), (100,0,0), (100,100,0), (0,100,0)], thickness: 10);
+plate b = extrude(outline: [(100,0,0), (200,0,0), (200,100,0), (100,100,0)], thickness: 10);
+sequence [a, b];
+";
+
+    #[test]
+    fn a_side_to_side_default_is_an_input_of_the_assembly() {
+        // The assembly gives up a default seam between plates a crossing
+        // links only when no `side_to_side` default is written
+        // (`assembly::plan`): writing one must change the key.
+        let with =
+            format!("{PLATES}joints {{\n    side_to_side: finger(count: 1, width: 30);\n}}\n");
+        let other =
+            format!("{PLATES}joints {{\n    side_to_side: finger(count: 2, width: 30);\n}}\n");
+        assert_ne!(key(PLATES), key(&with));
+        // Its parameters are the joints stage's, not the assembly's.
+        assert_eq!(key(&with), key(&other));
     }
 }
