@@ -1,22 +1,21 @@
-//! Fingerprints: 128-bit hashes of a canonical byte encoding of exactly what
-//! a stage reads. Floats are hashed by their bits (so `-0.0` and `0.0`
-//! differ: a spurious miss, never a wrong hit), every variable-length part
-//! is prefixed by its length and every enum variant by a tag, so that two
-//! different inputs cannot encode to the same bytes.
+//! Fingerprints: 128-bit hashes of a canonical encoding of exactly what
+//! a stage reads. Every variable-length part is prefixed by its length and
+//! every enum variant by a tag, so that two different inputs cannot encode
+//! to the same words.
 //!
-//! The hash is two SipHash-1-3 lanes of the standard library's
-//! `DefaultHasher` with fixed keys, kept apart by a different first word:
-//! deterministic within a build, fast (about a gigabyte a second per lane),
-//! and with 128 bits a collision among the few hundred thousand entries an
-//! engine holds is out of reach (about 2⁻⁹⁰). Fingerprints live in memory
-//! only; they are never written, so a change of the standard library's
-//! algorithm between builds does not matter.
+//! The hash is the crate's one fingerprint, [`crate::memo::Fingerprint`]
+//! (the joints' and solids' keys too): floats by their bits (so `-0.0` and
+//! `0.0` differ: a spurious miss, never a wrong hit), two 64-bit lanes, so
+//! that a collision among the few hundred thousand entries an engine holds
+//! is out of reach. Fingerprints live in memory only; they are never
+//! written.
 
-use std::hash::{DefaultHasher, Hasher as _};
+use std::hash::Hasher as _;
 
 use crate::diagnostics::Span;
 use crate::geometry::{Frame, Plane, Point3, Vector3};
 use crate::import::Format;
+use crate::memo;
 use crate::model::params::{Checked, ParamValue};
 use crate::model::plate::{GeometryTolerance, HoleLoops, Loops};
 use crate::model::settings::Constraint;
@@ -29,29 +28,19 @@ use crate::model::{
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Fingerprint(pub u128);
 
-/// Builds a [`Fingerprint`] from a canonical encoding.
-pub(super) struct Hasher {
-    lo: DefaultHasher,
-    hi: DefaultHasher,
-}
+/// Builds a [`Fingerprint`] from a canonical encoding: the words of a
+/// [`memo::Fingerprint`], with the shapes the early stages read.
+pub(super) struct Hasher(memo::Fingerprint);
 
 impl Hasher {
     /// A hasher for the stage `domain`: the same bytes hashed for two
     /// stages give two fingerprints, so keys of different caches never meet.
     pub fn new(domain: &str) -> Hasher {
-        let mut h = Hasher {
-            lo: DefaultHasher::new(),
-            hi: DefaultHasher::new(),
-        };
-        // Any constant that differs between the lanes will do.
-        h.hi.write_u64(0x9e37_79b9_7f4a_7c15);
-        h.str(domain);
-        h
+        Hasher(memo::Fingerprint::new(domain))
     }
 
     pub fn u64(&mut self, v: u64) {
-        self.lo.write_u64(v);
-        self.hi.write_u64(v);
+        self.0.u(v);
     }
 
     pub fn usize(&mut self, v: usize) {
@@ -59,27 +48,24 @@ impl Hasher {
     }
 
     pub fn tag(&mut self, v: u8) {
-        self.lo.write_u8(v);
-        self.hi.write_u8(v);
+        self.u64(u64::from(v));
     }
 
     pub fn f64(&mut self, v: f64) {
-        self.u64(v.to_bits());
+        self.0.f(v);
     }
 
     pub fn bytes(&mut self, b: &[u8]) {
         self.usize(b.len());
-        self.lo.write(b);
-        self.hi.write(b);
+        self.0.write(b);
     }
 
     pub fn str(&mut self, s: &str) {
-        self.bytes(s.as_bytes());
+        self.0.s(s);
     }
 
     pub fn fp(&mut self, f: Fingerprint) {
-        self.u64(f.0 as u64);
-        self.u64((f.0 >> 64) as u64);
+        self.0.k(f.0);
     }
 
     pub fn opt_str(&mut self, s: Option<&str>) {
@@ -129,7 +115,7 @@ impl Hasher {
     }
 
     pub fn finish(&self) -> Fingerprint {
-        Fingerprint(u128::from(self.lo.finish()) | (u128::from(self.hi.finish()) << 64))
+        Fingerprint(self.0.finish())
     }
 }
 
