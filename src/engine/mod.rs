@@ -2,7 +2,10 @@
 //! again after an edit, recomputing only the stages whose inputs changed.
 //!
 //! Every stage result is kept under a fingerprint of exactly what the stage
-//! reads (`fingerprint.rs`), never of spans or comments:
+//! reads, never of spans or comments. Up to the assembly the keys are in
+//! `fingerprint.rs`: each destructures the structs it reads (a field added
+//! does not compile until it is placed in or out of the key) and hashes
+//! with the crate's one `memo::Fingerprint`, as the later stages' keys do:
 //!
 //! | stage | reused when | kept |
 //! |---|---|---|
@@ -12,7 +15,7 @@
 //! | plate validation | a plate's loops and tolerances are | shared |
 //! | broad phase | every plate's geometry and the tolerances are | the source's last |
 //! | contact of a pair | the two plates' geometries and the tolerances are | shared |
-//! | assembly | the contacts, plates, sequence, `contact` statements (not joint parameters) and tolerances are | the source's last |
+//! | assembly | the contacts, plates (names and origins), sequence, `contact` statements (their joints' kinds and insertions; of joint parameters only a half-lap's), the `intersecting` default, whether a `side_to_side` default is written, and the tolerances are | the source's last |
 //! | joint of a contact | its contact, its two plates' geometries, its joint and arguments (spans aside), its step's moving plate and insertion vector, the first plate as written and the tolerances are (`joints::joint_key`); a default's fit check, the joints accepted before it on its plates | the source's last solve's queries (`solve::Memos`) |
 //! | a plate's contours | its geometry and the keys of the joints that edit it are | the source's last solve's queries |
 //! | a plate's solid | its contours' key is | the source's last solve's queries |
