@@ -669,3 +669,25 @@ sequence [q2, p, q1];
     assert_eq!(turned(&second), Some(vec![]));
     assert_eq!((c.assembly_runs, c.assembly_hits), (1, 0), "{c}");
 }
+
+#[test]
+fn writing_a_side_to_side_default_plans_the_assembly_again() {
+    // The key `k` crosses the two plates of the seam (a, b): with no
+    // `side_to_side` default the assembly gives the seam up (see
+    // `assembly::plan`); once one is written the seam is the designer's,
+    // and the engine must not take the assembly of the last solve.
+    let plates = "\
+plate a = extrude(outline: [(0,0,0), (100,0,0), (100,100,0), (0,100,0)], thickness: 10);
+plate b = extrude(outline: [(100,0,0), (200,0,0), (200,100,0), (100,100,0)], thickness: 10);
+plate k = extrude(outline: [(50,45,-20), (150,45,-20), (150,45,30), (50,45,30)], thickness: 10);
+sequence auto;
+";
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let (first, _) = step(&mut engine, &source(), plates, &files);
+    let text = format!("{plates}joints {{\n    side_to_side: finger(count: 1, width: 30);\n}}\n");
+    let (second, c) = step(&mut engine, &source(), &text, &files);
+    let discarded = |s: &Solution| s.assembly.as_ref().map(|a| a.discarded.clone());
+    assert_eq!(discarded(&first), Some(vec![true, false, false]));
+    assert_eq!(discarded(&second), Some(vec![false, false, false]));
+    assert_eq!((c.assembly_runs, c.assembly_hits), (1, 0), "{c}");
+}
