@@ -1,57 +1,46 @@
-//! Fingerprints: 128-bit hashes of a canonical byte encoding of exactly what
-//! a stage reads. Floats are hashed by their bits (so `-0.0` and `0.0`
-//! differ: a spurious miss, never a wrong hit), every variable-length part
-//! is prefixed by its length and every enum variant by a tag, so that two
-//! different inputs cannot encode to the same bytes.
+//! Fingerprints: 128-bit hashes of a canonical encoding of exactly what
+//! a stage reads. Every variable-length part is prefixed by its length and
+//! every enum variant by a tag, so that two different inputs cannot encode
+//! to the same words.
 //!
-//! The hash is two SipHash-1-3 lanes of the standard library's
-//! `DefaultHasher` with fixed keys, kept apart by a different first word:
-//! deterministic within a build, fast (about a gigabyte a second per lane),
-//! and with 128 bits a collision among the few hundred thousand entries an
-//! engine holds is out of reach (about 2⁻⁹⁰). Fingerprints live in memory
-//! only; they are never written, so a change of the standard library's
-//! algorithm between builds does not matter.
+//! The hash is the crate's one fingerprint, [`crate::memo::Fingerprint`]
+//! (the joints' and solids' keys too): floats by their bits (so `-0.0` and
+//! `0.0` differ: a spurious miss, never a wrong hit), two 64-bit lanes, so
+//! that a collision among the few hundred thousand entries an engine holds
+//! is out of reach. Fingerprints live in memory only; they are never
+//! written.
 
-use std::hash::{DefaultHasher, Hasher as _};
+use std::hash::Hasher as _;
 
 use crate::diagnostics::Span;
 use crate::geometry::{Frame, Plane, Point3, Vector3};
 use crate::import::Format;
-use crate::model::params::ParamValue;
+use crate::memo;
+use crate::model::params::{Checked, ParamValue};
 use crate::model::plate::{GeometryTolerance, HoleLoops, Loops};
 use crate::model::settings::Constraint;
 use crate::model::{
-    ContactAction, ContactDecl, ContactType, ElementKind, Joint, JointKind, Model, PlateGeometry,
-    PlateOrigin, Tolerance,
+    ContactAction, ContactDecl, ContactType, Element, ElementKind, Joint, JointDefault, JointKind,
+    Model, Module, Plate, PlateGeometry, PlateOrigin, Sequence, Tolerance,
 };
 
 /// A 128-bit hash of a stage's inputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Fingerprint(pub u128);
 
-/// Builds a [`Fingerprint`] from a canonical encoding.
-pub(super) struct Hasher {
-    lo: DefaultHasher,
-    hi: DefaultHasher,
-}
+/// Builds a [`Fingerprint`] from a canonical encoding: the words of a
+/// [`memo::Fingerprint`], with the shapes the early stages read.
+pub(super) struct Hasher(memo::Fingerprint);
 
 impl Hasher {
     /// A hasher for the stage `domain`: the same bytes hashed for two
     /// stages give two fingerprints, so keys of different caches never meet.
     pub fn new(domain: &str) -> Hasher {
-        let mut h = Hasher {
-            lo: DefaultHasher::new(),
-            hi: DefaultHasher::new(),
-        };
-        // Any constant that differs between the lanes will do.
-        h.hi.write_u64(0x9e37_79b9_7f4a_7c15);
-        h.str(domain);
-        h
+        Hasher(memo::Fingerprint::new(domain))
     }
 
     pub fn u64(&mut self, v: u64) {
-        self.lo.write_u64(v);
-        self.hi.write_u64(v);
+        self.0.u(v);
     }
 
     pub fn usize(&mut self, v: usize) {
@@ -59,27 +48,24 @@ impl Hasher {
     }
 
     pub fn tag(&mut self, v: u8) {
-        self.lo.write_u8(v);
-        self.hi.write_u8(v);
+        self.u64(u64::from(v));
     }
 
     pub fn f64(&mut self, v: f64) {
-        self.u64(v.to_bits());
+        self.0.f(v);
     }
 
     pub fn bytes(&mut self, b: &[u8]) {
         self.usize(b.len());
-        self.lo.write(b);
-        self.hi.write(b);
+        self.0.write(b);
     }
 
     pub fn str(&mut self, s: &str) {
-        self.bytes(s.as_bytes());
+        self.0.s(s);
     }
 
     pub fn fp(&mut self, f: Fingerprint) {
-        self.u64(f.0 as u64);
-        self.u64((f.0 >> 64) as u64);
+        self.0.k(f.0);
     }
 
     pub fn opt_str(&mut self, s: Option<&str>) {
@@ -106,27 +92,30 @@ impl Hasher {
     }
 
     fn plane(&mut self, p: &Plane) {
-        self.point(&p.origin);
-        self.vector(&p.normal);
+        let Plane { origin, normal } = p;
+        self.point(origin);
+        self.vector(normal);
     }
 
     fn frame(&mut self, f: &Frame) {
-        self.point(&f.origin);
-        self.vector(&f.x);
-        self.vector(&f.y);
-        self.vector(&f.z);
+        let Frame { origin, x, y, z } = f;
+        self.point(origin);
+        self.vector(x);
+        self.vector(y);
+        self.vector(z);
     }
 
     fn holes(&mut self, holes: &[HoleLoops]) {
         self.usize(holes.len());
         for h in holes {
-            self.points(&h.top);
-            self.points(&h.bottom);
+            let HoleLoops { top, bottom } = h;
+            self.points(top);
+            self.points(bottom);
         }
     }
 
     pub fn finish(&self) -> Fingerprint {
-        Fingerprint(u128::from(self.lo.finish()) | (u128::from(self.hi.finish()) << 64))
+        Fingerprint(self.0.finish())
     }
 }
 
@@ -147,15 +136,22 @@ pub(super) fn file_read(read: &Result<Vec<u8>, String>) -> Fingerprint {
 }
 
 fn geometry_tolerance(h: &mut Hasher, tol: &GeometryTolerance) {
-    h.f64(tol.planarity);
-    h.f64(tol.angle);
+    let GeometryTolerance { planarity, angle } = tol;
+    h.f64(*planarity);
+    h.f64(*angle);
 }
 
 fn tolerance(h: &mut Hasher, tol: &Tolerance) {
-    h.f64(tol.distance);
-    h.f64(tol.angle);
-    h.f64(tol.area);
-    h.f64(tol.planarity);
+    let Tolerance {
+        distance,
+        angle,
+        area,
+        planarity,
+    } = tol;
+    h.f64(*distance);
+    h.f64(*angle);
+    h.f64(*area);
+    h.f64(*planarity);
 }
 
 /// An import: the file's bytes, its format, its scale and the tolerances
@@ -178,9 +174,10 @@ pub(super) fn import(
 /// words an error; see the engine's plate cache).
 pub(super) fn validation(loops: &Loops, tol: &GeometryTolerance) -> Fingerprint {
     let mut h = Hasher::new("validation");
-    h.points(&loops.top);
-    h.points(&loops.bottom);
-    h.holes(&loops.holes);
+    let Loops { top, bottom, holes } = loops;
+    h.points(top);
+    h.points(bottom);
+    h.holes(holes);
     geometry_tolerance(&mut h, tol);
     h.finish()
 }
@@ -188,17 +185,30 @@ pub(super) fn validation(loops: &Loops, tol: &GeometryTolerance) -> Fingerprint 
 /// A validated plate, every field: what the topology stage reads of it.
 pub(super) fn plate(g: &PlateGeometry) -> Fingerprint {
     let mut h = Hasher::new("plate");
-    h.points(&g.top);
-    h.points(&g.bottom);
-    h.holes(&g.holes);
-    h.plane(&g.top_plane);
-    h.plane(&g.bottom_plane);
-    h.vector(&g.normal);
-    h.f64(g.thickness);
-    h.f64(g.area);
-    h.f64(g.volume);
-    h.point(&g.centroid);
-    h.frame(&g.frame);
+    let PlateGeometry {
+        top,
+        bottom,
+        holes,
+        top_plane,
+        bottom_plane,
+        normal,
+        thickness,
+        area,
+        volume,
+        centroid,
+        frame,
+    } = g;
+    h.points(top);
+    h.points(bottom);
+    h.holes(holes);
+    h.plane(top_plane);
+    h.plane(bottom_plane);
+    h.vector(normal);
+    h.f64(*thickness);
+    h.f64(*area);
+    h.f64(*volume);
+    h.point(centroid);
+    h.frame(frame);
     h.finish()
 }
 
@@ -226,7 +236,8 @@ pub(super) fn pair(a: Fingerprint, b: Fingerprint, tol: &Tolerance) -> Fingerpri
 /// topology fingerprint, of which they are a function, and which covers
 /// the plate geometries), the plates' names and origins, the sequence, the
 /// `contact` statements (their joint's kind; the parameters of a half-lap
-/// only), the `intersecting` joints default and the tolerances: all that
+/// only), the `intersecting` joints default, whether there is a `side_to_side`
+/// one, and the tolerances: all that
 /// `assemble` reads of the model (the half-laps' parameters decide where
 /// their slots fit, and so the senses of the crossings, see
 /// `joints::crossings`). Not the other joint defaults or parameters, the
@@ -237,14 +248,33 @@ pub(super) fn pair(a: Fingerprint, b: Fingerprint, tol: &Tolerance) -> Fingerpri
 /// result's spans can be carried over to the current model's
 /// ([`super::spans::Table`]).
 pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Vec<Span>) {
+    let Model {
+        units: _, // lowering has scaled every length to millimetres
+        tolerance: tol,
+        imports: _, // read through the plates' origins and geometries
+        plates,
+        sequence,
+        joint_defaults,
+        contacts,
+        machine: _, // the fabrication stage's
+        robot: _,   // the robot stage's
+        output: _,  // the driver's
+    } = model;
     let mut h = Hasher::new("assembly");
     let mut spans = Vec::new();
     h.fp(topology);
-    tolerance(&mut h, &model.tolerance);
-    h.usize(model.plates.len());
-    for p in &model.plates {
-        h.str(&p.name);
-        match &p.origin {
+    tolerance(&mut h, tol);
+    h.usize(plates.len());
+    for p in plates {
+        let Plate {
+            name,
+            origin,
+            span,
+            alias_span,
+            geometry: _, // through `topology`
+        } = p;
+        h.str(name);
+        match origin {
             PlateOrigin::Inline => h.tag(0),
             PlateOrigin::Import {
                 import,
@@ -259,17 +289,29 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
                 h.u64(line.map_or(u64::MAX, u64::from));
             }
         }
-        spans.push(p.span);
-        h.tag(u8::from(p.alias_span.is_some()));
-        spans.extend(p.alias_span);
+        spans.push(*span);
+        h.tag(u8::from(alias_span.is_some()));
+        spans.extend(*alias_span);
     }
-    let seq = &model.sequence;
-    h.usize(seq.modules.len());
-    for m in &seq.modules {
-        h.opt_str(m.name.as_deref());
-        h.usize(m.elements.len());
-        for e in &m.elements {
-            match e.kind {
+    let Sequence {
+        modules,
+        root,
+        explicit,
+    } = sequence;
+    h.usize(modules.len());
+    for m in modules {
+        let Module {
+            name,
+            elements,
+            span,
+            parent,
+            auto,
+        } = m;
+        h.opt_str(name.as_deref());
+        h.usize(elements.len());
+        for e in elements {
+            let Element { kind, span } = e;
+            match *kind {
                 ElementKind::Plate(p) => {
                     h.tag(0);
                     h.usize(p);
@@ -279,34 +321,46 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
                     h.usize(c);
                 }
             }
-            spans.push(e.span);
+            spans.push(*span);
         }
-        spans.push(m.span);
-        h.u64(m.parent.map_or(u64::MAX, |p| p as u64));
-        h.tag(u8::from(m.auto.is_some()));
-        spans.extend(m.auto);
+        spans.push(*span);
+        h.u64(parent.map_or(u64::MAX, |p| p as u64));
+        h.tag(u8::from(auto.is_some()));
+        spans.extend(*auto);
     }
-    h.u64(seq.root.map_or(u64::MAX, |r| r as u64));
-    h.tag(u8::from(seq.explicit));
-    h.usize(model.contacts.len());
-    for decl in &model.contacts {
+    h.u64(root.map_or(u64::MAX, |r| r as u64));
+    h.tag(u8::from(*explicit));
+    h.usize(contacts.len());
+    for decl in contacts {
         contact_decl(&mut h, &mut spans, decl);
     }
-    match model.joint_defaults.get(&ContactType::Intersecting) {
+    // The `intersecting` default's arguments (a half-lap's decide where
+    // its slots fit) and, of the others, whether there is a `side_to_side`
+    // one (the assembly gives up a default seam between plates a crossing
+    // links only when there is not, see `assembly::plan`); the spans of
+    // defaults only word diagnostics of the joints stage.
+    match joint_defaults.get(&ContactType::Intersecting) {
         None => h.tag(0),
-        Some(d) => {
+        Some(JointDefault { joint, span: _ }) => {
             h.tag(1);
-            joint_args(&mut h, &d.joint);
+            joint_args(&mut h, joint);
         }
     }
+    h.tag(u8::from(
+        joint_defaults.contains_key(&ContactType::SideToSide),
+    ));
     (h.finish(), spans)
 }
 
 /// A joint's kind and arguments (without their spans).
 fn joint_args(h: &mut Hasher, j: &Joint) {
-    h.str(j.kind.as_str());
-    h.usize(j.args.values.len());
-    for (name, (value, _)) in &j.args.values {
+    let Joint {
+        kind,
+        args: Checked { values, given },
+    } = j;
+    h.str(kind.as_str());
+    h.usize(values.len());
+    for (name, (value, _span)) in values {
         h.str(name);
         match value {
             ParamValue::Number(v) => {
@@ -319,16 +373,23 @@ fn joint_args(h: &mut Hasher, j: &Joint) {
             }
         }
     }
-    h.usize(j.args.given.len());
-    for name in &j.args.given {
+    h.usize(given.len());
+    for name in given {
         h.str(name);
     }
 }
 
 fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
-    h.usize(decl.a);
-    h.usize(decl.b);
-    match &decl.action {
+    let ContactDecl {
+        a,
+        b,
+        action,
+        span,
+        joint_span,
+    } = decl;
+    h.usize(*a);
+    h.usize(*b);
+    match action {
         ContactAction::Discard => h.tag(0),
         ContactAction::Keep { joint, insertion } => {
             h.tag(1);
@@ -355,8 +416,8 @@ fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
             }
         }
     }
-    spans.push(decl.span);
-    spans.push(decl.joint_span);
+    spans.push(*span);
+    spans.push(*joint_span);
 }
 
 fn constraint(h: &mut Hasher, c: &Constraint) {
@@ -398,5 +459,38 @@ mod tests {
         // The two lanes differ: the fingerprint is not one hash twice.
         let f = file_read(&Ok(b"plate".to_vec())).0;
         assert_ne!(f as u64, (f >> 64) as u64);
+    }
+}
+
+#[cfg(test)]
+mod assembly_key {
+    use super::*;
+    use crate::model::GeometryBytes;
+
+    fn key(text: &str) -> Fingerprint {
+        let parsed = crate::syntax::parse(text);
+        let (model, diagnostics) = crate::model::lower(&parsed.file, &GeometryBytes::new());
+        assert!(diagnostics.is_empty(), "{diagnostics:?}");
+        assembly(&model, Fingerprint(0)).0
+    }
+
+    const PLATES: &str = "\
+plate a = extrude(outline: [(0,0,0), (100,0,0), (100,100,0), (0,100,0)], thickness: 10);
+plate b = extrude(outline: [(100,0,0), (200,0,0), (200,100,0), (100,100,0)], thickness: 10);
+sequence [a, b];
+";
+
+    #[test]
+    fn a_side_to_side_default_is_an_input_of_the_assembly() {
+        // The assembly gives up a default seam between plates a crossing
+        // links only when no `side_to_side` default is written
+        // (`assembly::plan`): writing one must change the key.
+        let with =
+            format!("{PLATES}joints {{\n    side_to_side: finger(count: 1, width: 30);\n}}\n");
+        let other =
+            format!("{PLATES}joints {{\n    side_to_side: finger(count: 2, width: 30);\n}}\n");
+        assert_ne!(key(PLATES), key(&with));
+        // Its parameters are the joints stage's, not the assembly's.
+        assert_eq!(key(&with), key(&other));
     }
 }
