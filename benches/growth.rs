@@ -12,6 +12,8 @@
 //! largest size not above 20,000 plates. Run as a test (a debug build) it
 //! checks grids of 8 and 32 plates. Figures in docs/benchmarks.md.
 
+#[path = "common/fit.rs"]
+mod fit;
 #[path = "../tests/common/grid.rs"]
 mod grid;
 
@@ -160,22 +162,6 @@ fn print_run(run: &Run) {
     );
 }
 
-/// The least-squares slope of log `y` against log `x`; `None` under two
-/// points or for a non-positive value.
-fn exponent(points: &[(f64, f64)]) -> Option<f64> {
-    if points.len() < 2 || points.iter().any(|&(x, y)| x <= 0.0 || y <= 0.0) {
-        return None;
-    }
-    let logs: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x.ln(), y.ln())).collect();
-    let n = logs.len() as f64;
-    let (mx, my) = logs
-        .iter()
-        .fold((0.0, 0.0), |(a, b), &(x, y)| (a + x / n, b + y / n));
-    let sxx: f64 = logs.iter().map(|&(x, _)| (x - mx) * (x - mx)).sum();
-    let sxy: f64 = logs.iter().map(|&(x, y)| (x - mx) * (y - my)).sum();
-    (sxx > 0.0).then(|| sxy / sxx)
-}
-
 fn print_exponents(runs: &[Run]) {
     let mut by_stage: BTreeMap<&str, Vec<(f64, f64)>> = BTreeMap::new();
     let mut order: Vec<&str> = Vec::new();
@@ -197,26 +183,26 @@ fn print_exponents(runs: &[Run]) {
         if points.iter().all(|&(_, ms)| ms < 1.0) {
             continue;
         }
-        if let Some(e) = exponent(points) {
+        if let Some(e) = fit::exponent(points) {
             parts.push(format!("{stage} {e:.2}"));
         }
     }
     let wall: Vec<(f64, f64)> = runs.iter().map(|r| (r.plates as f64, r.wall_ms)).collect();
-    if let Some(e) = exponent(&wall) {
+    if let Some(e) = fit::exponent(&wall) {
         parts.push(format!("wall {e:.2}"));
     }
     let cpu: Vec<(f64, f64)> = runs
         .iter()
         .filter_map(|r| Some((r.plates as f64, r.cpu_ms?)))
         .collect();
-    if let Some(e) = exponent(&cpu) {
+    if let Some(e) = fit::exponent(&cpu) {
         parts.push(format!("CPU {e:.2}"));
     }
     let rss: Vec<(f64, f64)> = runs
         .iter()
         .filter_map(|r| Some((r.plates as f64, r.peak_rss_kib? as f64)))
         .collect();
-    if let Some(e) = exponent(&rss) {
+    if let Some(e) = fit::exponent(&rss) {
         parts.push(format!("peak RSS {e:.2}"));
     }
     if !parts.is_empty() {
@@ -229,6 +215,6 @@ fn print_exponents(runs: &[Run]) {
 fn fit_is_a_slope() -> bool {
     let line: Vec<(f64, f64)> = [1.0, 10.0, 100.0].iter().map(|&x| (x, 3.0 * x)).collect();
     let square: Vec<(f64, f64)> = [1.0, 10.0, 100.0].iter().map(|&x| (x, x * x)).collect();
-    exponent(&line).is_some_and(|e| (e - 1.0).abs() < 1e-9)
-        && exponent(&square).is_some_and(|e| (e - 2.0).abs() < 1e-9)
+    fit::exponent(&line).is_some_and(|e| (e - 1.0).abs() < 1e-9)
+        && fit::exponent(&square).is_some_and(|e| (e - 2.0).abs() < 1e-9)
 }

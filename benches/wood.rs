@@ -26,6 +26,8 @@
 //!
 //! Figures in docs/benchmarks.md.
 
+#[path = "common/fit.rs"]
+mod fit;
 #[path = "../tests/common/grid.rs"]
 mod grid;
 
@@ -85,7 +87,7 @@ fn main() {
     if test {
         let line: Vec<(f64, f64)> = [1.0, 10.0, 100.0].iter().map(|&x| (x, 3.0 * x)).collect();
         assert!(
-            exponent(&line).is_some_and(|e| (e - 1.0).abs() < 1e-9),
+            fit::exponent(&line).is_some_and(|e| (e - 1.0).abs() < 1e-9),
             "the exponent fit is off"
         );
         for &side in &sides {
@@ -149,7 +151,7 @@ fn main() {
         );
     }
     let fit = |f: fn(&Row) -> f64| {
-        exponent(
+        fit::exponent(
             &grids
                 .iter()
                 .map(|r| (r.plates as f64, f(r)))
@@ -160,22 +162,6 @@ fn main() {
         println!("exponents over the grids: wood {w:.2}, platesd {p:.2}");
     }
     peer.quit();
-}
-
-/// The least-squares slope of log `y` against log `x` (as in the growth
-/// benchmark); `None` under two points or for a non-positive value.
-fn exponent(points: &[(f64, f64)]) -> Option<f64> {
-    if points.len() < 2 || points.iter().any(|&(x, y)| x <= 0.0 || y <= 0.0) {
-        return None;
-    }
-    let logs: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x.ln(), y.ln())).collect();
-    let n = logs.len() as f64;
-    let (mx, my) = logs
-        .iter()
-        .fold((0.0, 0.0), |(a, b), &(x, y)| (a + x / n, b + y / n));
-    let sxx: f64 = logs.iter().map(|&(x, _)| (x - mx) * (x - mx)).sum();
-    let sxy: f64 = logs.iter().map(|&(x, y)| (x - mx) * (y - my)).sum();
-    (sxx > 0.0).then(|| sxy / sxx)
 }
 
 /// One input's medians.

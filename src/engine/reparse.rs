@@ -107,17 +107,8 @@ fn changed(old: &str, old_file: &ast::File, new: &str) -> Option<(usize, usize)>
     if new.len() > syntax::MAX_SOURCE_BYTES || !old_file.unparsed_names.is_empty() {
         return None;
     }
-    let (a, b) = (old.as_bytes(), new.as_bytes());
-    let prefix = a.iter().zip(b).take_while(|(x, y)| x == y).count();
-    let room = a.len().min(b.len()) - prefix;
-    let suffix = a
-        .iter()
-        .rev()
-        .zip(b.iter().rev())
-        .take(room)
-        .take_while(|(x, y)| x == y)
-        .count();
-    Some((prefix, a.len() - suffix))
+    let (prefix, suffix) = syntax::common_ends(old.as_bytes(), new.as_bytes());
+    Some((prefix, old.len() - suffix))
 }
 
 /// Whether `gap` is whitespace and complete comments only, as the grammar's

@@ -488,6 +488,13 @@ impl Planner<'_> {
         self.joints.iter().find(|j| j.0 == contact)
     }
 
+    /// Whether the cut of contact `owner` belongs to a dowel joint.
+    fn is_dowel(&self, owner: Option<usize>) -> bool {
+        owner
+            .and_then(|o| self.joint(o))
+            .is_some_and(|j| j.1 == JointKind::Dowel)
+    }
+
     fn at(&self, owner: Option<usize>) -> At {
         owner.map_or(At::Plate, At::Contact)
     }
@@ -812,24 +819,12 @@ fn plan_or_refuse(key: &PlateInputs) -> (Option<Arc<PlatePlan>>, Vec<Finding>) {
     let dowel_holes: Vec<bool> = c
         .holes
         .iter()
-        .map(|h| {
-            h.top
-                .iter()
-                .find_map(|p| pl.owner_of(p))
-                .and_then(|o| pl.joint(o))
-                .is_some_and(|j| j.1 == JointKind::Dowel)
-        })
+        .map(|h| pl.is_dowel(h.top.iter().find_map(|p| pl.owner_of(p))))
         .collect();
     let dowel_pockets: Vec<bool> = c
         .pockets
         .iter()
-        .map(|s| {
-            s.vertices
-                .iter()
-                .find_map(|p| pl.owner_of(p))
-                .and_then(|o| pl.joint(o))
-                .is_some_and(|j| j.1 == JointKind::Dowel)
-        })
+        .map(|s| pl.is_dowel(s.vertices.iter().find_map(|p| pl.owner_of(p))))
         .collect();
     let notched = (notches > 0).then(|| {
         Arc::new(notched_contours(
@@ -938,9 +933,7 @@ impl Planner<'_> {
         for (k, h) in c.holes.iter().enumerate() {
             let (low, high) = hole_faces(h);
             let owner = high.iter().chain(&low).find_map(|p| self.owner_of(p));
-            let dowel = owner
-                .and_then(|o| self.joint(o))
-                .is_some_and(|j| j.1 == JointKind::Dowel);
+            let dowel = self.is_dowel(owner);
             if dowel {
                 holes.push((high.clone(), low.clone(), owner, true));
                 continue;
@@ -999,9 +992,7 @@ impl Planner<'_> {
                 );
                 continue;
             };
-            let dowel = owner
-                .and_then(|o| self.joint(o))
-                .is_some_and(|j| j.1 == JointKind::Dowel);
+            let dowel = self.is_dowel(owner);
             if dowel {
                 if let Some(cut) = self.dowel_cut(&mouth, &floor, owner, false) {
                     cuts.push(cut);

@@ -28,18 +28,12 @@ impl Rebase {
             };
         }
         let (a, b) = (old.as_bytes(), new.as_bytes());
-        let mut prefix = a.iter().zip(b).take_while(|(x, y)| x == y).count();
+        let mut prefix = crate::syntax::common_prefix(a, b);
         while !old.is_char_boundary(prefix) || !new.is_char_boundary(prefix) {
             prefix -= 1;
         }
         let room = a.len().min(b.len()) - prefix;
-        let mut suffix = a
-            .iter()
-            .rev()
-            .zip(b.iter().rev())
-            .take(room)
-            .take_while(|(x, y)| x == y)
-            .count();
+        let mut suffix = crate::syntax::common_suffix(a, b, room);
         while !old.is_char_boundary(a.len() - suffix) || !new.is_char_boundary(b.len() - suffix) {
             suffix -= 1;
         }

@@ -24,6 +24,33 @@ mod recover;
 
 pub use recover::STATEMENT_KEYWORDS;
 
+/// How many leading and trailing bytes `old` and `new` share (the
+/// trailing ones never overlapping the leading ones): the one place an
+/// edit is found from two texts, for the engine's re-parse and the
+/// editor's rebasing alike.
+pub fn common_ends(old: &[u8], new: &[u8]) -> (usize, usize) {
+    let prefix = common_prefix(old, new);
+    (
+        prefix,
+        common_suffix(old, new, old.len().min(new.len()) - prefix),
+    )
+}
+
+/// How many leading bytes `old` and `new` share.
+pub fn common_prefix(old: &[u8], new: &[u8]) -> usize {
+    old.iter().zip(new).take_while(|(x, y)| x == y).count()
+}
+
+/// How many trailing bytes `old` and `new` share, at most `room`.
+pub fn common_suffix(old: &[u8], new: &[u8], room: usize) -> usize {
+    old.iter()
+        .rev()
+        .zip(new.iter().rev())
+        .take(room)
+        .take_while(|(x, y)| x == y)
+        .count()
+}
+
 #[cfg(test)]
 mod proptests;
 #[cfg(test)]
