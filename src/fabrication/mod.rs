@@ -415,8 +415,20 @@ fn bits(p: &Point3) -> [u64; 3] {
 }
 
 fn owners(key: &PlateInputs) -> (Owners, Vec<(usize, JointKind, String)>) {
-    let mut out = Owners::new();
-    let mut named = Vec::new();
+    // Sized once: a plate's joints put hundreds of points into it.
+    let points: usize = key
+        .joints
+        .iter()
+        .flat_map(|(_, _, g, _)| &g.edits)
+        .filter(|(plate, _)| *plate == key.plate)
+        .map(|(_, edit)| match edit {
+            ContourEdit::Outline { points, .. } => 2 * points.len(),
+            ContourEdit::Hole(h) => h.top.len() + h.bottom.len(),
+            ContourEdit::Pocket(s) => s.vertices.len(),
+        })
+        .sum();
+    let mut out = Owners::with_capacity(points);
+    let mut named = Vec::with_capacity(key.joints.len());
     for (i, kind, g, names) in &key.joints {
         named.push((*i, *kind, names.clone()));
         for (plate, edit) in &g.edits {

@@ -71,7 +71,7 @@ pub fn first_contact(rings: &[&[Point2]], touch: f64) -> Option<(RingEdge, RingE
         let r = rings[id.ring];
         (r[id.edge], r[(id.edge + 1) % r.len()])
     };
-    let mut items: Vec<Item> = Vec::new();
+    let mut items: Vec<Item> = Vec::with_capacity(rings.iter().map(|r| r.len()).sum());
     for (ring, r) in rings.iter().enumerate() {
         for edge in 0..r.len() {
             let id = RingEdge { ring, edge };
@@ -83,12 +83,26 @@ pub fn first_contact(rings: &[&[Point2]], touch: f64) -> Option<(RingEdge, RingE
             });
         }
     }
-    items.sort_by(|p, q| p.min.x.total_cmp(&q.min.x).then(p.id.cmp(&q.id)));
+    // The ids are distinct: the order is total, and an unstable sort gives
+    // the stable one's.
+    items.sort_unstable_by(|p, q| p.min.x.total_cmp(&q.min.x).then(p.id.cmp(&q.id)));
     let mut active: Vec<usize> = Vec::new();
     for (k, item) in items.iter().enumerate() {
-        active.retain(|&j| items[j].max.x + touch >= item.min.x);
-        for &j in &active {
+        // One pass: the edges the sweep has passed leave the active list
+        // (kept in order), the others are tested in it.
+        let mut kept = 0;
+        for a in 0..active.len() {
+            let j = active[a];
             let other = &items[j];
+            // Passed, or not comparable (NaN): dropped, as before.
+            if (other.max.x + touch)
+                .partial_cmp(&item.min.x)
+                .is_none_or(|o| o.is_lt())
+            {
+                continue;
+            }
+            active[kept] = j;
+            kept += 1;
             if other.max.y + touch < item.min.y || item.max.y + touch < other.min.y {
                 continue;
             }
@@ -101,14 +115,16 @@ pub fn first_contact(rings: &[&[Point2]], touch: f64) -> Option<(RingEdge, RingE
                 return Some((first, second));
             }
         }
+        active.truncate(kept);
         active.push(k);
     }
     None
 }
 
-/// Whether two distinct edges touch, treating consecutive edges of a loop
+/// Whether two distinct edges touch (`e` before `f`, as [`first_contact`]
+/// tests them), treating consecutive edges of a loop
 /// specially (they always share a vertex).
-fn touches(rings: &[&[Point2]], e: RingEdge, f: RingEdge, touch: f64) -> bool {
+pub(crate) fn touches(rings: &[&[Point2]], e: RingEdge, f: RingEdge, touch: f64) -> bool {
     let r = rings[e.ring];
     let n = r.len();
     let (a, b) = (r[e.edge], r[(e.edge + 1) % n]);

@@ -125,57 +125,55 @@ impl PlateContours {
         plate: usize,
         edits: &[PlateEdit],
     ) -> Result<(PlateContours, Option<CleanFaces>), Overlap> {
+        let edits: Vec<&PlateEdit> = edits.iter().collect();
+        PlateContours::checked(g, plate, &edits)
+    }
+
+    /// [`PlateContours::with_edits_checked`] of borrowed edits.
+    pub(crate) fn checked(
+        g: &PlateGeometry,
+        plate: usize,
+        edits: &[&PlateEdit],
+    ) -> Result<(PlateContours, Option<CleanFaces>), Overlap> {
+        PlateContours::built(g, plate, edits, true).map(|(c, clean)| (c, clean.flatten()))
+    }
+
+    /// [`PlateContours::with_edits`] of edits whose fit check already
+    /// found both faces clean ([`CleanFaces`]) for the same edits, in any
+    /// order: the inserts (ordered along each side) and the holes are the
+    /// same, and a check that finds no two edges touching and every joint's
+    /// hole in place finds so whatever the loops' order. Only the sides'
+    /// overlaps, which come before the faces, are checked again.
+    pub(crate) fn with_edits_fitted(
+        g: &PlateGeometry,
+        plate: usize,
+        edits: &[&PlateEdit],
+    ) -> Result<PlateContours, Overlap> {
+        PlateContours::built(g, plate, edits, false).map(|(c, _)| c)
+    }
+
+    /// The contours with `edits` applied; with the faces checked when
+    /// `check` (then `Some` of [`with_edits_checked`]'s faces).
+    fn built(
+        g: &PlateGeometry,
+        plate: usize,
+        edits: &[&PlateEdit],
+        check: bool,
+    ) -> Result<(PlateContours, Option<Option<CleanFaces>>), Overlap> {
         let mut out = PlateContours::of(g);
-        let n = g.top.len();
-        // Per side: (start, end, contact, points), start/end along the edge.
-        let mut inserts: Vec<Vec<Insert>> = vec![Vec::new(); n];
         for e in edits.iter().filter(|e| e.plate == plate) {
             match &e.edit {
-                ContourEdit::Outline { side, points } if *side < n && !points.is_empty() => {
-                    let a = g.top[*side];
-                    let dir = (g.top[(side + 1) % n] - a).normalize();
-                    let (lo, hi) = points
-                        .iter()
-                        .map(|(t, _)| (t - a).dot(&dir))
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
-                            (lo.min(s), hi.max(s))
-                        });
-                    inserts[*side].push((lo, hi, e.contact, points));
-                }
                 ContourEdit::Outline { .. } => {}
                 ContourEdit::Hole(h) => out.holes.push(h.clone()),
                 ContourEdit::Pocket(s) => out.pockets.push(s.clone()),
             }
         }
-        let mut top = Vec::with_capacity(n);
-        let mut bottom = Vec::with_capacity(n);
-        // Which contact put each outline vertex there (`None`: the plate's).
-        let mut owner: Vec<Option<usize>> = Vec::with_capacity(n);
-        for (side, list) in inserts.iter_mut().enumerate() {
-            top.push(g.top[side]);
-            bottom.push(g.bottom[side]);
-            owner.push(None);
-            list.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
-            for w in list.windows(2) {
-                if w[1].0 < w[0].1 {
-                    return Err(Overlap {
-                        plate,
-                        side: Some(side),
-                        contacts: (w[0].2.min(w[1].2), Some(w[0].2.max(w[1].2))),
-                    });
-                }
-            }
-            for (_, _, contact, points) in list.iter() {
-                for (t, b) in points.iter() {
-                    top.push(*t);
-                    bottom.push(*b);
-                    owner.push(Some(*contact));
-                }
-            }
-        }
-        remove_folds(&mut top, &mut bottom, &mut owner);
+        let (top, bottom, owner) = outline(g, plate, edits)?;
         out.top = top;
         out.bottom = bottom;
+        if !check {
+            return Ok((out, None));
+        }
         let hole_owner: Vec<Option<usize>> = std::iter::repeat_n(None, g.holes.len())
             .chain(
                 edits
@@ -195,8 +193,67 @@ impl PlateContours {
             clean.extend(rings);
         }
         let clean = <[FaceRings; 2]>::try_from(clean).ok().map(CleanFaces);
-        Ok((out, clean))
+        Ok((out, Some(clean)))
     }
+}
+
+/// The outline of plate `plate` after `edits` (the edits of other plates
+/// skipped): its top and bottom loops with the inserts ordered along each
+/// side and the folds removed, and which contact put each vertex there
+/// (`None`: the plate's). Two inserts that overlap on a side are an
+/// [`Overlap`].
+pub(crate) fn outline(
+    g: &PlateGeometry,
+    plate: usize,
+    edits: &[&PlateEdit],
+) -> Result<(Vec<Point3>, Vec<Point3>, Vec<Option<usize>>), Overlap> {
+    let n = g.top.len();
+    // Per side: (start, end, contact, points), start/end along the edge.
+    let mut inserts: Vec<Vec<Insert>> = vec![Vec::new(); n];
+    for e in edits.iter().filter(|e| e.plate == plate) {
+        if let ContourEdit::Outline { side, points } = &e.edit
+            && *side < n
+            && !points.is_empty()
+        {
+            let a = g.top[*side];
+            let dir = (g.top[(side + 1) % n] - a).normalize();
+            let (lo, hi) = points
+                .iter()
+                .map(|(t, _)| (t - a).dot(&dir))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+                    (lo.min(s), hi.max(s))
+                });
+            inserts[*side].push((lo, hi, e.contact, points));
+        }
+    }
+    let mut top = Vec::with_capacity(n);
+    let mut bottom = Vec::with_capacity(n);
+    // Which contact put each outline vertex there (`None`: the plate's).
+    let mut owner: Vec<Option<usize>> = Vec::with_capacity(n);
+    for (side, list) in inserts.iter_mut().enumerate() {
+        top.push(g.top[side]);
+        bottom.push(g.bottom[side]);
+        owner.push(None);
+        list.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
+        for w in list.windows(2) {
+            if w[1].0 < w[0].1 {
+                return Err(Overlap {
+                    plate,
+                    side: Some(side),
+                    contacts: (w[0].2.min(w[1].2), Some(w[0].2.max(w[1].2))),
+                });
+            }
+        }
+        for (_, _, contact, points) in list.iter() {
+            for (t, b) in points.iter() {
+                top.push(*t);
+                bottom.push(*b);
+                owner.push(Some(*contact));
+            }
+        }
+    }
+    remove_folds(&mut top, &mut bottom, &mut owner);
+    Ok((top, bottom, owner))
 }
 
 /// One face's loops in the face's plane, as the fit check reads them: the
@@ -235,58 +292,157 @@ fn ring_box(r: &[crate::geometry::Point2]) -> (crate::geometry::Point2, crate::g
 /// Whether through holes `holes` (a joint's, on a plate whose edits so far
 /// left the faces `clean`) fit as [`PlateContours::with_edits`] would
 /// find: the faces with them when it would find them fitting, `None` when
-/// it might not (the caller then runs it). Since no two edges of the
-/// faces touch, only the new holes' edges and containment are checked:
-/// against every edge near them, not every pair of the plate's edges,
-/// which a plate with many dowels checked again at every joint.
+/// it might not (the caller then runs it). See [`fits_beside_outline`].
 pub(crate) fn fits_beside(clean: &CleanFaces, holes: &[&HoleLoops]) -> Option<CleanFaces> {
-    use crate::geometry::intersect::{first_contact, segment_distance};
+    fits_beside_outline(clean, None, holes)
+}
+
+/// The bits of a frame, compared exactly: the loops of two frames that
+/// differ in a bit are not the same loops.
+fn frame_bits(f: &crate::geometry::Frame) -> [u64; 12] {
+    let v = [f.origin.coords, f.x, f.y, f.z];
+    std::array::from_fn(|i| v[i / 3][i % 3].to_bits())
+}
+
+/// [`fits_beside`] for a joint that may also edit the outline: `outline`
+/// is the plate's top and bottom outline after it (as the contours would
+/// have it) with the plate's normal, `None` when the outline is unchanged.
+/// Since no two edges of the `clean` faces touch, only the edges the joint
+/// changes are checked, against every edge near them, and the joint's
+/// holes' containment: the outline's run between its unchanged first and
+/// last vertices, and the new holes. The full check, run at every joint,
+/// swept every pair of the plate's edges (a plate with many joints checked
+/// its whole outline again at each). `None` wherever the full check might
+/// find otherwise: another frame or touching distance (the outline's
+/// extent changed), a loop too short, a coordinate not finite, a pair of
+/// edges close enough that the full check would test it.
+pub(crate) fn fits_beside_outline(
+    clean: &CleanFaces,
+    outline: Option<([&[Point3]; 2], Vector3)>,
+    holes: &[&HoleLoops],
+) -> Option<CleanFaces> {
+    use crate::geometry::intersect::{RingEdge, touches};
     use crate::geometry::polygon::contains;
+    use crate::geometry::{Frame, Point2};
+    let finite = |r: &[Point2]| r.iter().all(|p| p.x.is_finite() && p.y.is_finite());
     let mut out = clean.clone();
     for (face, fr) in out.0.iter_mut().enumerate() {
+        // Per ring: which of its edges are new (`None`: none of them).
+        let mut fresh: Vec<Option<Vec<bool>>> = vec![None; fr.rings.len()];
+        if let Some((loops, normal)) = outline {
+            // The frame of both faces is the top outline's first vertex's.
+            let frame = Frame::from_z(*loops[0].first()?, normal)?;
+            if frame_bits(&frame) != frame_bits(&fr.frame) {
+                return None;
+            }
+            let pts = loops[face];
+            let ring = plane_ring_only(&frame, pts);
+            let extent = ring
+                .iter()
+                .map(|p| (p - ring[0]).norm())
+                .fold(1.0, f64::max);
+            let old = &fr.rings[0];
+            let (n, m) = (old.len(), ring.len());
+            if m < 3 || n < 3 || !finite(&ring) || (1e-9 * extent).to_bits() != fr.touch.to_bits() {
+                return None;
+            }
+            let same = |a: &Point2, b: &Point2| {
+                a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits()
+            };
+            let shorter = n.min(m);
+            let pre = (0..shorter)
+                .take_while(|&k| same(&old[k], &ring[k]))
+                .count();
+            let suf = (0..shorter - pre)
+                .take_while(|&k| same(&old[n - 1 - k], &ring[m - 1 - k]))
+                .count();
+            if pre < m || n != m {
+                // An edge is the same edge when both its ends are in the
+                // unchanged first run, or in the last, or it closes the
+                // loop from the last run to the first: the runs do not
+                // overlap, so two such edges meet in the new loop exactly
+                // where they met in the old one.
+                let new: Vec<bool> = (0..m)
+                    .map(|e| {
+                        let kept = e + 1 < pre
+                            || (e >= m - suf && e + 1 < m)
+                            || (e == m - 1 && suf >= 1 && pre >= 1);
+                        !kept
+                    })
+                    .collect();
+                fresh[0] = Some(new);
+            }
+            fr.boxes[0] = ring_box(&ring);
+            fr.rings[0] = ring.into();
+        }
+        let outline_changed = fresh[0].is_some();
         let old = fr.rings.len();
         for h in holes {
             let pts = if face == 0 { &h.top } else { &h.bottom };
-            // Owners as long as the top loop, as the check pairs them.
-            let ring = plane_ring(&fr.frame, pts, vec![None; h.top.len()]).0;
+            // Owners as long as the top loop, as the check pairs them: a
+            // bottom loop longer than its top is cut to the top's length.
+            let ring = plane_ring_only(&fr.frame, &pts[..pts.len().min(h.top.len())]);
+            if !finite(&ring) {
+                return None;
+            }
+            fresh.push(Some(vec![true; ring.len()]));
             fr.boxes.push(ring_box(&ring));
             fr.rings.push(ring.into());
             fr.joint_hole.push(true);
         }
-        // The new holes' edges among themselves: as the sweep would test them.
-        let new: Vec<&[crate::geometry::Point2]> = fr.rings[old..].iter().map(|r| &r[..]).collect();
-        if first_contact(&new, fr.touch).is_some() {
-            return None;
-        }
-        // Against the edges there were: every pair whose boxes come within
-        // twice the touching distance (the sweep tests fewer).
+        // Every pair with a new edge whose boxes come within twice the
+        // touching distance (the sweep tests fewer), each pair once, the
+        // earlier edge first, as the sweep tests it.
         let slack = 2.0 * fr.touch + 1e-12;
-        let near = |a: &(crate::geometry::Point2, crate::geometry::Point2),
-                    b: &(crate::geometry::Point2, crate::geometry::Point2)| {
+        type Box2 = (Point2, Point2);
+        let near = |a: &Box2, b: &Box2| {
             a.0.x <= b.1.x + slack
                 && b.0.x <= a.1.x + slack
                 && a.0.y <= b.1.y + slack
                 && b.0.y <= a.1.y + slack
         };
-        let edge = |r: &[crate::geometry::Point2], e: usize| (r[e], r[(e + 1) % r.len()]);
-        for n in old..fr.rings.len() {
-            for o in 0..old {
-                if !near(&fr.boxes[n], &fr.boxes[o]) {
-                    continue;
+        let refs: Vec<&[Point2]> = fr.rings.iter().map(|r| &r[..]).collect();
+        let edge_box = |r: usize, e: usize| {
+            let ring = refs[r];
+            let (a, b) = (ring[e], ring[(e + 1) % ring.len()]);
+            (a.inf(&b), a.sup(&b))
+        };
+        let is_new = |r: usize, e: usize| fresh[r].as_ref().is_some_and(|f| f[e]);
+        let mut candidates: Vec<(RingEdge, Box2)> = Vec::new();
+        for (r, new) in fresh.iter().enumerate() {
+            let Some(new) = new else { continue };
+            let mine: Vec<(usize, Box2)> = (0..new.len())
+                .filter(|&e| new[e])
+                .map(|e| (e, edge_box(r, e)))
+                .collect();
+            // The box of the ring's new edges: only the edges near it are
+            // candidates.
+            let Some(all) = mine
+                .iter()
+                .map(|(_, b)| *b)
+                .reduce(|a, b| (a.0.inf(&b.0), a.1.sup(&b.1)))
+            else {
+                continue;
+            };
+            candidates.clear();
+            for q in (0..refs.len()).filter(|&q| near(&all, &fr.boxes[q])) {
+                for f in 0..refs[q].len() {
+                    let fb = edge_box(q, f);
+                    if near(&all, &fb) {
+                        candidates.push((RingEdge { ring: q, edge: f }, fb));
+                    }
                 }
-                let (rn, ro) = (&fr.rings[n], &fr.rings[o]);
-                for e in 0..rn.len() {
-                    let (a, b) = edge(rn, e);
-                    let be = (a.inf(&b), a.sup(&b));
-                    for f in 0..ro.len() {
-                        let (c, d) = edge(ro, f);
-                        // The older edge first, as the sweep measures.
-                        if near(&be, &(c.inf(&d), c.sup(&d)))
-                            // A NaN distance might be touching: checked in full.
-                            && segment_distance(&c, &d, &a, &b)
-                                .partial_cmp(&fr.touch)
-                                .is_none_or(|o| o.is_le())
-                        {
+            }
+            for &(e, be) in &mine {
+                let id = RingEdge { ring: r, edge: e };
+                for &(other, fb) in &candidates {
+                    // A pair of new edges is tested from its first.
+                    if other == id || (is_new(other.ring, other.edge) && other < id) {
+                        continue;
+                    }
+                    if near(&be, &fb) {
+                        let (first, second) = if other < id { (other, id) } else { (id, other) };
+                        if touches(&refs, first, second, fr.touch) {
                             return None;
                         }
                     }
@@ -301,7 +457,7 @@ pub(crate) fn fits_beside(clean: &CleanFaces, holes: &[&HoleLoops]) -> Option<Cl
                 continue;
             };
             let new_hole = k >= old;
-            if new_hole && !contains(&fr.rings[0], &p) {
+            if (new_hole || outline_changed) && !contains(&fr.rings[0], &p) {
                 return None;
             }
             for j in 1..fr.rings.len() {
@@ -312,6 +468,30 @@ pub(crate) fn fits_beside(clean: &CleanFaces, holes: &[&HoleLoops]) -> Option<Cl
         }
     }
     Some(out)
+}
+
+/// [`plane_ring`] without the owners.
+fn plane_ring_only(frame: &crate::geometry::Frame, pts: &[Point3]) -> Vec<crate::geometry::Point2> {
+    use crate::geometry::Point2;
+    let Some(&p0) = pts.first() else {
+        return Vec::new();
+    };
+    let scale = pts.iter().map(|p| (p - p0).norm()).fold(1.0, f64::max);
+    let mut ring: Vec<Point2> = Vec::with_capacity(pts.len());
+    for p in pts {
+        let q = frame.to_plane(p);
+        if ring
+            .last()
+            .is_some_and(|l: &Point2| (l - q).norm() <= 1e-9 * scale)
+        {
+            continue;
+        }
+        ring.push(q);
+    }
+    while ring.len() > 1 && (ring[0] - ring[ring.len() - 1]).norm() <= 1e-9 * scale {
+        ring.pop();
+    }
+    ring
 }
 
 /// A loop in the face's plane without consecutive repeats, with each
@@ -463,6 +643,8 @@ fn check_face(
     use crate::geometry::Frame;
     use crate::geometry::intersect::first_contact;
     use crate::geometry::polygon::contains;
+    #[cfg(test)]
+    tests::FACES_SWEPT.with(|c| c.set(c.get() + 1));
     let Some(frame) = Frame::from_z(c.top[0], c.normal) else {
         return Ok(None);
     };
@@ -531,7 +713,7 @@ fn check_face(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn plate() -> PlateGeometry {
@@ -552,6 +734,119 @@ mod tests {
     thread_local! {
         /// How many times [`loop_scale`] read a whole loop on this thread.
         pub(super) static SCALES_MEASURED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+        /// How many faces [`check_face`] swept whole on this thread.
+        pub(crate) static FACES_SWEPT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    }
+
+    proptest::proptest! {
+        #![proptest_config(crate::proptest_support::default())]
+        /// Notches and holes added one joint at a time: where the faces so
+        /// far are clean, checking the joint's changes alone gives the full
+        /// check's verdict (`Some` only where it fits), and the faces it
+        /// returns are the full check's.
+        #[test]
+        fn an_outline_edit_checked_alone_beside_clean_faces_gets_the_full_verdict(
+            joints in proptest::collection::vec(
+                (0..3usize, -10.0..105.0f64, -10.0..55.0f64, 0.5..30.0f64, 0.5..8.0f64),
+                1..12,
+            ),
+        ) {
+            let g = plate();
+            let mut edits: Vec<PlateEdit> = Vec::new();
+            let mut clean = PlateContours::with_edits_checked(&g, 0, &edits).unwrap().1;
+            proptest::prop_assert!(clean.is_some());
+            for (i, &(kind, x, y, r, d)) in joints.iter().enumerate() {
+                // Positions on a 5 mm grid now and then: notches that meet
+                // a corner, each other or a hole.
+                let snap = |v: f64| if i % 2 == 0 { (v / 5.0).round() * 5.0 } else { v };
+                let (x, y, r) = (snap(x), snap(y), snap(r).max(0.5));
+                let mut mine = Vec::new();
+                if kind != 1 {
+                    // A notch of depth `d` on side 0 (y = 0), or one that
+                    // leaves it (past its ends).
+                    let zt = g.top[0].z;
+                    let zb = g.bottom[0].z;
+                    let p = |x: f64, y: f64| (Point3::new(x, y, zt), Point3::new(x, y, zb));
+                    mine.push(ContourEdit::Outline {
+                        side: 0,
+                        points: vec![p(x, 0.0), p(x, d), p(x + r, d), p(x + r, 0.0)],
+                    });
+                }
+                if kind != 0 {
+                    mine.push(square_hole(x, y, r));
+                }
+                let mut with = edits.clone();
+                with.extend(mine.iter().map(|e| PlateEdit { plate: 0, contact: i, edit: e.clone() }));
+                let full = PlateContours::with_edits_checked(&g, 0, &with);
+                let holes: Vec<&HoleLoops> = mine
+                    .iter()
+                    .filter_map(|e| match e {
+                        ContourEdit::Hole(h) => Some(h),
+                        _ => None,
+                    })
+                    .collect();
+                if let Some(c) = &clean {
+                    let refs: Vec<&PlateEdit> = with.iter().collect();
+                    let alone = match outline(&g, 0, &refs) {
+                        Err(o) => {
+                            proptest::prop_assert_eq!(full.as_ref().map(|_| ()), Err(&o));
+                            None
+                        }
+                        Ok((top, bottom, _)) if kind != 1 => {
+                            fits_beside_outline(c, Some(([&top, &bottom], g.normal)), &holes)
+                        }
+                        Ok(_) => fits_beside(c, &holes),
+                    };
+                    if let Some(after) = &alone {
+                        let Ok((_, Some(faces))) = &full else {
+                            return Err(proptest::test_runner::TestCaseError::fail(format!(
+                                "joint {i} fits alone but the full check says {full:?}"
+                            )));
+                        };
+                        proptest::prop_assert_eq!(format!("{after:?}"), format!("{faces:?}"));
+                    }
+                }
+                if let Ok((_, faces)) = full {
+                    edits = with;
+                    clean = faces;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_notch_beside_clean_faces_is_checked_alone() {
+        let g = plate();
+        let zt = g.top[0].z;
+        let zb = g.bottom[0].z;
+        let p = |x: f64, y: f64| (Point3::new(x, y, zt), Point3::new(x, y, zb));
+        let notch = |x0: f64, x1: f64, d: f64| PlateEdit {
+            plate: 0,
+            contact: 1,
+            edit: ContourEdit::Outline {
+                side: 0,
+                points: vec![p(x0, 0.0), p(x0, d), p(x1, d), p(x1, 0.0)],
+            },
+        };
+        let hole = PlateEdit {
+            plate: 0,
+            contact: 0,
+            edit: square_hole(40.0, 10.0, 10.0),
+        };
+        let clean = PlateContours::with_edits_checked(&g, 0, std::slice::from_ref(&hole))
+            .unwrap()
+            .1
+            .unwrap();
+        let beside = |n: PlateEdit| {
+            let (top, bottom, _) = outline(&g, 0, &[&hole, &n]).unwrap();
+            fits_beside_outline(&clean, Some(([&top, &bottom], g.normal)), &[])
+        };
+        // Apart from the hole: fits; into it, onto it, through the plate:
+        // the full check decides.
+        assert!(beside(notch(10.0, 30.0, 5.0)).is_some());
+        assert!(beside(notch(35.0, 55.0, 15.0)).is_none());
+        assert!(beside(notch(35.0, 55.0, 10.0)).is_none());
+        assert!(beside(notch(35.0, 55.0, 60.0)).is_none());
     }
 
     /// A square through hole of side `r`, corner at (x, y), clockwise

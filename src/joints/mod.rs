@@ -418,6 +418,8 @@ pub fn build_closing(
     let mut accepted = Accepted {
         edits: vec![Vec::new(); model.plates.len()],
         keys: vec![0; model.plates.len()],
+        fitted: vec![false; model.plates.len()],
+        unfit: vec![false; model.plates.len()],
     };
     // The fit checks that passed, by what they read: an edit far from a
     // plate takes its verdicts again instead of checking every default of
@@ -490,6 +492,19 @@ pub fn build_closing(
                         *chain = chained(*chain, index, k);
                     }
                 }
+                for (plate, _) in &geometry.edits {
+                    if *plate >= model.plates.len() {
+                        continue;
+                    }
+                    if fit {
+                        let chain = accepted.keys[*plate];
+                        accepted.fitted[*plate] = !accepted.unfit[*plate]
+                            && fits.clean[*plate].iter().any(|(c, _)| *c == chain);
+                    } else {
+                        accepted.unfit[*plate] = true;
+                        accepted.fitted[*plate] = false;
+                    }
+                }
                 out.joints[index] = Some(BuiltJoint {
                     joint: chosen.0,
                     geometry: Arc::clone(geometry),
@@ -536,6 +551,7 @@ pub fn build_closing(
         contacts,
         (&mut memo.contours, &earlier.contours),
         &editors,
+        &accepted.fitted,
         &out.plate_keys,
         &mut out.failed,
         &mut diagnostics,
@@ -697,6 +713,7 @@ fn plate_contours(
     contacts: &[Contact],
     (now, earlier): (&mut ContoursTable, &ContoursTable),
     editors: &[Vec<(usize, u128, Arc<JointGeometry>)>],
+    fitted: &[bool],
     plate_keys: &[Option<u128>],
     failed: &mut bool,
     diagnostics: &mut Vec<Diagnostic>,
@@ -725,7 +742,14 @@ fn plate_contours(
                         )
                     })
                     .collect();
-                PlateContours::with_edits(g, p, &edits).map(Arc::new)
+                // Edits whose fit check found the faces clean are not
+                // checked again (see `PlateContours::with_edits_fitted`).
+                if fitted.get(p).copied().unwrap_or(false) {
+                    let edits: Vec<&PlateEdit> = edits.iter().collect();
+                    PlateContours::with_edits_fitted(g, p, &edits).map(Arc::new)
+                } else {
+                    PlateContours::with_edits(g, p, &edits).map(Arc::new)
+                }
             });
             match outcome {
                 Ok(c) => Some(c),
@@ -832,40 +856,71 @@ fn clash(
         let chain = accepted.keys.get(p).copied().unwrap_or(0);
         // The chain of the plate's accepted joints should this one be too.
         let next = mine.iter().fold(chain, |c, _| chained(c, index, k));
-        // Through holes and pockets beside joints that touch nowhere: only
-        // the new holes are checked (see `contours::fits_beside`).
+        // Beside joints that touch nowhere, only what this one changes is
+        // checked (see `contours::fits_beside_outline`): its holes, and the
+        // run of the outline its inserts replace.
         let holes_only = mine
             .iter()
             .all(|e| matches!(e, ContourEdit::Hole(_) | ContourEdit::Pocket(_)));
-        let beside = holes_only
-            .then(|| fits.clean.get(p)?.iter().find(|(c, _)| *c == chain))
+        let found = fits
+            .clean
+            .get(p)
+            .and_then(|list| list.iter().find(|(c, _)| *c == chain))
+            .map(|(_, clean)| clean.clone());
+        // A plate's first joint: its own faces, checked alone (once).
+        let clean = found.or_else(|| {
+            let own = accepted
+                .edits
+                .get(p)
+                .is_some_and(Vec::is_empty)
+                .then(|| PlateContours::checked(geometry, p, &[]).ok()?.1)
+                .flatten()?;
+            fits.keep_clean(p, chain, own.clone());
+            Some(own)
+        });
+        let new_edits: Vec<PlateEdit> = g
+            .edits
+            .iter()
+            .filter(|(q, _)| *q == p)
+            .map(|(plate, edit)| PlateEdit {
+                plate: *plate,
+                contact: index,
+                edit: edit.clone(),
+            })
+            .collect();
+        let all: Vec<&PlateEdit> = accepted
+            .edits
+            .get(p)
+            .into_iter()
             .flatten()
-            .and_then(|(_, clean)| {
-                let holes: Vec<&crate::model::plate::HoleLoops> = mine
-                    .iter()
-                    .filter_map(|e| match e {
-                        ContourEdit::Hole(h) => Some(h),
-                        _ => None,
-                    })
-                    .collect();
-                contours::fits_beside(clean, &holes)
-            });
-        if let Some(after) = beside {
-            fits.keep_clean(p, next, after);
-            continue;
-        }
-        let mut edits = accepted.edits.get(p).cloned().unwrap_or_default();
-        edits.extend(
-            g.edits
+            .chain(&new_edits)
+            .collect();
+        if let Some(clean) = &clean {
+            let holes: Vec<&HoleLoops> = mine
                 .iter()
-                .filter(|(q, _)| *q == p)
-                .map(|(plate, edit)| PlateEdit {
-                    plate: *plate,
-                    contact: index,
-                    edit: edit.clone(),
-                }),
-        );
-        match PlateContours::with_edits_checked(geometry, p, &edits) {
+                .filter_map(|e| match e {
+                    ContourEdit::Hole(h) => Some(h),
+                    _ => None,
+                })
+                .collect();
+            let beside = if holes_only {
+                contours::fits_beside(clean, &holes)
+            } else {
+                // The side overlaps come first, as in the full check.
+                let (top, bottom, _) = contours::outline(geometry, p, &all)
+                    .map_err(|o| overlap_message(model, contacts, &o))?;
+                contours::fits_beside_outline(
+                    clean,
+                    Some(([&top, &bottom], geometry.normal)),
+                    &holes,
+                )
+            };
+            if let Some(after) = beside {
+                fits.keep_clean(p, next, after);
+                continue;
+            }
+        }
+        match PlateContours::checked(geometry, p, &all) {
             Err(o) => return Err(overlap_message(model, contacts, &o)),
             Ok((_, Some(clean))) => fits.keep_clean(p, next, clean),
             Ok((_, None)) => {}
@@ -882,6 +937,12 @@ fn clash(
 struct Accepted {
     edits: Vec<Vec<PlateEdit>>,
     keys: Vec<u128>,
+    /// Whether every joint that edits the plate so far was accepted and
+    /// the fit check of the accepted edits found its faces clean: its
+    /// final contours need no check of their faces.
+    fitted: Vec<bool>,
+    /// Whether a joint that edits the plate was not accepted.
+    unfit: Vec<bool>,
 }
 
 /// The fit checks that passed in this solve (`now`) and in the earlier one,
@@ -1214,5 +1275,71 @@ fn overlap_message(model: &Model, contacts: &[Contact], o: &Overlap) -> String {
             "the joint of {} breaks the outline or a hole of `{plate}`",
             pair(model, &contacts[i]),
         ),
+    }
+}
+
+#[cfg(test)]
+mod scale_tests {
+    use std::fmt::Write as _;
+
+    /// The two-layer grid of the growth benchmark (`tests/common/grid.rs`):
+    /// `side × side` plates of 100 × 100 × 10 mm on the floor, as many
+    /// again on top, offset by half a plate; dowels on faces, one finger
+    /// on sides.
+    fn grid(side: usize) -> String {
+        let mut s = String::from("units mm;\ntolerance(distance: 0.1mm, angle: 0.5deg);\n");
+        let mut layers = [Vec::new(), Vec::new()];
+        for (layer, names) in layers.iter_mut().enumerate() {
+            let (o, z) = if layer == 0 { (0.0, 0.0) } else { (50.0, 10.0) };
+            for i in 0..side {
+                for j in 0..side {
+                    let (x0, y0) = (o + 100.0 * i as f64, o + 100.0 * j as f64);
+                    let (x1, y1) = (x0 + 100.0, y0 + 100.0);
+                    let _ = writeln!(
+                        s,
+                        "plate p{layer}_{i}_{j} = extrude(outline: [({x0:?}, {y0:?}, {z:?}), ({x1:?}, {y0:?}, {z:?}), ({x1:?}, {y1:?}, {z:?}), ({x0:?}, {y1:?}, {z:?})], thickness: 10);"
+                    );
+                    names.push(format!("p{layer}_{i}_{j}"));
+                }
+            }
+        }
+        let _ = writeln!(
+            s,
+            "sequence [[{}], [{}]];",
+            layers[0].join(", "),
+            layers[1].join(", ")
+        );
+        s.push_str("joints {\n    face_to_face: dowel(count: 2, circle: 20, radius: 4);\n    side_to_side: finger(count: 1, width: 30);\n}\n");
+        s
+    }
+
+    #[test]
+    fn each_plates_faces_are_swept_whole_once_however_many_joints_it_has() {
+        // A plate's joints are checked beside each other one by one: only
+        // what each changes is checked (`contours::fits_beside_outline`),
+        // and contours whose last fit check found them clean are not
+        // checked again. Counted, not timed: every plate's own faces are
+        // swept once (two faces), not once per joint.
+        let side = 3;
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/grid.plates");
+        super::contours::tests::FACES_SWEPT.with(|c| c.set(0));
+        let solution = crate::engine::Engine::new()
+            .solve(
+                &path,
+                &grid(side),
+                &crate::engine::DiskFiles,
+                &mut crate::solve::Timings::default(),
+            )
+            .solution;
+        let swept = super::contours::tests::FACES_SWEPT.with(|c| c.get());
+        let joints = solution.joints.as_ref().expect("joints");
+        let built = joints.joints.iter().flatten().count();
+        assert!(built > 4 * side * side, "{built} joints built");
+        assert!(joints.contours.iter().all(Option::is_some));
+        let plates = 2 * side * side;
+        assert!(
+            swept <= 2 * plates,
+            "{swept} faces swept for {plates} plates and {built} joints"
+        );
     }
 }

@@ -146,11 +146,16 @@ fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<[(usize, usize); 3]>, MeshEr
     // The points come back rounded to the library's grid; match each to the
     // input vertex it came from.
     let reach = 1e-6 * extent;
-    // Input vertices sorted by x, searched in a window of ±reach.
-    let mut sorted: Vec<(f64, (usize, usize))> =
-        flat.iter().map(|&(r, i)| (rings[r][i].x, (r, i))).collect();
-    sorted.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    // Input vertices sorted by x, searched in a window of ±reach; sorted
+    // only when a point is not where the fast path below looks.
+    let sorted = std::cell::OnceCell::new();
     let find = |q: Point2| {
+        let sorted: &Vec<(f64, (usize, usize))> = sorted.get_or_init(|| {
+            let mut sorted: Vec<(f64, (usize, usize))> =
+                flat.iter().map(|&(r, i)| (rings[r][i].x, (r, i))).collect();
+            sorted.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            sorted
+        });
         let start = sorted.partition_point(|(x, _)| *x < q.x - reach);
         sorted[start..]
             .iter()
@@ -184,11 +189,23 @@ fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<[(usize, usize); 3]>, MeshEr
         }
         out.push(v);
     }
-    let used: std::collections::HashSet<(usize, usize)> = out.iter().flatten().copied().collect();
-    if used.len() != flat.len() {
+    // Which input vertices the triangles use, by their place in `flat`
+    // (ring by ring, in order).
+    let mut start = Vec::with_capacity(rings.len());
+    let mut at = 0;
+    for r in rings {
+        start.push(at);
+        at += r.len();
+    }
+    let mut seen = vec![false; flat.len()];
+    for &(r, i) in out.iter().flatten() {
+        seen[start[r] + i] = true;
+    }
+    let used = seen.iter().filter(|s| **s).count();
+    if used != flat.len() {
         return Err(MeshError(format!(
             "a face's triangulation left {} of its {} vertices unused (a contour touches itself or another)",
-            flat.len() - used.len(),
+            flat.len() - used,
             flat.len()
         )));
     }
