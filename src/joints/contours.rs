@@ -197,6 +197,10 @@ impl PlateContours {
     }
 }
 
+/// A plate's outline: its top and bottom loops, and which contact put each
+/// vertex there (`None`: the plate's).
+pub(crate) type Outline = (Vec<Point3>, Vec<Point3>, Vec<Option<usize>>);
+
 /// The outline of plate `plate` after `edits` (the edits of other plates
 /// skipped): its top and bottom loops with the inserts ordered along each
 /// side and the folds removed, and which contact put each vertex there
@@ -206,7 +210,7 @@ pub(crate) fn outline(
     g: &PlateGeometry,
     plate: usize,
     edits: &[&PlateEdit],
-) -> Result<(Vec<Point3>, Vec<Point3>, Vec<Option<usize>>), Overlap> {
+) -> Result<Outline, Overlap> {
     let n = g.top.len();
     // Per side: (start, end, contact, points), start/end along the edge.
     let mut inserts: Vec<Vec<Insert>> = vec![Vec::new(); n];

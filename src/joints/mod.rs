@@ -550,8 +550,7 @@ pub fn build_closing(
         model,
         contacts,
         (&mut memo.contours, &earlier.contours),
-        &editors,
-        &accepted.fitted,
+        (&editors, &accepted.fitted),
         &out.plate_keys,
         &mut out.failed,
         &mut diagnostics,
@@ -616,6 +615,10 @@ type Outcome = Result<Arc<JointGeometry>, JointError>;
 
 /// The joint a contact gets, with how it was adapted from the one asked.
 type Chosen = (Arc<Joint>, Option<Arc<Adapted>>);
+
+/// A plate's editors: (contact, contact key, geometry) of each joint that
+/// edits it.
+type Editors = Vec<(usize, u128, Arc<JointGeometry>)>;
 
 /// Each plate's contours under its key.
 type ContoursTable = Table<Result<Arc<PlateContours>, Overlap>>;
@@ -707,13 +710,13 @@ fn adapted(
 
 /// Each plate's contours from the joints that edit it (`editors`, in
 /// contact order), taken from the earlier solve where its key is the same;
-/// an overlap of two joints' edits is an error.
+/// an overlap of two joints' edits is an error. A plate `fitted` says its
+/// edits' fit check found clean is not checked again.
 fn plate_contours(
     model: &Model,
     contacts: &[Contact],
     (now, earlier): (&mut ContoursTable, &ContoursTable),
-    editors: &[Vec<(usize, u128, Arc<JointGeometry>)>],
-    fitted: &[bool],
+    (editors, fitted): (&[Editors], &[bool]),
     plate_keys: &[Option<u128>],
     failed: &mut bool,
     diagnostics: &mut Vec<Diagnostic>,
