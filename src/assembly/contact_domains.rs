@@ -11,8 +11,8 @@
 use crate::assembly::constraint::Constraint;
 use crate::geometry::Vector3;
 use crate::model::settings::Constraint as Written;
-use crate::model::{ContactType, PlateGeometry, PlateId};
-use crate::topology::Contact;
+use crate::model::{PlateGeometry, PlateId};
+use crate::topology::{Contact, ContactGeometry};
 
 /// The contact normal pointing from the fixed plate into the moving one.
 fn normal_from_fixed(contact: &Contact, moving: PlateId) -> Vector3 {
@@ -61,24 +61,24 @@ pub fn default_domain_along(
     let n = normal_from_fixed(contact, moving);
     let towards_fixed = Constraint::HalfSpace { normal: -n };
     let plate_normal = |p: PlateId| plates.get(p).copied().flatten().map(|g| g.normal);
-    match contact.kind {
-        ContactType::FaceToFace => vec![towards_fixed],
-        ContactType::SideToFace => {
+    match contact.geometry {
+        ContactGeometry::FaceToFace => vec![towards_fixed],
+        ContactGeometry::SideToFace { male } => {
             let mut c = vec![towards_fixed];
-            if let Some(t) = contact.male.and_then(plate_normal) {
+            if let Some(t) = plate_normal(male) {
                 c.push(Constraint::Plane { normal: t });
             }
             c
         }
-        ContactType::Edgewise => {
+        ContactGeometry::Edgewise { male, inward, .. } => {
             let mut c = vec![towards_fixed];
-            if let (Some(t), Some(inward)) = (contact.male.and_then(plate_normal), contact.inward) {
+            if let Some(t) = plate_normal(male) {
                 // The tenon plate's mid-plane, its normal turned to point
                 // into the face plate: the tenon plate comes in from beyond
                 // the edge, so when it moves it travels inwards; when the
                 // face plate moves onto a placed tenon plate, outwards.
                 let into_face = if t.dot(&inward) >= 0.0 { t } else { -t };
-                let along = if Some(moving) == contact.male {
+                let along = if moving == male {
                     into_face
                 } else {
                     -into_face
@@ -87,15 +87,12 @@ pub fn default_domain_along(
             }
             c
         }
-        ContactType::SideToSide => {
-            let mut c = vec![towards_fixed];
-            if let Some(edge) = contact.edge {
-                c.push(Constraint::Plane { normal: edge });
-            }
+        ContactGeometry::SideToSide { edge, in_plane } => {
+            let mut c = vec![towards_fixed, Constraint::Plane { normal: edge }];
             // Out of plane (a corner), the fingers' notch floors lie in the
             // two plates' faces: the moving plate comes in between the two
             // planes, approaching each plate's plane from its own side.
-            if contact.in_plane == Some(false) {
+            if !in_plane {
                 let fixed = if moving == contact.a {
                     contact.b
                 } else {
@@ -116,26 +113,27 @@ pub fn default_domain_along(
             }
             c
         }
-        ContactType::Intersecting => match (contact.line, crossing) {
-            (Some(_), Some(a)) => vec![Constraint::Direction(if moving == contact.a {
-                a
-            } else {
-                -a
-            })],
-            (Some(line), None) => vec![Constraint::Direction(crossing_direction(
-                contact, moving, line, plates,
-            ))],
-            (None, _) => vec![towards_fixed],
-        },
+        ContactGeometry::Intersecting { line } => vec![Constraint::Direction(match crossing {
+            Some(a) if moving == contact.a => a,
+            Some(a) => -a,
+            None => crossing_direction(contact, moving, line, plates),
+        })],
     }
 }
 
 /// The default travel of an `intersecting` contact's plate `a` relative to
 /// plate `b` along the crossing line, as when `a` moves (see
-/// [`crossing_direction`]); `None` without a crossing line.
+/// [`crossing_direction`]); `None` for the other contact types.
 pub fn crossing_travel(contact: &Contact, plates: &[Option<&PlateGeometry>]) -> Option<Vector3> {
-    let line = contact.line?;
-    Some(crossing_direction(contact, contact.a, line, plates))
+    match contact.geometry {
+        ContactGeometry::Intersecting { line } => {
+            Some(crossing_direction(contact, contact.a, line, plates))
+        }
+        ContactGeometry::FaceToFace
+        | ContactGeometry::SideToFace { .. }
+        | ContactGeometry::Edgewise { .. }
+        | ContactGeometry::SideToSide { .. } => None,
+    }
 }
 
 /// The sign of an `intersecting` contact's direction: towards the fixed
@@ -260,6 +258,101 @@ pub fn reconcile_equalities(constraints: &[Constraint], angle: f64) -> Vec<Const
 mod tests {
     use super::*;
     use crate::assembly::solve;
+    use crate::import::{Format, import};
+    use crate::model::plate::GeometryTolerance;
+    use crate::model::{ContactType, Tolerance};
+    use crate::topology::detect;
+    use std::collections::BTreeMap;
+
+    /// The plates of an XML dataset (a path in the repository) and their
+    /// contacts.
+    fn dataset(file: &str) -> (Vec<PlateGeometry>, Vec<Contact>) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let plates: Vec<PlateGeometry> = import(Format::Xml, &bytes, 1.0)
+            .unwrap()
+            .into_iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let loops = p.loops.unwrap();
+                PlateGeometry::new(&format!("{k}"), loops, &GeometryTolerance::default()).unwrap()
+            })
+            .collect();
+        let refs: Vec<Option<&PlateGeometry>> = plates.iter().map(Some).collect();
+        let contacts = detect(&refs, &Tolerance::default());
+        (plates, contacts)
+    }
+
+    /// A domain in letters: H half-space, P plane, C cone, D direction.
+    fn shape(domain: &[Constraint]) -> String {
+        domain
+            .iter()
+            .map(|c| match c {
+                Constraint::HalfSpace { .. } => 'H',
+                Constraint::Plane { .. } => 'P',
+                Constraint::Cone { .. } => 'C',
+                Constraint::Direction(_) => 'D',
+            })
+            .collect()
+    }
+
+    #[test]
+    fn each_contact_type_has_every_constraint_of_its_domain() {
+        // Every type of Fig. 4 over the datasets that have it (the IBOIS
+        // files have no `edgewise` contact, the example box has eight),
+        // either plate moving: (type, in plane) → domain shape → count.
+        let mut found: BTreeMap<(ContactType, Option<bool>), BTreeMap<String, usize>> =
+            BTreeMap::new();
+        for file in [
+            "tests/data/ibois/type_plates_name_top_to_top_pairs.xml",
+            "tests/data/ibois/type_plates_name_top_to_side_pairs.xml",
+            "tests/data/ibois/type_plates_name_top_to_side_box.xml",
+            "tests/data/ibois/type_plates_name_hexbox_and_corner.xml",
+            "tests/data/ibois/type_plates_name_cross_corners.xml",
+            "examples/box/box.xml",
+        ] {
+            let (plates, contacts) = dataset(file);
+            let refs: Vec<Option<&PlateGeometry>> = plates.iter().map(Some).collect();
+            for c in &contacts {
+                let in_plane = match c.geometry {
+                    ContactGeometry::SideToSide { in_plane, .. } => Some(in_plane),
+                    _ => None,
+                };
+                for moving in [c.a, c.b] {
+                    let domain = default_domain(c, moving, &refs);
+                    *found
+                        .entry((c.kind, in_plane))
+                        .or_default()
+                        .entry(shape(&domain))
+                        .or_default() += 1;
+                }
+            }
+        }
+        let table: Vec<String> = found
+            .iter()
+            .map(|((kind, in_plane), shapes)| {
+                let plane = match in_plane {
+                    Some(true) => " in plane",
+                    Some(false) => " out of plane",
+                    None => "",
+                };
+                let shapes: Vec<String> = shapes.iter().map(|(s, n)| format!("{s} ×{n}")).collect();
+                format!("{}{plane}: {}", kind.as_str(), shapes.join(", "))
+            })
+            .collect();
+        assert_eq!(
+            table,
+            [
+                "face_to_face: H ×24",
+                "side_to_face: HP ×70",
+                "edgewise: HH ×16",
+                "side_to_side out of plane: HPHH ×10",
+                "side_to_side in plane: HP ×4",
+                "intersecting: D ×22",
+            ],
+            "{found:#?}"
+        );
+    }
 
     #[test]
     fn three_planes_that_nearly_share_a_line_meet_in_it() {

@@ -15,9 +15,10 @@ use super::construct::{
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
 use crate::diagnostics::code;
 use crate::geometry::{Plane, Point3, Vector3};
+use crate::model::joint_params::DovetailParams;
 use crate::model::measure::{deg, mm, too_large};
 use crate::model::{JointKind, PlateGeometry, PlateId};
-use crate::topology::FaceRef;
+use crate::topology::{ContactGeometry, FaceRef};
 
 /// A (top point, bottom point) pair of a contour edit.
 type Pair = (Point3, Point3);
@@ -28,34 +29,40 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     let (contact, gm, gf) = (ctx.contact, r.gm, r.gf);
     let sin_tol = ctx.tolerance.angle.sin().max(1e-9);
     let d = travel(ctx, &r, sin_tol)?;
-    let p = params(ctx)?;
+    // Appendix C, initial parameters (their ranges are the schema's).
+    let p = DovetailParams::from_checked(&ctx.joint.args);
     let (axis, centre) = (r.axis, contact.center);
 
     // Layout along â: n tails of width w with gap s, centred on the zone's
     // extent along the contact line (appendix C, "C: centre of the joint").
     let (lo, hi) = extent_along(&contact.zone, &centre, &axis);
     let length = hi - lo;
-    let (tails, total) = centred_pattern(p.n, p.w, p.s, (lo + hi) / 2.0, 0.0);
+    let (tails, total) = centred_pattern(p.count, p.width, p.spacing, (lo + hi) / 2.0, 0.0);
     if total > length + 1e-9 {
-        let pieces = if p.n == 1 {
-            format!("1 finger of {}", mm(p.w))
+        let pieces = if p.count == 1 {
+            format!("1 finger of {}", mm(p.width))
         } else {
-            format!("{} fingers of {} with {} spacing", p.n, mm(p.w), mm(p.s))
+            format!(
+                "{} fingers of {} with {} spacing",
+                p.count,
+                mm(p.width),
+                mm(p.spacing)
+            )
         };
         return Err(JointError::new(
             code::JOINT_TOO_LARGE,
-            too_large(&pieces, p.n, total, "edge", length),
+            too_large(&pieces, p.count, total, "edge", length),
         )
         .at(blamed(ctx))
         .note("use fewer or narrower fingers, or less spacing"));
     }
 
-    let fingers = finger_planes(&tails, &centre, &axis, &d, p.alpha)?;
-    let (m_points, f_points) = corners(&r, &fingers, p.n, p.clearance)?;
-    check_widths(&m_points, &f_points, &centre, &axis, p.n, p.clearance)?;
+    let fingers = finger_planes(&tails, &centre, &axis, &d, p.spread)?;
+    let (m_points, f_points) = corners(&r, &fingers, p.count, p.clearance)?;
+    check_widths(&m_points, &f_points, &centre, &axis, p.count, p.clearance)?;
 
     let mut geometry = JointGeometry::new(JointKind::Dovetail);
-    for k in 0..p.n {
+    for k in 0..p.count {
         let tail = &m_points[4 * k..4 * k + 4];
         geometry.add.push((r.male, ruled(tail)));
         let notch = &f_points[4 * k..4 * k + 4];
@@ -66,8 +73,8 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     // Exactly within: a point a hair beyond the end of the side would fold
     // the outline back over the plate's corner.
     let noise = 1e-7;
-    within_side(gm, r.side_m, &m_points, "tail plate", p.alpha, noise)?;
-    within_side(gf, r.side_f, &f_points, "face plate", p.alpha, noise)?;
+    within_side(gm, r.side_m, &m_points, "tail plate", p.spread, noise)?;
+    within_side(gf, r.side_f, &f_points, "face plate", p.spread, noise)?;
     geometry.edits.push((
         r.male,
         ContourEdit::Outline {
@@ -120,9 +127,19 @@ struct Roles<'a> {
 
 fn roles<'a>(ctx: &JointContext<'a>) -> Result<Roles<'a>, JointError> {
     let contact = ctx.contact;
-    let male = contact.male.ok_or_else(|| {
-        degenerate("the contact has no tail plate (a dovetail needs an `edgewise` contact)".into())
-    })?;
+    // Checked in this order (tail plate, faces, edge) so that each contact
+    // type gets the first thing it lacks.
+    let (male, along_edge) = match contact.geometry {
+        ContactGeometry::Edgewise { male, edge, inward } => (male, Some((edge, inward))),
+        ContactGeometry::SideToFace { male } => (male, None),
+        ContactGeometry::FaceToFace
+        | ContactGeometry::SideToSide { .. }
+        | ContactGeometry::Intersecting { .. } => {
+            return Err(degenerate(
+                "the contact has no tail plate (a dovetail needs an `edgewise` contact)".into(),
+            ));
+        }
+    };
     let female = ctx.other(male);
     let (gm, gf) = (ctx.geometry(male), ctx.geometry(female));
     let (face_m, face_f) = if male == contact.a {
@@ -144,7 +161,7 @@ fn roles<'a>(ctx: &JointContext<'a>) -> Result<Roles<'a>, JointError> {
             ));
         }
     };
-    let (Some(axis), Some(inward)) = (contact.edge, contact.inward) else {
+    let Some((axis, inward)) = along_edge else {
         return Err(degenerate(
             "the contact has no edge direction (a dovetail needs an `edgewise` contact)".into(),
         ));
@@ -228,29 +245,6 @@ fn travel(ctx: &JointContext, r: &Roles, sin_tol: f64) -> Result<Vector3, JointE
         )));
     }
     Ok(d)
-}
-
-/// The parameters (model/joints.rs DOVETAIL).
-struct Params {
-    n: usize,
-    w: f64,
-    s: f64,
-    alpha: f64,
-    clearance: f64,
-}
-
-fn params(ctx: &JointContext) -> Result<Params, JointError> {
-    let p = Params {
-        n: ctx.count("count"),
-        w: ctx.value("width"),
-        s: ctx.value("spacing"),
-        alpha: ctx.value("spread"),
-        clearance: ctx.value("clearance"),
-    };
-    if p.n == 0 {
-        return Err(degenerate("the joint has no finger".into()).at("count"));
-    }
-    Ok(p)
 }
 
 /// Steps 2 and 3: the finger planes C_j, j = 0..2n-1, two per tail, each
@@ -823,10 +817,10 @@ mod tests {
         let (f, m) = box_corner(600.0);
         let c = contact(&f, &m);
         assert_eq!(c.kind, ContactType::Edgewise);
-        assert_eq!(c.male, Some(1));
+        assert_eq!(c.male(), Some(1));
         assert_eq!(c.faces.0, FaceRef::Top);
-        assert!((c.edge.unwrap() - Vector3::x()).norm() < 1e-12);
-        assert!((c.inward.unwrap() - Vector3::y()).norm() < 1e-12);
+        assert!((c.edge().unwrap() - Vector3::x()).norm() < 1e-12);
+        assert!((c.inward().unwrap() - Vector3::y()).norm() < 1e-12);
     }
 
     #[test]
@@ -901,7 +895,7 @@ mod tests {
         let (f, m) = leaning(lean);
         let c = contact(&f, &m);
         assert_eq!(c.kind, ContactType::Edgewise);
-        assert_eq!(c.male, Some(1));
+        assert_eq!(c.male(), Some(1));
         // The section is a parallelogram: F's thickness times M's foot;
         // its centroid lies back under the contact line by t2/2 · cot φ.
         let section = Section {

@@ -76,6 +76,7 @@ use std::f64::consts::PI;
 use crate::diagnostics::code;
 use crate::geometry::polygon::{contains, signed_area};
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
+use crate::model::joint_params::DowelParams;
 use crate::model::measure::{deg, mm};
 use crate::model::plate::HoleLoops;
 use crate::model::{ContactType, JointKind, PlateGeometry, PlateId};
@@ -83,92 +84,6 @@ use crate::topology::FaceRef;
 
 use super::construct::{line_plane, offset};
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
-
-/// The joint's parameters (appendix A, "Initial parameters").
-#[derive(Clone, Copy, Debug)]
-struct Params {
-    /// `n_d`.
-    count: usize,
-    /// `r`.
-    radius: f64,
-    /// `D`.
-    circle: f64,
-    /// `α`.
-    angle: f64,
-    /// `s_1`, of the top plate.
-    top_offset: f64,
-    /// `s_2`, of the bottom plate.
-    bottom_offset: f64,
-    /// `n_p`.
-    sides: usize,
-    clearance: f64,
-}
-
-impl Params {
-    fn read(ctx: &JointContext) -> Result<Params, JointError> {
-        let p = Params {
-            count: ctx.count("count"),
-            radius: ctx.value("radius"),
-            circle: ctx.value("circle"),
-            angle: ctx.value("angle"),
-            top_offset: ctx.value("top_offset"),
-            bottom_offset: ctx.value("bottom_offset"),
-            sides: ctx.count("sides"),
-            clearance: ctx.value("clearance"),
-        };
-        let bad = |name: &'static str, what: String| {
-            Err(JointError::new(code::DEGENERATE_JOINT, what).at(name))
-        };
-        if p.count == 0 {
-            return bad("count", "a dowel joint needs at least one dowel".into());
-        }
-        if !(p.radius.is_finite() && p.radius > 0.0) {
-            return bad(
-                "radius",
-                format!("the dowels' radius must be positive, not {}", mm(p.radius)),
-            );
-        }
-        if !(p.circle.is_finite() && p.circle >= 0.0) {
-            return bad(
-                "circle",
-                format!(
-                    "the circle's diameter must be 0 or more, not {}",
-                    mm(p.circle)
-                ),
-            );
-        }
-        if !(p.angle.is_finite() && (0.0..PI / 2.0).contains(&p.angle)) {
-            return bad(
-                "angle",
-                format!(
-                    "the dowels' inclination must be at least 0° and below 90°, not {}",
-                    deg(p.angle)
-                ),
-            );
-        }
-        for (name, v) in [
-            ("top_offset", p.top_offset),
-            ("bottom_offset", p.bottom_offset),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(name, format!("an offset must be 0 or more, not {}", mm(v)));
-            }
-        }
-        if p.sides < 3 {
-            return bad(
-                "sides",
-                format!("a dowel's section needs at least 3 sides, not {}", p.sides),
-            );
-        }
-        if !(p.clearance.is_finite() && p.clearance >= 0.0) {
-            return bad(
-                "clearance",
-                format!("the clearance must be 0 or more, not {}", mm(p.clearance)),
-            );
-        }
-        Ok(p)
-    }
-}
 
 /// One of the two plates as the dowels see it.
 struct Side<'a> {
@@ -272,7 +187,7 @@ struct Dowel {
 
 impl Dowel {
     /// Dowel `k` of `p.count` (step 1).
-    fn new(k: usize, p: &Params, frame: &Frame) -> Dowel {
+    fn new(k: usize, p: &DowelParams, frame: &Frame) -> Dowel {
         let theta = 2.0 * PI * k as f64 / p.count as f64;
         let radial = frame.x * theta.cos() + frame.y * theta.sin();
         let foot = frame.origin + radial * (p.circle / 2.0);
@@ -334,7 +249,8 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
             ),
         ));
     }
-    let p = Params::read(ctx)?;
+    // Appendix A, initial parameters (their ranges are the schema's).
+    let p = DowelParams::from_checked(&ctx.joint.args);
     let frame = c.frame;
     let tol = ctx.tolerance.distance.max(1e-3);
     if p.count > 1 && p.circle <= tol {
@@ -435,7 +351,7 @@ fn hole_loops(g: &PlateGeometry, upper: &[Point3], lower: &[Point3], frame: &Fra
 /// linearly with the level; so if they are apart at both ends of the holes
 /// and the axes do not cross in between, they are apart everywhere.
 fn check_spacing(
-    p: &Params,
+    p: &DowelParams,
     dowels: &[Dowel],
     bottom: &Side,
     top: &Side,
@@ -524,7 +440,7 @@ enum Bound {
 /// plate's contact face and the hole's far end).
 fn check_overlap(
     ctx: &JointContext,
-    p: &Params,
+    p: &DowelParams,
     dowels: &[Dowel],
     sides: [&Side; 2],
     frame: &Frame,
@@ -621,7 +537,11 @@ fn check_overlap(
 
 /// P0607: with both holes blind, the dowels are set into one plate before
 /// the other comes on, so the insertion must run along every dowel's axis.
-fn check_insertion(ctx: &JointContext, p: &Params, dowels: &[Dowel]) -> Result<(), JointError> {
+fn check_insertion(
+    ctx: &JointContext,
+    p: &DowelParams,
+    dowels: &[Dowel],
+) -> Result<(), JointError> {
     if p.top_offset <= 0.0 || p.bottom_offset <= 0.0 {
         return Ok(());
     }
@@ -951,7 +871,7 @@ mod tests {
         let built = make(&a, &b, &[], -Vector3::z()).unwrap();
         let frame = built.contact.frame;
         let (r, n, alpha) = (5.0, 8, 25.0 * DEG);
-        let p = Params {
+        let p = DowelParams {
             count: 3,
             radius: r,
             circle: 60.0,

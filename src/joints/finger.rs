@@ -6,7 +6,7 @@
 //!
 //! Plate `a` (the contact's first plate) puts side `i` on side `j` of plate
 //! `b`; the two side faces coincide in the side plane Σ. The axis
-//! â = `contact.edge` runs along the line where the sides meet (as `a`'s
+//! â = the contact's `edge` runs along the line where the sides meet (as `a`'s
 //! loop runs along side `i`); `u` is the position along â from the zone's
 //! centre, `Π_u` the section plane through `u` perpendicular to â.
 //!
@@ -37,7 +37,7 @@
 //!   plane for any dihedral angle and any two thicknesses, with no special
 //!   case; each point is the meeting point of three planes (the plate's
 //!   face, the stopping plane, the lateral plane at `u`).
-//! - **Depth in plane** (`contact.in_plane`, the dihedral angle 150° or
+//! - **Depth in plane** (the contact's `in_plane`, the dihedral angle 150° or
 //!   more): there the slabs do not cross in a parallelogram (they are
 //!   parallel when the plates are coplanar, so `slab_b ∩ L` is unbounded, and
 //!   the paper's step 3 divides by |ẑ₁·x̂₂| = 0). The fingers are then as long
@@ -75,9 +75,10 @@
 use crate::diagnostics::code;
 use crate::geometry::intersect::first_contact;
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3, vector_text};
+use crate::model::joint_params::FingerParams;
 use crate::model::measure::{deg, mm, too_large};
 use crate::model::{JointKind, PlateGeometry, PlateId};
-use crate::topology::FaceRef;
+use crate::topology::{ContactGeometry, FaceRef};
 
 use super::construct::{extent_along, line_plane, offset, side_plane, three_planes};
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
@@ -446,25 +447,9 @@ fn describe(n1: usize, w1: f64, n2: usize, w2: f64) -> String {
     }
 }
 
-/// The finger joint's parameters (appendix D, "Initial parameters").
-#[derive(Clone, Copy, Debug)]
-struct Params {
-    /// n₁, fingers of the first plate.
-    n1: usize,
-    /// n₂, fingers of the second plate.
-    n2: usize,
-    /// w₁.
-    w1: f64,
-    /// w₂.
-    w2: f64,
-    /// s, between two fingers.
-    spacing: f64,
-    clearance: f64,
-}
-
 /// The fit checks against the shared edge, `length` long; the pattern's
 /// length l_j when the fingers fit.
-fn check_fit(ctx: &JointContext, p: &Params, length: f64) -> Result<f64, JointError> {
+fn check_fit(ctx: &JointContext, p: &FingerParams, length: f64) -> Result<f64, JointError> {
     let blame_width = |other: bool| {
         if other && ctx.given("width_other") {
             "width_other"
@@ -472,16 +457,7 @@ fn check_fit(ctx: &JointContext, p: &Params, length: f64) -> Result<f64, JointEr
             "width"
         }
     };
-    if p.n1 == 0 || p.n2 == 0 {
-        return Err(
-            degenerate("each plate needs at least one finger").at(if p.n1 == 0 {
-                "count"
-            } else {
-                "count_other"
-            }),
-        );
-    }
-    for (w, other) in [(p.w1, false), (p.w2, true)] {
+    for (w, other) in [(p.width, false), (p.width_other, true)] {
         if w > length + EPS {
             return Err(JointError::new(
                 code::FINGERS_DO_NOT_FIT,
@@ -496,7 +472,9 @@ fn check_fit(ctx: &JointContext, p: &Params, length: f64) -> Result<f64, JointEr
         }
     }
     // Appendix D, step 4: l_j = n₁(w₁ + s) + n₂(w₂ + s) − s.
-    let total = p.n1 as f64 * (p.w1 + p.spacing) + p.n2 as f64 * (p.w2 + p.spacing) - p.spacing;
+    let total = p.count as f64 * (p.width + p.spacing)
+        + p.count_other as f64 * (p.width_other + p.spacing)
+        - p.spacing;
     if total > length + EPS {
         let with = if p.spacing > 0.0 {
             format!(" with {} spacing", mm(p.spacing))
@@ -515,8 +493,11 @@ fn check_fit(ctx: &JointContext, p: &Params, length: f64) -> Result<f64, JointEr
         return Err(JointError::new(
             code::FINGERS_DO_NOT_FIT,
             too_large(
-                &format!("{}{with}", describe(p.n1, p.w1, p.n2, p.w2)),
-                p.n1 + p.n2,
+                &format!(
+                    "{}{with}",
+                    describe(p.count, p.width, p.count_other, p.width_other)
+                ),
+                p.count + p.count_other,
                 total,
                 "shared edge",
                 length,
@@ -525,7 +506,7 @@ fn check_fit(ctx: &JointContext, p: &Params, length: f64) -> Result<f64, JointEr
         .at(blame)
         .note("use fewer or narrower fingers, or less spacing"));
     }
-    for (w, other) in [(p.w1, false), (p.w2, true)] {
+    for (w, other) in [(p.width, false), (p.width_other, true)] {
         if w - p.clearance <= ctx.tolerance.distance {
             return Err(degenerate(format!(
                 "fingers of {} narrowed by a clearance of {} ({} off each side) have no width left ({})",
@@ -557,27 +538,23 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
             .note("discard the contact with `contact(A, B): none;` or join the plates otherwise"));
         }
     };
-    let axis = contact
-        .edge
-        .and_then(|e| e.try_normalize(1e-12))
+    // Two outline sides in contact make a `side_to_side` contact.
+    let ContactGeometry::SideToSide { edge, in_plane } = contact.geometry else {
+        return Err(degenerate("the contact has no shared edge"));
+    };
+    let axis = edge
+        .try_normalize(1e-12)
         .ok_or_else(|| degenerate("the contact has no shared edge"))?;
     let tol = ctx.tolerance;
     let sin_tol = tol.angle.sin();
 
-    // Appendix D, initial parameters.
-    let params = Params {
-        n1: ctx.count("count"),
-        n2: ctx.count("count_other"),
-        w1: ctx.value("width"),
-        w2: ctx.value("width_other"),
-        spacing: ctx.value("spacing"),
-        clearance: ctx.value("clearance"),
-    };
-    let Params {
-        n1,
-        n2,
-        w1,
-        w2,
+    // Appendix D, initial parameters (their ranges are the schema's).
+    let params = FingerParams::from_checked(&ctx.joint.args);
+    let FingerParams {
+        count: n1,
+        count_other: n2,
+        width: w1,
+        width_other: w2,
         spacing,
         clearance,
     } = params;
@@ -626,7 +603,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
 
     // Appendix D, step 3: how far the fingers go and the notches come back.
     let mid = lateral(&origin, &axis, centre);
-    let (stops_a, stops_b) = stops(ctx, &sa, &sb, &mid)?;
+    let (stops_a, stops_b) = stops(ctx, in_plane, &sa, &sb, &mid)?;
 
     // The joint follows the insertion: each plate travels towards the
     // finger that fills its notch, and across Σ where neither has a finger.
@@ -658,15 +635,13 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
 /// come back (`mid`: the section across the edge at the pattern's centre).
 fn stops(
     ctx: &JointContext,
+    in_plane: bool,
     sa: &Side,
     sb: &Side,
     mid: &Plane,
 ) -> Result<(Stops, Stops), JointError> {
-    let (contact, tol) = (ctx.contact, ctx.tolerance);
+    let tol = ctx.tolerance;
     let sin_tol = tol.angle.sin();
-    let in_plane = contact
-        .in_plane
-        .unwrap_or_else(|| ctx.a.normal.cross(&ctx.b.normal).norm() <= sin_tol);
     Ok(if in_plane {
         let t = ctx.a.thickness.max(ctx.b.thickness);
         let (tip_a, tip_b) = (in_plane_tip(sa, t), in_plane_tip(sb, t));
@@ -970,9 +945,9 @@ mod tests {
         let (a, b, _) = corner(90f64.to_radians(), 20.0, 20.0, 300.0);
         let c = crate::joints::testkit::contact(&a, &b);
         assert_eq!(c.kind, ContactType::SideToSide);
-        assert_eq!(c.in_plane, Some(false));
+        assert_eq!(c.in_plane(), Some(false));
         assert_eq!(c.faces, (FaceRef::Side(1), FaceRef::Side(3)));
-        assert!((c.edge.unwrap() - Vector3::y()).norm() < 1e-9);
+        assert!((c.edge().unwrap() - Vector3::y()).norm() < 1e-9);
     }
 
     /// The checks every corner case shares: closed meshes, each plate's
@@ -1069,7 +1044,7 @@ mod tests {
         // Plate a moves, against b's bisector travel (−0.866, 0, 0.5).
         let insertion = dir(30f64.to_radians().cos(), 0.0, -0.5);
         let built = check_corner(&pair, (2.0, 40.0, 3.0, 40.0), &args, 0, insertion);
-        assert_eq!(built.contact.in_plane, Some(false));
+        assert_eq!(built.contact.in_plane(), Some(false));
         assert!(sweep(&built, 0, &-insertion) > 1.0);
     }
 
@@ -1146,7 +1121,7 @@ mod tests {
         // of the default half circle is followed.
         for insertion in [dir(-1.0, 0.0, 0.0), dir(-1.0, 0.0, -1.0)] {
             let built = build(&a, &b, &finger(&args), 1, insertion).unwrap();
-            assert_eq!(built.contact.in_plane, Some(true));
+            assert_eq!(built.contact.in_plane(), Some(true));
             assert_closed(&built);
             // Each finger is a 20 × 20 section; a gains one more than b.
             let [ga, gb] = gains(&built);
@@ -1179,7 +1154,7 @@ mod tests {
             82.5f64.to_radians().cos(),
         );
         let built = build(&a, &b, &finger(&args), 1, insertion).unwrap();
-        assert_eq!(built.contact.in_plane, Some(true));
+        assert_eq!(built.contact.in_plane(), Some(true));
         assert_closed(&built);
         let tip = built.contours[0]
             .bottom
@@ -1202,7 +1177,7 @@ mod tests {
         let args = [("count", 2.0), ("width", 60.0)];
         let insertion = dir(-(85f64.to_radians().sin()), 0.0, 85f64.to_radians().cos());
         let built = build(&a, &b, &finger(&args), 1, insertion).unwrap();
-        assert_eq!(built.contact.in_plane, Some(true));
+        assert_eq!(built.contact.in_plane(), Some(true));
         assert_closed(&built);
         let g = &built.geometry;
         let volumes = |v: &[(usize, Solid)], p: usize| -> Vec<f64> {
@@ -1509,7 +1484,7 @@ mod tests {
                 .iter()
                 .filter(|c| c.kind == ContactType::SideToSide)
             {
-                let (lo, hi) = extent_along(&c.zone, &c.center, &c.edge.unwrap());
+                let (lo, hi) = extent_along(&c.zone, &c.center, &c.edge().unwrap());
                 let j = finger(&[("count", 2.0), ("width", (hi - lo) / 5.0)]);
                 let (a, b) = (&plates[c.a], &plates[c.b]);
                 match build(a, b, &j, 1, -c.normal) {
@@ -1518,7 +1493,7 @@ mod tests {
                         // In plane, folded or not (the hexshell kinks by up
                         // to 25°, the hilti shell by 6.7°), what one plate
                         // gains the other loses, pair by pair.
-                        if joint.contact.in_plane == Some(true) {
+                        if joint.contact.in_plane() == Some(true) {
                             let (g, k) = (&joint.geometry, &joint.contact);
                             let sum = |v: &[(PlateId, Solid)], p: PlateId| -> f64 {
                                 v.iter()

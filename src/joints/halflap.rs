@@ -4,7 +4,7 @@
 //! an egg-crate (waffle). The paper builds it with solid Booleans; here it
 //! is exact contour geometry: each slot is a notch in its plate's outline.
 //!
-//! Construction, with `L` the crossing line (`contact.line`, the
+//! Construction, with `L` the crossing line (the contact's `line`, the
 //! intersection of the two mid-planes, oriented `a.normal × b.normal`):
 //!
 //! 1. The insertion must run along `L` (within `tolerance.angle`), the only
@@ -51,7 +51,9 @@ use crate::diagnostics::code;
 use crate::geometry::intersect::point_ring_distance;
 use crate::geometry::polygon::contains;
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3, vector_text};
-use crate::model::{ContactType, JointKind, PlateGeometry, PlateId};
+use crate::model::joint_params::HalflapParams;
+use crate::model::{JointKind, PlateGeometry, PlateId};
+use crate::topology::ContactGeometry;
 
 use super::construct::{offset, three_planes};
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
@@ -66,7 +68,7 @@ const AT_VERTEX: f64 = 1e-9;
 /// Builds the half-lap joint of an `intersecting` contact.
 pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     let contact = ctx.contact;
-    if contact.kind != ContactType::Intersecting {
+    let ContactGeometry::Intersecting { line } = contact.geometry else {
         return Err(JointError::new(
             code::DEGENERATE_JOINT,
             format!(
@@ -79,16 +81,13 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
             contact.kind.as_str(),
             contact.kind.default_joint().as_str()
         )));
-    }
-    let line = contact
-        .line
-        .and_then(|l| l.try_normalize(1e-12))
-        .ok_or_else(|| {
-            JointError::new(
-                code::DEGENERATE_JOINT,
-                "the plates cross but their crossing line is undefined (parallel plates)",
-            )
-        })?;
+    };
+    let line = line.try_normalize(1e-12).ok_or_else(|| {
+        JointError::new(
+            code::DEGENERATE_JOINT,
+            "the plates cross but their crossing line is undefined (parallel plates)",
+        )
+    })?;
 
     // The slots slide along the crossing line: no other insertion is possible.
     let along = ctx.insertion.dot(&line);
@@ -108,33 +107,12 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         ));
     }
 
-    let depth = ctx.value("depth");
-    let slope = ctx.value("slope");
-    let clearance = ctx.value("clearance");
-    if !(0.0..=1.0).contains(&depth) {
-        return Err(JointError::new(
-            code::DEGENERATE_JOINT,
-            format!("`depth` is {depth}; it is a fraction of the crossing, from 0 to 1"),
-        )
-        .at("depth"));
-    }
-    if !(0.0..std::f64::consts::FRAC_PI_2).contains(&slope) {
-        return Err(JointError::new(
-            code::DEGENERATE_JOINT,
-            format!(
-                "`slope` is {:.1}°; a guiding slope lies in [0°, 90°)",
-                slope.to_degrees()
-            ),
-        )
-        .at("slope"));
-    }
-    if !(clearance.is_finite() && clearance >= 0.0) {
-        return Err(JointError::new(
-            code::DEGENERATE_JOINT,
-            format!("`clearance` is {clearance}; it must be a length of 0 or more"),
-        )
-        .at("clearance"));
-    }
+    // Fig. 15's parameters (their ranges are the schema's).
+    let HalflapParams {
+        depth,
+        slope,
+        clearance,
+    } = HalflapParams::from_checked(&ctx.joint.args);
 
     let (origin, lo, hi) = crossing_segment(ctx, &line)?;
     // Each plate's slot opens towards the side it leads with.
@@ -852,6 +830,7 @@ mod tests {
     use crate::joints::testkit::{
         Built, build, contact, cuboid, joint, plate, slab, sweep_penetration, table,
     };
+    use crate::model::ContactType;
     use crate::model::plate::extrude;
 
     /// The thickness of every test plate, mm.
@@ -1158,7 +1137,7 @@ mod tests {
     }
 
     fn built_line(a: &PlateGeometry, b: &PlateGeometry) -> Vector3 {
-        contact(a, b).line.unwrap()
+        contact(a, b).line().unwrap()
     }
 
     #[test]

@@ -34,7 +34,7 @@ use crate::model::params::{Checked, ParamValue};
 use crate::model::plate::HoleLoops;
 use crate::model::settings::Tolerance;
 use crate::model::{ContactAction, ContactType, Joint, JointKind, Model, PlateGeometry, PlateId};
-use crate::topology::Contact;
+use crate::topology::{Contact, ContactGeometry};
 
 pub use contours::{ContourEdit, Overlap, PlateContours, PlateEdit};
 pub use solid::Solid;
@@ -88,18 +88,6 @@ impl<'a> JointContext<'a> {
         } else {
             -self.insertion
         }
-    }
-
-    /// A parameter's value: given, else its default (derived defaults
-    /// resolved); 0 for `length`, whose default depends on the contact
-    /// (callers test [`given`](Self::given) first).
-    pub fn value(&self, name: &str) -> f64 {
-        self.joint.value(name).unwrap_or(0.0)
-    }
-
-    /// A count parameter.
-    pub fn count(&self, name: &str) -> usize {
-        self.value(name).round().max(0.0) as usize
     }
 
     /// Whether the parameter was written.
@@ -977,18 +965,26 @@ pub fn joint_key(ctx: &JointContext, plates: (u128, u128)) -> u128 {
         a,
         b,
         kind,
-        male,
         faces,
         zone,
         area,
         center,
         normal,
         frame,
-        edge,
-        inward,
-        line,
-        in_plane,
+        geometry,
     } = contact;
+    // The type data hashed as the options it once was, so keys stay stable.
+    let (male, edge, inward, line, in_plane) = match *geometry {
+        ContactGeometry::FaceToFace => (None, None, None, None, None),
+        ContactGeometry::SideToFace { male } => (Some(male), None, None, None, None),
+        ContactGeometry::Edgewise { male, edge, inward } => {
+            (Some(male), Some(edge), Some(inward), None, None)
+        }
+        ContactGeometry::SideToSide { edge, in_plane } => {
+            (None, Some(edge), None, None, Some(in_plane))
+        }
+        ContactGeometry::Intersecting { line } => (None, None, None, Some(line), None),
+    };
     let Joint {
         kind: joint_kind,
         args,
@@ -1002,7 +998,7 @@ pub fn joint_key(ctx: &JointContext, plates: (u128, u128)) -> u128 {
     } = tolerance;
     let mut k = Fingerprint::new("joint");
     k.u(*a as u64).u(*b as u64).s(kind.as_str());
-    if let Some(m) = k.some(*male) {
+    if let Some(m) = k.some(male) {
         k.u(m as u64);
     }
     faces.hash(&mut k);
@@ -1020,7 +1016,7 @@ pub fn joint_key(ctx: &JointContext, plates: (u128, u128)) -> u128 {
             vector(&mut k, v);
         }
     }
-    if let Some(p) = k.some(*in_plane) {
+    if let Some(p) = k.some(in_plane) {
         k.u(u64::from(p));
     }
     k.s(joint_kind.as_str()).u(values.len() as u64);

@@ -27,17 +27,18 @@ use crate::diagnostics::code;
 use crate::geometry::intersect::{point_ring_distance, segment_distance};
 use crate::geometry::polygon::{contains, newell_normal};
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
+use crate::model::joint_params::TenonParams;
 use crate::model::measure::{mm, too_large};
 use crate::model::plate::HoleLoops;
 use crate::model::{JointKind, PlateGeometry, PlateId};
-use crate::topology::FaceRef;
+use crate::topology::{ContactGeometry, FaceRef};
 
 /// Lengths closer than this are equal (mm): rounding, not geometry.
 const EPS: f64 = 1e-6;
 
 /// The two plates of the contact in their roles.
 struct Roles<'a> {
-    /// The tenon plate M (`contact.male`).
+    /// The tenon plate M (the contact's `male`).
     male: PlateId,
     /// M's geometry.
     gm: &'a PlateGeometry,
@@ -61,7 +62,12 @@ fn roles<'a>(ctx: &JointContext<'a>) -> Result<Roles<'a>, JointError> {
         )
         .note("use the joint of the contact's type, or discard the contact")
     };
-    let male = c.male.ok_or_else(wrong)?;
+    let male = match c.geometry {
+        ContactGeometry::SideToFace { male } | ContactGeometry::Edgewise { male, .. } => male,
+        ContactGeometry::FaceToFace
+        | ContactGeometry::SideToSide { .. }
+        | ContactGeometry::Intersecting { .. } => return Err(wrong()),
+    };
     let (fm, ff) = if male == c.a {
         c.faces
     } else {
@@ -155,18 +161,6 @@ struct Piece {
     deep: [Point3; 4],
 }
 
-/// Appendix B's initial parameters, as written or defaulted.
-struct Params {
-    count: usize,
-    /// W_s, a tenon's width at its root.
-    w_s: f64,
-    /// W_e, at its end.
-    w_e: f64,
-    spacing: f64,
-    shift: f64,
-    clearance: f64,
-}
-
 /// M's contact side (step 1): its top edge from `t0` along ŷ₁ = â, and its
 /// bottom edge from `b0` to `b1`, found at `bu0` and `bu1` along â.
 struct Side {
@@ -225,7 +219,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
     let p = params(ctx)?;
     let d = travel_in_plane(ctx, &r, &near)?;
     let (pieces, centre) = layout(ctx, &side, &p)?;
-    let (tip_plane, stub) = tip(ctx, &side, &d, &near, &far, centre + p.shift)?;
+    let (tip_plane, stub) = tip(ctx, &side, &d, &near, &far, centre + p.shift, p.length)?;
     let (built, chamfered, across) = cut(
         ctx,
         gm,
@@ -247,24 +241,14 @@ fn degenerate(message: String) -> JointError {
 }
 
 /// The parameters (appendix B, initial parameters), refused where no tenon
-/// can be made of them.
-fn params(ctx: &JointContext) -> Result<Params, JointError> {
-    let p = Params {
-        count: ctx.count("count"),
-        w_s: ctx.value("width"),
-        w_e: ctx.value("end_width"),
-        spacing: ctx.value("spacing"),
-        shift: ctx.value("shift"),
-        clearance: ctx.value("clearance"),
-    };
-    if p.count == 0 {
-        return Err(degenerate("a tenon joint needs at least one tenon".into()).at("count"));
-    }
-    if p.w_e > p.w_s + EPS {
+/// can be made of them (their single ranges are the schema's).
+fn params(ctx: &JointContext) -> Result<TenonParams, JointError> {
+    let p = TenonParams::from_checked(&ctx.joint.args);
+    if p.end_width > p.width + EPS {
         return Err(degenerate(format!(
             "a tenon {} wide at its end and {} at its root widens towards its tip and cannot be inserted",
-            mm(p.w_e),
-            mm(p.w_s)
+            mm(p.end_width),
+            mm(p.width)
         ))
         .at("end_width")
         .note("make `end_width` at most `width`"));
@@ -278,7 +262,7 @@ fn params(ctx: &JointContext) -> Result<Params, JointError> {
 fn layout(
     ctx: &JointContext,
     side: &Side,
-    p: &Params,
+    p: &TenonParams,
 ) -> Result<(Vec<(f64, f64)>, f64), JointError> {
     let (z_lo, z_hi) = extent_along(&ctx.contact.zone, &side.t0, &side.a_hat);
     let (bu0, bu1) = (side.bu0, side.bu1);
@@ -291,7 +275,8 @@ fn layout(
     let hi = z_hi.min(side.length).min(bu0.max(bu1));
     let available = hi - lo;
     let centre = (z_lo + z_hi) / 2.0;
-    let (count, w_s, spacing, shift, clearance) = (p.count, p.w_s, p.spacing, p.shift, p.clearance);
+    let (count, w_s, spacing, shift, clearance) =
+        (p.count, p.width, p.spacing, p.shift, p.clearance);
     let (pieces, total) = centred_pattern(count, w_s, spacing, centre, shift);
     let need = total + clearance;
     if need > available + EPS {
@@ -350,7 +335,7 @@ fn layout(
 /// The plane of the tenons' tips and whether they are stubs: F's far face
 /// for a through-tenon (the ray from a root point along d meets it,
 /// appendix B steps 7–8), or `length` along the travel from the root point
-/// at `at` along â.
+/// at `at` along â (`length`: the parameter, `None` for through).
 fn tip(
     ctx: &JointContext,
     side: &Side,
@@ -358,6 +343,7 @@ fn tip(
     near: &Plane,
     far: &Plane,
     at: f64,
+    length: Option<f64>,
 ) -> Result<(Plane, bool), JointError> {
     let probe = side.root_top(at);
     let through = line_plane(&probe, d, far)
@@ -370,7 +356,7 @@ fn tip(
             )
             .note("insert the tenon plate towards the mortise plate's face (the `side_to_face` default domain)")
         })?;
-    match ctx.given("length").then(|| ctx.value("length")) {
+    match length {
         Some(l) if l > through + ctx.tolerance.distance => Err(JointError::new(
             code::TENON_TOO_LONG,
             format!(
@@ -411,14 +397,14 @@ fn cut(
     gm: &PlateGeometry,
     side: &Side,
     d: &Vector3,
-    p: &Params,
+    p: &TenonParams,
     pieces: &[(f64, f64)],
     root_plane: &Plane,
     near: &Plane,
     tip_plane: &Plane,
 ) -> Result<(Vec<Piece>, bool, f64), JointError> {
     let (a_hat, d) = (side.a_hat, *d);
-    let delta = (p.w_s - p.w_e) / 2.0;
+    let delta = (p.width - p.end_width) / 2.0;
     let (clearance, half) = (p.clearance, p.clearance / 2.0);
     let across = d.dot(&gm.normal);
     let chamfered = across.clamp(-1.0, 1.0).asin().abs() > ctx.tolerance.angle;
@@ -514,7 +500,7 @@ fn check_tips(
     ctx: &JointContext,
     gm: &PlateGeometry,
     side: &Side,
-    p: &Params,
+    p: &TenonParams,
     built: &[Piece],
     chamfered: bool,
     across: f64,
@@ -553,8 +539,8 @@ fn check_tips(
             "a clearance of {} leaves the tenons {} wide (tenons {} wide at the root, {} at the end)",
             mm(p.clearance),
             mm(narrowest),
-            mm(p.w_s),
-            mm(p.w_e)
+            mm(p.width),
+            mm(p.end_width)
         ))
         .at("clearance")
         .note("make `clearance` smaller than the tenons' end width"));
@@ -841,7 +827,7 @@ mod tests {
     fn upright_wall_gains_what_the_floor_loses() {
         let j = tenon(&[("count", 2.0), ("width", 50.0), ("spacing", 40.0)]);
         let b = on_floor(&wall(50.0, 250.0), &j, -Vector3::z());
-        assert_eq!(b.contact.male, Some(1));
+        assert_eq!(b.contact.male(), Some(1));
         assert_closed(&b);
         // Two tenons W · t_M · l_through, l_through = t_F for an insertion
         // along the floor's normal.

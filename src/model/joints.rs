@@ -1,8 +1,8 @@
 //! Contact types, joint kinds and their parameter schemas (LANGUAGE.md,
 //! "Contact types and joints"; symbols from the paper's appendices A–D and Fig. 15).
 
-use crate::model::params::{COUNT_RANGE, Checked, FRACTION_RANGE, Param, Range, param as p};
-use crate::model::units::Kind;
+use crate::model::joint_params::{self, JointParams};
+use crate::model::params::{Checked, Param};
 
 /// The paper's five relative positions of two plates (Fig. 4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -109,283 +109,12 @@ impl JointKind {
         }
     }
 
-    /// The parameter schema, `clearance` included.
+    /// The parameter schema, `clearance` included (declared with the
+    /// joint's typed parameters in `joint_params.rs`).
     pub fn schema(self) -> &'static [Param] {
-        match self {
-            JointKind::Dowel => DOWEL,
-            JointKind::Tenon => TENON,
-            JointKind::Dovetail => DOVETAIL,
-            JointKind::Finger => FINGER,
-            JointKind::Halflap => HALFLAP,
-        }
+        joint_params::schema(self)
     }
 }
-
-const CLEARANCE: Param = p(
-    "clearance",
-    Kind::Length,
-    Range::NonNegative,
-    Some(0.0),
-    "0",
-    "",
-    "fit gap between the male and the female parts",
-);
-
-const DOWEL: &[Param] = &[
-    p(
-        "count",
-        Kind::Count,
-        COUNT_RANGE,
-        Some(1.0),
-        "1",
-        "n_d",
-        "number of dowels",
-    ),
-    p(
-        "radius",
-        Kind::Length,
-        Range::Positive,
-        Some(6.0),
-        "6mm",
-        "r",
-        "radius of a dowel",
-    ),
-    p(
-        "circle",
-        Kind::Length,
-        Range::NonNegative,
-        Some(0.0),
-        "0",
-        "D",
-        "diameter of the circle the dowels stand on (0: one central dowel)",
-    ),
-    p(
-        "angle",
-        Kind::Angle,
-        Range::Between {
-            min: 0.0,
-            min_inclusive: true,
-            max: std::f64::consts::FRAC_PI_2,
-            max_inclusive: false,
-        },
-        Some(0.0),
-        "0deg",
-        "α",
-        "inclination of the dowels from the plate normal",
-    ),
-    p(
-        "top_offset",
-        Kind::Length,
-        Range::NonNegative,
-        Some(0.0),
-        "0",
-        "s_1",
-        "depth by which the hole stops short of the top face",
-    ),
-    p(
-        "bottom_offset",
-        Kind::Length,
-        Range::NonNegative,
-        Some(0.0),
-        "0",
-        "s_2",
-        "depth by which the hole stops short of the bottom face",
-    ),
-    p(
-        "sides",
-        Kind::Count,
-        Range::Between {
-            min: 3.0,
-            min_inclusive: true,
-            max: 64.0,
-            max_inclusive: true,
-        },
-        Some(16.0),
-        "16",
-        "n_p",
-        "sides of the polygon that discretises a dowel",
-    ),
-    CLEARANCE,
-];
-
-const TENON: &[Param] = &[
-    p(
-        "count",
-        Kind::Count,
-        COUNT_RANGE,
-        Some(1.0),
-        "1",
-        "n",
-        "number of tenons",
-    ),
-    p(
-        "width",
-        Kind::Length,
-        Range::Positive,
-        Some(50.0),
-        "50mm",
-        "W_s",
-        "width of a tenon at its root",
-    ),
-    p(
-        "end_width",
-        Kind::Length,
-        Range::Positive,
-        None,
-        "= width",
-        "W_e",
-        "width of a tenon at its end",
-    ),
-    p(
-        "spacing",
-        Kind::Length,
-        Range::NonNegative,
-        Some(50.0),
-        "50mm",
-        "S",
-        "gap between two tenons",
-    ),
-    p(
-        "length",
-        Kind::Length,
-        Range::Positive,
-        None,
-        "through",
-        "l",
-        "length of a tenon (through: the mortise plate's thickness along the insertion)",
-    ),
-    p(
-        "shift",
-        Kind::Length,
-        Range::Any,
-        Some(0.0),
-        "0",
-        "",
-        "offset of the tenon pattern along the contact zone",
-    ),
-    CLEARANCE,
-];
-
-const DOVETAIL: &[Param] = &[
-    p(
-        "count",
-        Kind::Count,
-        COUNT_RANGE,
-        Some(2.0),
-        "2",
-        "n",
-        "number of fingers",
-    ),
-    p(
-        "width",
-        Kind::Length,
-        Range::Positive,
-        Some(40.0),
-        "40mm",
-        "w",
-        "width of a finger",
-    ),
-    p(
-        "spacing",
-        Kind::Length,
-        Range::NonNegative,
-        Some(20.0),
-        "20mm",
-        "s",
-        "gap between two fingers",
-    ),
-    p(
-        "spread",
-        Kind::Angle,
-        Range::Between {
-            min: 0.0,
-            min_inclusive: false,
-            max: std::f64::consts::FRAC_PI_2,
-            max_inclusive: false,
-        },
-        Some(20f64.to_radians()),
-        "20deg",
-        "α",
-        "spread angle of the sunrise fingers",
-    ),
-    CLEARANCE,
-];
-
-const FINGER: &[Param] = &[
-    p(
-        "count",
-        Kind::Count,
-        COUNT_RANGE,
-        Some(2.0),
-        "2",
-        "n_1",
-        "number of fingers of the first plate",
-    ),
-    p(
-        "count_other",
-        Kind::Count,
-        COUNT_RANGE,
-        None,
-        "= count",
-        "n_2",
-        "number of fingers of the second plate",
-    ),
-    p(
-        "width",
-        Kind::Length,
-        Range::Positive,
-        Some(50.0),
-        "50mm",
-        "w_1",
-        "width of a finger of the first plate",
-    ),
-    p(
-        "width_other",
-        Kind::Length,
-        Range::Positive,
-        None,
-        "= width",
-        "w_2",
-        "width of a finger of the second plate",
-    ),
-    p(
-        "spacing",
-        Kind::Length,
-        Range::NonNegative,
-        Some(0.0),
-        "0",
-        "s",
-        "gap between two fingers",
-    ),
-    CLEARANCE,
-];
-
-const HALFLAP: &[Param] = &[
-    p(
-        "depth",
-        Kind::Fraction,
-        FRACTION_RANGE,
-        Some(0.5),
-        "0.5",
-        "",
-        "fraction of the crossing cut into the first plate",
-    ),
-    p(
-        "slope",
-        Kind::Angle,
-        Range::Between {
-            min: 0.0,
-            min_inclusive: true,
-            max: std::f64::consts::FRAC_PI_2,
-            max_inclusive: false,
-        },
-        Some(0.0),
-        "0deg",
-        "",
-        "guiding slope angle of the cut",
-    ),
-    CLEARANCE,
-];
 
 /// A joint with its checked parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -398,20 +127,17 @@ pub struct Joint {
 }
 
 impl Joint {
-    /// A parameter's value: the one given, else its default; `None` for a
-    /// default that depends on the contact (`length`) or another parameter
-    /// that is itself resolved here (`end_width`, `count_other`, `width_other`).
+    /// Every parameter, typed: the one given, else its default, derived
+    /// defaults resolved.
+    pub fn params(&self) -> JointParams {
+        JointParams::from_checked(self.kind, &self.args)
+    }
+
+    /// A parameter's value by name: the one given, else its default; `None`
+    /// for a name not in the schema and for a default that depends on the
+    /// contact (`length`).
     pub fn value(&self, name: &str) -> Option<f64> {
-        if let Some(v) = self.args.number(name) {
-            return Some(v);
-        }
-        let param = self.kind.schema().iter().find(|p| p.name == name)?;
-        match (self.kind, name) {
-            (JointKind::Tenon, "end_width") => self.value("width"),
-            (JointKind::Finger, "count_other") => self.value("count"),
-            (JointKind::Finger, "width_other") => self.value("width"),
-            _ => param.default,
-        }
+        self.params().value(name)
     }
 }
 

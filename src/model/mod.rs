@@ -10,6 +10,7 @@
 //! the incremental engine can answer them from its caches.
 
 pub mod geometry;
+pub mod joint_params;
 pub mod joints;
 mod lower;
 pub(crate) mod measure;

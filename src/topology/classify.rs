@@ -9,10 +9,10 @@
 
 use super::faces::{Prepared, visit_loops};
 use super::zone::{FaceOverlap, Limits};
-use super::{Contact, FaceRef};
+use super::{Contact, ContactGeometry, FaceRef};
 use crate::geometry::intersect::point_segment_distance;
 use crate::geometry::{Frame, Point2, Point3, Vector3};
-use crate::model::{ContactType, PlateId};
+use crate::model::PlateId;
 
 /// Two plates meeting side to side at a dihedral angle of at least this
 /// (radians, 150°) are "in plane" (the wood library's type 12), below it
@@ -58,56 +58,47 @@ pub(super) fn face_contact(
         .collect();
     let center = found.frame.from_plane(&piece.centroid);
     let normal = f.normal;
-    let mut contact = Contact {
+    let geometry = match (f.which.is_face(), g.which.is_face()) {
+        (true, true) => ContactGeometry::FaceToFace,
+        (false, false) => ContactGeometry::SideToSide {
+            edge: side_edge(a, f.which, &normal),
+            in_plane: dihedral(a.plate.normal, f.normal, b.plate.normal, g.normal)
+                >= IN_PLANE_DIHEDRAL,
+        },
+        (false, true) => side_on_face(found, i, a, b, found.gi, lim),
+        (true, false) => side_on_face(found, j, b, a, found.fi, lim),
+    };
+    Some(Contact {
         a: i,
         b: j,
-        kind: ContactType::FaceToFace,
-        male: None,
+        kind: geometry.kind(),
         faces: (f.which, g.which),
         frame: contact_frame(center, normal, &zone)?,
         zone,
         area: found.area,
         center,
         normal,
-        edge: None,
-        inward: None,
-        line: None,
-        in_plane: None,
-    };
-    match (f.which.is_face(), g.which.is_face()) {
-        (true, true) => {}
-        (false, false) => {
-            contact.kind = ContactType::SideToSide;
-            contact.edge = Some(side_edge(a, f.which, &normal));
-            let dihedral = dihedral(a.plate.normal, f.normal, b.plate.normal, g.normal);
-            contact.in_plane = Some(dihedral >= IN_PLANE_DIHEDRAL);
-        }
-        (false, true) => side_on_face(&mut contact, found, i, a, b, found.gi, lim),
-        (true, false) => side_on_face(&mut contact, found, j, b, a, found.fi, lim),
-    }
-    Some(contact)
+        geometry,
+    })
 }
 
 /// `side_to_face` or `edgewise`: plate `tenon` (index `male`) puts a side on
 /// face `face` of plate `host`.
 fn side_on_face(
-    contact: &mut Contact,
     found: &FaceOverlap,
     male: PlateId,
     tenon: &Prepared<'_>,
     host: &Prepared<'_>,
     face: usize,
     lim: &Limits,
-) {
-    contact.male = Some(male);
-    contact.kind = ContactType::SideToFace;
+) -> ContactGeometry {
     let face = &host.faces[face];
-    if let Some(edge) = edge_on_outline(found, tenon.plate.normal, host, face.which, lim) {
-        contact.kind = ContactType::Edgewise;
-        contact.edge = Some(edge);
-        // The face plate's loops run counter-clockwise about the face's
-        // outward normal, so its material lies to the left of `edge`.
-        contact.inward = face.normal.cross(&edge).try_normalize(0.0);
+    let on_edge = edge_on_outline(found, tenon.plate.normal, host, face.which, lim);
+    // The face plate's loops run counter-clockwise about the face's outward
+    // normal, so its material lies to the left of `edge`.
+    match on_edge.and_then(|edge| Some((edge, face.normal.cross(&edge).try_normalize(0.0)?))) {
+        Some((edge, inward)) => ContactGeometry::Edgewise { male, edge, inward },
+        None => ContactGeometry::SideToFace { male },
     }
 }
 

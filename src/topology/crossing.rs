@@ -11,7 +11,7 @@ use super::classify::contact_frame;
 use super::faces::Prepared;
 use super::solid::{Cache, Piece};
 use super::zone::{Limits, Workspace};
-use super::{Contact, FaceRef};
+use super::{Contact, ContactGeometry, FaceRef};
 use crate::geometry::decompose::convex_hull;
 use crate::geometry::{Frame, Point2, Point3, Vector3};
 use crate::model::{ContactType, PlateId};
@@ -41,6 +41,8 @@ pub(super) fn intersecting(
     if line.norm() <= lim.sin_angle {
         return None;
     }
+    // Not zero: its norm exceeds `sin_angle`, which is not negative.
+    let unit_line = line.try_normalize(0.0)?;
     let (depth, lo, hi) = crossing_extent_in(&mut ws.crossing, solids, a, b, (i, j));
     if depth.is_nan() || depth <= lim.distance {
         return None;
@@ -68,17 +70,13 @@ pub(super) fn intersecting(
         a: i,
         b: j,
         kind: ContactType::Intersecting,
-        male: None,
         faces: (FaceRef::Top, FaceRef::Top),
         frame: contact_frame(center, na, &zone)?,
         zone,
         area,
         center,
         normal: na,
-        edge: None,
-        inward: None,
-        line: line.try_normalize(0.0),
-        in_plane: None,
+        geometry: ContactGeometry::Intersecting { line: unit_line },
     })
 }
 

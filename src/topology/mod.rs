@@ -75,6 +75,77 @@ impl FaceRef {
     }
 }
 
+/// What a contact knows beyond its zone, by contact type (paper, Fig. 4):
+/// the roles and directions a joint of that type is built from. Each type
+/// carries exactly the data its joints and its insertion domain need, so
+/// none of it can be missing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ContactGeometry {
+    /// Top or bottom against top or bottom.
+    FaceToFace,
+    /// A side of `male` on a face of the other plate (a through-tenon).
+    SideToFace {
+        /// The plate whose side lies on the other's face (the tenon plate).
+        male: PlateId,
+    },
+    /// A side of `male` on a face of the other plate, the zone along that
+    /// face plate's edge (section 3.1: "a particular type of side-to-face
+    /// connections with the contact zone being on the plate edge").
+    Edgewise {
+        /// The plate whose side lies on the other's face (the tail plate).
+        male: PlateId,
+        /// Unit direction of the face plate's edge that the zone lies on, as
+        /// that plate's face loop runs (counter-clockwise about the face's
+        /// outward normal).
+        edge: Vector3,
+        /// Unit vector in the face plate's plane, perpendicular to `edge`,
+        /// pointing into the face plate.
+        inward: Vector3,
+    },
+    /// Side against side.
+    SideToSide {
+        /// Unit direction of the line along which the two sides meet (the
+        /// direction of `a`'s side's top edge, in `a`'s loop order).
+        edge: Vector3,
+        /// Whether the two plates are in plane, meeting at a dihedral angle
+        /// of at least [`IN_PLANE_DIHEDRAL`] (150°; the IBOIS wood
+        /// library's type 12), or out of plane (type 11), as at a box corner.
+        in_plane: bool,
+    },
+    /// The volumes cross.
+    Intersecting {
+        /// Unit direction of the crossing line, the intersection of the two
+        /// plates' mid-planes, oriented as `a.normal × b.normal`.
+        line: Vector3,
+    },
+}
+
+impl ContactGeometry {
+    /// The contact type (Fig. 4) this geometry belongs to.
+    pub fn kind(&self) -> ContactType {
+        match self {
+            ContactGeometry::FaceToFace => ContactType::FaceToFace,
+            ContactGeometry::SideToFace { .. } => ContactType::SideToFace,
+            ContactGeometry::Edgewise { .. } => ContactType::Edgewise,
+            ContactGeometry::SideToSide { .. } => ContactType::SideToSide,
+            ContactGeometry::Intersecting { .. } => ContactType::Intersecting,
+        }
+    }
+
+    /// The tenon plate of a `side_to_face` or `edgewise` contact, the one
+    /// whose side lies on the other's face; no other type has one.
+    pub fn male(&self) -> Option<PlateId> {
+        match *self {
+            ContactGeometry::SideToFace { male } | ContactGeometry::Edgewise { male, .. } => {
+                Some(male)
+            }
+            ContactGeometry::FaceToFace
+            | ContactGeometry::SideToSide { .. }
+            | ContactGeometry::Intersecting { .. } => None,
+        }
+    }
+}
+
 /// A contact between two plates (paper, Fig. 10: one link of the adjacency
 /// graph, with its contact type, contact zone and contact plane).
 #[derive(Clone, Debug, PartialEq)]
@@ -83,11 +154,9 @@ pub struct Contact {
     pub a: PlateId,
     /// The second plate.
     pub b: PlateId,
-    /// The contact type (Fig. 4).
+    /// The contact type (Fig. 4), always `geometry.kind()`: kept as a field
+    /// for the many readers that only name the type.
     pub kind: ContactType,
-    /// For `side_to_face` and `edgewise`: the plate whose side lies on the
-    /// other's face (the tenon plate). `None` for the other types.
-    pub male: Option<PlateId>,
     /// The face of `a` and the face of `b` in contact. For `intersecting`,
     /// by convention `(Top, Top)`: the crossing is bounded by both faces of
     /// each plate, and the tops are the faces their frames refer to.
@@ -114,32 +183,65 @@ pub struct Contact {
     /// `center`, `z` along `normal`, `x` along the zone's longest edge (its
     /// direction as the zone runs counter-clockwise).
     pub frame: Frame,
-    /// `side_to_side`: unit direction of the line along which the two sides
-    /// meet (the direction of `a`'s side's top edge, in `a`'s loop order).
-    /// `edgewise`: the unit direction of the face plate's edge that the zone
-    /// lies on, as that plate's face loop runs (counter-clockwise about the
-    /// face's outward normal). `None` otherwise.
-    pub edge: Option<Vector3>,
-    /// `edgewise`: the unit vector in the face plate's plane, perpendicular
-    /// to `edge`, pointing into the face plate. `None` otherwise.
-    pub inward: Option<Vector3>,
-    /// `intersecting`: unit direction of the crossing line, the intersection
-    /// of the two plates' mid-planes, oriented as `a.normal × b.normal`.
-    pub line: Option<Vector3>,
-    /// `side_to_side`: whether the two plates are in plane, meeting at a
-    /// dihedral angle of at least [`IN_PLANE_DIHEDRAL`] (150°; the IBOIS wood
-    /// library's type 12), or out of plane (type 11), as at a box corner.
-    pub in_plane: Option<bool>,
+    /// The data of the contact's type: roles and directions.
+    pub geometry: ContactGeometry,
 }
 
 impl Contact {
     /// The same contact between the same two geometries, found at other
     /// indices: `a` and `b` replaced (the male plate follows its plate).
     pub fn reindexed(mut self, a: PlateId, b: PlateId) -> Contact {
-        self.male = self.male.map(|m| if m == self.a { a } else { b });
+        let moved = |m: PlateId| if m == self.a { a } else { b };
+        match &mut self.geometry {
+            ContactGeometry::SideToFace { male } | ContactGeometry::Edgewise { male, .. } => {
+                *male = moved(*male);
+            }
+            ContactGeometry::FaceToFace
+            | ContactGeometry::SideToSide { .. }
+            | ContactGeometry::Intersecting { .. } => {}
+        }
         self.a = a;
         self.b = b;
         self
+    }
+}
+
+/// The type data as options, for tests that assert on one field whatever
+/// the type.
+#[cfg(test)]
+impl Contact {
+    pub(crate) fn male(&self) -> Option<PlateId> {
+        self.geometry.male()
+    }
+
+    pub(crate) fn edge(&self) -> Option<Vector3> {
+        match self.geometry {
+            ContactGeometry::Edgewise { edge, .. } | ContactGeometry::SideToSide { edge, .. } => {
+                Some(edge)
+            }
+            _ => None,
+        }
+    }
+
+    pub(crate) fn inward(&self) -> Option<Vector3> {
+        match self.geometry {
+            ContactGeometry::Edgewise { inward, .. } => Some(inward),
+            _ => None,
+        }
+    }
+
+    pub(crate) fn line(&self) -> Option<Vector3> {
+        match self.geometry {
+            ContactGeometry::Intersecting { line } => Some(line),
+            _ => None,
+        }
+    }
+
+    pub(crate) fn in_plane(&self) -> Option<bool> {
+        match self.geometry {
+            ContactGeometry::SideToSide { in_plane, .. } => Some(in_plane),
+            _ => None,
+        }
     }
 }
 

@@ -114,7 +114,7 @@ pub(crate) fn contacts(plates: &[PlateGeometry]) -> Vec<Contact> {
 /// face_to_face 40.
 fn wood_code(c: &Contact) -> u32 {
     match c.kind {
-        ContactType::SideToSide if c.in_plane == Some(true) => 12,
+        ContactType::SideToSide if c.in_plane() == Some(true) => 12,
         ContactType::SideToSide => 11,
         ContactType::SideToFace | ContactType::Edgewise => 20,
         ContactType::Intersecting => 30,
@@ -211,7 +211,7 @@ fn the_example_box_has_edgewise_corners() {
     let found = contacts(&plates);
     let summary: Vec<(usize, usize, &str, Option<usize>)> = found
         .iter()
-        .map(|c| (c.a, c.b, c.kind.as_str(), c.male))
+        .map(|c| (c.a, c.b, c.kind.as_str(), c.male()))
         .collect();
     assert_eq!(
         summary,
@@ -228,7 +228,7 @@ fn the_example_box_has_edgewise_corners() {
         "{found:#?}"
     );
     for c in &found {
-        let (edge, inward) = (c.edge.unwrap(), c.inward.unwrap());
+        let (edge, inward) = (c.edge().unwrap(), c.inward().unwrap());
         assert!(edge.dot(&inward).abs() < 1e-9 && (inward.norm() - 1.0).abs() < 1e-9);
     }
 }

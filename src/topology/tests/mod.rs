@@ -69,7 +69,7 @@ fn stacked_slabs_are_face_to_face() {
     let c = only(&[&a, &b]);
     assert_eq!(c.kind, ContactType::FaceToFace);
     assert_eq!(c.faces, (FaceRef::Top, FaceRef::Bottom));
-    assert_eq!((c.a, c.b, c.male), (0, 1, None));
+    assert_eq!((c.a, c.b, c.male()), (0, 1, None));
     assert!(close(c.area, 60.0 * 50.0), "{}", c.area);
     assert!(close_v(&c.normal, &Vector3::z()));
     assert!((c.center - Point3::new(50.0, 45.0, 10.0)).norm() < 1e-6);
@@ -89,14 +89,14 @@ fn a_wall_standing_inside_a_floor_is_side_to_face() {
     let wall = cuboid([90.0, 0.0, 10.0], [110.0, 100.0, 60.0], 0);
     let c = only(&[&floor, &wall]);
     assert_eq!(c.kind, ContactType::SideToFace);
-    assert_eq!(c.male, Some(1));
+    assert_eq!(c.male(), Some(1));
     assert_eq!(c.faces.0, FaceRef::Top);
     assert!(matches!(c.faces.1, FaceRef::Side(_)));
     assert!(close(c.area, 20.0 * 100.0));
-    assert_eq!((c.edge, c.inward), (None, None));
+    assert_eq!((c.edge(), c.inward()), (None, None));
     // The tenon plate first: the same contact, seen from the other side.
     let c = only(&[&wall, &floor]);
-    assert_eq!((c.kind, c.male), (ContactType::SideToFace, Some(0)));
+    assert_eq!((c.kind, c.male()), (ContactType::SideToFace, Some(0)));
     assert!(close_v(&c.normal, &-Vector3::z()));
 }
 
@@ -105,10 +105,18 @@ fn a_wall_on_the_floor_edge_is_edgewise() {
     let floor = slab([0.0, 200.0], [0.0, 100.0], [0.0, 10.0]);
     let wall = cuboid([0.0, 0.0, 10.0], [20.0, 100.0, 60.0], 0);
     let c = only(&[&floor, &wall]);
-    assert_eq!((c.kind, c.male), (ContactType::Edgewise, Some(1)));
+    assert_eq!((c.kind, c.male()), (ContactType::Edgewise, Some(1)));
     // The floor's top outline runs counter-clockwise about +z: down x = 0.
-    assert!(close_v(&c.edge.unwrap(), &-Vector3::y()), "{:?}", c.edge);
-    assert!(close_v(&c.inward.unwrap(), &Vector3::x()), "{:?}", c.inward);
+    assert!(
+        close_v(&c.edge().unwrap(), &-Vector3::y()),
+        "{:?}",
+        c.edge()
+    );
+    assert!(
+        close_v(&c.inward().unwrap(), &Vector3::x()),
+        "{:?}",
+        c.inward()
+    );
 }
 
 #[test]
@@ -116,10 +124,10 @@ fn a_floor_against_a_wall_at_its_foot_is_edgewise_with_the_floor_as_tenon() {
     let wall = cuboid([-20.0, 0.0, 0.0], [0.0, 100.0, 60.0], 0);
     let floor = slab([0.0, 200.0], [0.0, 100.0], [0.0, 10.0]);
     let c = only(&[&wall, &floor]);
-    assert_eq!((c.kind, c.male), (ContactType::Edgewise, Some(1)));
+    assert_eq!((c.kind, c.male()), (ContactType::Edgewise, Some(1)));
     assert_eq!(c.faces.0, FaceRef::Top);
     assert!(close(c.area, 100.0 * 10.0));
-    let inward = c.inward.unwrap();
+    let inward = c.inward().unwrap();
     assert!(close_v(&inward, &Vector3::z()), "{inward:?}");
 }
 
@@ -129,12 +137,12 @@ fn neighbours_in_one_plane_are_side_to_side_in_plane() {
     let b = slab([100.0, 200.0], [0.0, 100.0], [0.0, 10.0]);
     let c = only(&[&a, &b]);
     assert_eq!(c.kind, ContactType::SideToSide);
-    assert_eq!(c.in_plane, Some(true));
+    assert_eq!(c.in_plane(), Some(true));
     assert!(close(c.area, 1000.0));
     assert!(close_v(&c.normal, &Vector3::x()));
     // `a`'s side 1 runs from (100, 0) to (100, 100).
     assert_eq!(c.faces.0, FaceRef::Side(1));
-    assert!(close_v(&c.edge.unwrap(), &Vector3::y()));
+    assert!(close_v(&c.edge().unwrap(), &Vector3::y()));
     assert!(close_v(&c.frame.x.abs(), &Vector3::y()));
 }
 
@@ -181,9 +189,9 @@ fn a_mitred_corner_is_side_to_side_out_of_plane() {
     let (floor, wall) = mitre();
     let c = only(&[&floor, &wall]);
     assert_eq!(c.kind, ContactType::SideToSide);
-    assert_eq!(c.in_plane, Some(false));
+    assert_eq!(c.in_plane(), Some(false));
     assert!(close(c.area, 50.0 * 10.0 * 2f64.sqrt()), "{}", c.area);
-    let e = c.edge.unwrap();
+    let e = c.edge().unwrap();
     assert!(close(e.y.abs(), 1.0), "{e:?}");
     assert!(close_v(
         &c.normal,
@@ -296,8 +304,8 @@ fn two_plates_crossing_a_third_along_different_lines_are_intersecting() {
     assert_eq!((c[0].b, c[1].b), (1, 2));
     assert!(close(c[0].area, 10.0 * 80.0), "{}", c[0].area);
     assert!(close(c[1].area, 10.0 * 160.0), "{}", c[1].area);
-    assert!(close_v(&c[0].line.unwrap(), &Vector3::y()));
-    assert!(close_v(&c[1].line.unwrap(), &-Vector3::x()));
+    assert!(close_v(&c[0].line().unwrap(), &Vector3::y()));
+    assert!(close_v(&c[1].line().unwrap(), &-Vector3::x()));
     // The zone lies on the shelf's mid-plane.
     assert!(c.iter().all(|c| c.zone.iter().all(|z| close(z.z, 10.0))));
     assert_eq!(c[0].faces, (FaceRef::Top, FaceRef::Top));
@@ -376,7 +384,7 @@ mod never_panics {
                 prop_assert!(c.a < c.b && c.b < plates.len());
                 prop_assert!(c.area > tol().area && c.zone.len() >= 3);
                 prop_assert!((c.normal.norm() - 1.0).abs() < 1e-9);
-                prop_assert!(c.male.is_none_or(|m| m == c.a || m == c.b));
+                prop_assert!(c.male().is_none_or(|m| m == c.a || m == c.b));
             }
             if let Some((m, rest)) = refs.split_first() {
                 let _ = first_obstruction(&[m], rest, Vector3::new(0.3, -0.2, 1.0), &tol());
