@@ -15,10 +15,13 @@ use super::construct::{
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
 use crate::diagnostics::code;
 use crate::geometry::{Plane, Point3, Vector3};
-use crate::model::joint_params::DovetailParams;
+use crate::model::joint_params::{DovetailNames, DovetailParams};
 use crate::model::measure::{deg, mm, too_large};
 use crate::model::{JointKind, PlateGeometry, PlateId};
 use crate::topology::{ContactGeometry, FaceRef};
+
+/// The parameters' names, for the diagnostics that blame one.
+const NAME: DovetailNames = DovetailParams::NAME;
 
 /// A (top point, bottom point) pair of a contour edit.
 type Pair = (Point3, Point3);
@@ -348,10 +351,10 @@ fn corners(
 /// The first of the layout's parameters that was written (the fit check's
 /// diagnostic points at it), else `width`.
 fn blamed(ctx: &JointContext) -> &'static str {
-    ["count", "width", "spacing"]
+    [NAME.count, NAME.width, NAME.spacing]
         .into_iter()
         .find(|p| ctx.given(p))
-        .unwrap_or("width")
+        .unwrap_or(NAME.width)
 }
 
 /// Appendix C, step 2: `a` rotated by `theta` about the unit axis `v`, by
@@ -473,7 +476,7 @@ fn check_widths(
                             }
                         ),
                     )
-                    .at("spread")
+                    .at(NAME.spread)
                     .note("use a smaller spread, wider fingers or less clearance"));
                 }
             }
@@ -500,7 +503,7 @@ fn check_widths(
                             sides[r]
                         ),
                     )
-                    .at("spacing")
+                    .at(NAME.spacing)
                     .note("use more spacing, a smaller spread or less clearance"));
                 }
             }
@@ -562,7 +565,7 @@ fn within_side(
                     mm(worst)
                 ),
             )
-            .at("spread")
+            .at(NAME.spread)
             .note("use a smaller spread, fewer or narrower fingers, or less spacing"));
         }
     }

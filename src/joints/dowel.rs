@@ -76,7 +76,7 @@ use std::f64::consts::PI;
 use crate::diagnostics::code;
 use crate::geometry::polygon::{contains, signed_area};
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
-use crate::model::joint_params::DowelParams;
+use crate::model::joint_params::{DowelNames, DowelParams};
 use crate::model::measure::{deg, mm};
 use crate::model::plate::HoleLoops;
 use crate::model::{ContactType, JointKind, PlateGeometry, PlateId};
@@ -84,6 +84,9 @@ use crate::topology::FaceRef;
 
 use super::construct::{line_plane, offset};
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
+
+/// The parameters' names, for the diagnostics that blame one.
+const NAME: DowelNames = DowelParams::NAME;
 
 /// One of the two plates as the dowels see it.
 struct Side<'a> {
@@ -234,7 +237,7 @@ fn parallel_axis() -> JointError {
         code::DEGENERATE_JOINT,
         "a dowel's axis runs parallel to a plate face",
     )
-    .at("angle")
+    .at(NAME.angle)
 }
 
 /// The dowel joint of a `face_to_face` contact (appendix A).
@@ -262,7 +265,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
                 mm(p.circle)
             ),
         )
-        .at("circle")
+        .at(NAME.circle)
         .note("give the circle the dowels stand on a diameter, or use one dowel"));
     }
     // The top plate is the one on the +ẑ side (b), the bottom plate a.
@@ -271,7 +274,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         ctx.a,
         c.faces.0,
         "bottom",
-        "bottom_offset",
+        NAME.bottom_offset,
         p.bottom_offset,
         tol,
     )?;
@@ -280,7 +283,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
         ctx.b,
         c.faces.1,
         "top",
-        "top_offset",
+        NAME.top_offset,
         p.top_offset,
         tol,
     )?;
@@ -382,7 +385,7 @@ fn check_spacing(
                 bottom.name
             ),
         )
-        .at("angle")
+        .at(NAME.angle)
         .note("make the `angle` smaller, or the `circle` larger"));
     }
     for side in [bottom, top] {
@@ -412,7 +415,7 @@ fn check_spacing(
                             side.name
                         ),
                     )
-                    .at("circle")
+                    .at(NAME.circle)
                     .note(format!(
                         "make the `circle` larger, the `radius` smaller, or use fewer dowels (the holes must stay {} apart)",
                         mm(tol)
@@ -519,7 +522,11 @@ fn check_overlap(
             mm(tol)
         ),
     };
-    let blame = if p.circle > 0.0 { "circle" } else { "radius" };
+    let blame = if p.circle > 0.0 {
+        NAME.circle
+    } else {
+        NAME.radius
+    };
     let mut e = JointError::new(code::DOWEL_OUTSIDE_OVERLAP, message)
         .at(blame)
         .note(format!(
@@ -559,7 +566,7 @@ fn check_insertion(
                     k + 1
                 ),
             )
-            .at("top_offset")
+            .at(NAME.top_offset)
             .note("make one offset 0, so that the dowels are driven after the plates are together");
             if p.angle > 0.0 && p.count > 1 {
                 e = e.note("inclined dowels have no common axis to slide along: blind on both sides they need `angle` 0");

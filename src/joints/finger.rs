@@ -75,13 +75,16 @@
 use crate::diagnostics::code;
 use crate::geometry::intersect::first_contact;
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3, vector_text};
-use crate::model::joint_params::FingerParams;
+use crate::model::joint_params::{FingerNames, FingerParams};
 use crate::model::measure::{deg, mm, too_large};
 use crate::model::{JointKind, PlateGeometry, PlateId};
 use crate::topology::{ContactGeometry, FaceRef};
 
 use super::construct::{extent_along, line_plane, offset, side_plane, three_planes};
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
+
+/// The parameters' names, for the diagnostics that blame one.
+const NAME: FingerNames = FingerParams::NAME;
 
 /// Positions along â closer than this are one position, mm.
 const EPS: f64 = 1e-9;
@@ -451,10 +454,10 @@ fn describe(n1: usize, w1: f64, n2: usize, w2: f64) -> String {
 /// length l_j when the fingers fit.
 fn check_fit(ctx: &JointContext, p: &FingerParams, length: f64) -> Result<f64, JointError> {
     let blame_width = |other: bool| {
-        if other && ctx.given("width_other") {
-            "width_other"
+        if other && ctx.given(NAME.width_other) {
+            NAME.width_other
         } else {
-            "width"
+            NAME.width
         }
     };
     for (w, other) in [(p.width, false), (p.width_other, true)] {
@@ -481,14 +484,14 @@ fn check_fit(ctx: &JointContext, p: &FingerParams, length: f64) -> Result<f64, J
         } else {
             String::new()
         };
-        let blame = if ctx.given("count") {
-            "count"
-        } else if ctx.given("count_other") {
-            "count_other"
-        } else if ctx.given("width") {
-            "width"
+        let blame = if ctx.given(NAME.count) {
+            NAME.count
+        } else if ctx.given(NAME.count_other) {
+            NAME.count_other
+        } else if ctx.given(NAME.width) {
+            NAME.width
         } else {
-            "count"
+            NAME.count
         };
         return Err(JointError::new(
             code::FINGERS_DO_NOT_FIT,
@@ -515,8 +518,8 @@ fn check_fit(ctx: &JointContext, p: &FingerParams, length: f64) -> Result<f64, J
                 mm(p.clearance / 2.0),
                 mm(w - p.clearance)
             ))
-            .at(if ctx.given("clearance") {
-                "clearance"
+            .at(if ctx.given(NAME.clearance) {
+                NAME.clearance
             } else {
                 blame_width(other)
             })

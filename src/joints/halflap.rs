@@ -51,12 +51,15 @@ use crate::diagnostics::code;
 use crate::geometry::intersect::point_ring_distance;
 use crate::geometry::polygon::contains;
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3, vector_text};
-use crate::model::joint_params::HalflapParams;
+use crate::model::joint_params::{HalflapNames, HalflapParams};
 use crate::model::{JointKind, PlateGeometry, PlateId};
 use crate::topology::ContactGeometry;
 
 use super::construct::{offset, three_planes};
 use super::{ContourEdit, JointContext, JointError, JointGeometry, Solid};
+
+/// The parameters' names, for the diagnostics that blame one.
+const NAME: HalflapNames = HalflapParams::NAME;
 
 /// How far (mm) a slot's floor must lie inside its plate's outline.
 const INSIDE: f64 = 1e-6;
@@ -148,7 +151,7 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
                     share * length
                 ),
             )
-            .at("depth")
+            .at(NAME.depth)
             .note(format!(
                 "write `depth: 0` or `depth: 1` to leave one plate uncut, or a depth that gives each plate a slot of {tol} mm or more of the {length:.1} mm crossing"
             )));
@@ -546,7 +549,7 @@ fn floors(
                     "{other} cuts {name} in two: the slot in {name}, {:.1} mm of the crossing at depth {}, runs from its edge to the split plane, whose floor lies {:.3} mm outside its outline",
                     cut.share_length, cut.depth, outside
                 ))
-                .at("depth")
+                .at(NAME.depth)
                 .note(format!(
                     "give `depth` a value that leaves material in {name} beyond the slot, or make {name} extend past {other}"
                 )));
@@ -624,7 +627,7 @@ fn exit_side(
         return Err(degenerate(format!(
             "the slot in {name} leaves it across a corner, where a guiding slope has no side to open along"
         ))
-        .at("slope")
+        .at(NAME.slope)
         .note("write `slope: 0deg` for this contact, or move the crossing away from the corner"));
     }
 
@@ -729,7 +732,7 @@ fn runs(
                             past
                         ),
                     )
-                    .at("slope")
+                    .at(NAME.slope)
                     .note(format!(
                         "reduce `slope`, or move {other} away from the end of the side"
                     )));

@@ -27,11 +27,14 @@ use crate::diagnostics::code;
 use crate::geometry::intersect::{point_ring_distance, segment_distance};
 use crate::geometry::polygon::{contains, newell_normal};
 use crate::geometry::{Frame, Plane, Point2, Point3, Vector3};
-use crate::model::joint_params::TenonParams;
+use crate::model::joint_params::{TenonNames, TenonParams};
 use crate::model::measure::{mm, too_large};
 use crate::model::plate::HoleLoops;
 use crate::model::{JointKind, PlateGeometry, PlateId};
 use crate::topology::{ContactGeometry, FaceRef};
+
+/// The parameters' names, for the diagnostics that blame one.
+const NAME: TenonNames = TenonParams::NAME;
 
 /// Lengths closer than this are equal (mm): rounding, not geometry.
 const EPS: f64 = 1e-6;
@@ -250,7 +253,7 @@ fn params(ctx: &JointContext) -> Result<TenonParams, JointError> {
             mm(p.end_width),
             mm(p.width)
         ))
-        .at("end_width")
+        .at(NAME.end_width)
         .note("make `end_width` at most `width`"));
     }
     Ok(p)
@@ -291,9 +294,9 @@ fn layout(
             String::new()
         };
         let blame = if count > 1 && w_s + clearance <= available {
-            "count"
+            NAME.count
         } else {
-            "width"
+            NAME.width
         };
         return Err(JointError::new(
             code::JOINT_TOO_LARGE,
@@ -323,7 +326,7 @@ fn layout(
                 mm(beyond)
             ),
         )
-        .at("shift")
+        .at(NAME.shift)
         .note(format!(
             "`shift` can move the tenons by at most {} either way",
             mm((available - need) / 2.0)
@@ -366,7 +369,7 @@ fn tip(
                 mm(l - through)
             ),
         )
-        .at("length")
+        .at(NAME.length)
         .note("shorten `length`, or leave it out for a through-tenon")),
         Some(l) if l < through - ctx.tolerance.distance => Ok((
             Plane {
@@ -542,7 +545,7 @@ fn check_tips(
             mm(p.width),
             mm(p.end_width)
         ))
-        .at("clearance")
+        .at(NAME.clearance)
         .note("make `clearance` smaller than the tenons' end width"));
     }
     Ok(())

@@ -10,8 +10,9 @@
 //!   `from_checked` fills every field from the checked arguments, with the
 //!   constant defaults and the derived ones (`end_width = width`) resolved.
 //!
-//! A joint's `generate` reads its struct, so a parameter name it misspells
-//! is a compile error, not a silent 0. Ranges are the schema's alone: the
+//! A joint's `generate` reads its struct, and names a parameter it blames
+//! through the struct's `NAME` (`TenonParams::NAME.width`), so a parameter
+//! name it misspells is a compile error, not a silent 0. Ranges are the schema's alone: the
 //! arguments were checked against them when the model was lowered.
 //!
 //! Defaults, in the declarations: `[= v]` a constant (in internal units);
@@ -107,7 +108,7 @@ macro_rules! joint_params {
     };
     ($(
         $(#[$meta:meta])*
-        $joint:ident => $name:ident, $schema:ident {
+        $joint:ident => $name:ident, $names:ident, $schema:ident {
             $( $(#[$fmeta:meta])* $field:ident : $ty:ty = $spec:tt ),+ $(,)?
         }
     )+) => {
@@ -121,7 +122,21 @@ macro_rules! joint_params {
                 $( $(#[$fmeta])* pub $field: $ty, )+
             }
 
+            #[doc = concat!("The schema names of [`", stringify!($name), "`]'s fields, so that a joint names the argument it blames (`JointError::at`) or asks about (`JointContext::given`) without a string to misspell.")]
+            #[derive(Clone, Copy, Debug)]
+            pub struct $names {
+                $(
+                    #[doc = concat!("`", stringify!($field), "`.")]
+                    pub $field: &'static str,
+                )+
+            }
+
             impl $name {
+                /// The parameters' names as written.
+                pub const NAME: $names = $names {
+                    $( $field: joint_params!(@name $field, $spec), )+
+                };
+
                 /// Every parameter: the argument given in `checked`, else
                 /// its default, derived defaults resolved.
                 pub fn from_checked(checked: &Checked) -> $name {
@@ -209,7 +224,7 @@ const ACUTE: Range = Range::Between {
 joint_params! {
     /// Dowels through two face-to-face plates (appendix A, "Initial
     /// parameters").
-    Dowel => DowelParams, DOWEL {
+    Dowel => DowelParams, DowelNames, DOWEL {
         /// `n_d`.
         count: usize = (Kind::Count, COUNT_RANGE, [= 1.0], "1", "n_d", "number of dowels"),
         /// `r`, mm.
@@ -270,7 +285,7 @@ joint_params! {
 
     /// Through-tenons of a side-to-face contact (appendix B, "Initial
     /// parameters").
-    Tenon => TenonParams, TENON {
+    Tenon => TenonParams, TenonNames, TENON {
         /// `n`.
         count: usize = (Kind::Count, COUNT_RANGE, [= 1.0], "1", "n", "number of tenons"),
         /// `W_s`, mm.
@@ -324,7 +339,7 @@ joint_params! {
 
     /// Sunrise dovetails of an edgewise contact (appendix C, "Initial
     /// parameters").
-    Dovetail => DovetailParams, DOVETAIL {
+    Dovetail => DovetailParams, DovetailNames, DOVETAIL {
         /// `n`.
         count: usize = (Kind::Count, COUNT_RANGE, [= 2.0], "2", "n", "number of fingers"),
         /// `w`, mm.
@@ -358,7 +373,7 @@ joint_params! {
 
     /// Fingers of a side-to-side contact (appendix D, "Initial
     /// parameters").
-    Finger => FingerParams, FINGER {
+    Finger => FingerParams, FingerNames, FINGER {
         /// `n_1`.
         count: usize = (
             Kind::Count,
@@ -409,7 +424,7 @@ joint_params! {
     }
 
     /// The half-lap of intersecting plates (Fig. 15).
-    Halflap => HalflapParams, HALFLAP {
+    Halflap => HalflapParams, HalflapNames, HALFLAP {
         /// Fraction of the crossing cut into the first plate.
         depth: f64 = (
             Kind::Fraction,
@@ -485,6 +500,22 @@ mod tests {
         let t = JointParams::from_checked(JointKind::Tenon, &Checked::default());
         assert_eq!(t.value("length"), None);
         assert_eq!(t.value("end_width"), Some(50.0));
+    }
+
+    #[test]
+    fn names_are_the_schema_names() {
+        let n = FingerParams::NAME;
+        let names = [
+            n.count,
+            n.count_other,
+            n.width,
+            n.width_other,
+            n.spacing,
+            n.clearance,
+        ];
+        assert!(names.iter().eq(FINGER.iter().map(|p| &p.name)));
+        assert_eq!(DowelParams::NAME.clearance, CLEARANCE.name);
+        assert_eq!(TenonParams::NAME.end_width, "end_width");
     }
 
     #[test]

@@ -14,7 +14,7 @@ use super::zone::{Limits, Workspace};
 use super::{Contact, ContactGeometry, FaceRef};
 use crate::geometry::decompose::convex_hull;
 use crate::geometry::{Frame, Point2, Point3, Vector3};
-use crate::model::{ContactType, PlateId};
+use crate::model::PlateId;
 
 /// Points within this (mm) of a plane count as on it when collecting the
 /// crossing's vertices: rounding, far below any tolerance.
@@ -66,17 +66,18 @@ pub(super) fn intersecting(
     let piece = regions.first()?;
     let zone: Vec<Point3> = piece.outline.iter().map(|q| frame.from_plane(q)).collect();
     let center = frame.from_plane(&piece.centroid);
+    let geometry = ContactGeometry::Intersecting { line: unit_line };
     Some(Contact {
         a: i,
         b: j,
-        kind: ContactType::Intersecting,
+        kind: geometry.kind(),
         faces: (FaceRef::Top, FaceRef::Top),
         frame: contact_frame(center, na, &zone)?,
         zone,
         area,
         center,
         normal: na,
-        geometry: ContactGeometry::Intersecting { line: unit_line },
+        geometry,
     })
 }
 

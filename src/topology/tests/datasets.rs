@@ -149,6 +149,12 @@ fn dataset_contacts_against_wood() {
                 .windows(2)
                 .all(|w| (w[0].a, w[0].b) < (w[1].a, w[1].b))
         );
+        // The type's data and the type agree, and a male plate is one of
+        // the pair.
+        for c in &found {
+            assert_eq!(c.kind, c.geometry.kind(), "{file}: {c:?}");
+            assert!(c.male().is_none_or(|m| m == c.a || m == c.b), "{file}");
+        }
         let codes = histogram(found.iter().map(wood_code));
         let kinds = histogram(found.iter().map(|c| c.kind.as_str()));
         println!(
