@@ -1,7 +1,7 @@
 //! The joints' parameters, declared once each (LANGUAGE.md, "Contact types
 //! and joints"; symbols from the paper's appendices A–D and Fig. 15).
 //!
-//! [`joint_params!`], like `codes!` in `diagnostics.rs`, turns one
+//! `joint_params!`, like `codes!` in `diagnostics.rs`, turns one
 //! declaration per joint into both
 //!
 //! - the schema, a `&'static [Param]` that validation, the documentation,
@@ -12,8 +12,9 @@
 //!
 //! A joint's `generate` reads its struct, and names a parameter it blames
 //! through the struct's `NAME` (`TenonParams::NAME.width`), so a parameter
-//! name it misspells is a compile error, not a silent 0. Ranges are the schema's alone: the
-//! arguments were checked against them when the model was lowered.
+//! name it misspells is a compile error, not a silent 0. Ranges are the
+//! schema's alone: the arguments were checked against them when the model
+//! was lowered.
 //!
 //! Defaults, in the declarations: `[= v]` a constant (in internal units);
 //! `[same p]` the resolved value of parameter `p`, declared before it;
