@@ -5,7 +5,19 @@
 //! top; [`PlateGeometry::new`](crate::model::plate::PlateGeometry::new)
 //! then orients them canonically.
 
-use roxmltree::{Document, Node, ParsingOptions};
+//!
+//! The document is read as a stream of `xmlparser` tokens, without a tree of
+//! the whole file (issue 12): only the open elements are kept, and each
+//! polyline's points as they complete. A file the stream rejects, or that
+//! breaks a rule the tokenizer does not check (matching tags, namespaces,
+//! entities, duplicate attributes, one root), is read again by `roxmltree`
+//! for its wording and location of the error; that re-read happens on the
+//! error path alone.
+
+use std::borrow::Cow;
+
+use roxmltree::{Document, ParsingOptions};
+use xmlparser::{ElementEnd, StrSpan, Token, Tokenizer};
 
 use super::{
     ImportError, RawPlate, drop_closing_vertex, drop_repeated_pairs, limits, line_column, scaled,
@@ -16,44 +28,48 @@ use crate::model::plate::{Loops, PlateError};
 
 /// Reads the plates of an XML document.
 pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError> {
-    let options = ParsingOptions {
-        // No DTD: the format has none, and entity expansion is a way to
-        // blow up memory from a small file.
-        allow_dtd: false,
-        ..ParsingOptions::default()
+    let mut reader = Reader {
+        text,
+        scale,
+        stack: Vec::new(),
+        polylines: Vec::new(),
+        count: 0,
+        last_start: 0,
     };
-    let doc = Document::parse_with_options(text, options).map_err(|e| syntax_error(text, &e))?;
-    // One index for the whole text: `text_pos_at` counts from the start at
-    // every call, which made a 10,000-plate file quadratic (16 s).
-    let index = crate::line_index::LineIndex::new(text);
-    let pos = |n: &Node| {
-        let p = index.line_col(text, n.range().start);
-        (p.line + 1, p.col + 1)
-    };
-    let polylines: Vec<Node> = doc.descendants().filter(|n| is(n, "polyline")).collect();
-    if polylines.len() / 2 > limits::MAX_PLATES {
+    reader.stream()?;
+    let Reader {
+        polylines,
+        count,
+        last_start,
+        ..
+    } = reader;
+    if count / 2 > limits::MAX_PLATES {
         return Err(ImportError::new(
             code::LIMIT_EXCEEDED,
             format!(
                 "the file has {} polyline pairs, more than the limit of {} plates",
-                polylines.len() / 2,
+                count / 2,
                 limits::MAX_PLATES
             ),
         ));
     }
-    if polylines.len() % 2 == 1 {
-        let last = polylines[polylines.len() - 1];
-        let (l, c) = pos(&last);
+    if count % 2 == 1 {
+        let (l, c) = line_column(text, last_start);
         return Err(ImportError::malformed(format!(
-            "the file has {} polylines, an odd number: polylines come in pairs (bottom, top), one pair per plate, and the last one has no partner",
-            polylines.len()
+            "the file has {count} polylines, an odd number: polylines come in pairs (bottom, top), one pair per plate, and the last one has no partner"
         ))
         .at(l, c));
     }
-    let mut plates = Vec::with_capacity(polylines.len() / 2);
-    for (k, pair) in polylines.chunks_exact(2).enumerate() {
-        let mut bottom = polyline(&doc, pair[0], 2 * k, scale)?;
-        let mut top = polyline(&doc, pair[1], 2 * k + 1, scale)?;
+    // One index for the whole text: counting from the start for each plate
+    // made a 10,000-plate file quadratic (16 s).
+    let index = crate::line_index::LineIndex::new(text);
+    let mut plates = Vec::with_capacity(count / 2);
+    let mut pairs = polylines.into_iter();
+    let mut k = 0;
+    while let (Some(b), Some(t)) = (pairs.next(), pairs.next()) {
+        let line = Some(index.line(b.start) + 1);
+        let mut bottom = b.finish()?;
+        let mut top = t.finish()?;
         drop_repeated_pairs(&mut top, &mut bottom);
         let loops = if top.len() == bottom.len() {
             Ok(Loops {
@@ -76,17 +92,529 @@ pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError>
         };
         plates.push(RawPlate {
             id: None,
-            line: Some(index.line(pair[0].range().start) + 1),
+            line,
             loops,
         });
+        k += 1;
     }
     Ok(plates)
 }
 
-/// Whether `n` is an element named `name`, ignoring ASCII case (exporters
-/// disagree on `Polyline` / `polyline`).
-fn is(n: &Node, name: &str) -> bool {
-    n.is_element() && n.tag_name().name().eq_ignore_ascii_case(name)
+/// One `<Polyline>` as it is read: its points so far, or the first thing
+/// wrong with it (reported only once the whole file has been read, as a
+/// malformed file takes precedence).
+struct Polyline {
+    start: usize,
+    points: Vec<Point3>,
+    error: Option<ImportError>,
+}
+
+impl Polyline {
+    fn finish(mut self) -> Result<Vec<Point3>, ImportError> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        drop_closing_vertex(&mut self.points);
+        Ok(self.points)
+    }
+}
+
+/// One coordinate element of a point: how often it occurs, where, and the
+/// text of the first one (up to its first child that is not text, as
+/// `roxmltree`'s `Node::text`).
+#[derive(Default)]
+struct Axis {
+    count: u32,
+    first: Option<(usize, String)>,
+    again: Option<usize>,
+}
+
+enum Role {
+    Other,
+    /// Polyline `n` (kept only below the plate limit).
+    Polyline(Option<usize>),
+    /// Point `i` of polyline `n`.
+    Point {
+        polyline: usize,
+        i: usize,
+        axes: [Axis; 3],
+    },
+    /// Coordinate `axis` of the point one level up; `open` while its
+    /// first occurrence still takes text.
+    Axis {
+        axis: usize,
+        open: bool,
+    },
+}
+
+/// An open element.
+struct Frame<'a> {
+    prefix: &'a str,
+    local: &'a str,
+    start: usize,
+    role: Role,
+    /// The namespace prefixes it declares.
+    ns: Vec<&'a str>,
+}
+
+struct Reader<'a> {
+    text: &'a str,
+    scale: f64,
+    stack: Vec<Frame<'a>>,
+    polylines: Vec<Polyline>,
+    /// Polylines seen, kept or not.
+    count: usize,
+    last_start: usize,
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+impl<'a> Reader<'a> {
+    /// Reads every token; returns the file's first syntax error.
+    fn stream(&mut self) -> Result<(), ImportError> {
+        let text = self.text;
+        let mut pending: Option<Frame<'a>> = None;
+        let mut attributes: Vec<(&'a str, &'a str, &'a str)> = Vec::new();
+        let mut root_seen = false;
+        for token in Tokenizer::from(text) {
+            let token = token.map_err(|e| {
+                let p = e.pos();
+                self.reject(
+                    format!("the XML is malformed: {e}"),
+                    Some((p.row, p.col)),
+                    None,
+                )
+            })?;
+            match token {
+                Token::DtdStart { span, .. } | Token::EmptyDtd { span, .. } => {
+                    return Err(self.reject("the XML has a DTD".into(), None, Some(span)));
+                }
+                Token::ElementStart {
+                    prefix,
+                    local,
+                    span,
+                } => {
+                    if self.stack.is_empty() && root_seen {
+                        return Err(self.reject(
+                            "the XML has more than one root element".into(),
+                            None,
+                            Some(span),
+                        ));
+                    }
+                    root_seen = true;
+                    self.close_text();
+                    let role = self.role_of(local.as_str(), span.start());
+                    pending = Some(Frame {
+                        prefix: prefix.as_str(),
+                        local: local.as_str(),
+                        start: span.start(),
+                        role,
+                        ns: Vec::new(),
+                    });
+                    attributes.clear();
+                }
+                Token::Attribute {
+                    prefix,
+                    local,
+                    value,
+                    span,
+                } => {
+                    if entities(value.as_str()).is_none() {
+                        return Err(self.reject(
+                            "an attribute has an unknown entity".into(),
+                            None,
+                            Some(span),
+                        ));
+                    }
+                    let (p, l) = (prefix.as_str(), local.as_str());
+                    let declared = if p == "xmlns" {
+                        Some(l)
+                    } else if p.is_empty() && l == "xmlns" {
+                        Some("")
+                    } else {
+                        None
+                    };
+                    if let (Some(name), Some(frame)) = (declared, pending.as_mut()) {
+                        let v = value.as_str();
+                        if name == "xml"
+                            || name == "xmlns"
+                            || v.contains("www.w3.org/XML/1998/namespace")
+                            || v.contains("www.w3.org/2000/xmlns/")
+                            || (!name.is_empty() && v.is_empty())
+                            || frame.ns.contains(&name)
+                        {
+                            return Err(self.reject(
+                                "a namespace declaration is not accepted".into(),
+                                None,
+                                Some(span),
+                            ));
+                        }
+                        frame.ns.push(name);
+                    } else {
+                        attributes.push((p, l, value.as_str()));
+                    }
+                }
+                Token::ElementEnd { end, span } => match end {
+                    ElementEnd::Open | ElementEnd::Empty => {
+                        let Some(frame) = pending.take() else {
+                            return Err(self.reject(
+                                "a tag ends where none began".into(),
+                                None,
+                                Some(span),
+                            ));
+                        };
+                        self.check_names(&frame, &attributes)?;
+                        self.stack.push(frame);
+                        if matches!(end, ElementEnd::Empty) {
+                            self.close(span)?;
+                        }
+                    }
+                    ElementEnd::Close(prefix, local) => {
+                        let matches = self.stack.last().is_some_and(|f| {
+                            f.prefix == prefix.as_str() && f.local == local.as_str()
+                        });
+                        if !matches {
+                            return Err(self.reject(
+                                format!("the XML has a stray </{}>", local.as_str()),
+                                None,
+                                Some(span),
+                            ));
+                        }
+                        self.close_text();
+                        self.close(span)?;
+                    }
+                },
+                Token::Text { text: t } | Token::Cdata { text: t, .. } => {
+                    let cdata = matches!(token, Token::Cdata { .. });
+                    if self.stack.is_empty() {
+                        if cdata || !t.as_str().trim().is_empty() {
+                            return Err(self.reject(
+                                "the XML has text outside its root element".into(),
+                                None,
+                                Some(t),
+                            ));
+                        }
+                        continue;
+                    }
+                    let decoded = if cdata {
+                        Some(Cow::Borrowed(t.as_str()))
+                    } else {
+                        entities(t.as_str())
+                    };
+                    let Some(decoded) = decoded else {
+                        return Err(self.reject(
+                            "the XML has an unknown entity".into(),
+                            None,
+                            Some(t),
+                        ));
+                    };
+                    self.push_text(&decoded);
+                }
+                Token::Comment { .. } | Token::ProcessingInstruction { .. } => self.close_text(),
+                Token::Declaration { .. }
+                | Token::EntityDeclaration { .. }
+                | Token::DtdEnd { .. } => {}
+            }
+        }
+        if !root_seen || !self.stack.is_empty() || pending.is_some() {
+            let (l, c) = line_column(text, text.len());
+            return Err(self.reject(
+                "the XML ends before its root element is closed".into(),
+                Some((l, c)),
+                None,
+            ));
+        }
+        Ok(())
+    }
+
+    /// The role of a new element named `local`, from its parent's; a
+    /// polyline's child that is not a point marks the polyline wrong.
+    fn role_of(&mut self, local: &str, start: usize) -> Role {
+        let parent = self.stack.last_mut().map(|f| &mut f.role);
+        let mut role = Role::Other;
+        match parent {
+            Some(Role::Polyline(Some(n))) => {
+                let n = *n;
+                let pl = &mut self.polylines[n];
+                if pl.error.is_none() {
+                    if !local.eq_ignore_ascii_case("point") {
+                        pl.error = Some(at(
+                            self.text,
+                            start,
+                            ImportError::malformed(format!(
+                                "polyline {n} contains a <{local}> element where a <point> is expected"
+                            )),
+                        ));
+                    } else if pl.points.len() > limits::MAX_LOOP_VERTICES {
+                        pl.error = Some(at(
+                            self.text,
+                            pl.start,
+                            ImportError::new(
+                                code::LIMIT_EXCEEDED,
+                                format!(
+                                    "polyline {n} has more than {} points, the limit for one loop",
+                                    limits::MAX_LOOP_VERTICES
+                                ),
+                            ),
+                        ));
+                    } else {
+                        role = Role::Point {
+                            polyline: n,
+                            i: pl.points.len(),
+                            axes: Default::default(),
+                        };
+                    }
+                }
+            }
+            Some(Role::Point { axes, .. }) => {
+                if let Some(a) = AXES.iter().position(|x| local.eq_ignore_ascii_case(x)) {
+                    let axis = &mut axes[a];
+                    axis.count += 1;
+                    match axis.count {
+                        1 => {
+                            axis.first = Some((start, String::new()));
+                            role = Role::Axis {
+                                axis: a,
+                                open: true,
+                            };
+                        }
+                        2 => axis.again = Some(start),
+                        _ => {}
+                    }
+                }
+            }
+            _ => {}
+        }
+        if local.eq_ignore_ascii_case("polyline") {
+            let kept = (self.count / 2 <= limits::MAX_PLATES).then(|| {
+                self.polylines.push(Polyline {
+                    start,
+                    points: Vec::new(),
+                    error: None,
+                });
+                self.polylines.len() - 1
+            });
+            self.count += 1;
+            self.last_start = start;
+            role = Role::Polyline(kept);
+        }
+        role
+    }
+
+    /// Adds text to the coordinate being read, if any.
+    fn push_text(&mut self, t: &str) {
+        let n = self.stack.len();
+        let (
+            Some(Frame {
+                role: Role::Axis { axis, open: true },
+                ..
+            }),
+            Some(point),
+        ) = (
+            self.stack.last(),
+            n.checked_sub(2).and_then(|i| self.stack.get(i)),
+        )
+        else {
+            return;
+        };
+        let axis = *axis;
+        debug_assert!(matches!(point.role, Role::Point { .. }));
+        if let Some(Frame {
+            role: Role::Point { axes, .. },
+            ..
+        }) = self.stack.get_mut(n - 2)
+            && let Some((_, s)) = axes[axis].first.as_mut()
+        {
+            if t.contains('\r') {
+                s.push_str(&t.replace("\r\n", "\n").replace('\r', "\n"));
+            } else {
+                s.push_str(t);
+            }
+        }
+    }
+
+    /// A child that is not text ends the text of the open coordinate.
+    fn close_text(&mut self) {
+        if let Some(Frame {
+            role: Role::Axis { open, .. },
+            ..
+        }) = self.stack.last_mut()
+        {
+            *open = false;
+        }
+    }
+
+    /// Closes the innermost element; a closed point becomes its polyline's.
+    fn close(&mut self, span: StrSpan) -> Result<(), ImportError> {
+        let Some(frame) = self.stack.pop() else {
+            return Err(self.reject("the XML has a stray end tag".into(), None, Some(span)));
+        };
+        if let Role::Point { polyline, i, axes } = frame.role {
+            let result = self.point(&axes, i, polyline, frame.start);
+            let pl = &mut self.polylines[polyline];
+            if pl.error.is_none() {
+                match result {
+                    Ok(p) => pl.points.push(p),
+                    Err(e) => pl.error = Some(e),
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Point `i` of polyline `index` from its coordinates, in millimetres.
+    fn point(
+        &self,
+        axes: &[Axis; 3],
+        i: usize,
+        index: usize,
+        start: usize,
+    ) -> Result<Point3, ImportError> {
+        let mut xyz = [0.0; 3];
+        for ((slot, name), axis) in xyz.iter_mut().zip(AXES).zip(axes) {
+            if let Some(again) = axis.again {
+                return Err(at(
+                    self.text,
+                    again,
+                    ImportError::malformed(format!(
+                        "point {i} of polyline {index} has <{name}> twice; a point has one of each coordinate"
+                    )),
+                ));
+            }
+            let Some((c, raw)) = &axis.first else {
+                return Err(at(
+                    self.text,
+                    start,
+                    ImportError::malformed(format!(
+                        "point {i} of polyline {index} has no <{name}> coordinate"
+                    )),
+                ));
+            };
+            let raw = raw.trim();
+            let value = raw
+                .parse::<f64>()
+                .map_err(|_| "not a finite number")
+                .and_then(|v| scaled(v, self.scale));
+            *slot = value.map_err(|why| {
+                at(
+                    self.text,
+                    *c,
+                    ImportError::malformed(format!(
+                        "<{name}> of point {i} of polyline {index} is `{}`, {why}",
+                        shorten(raw)
+                    )),
+                )
+            })?;
+        }
+        Ok(Point3::new(xyz[0], xyz[1], xyz[2]))
+    }
+
+    /// Every prefix of an element and of its attributes declared, and no
+    /// attribute twice.
+    fn check_names(
+        &self,
+        frame: &Frame<'a>,
+        attributes: &[(&'a str, &'a str, &'a str)],
+    ) -> Result<(), ImportError> {
+        let declared = |p: &str| {
+            p.is_empty()
+                || p == "xml"
+                || frame.ns.contains(&p)
+                || self.stack.iter().any(|f| f.ns.contains(&p))
+        };
+        let bad_element = frame.prefix == "xmlns" || !declared(frame.prefix);
+        let bad_attribute = attributes.iter().enumerate().any(|(k, (p, l, _))| {
+            !declared(p) || attributes[..k].iter().any(|(p2, l2, _)| p2 == p && l2 == l)
+        });
+        if bad_element || bad_attribute {
+            let span_start = frame.start;
+            let (l, c) = line_column(self.text, span_start);
+            return Err(self.reject(
+                format!(
+                    "the XML has an undeclared or repeated name in <{}>",
+                    frame.local
+                ),
+                Some((l, c)),
+                None,
+            ));
+        }
+        Ok(())
+    }
+
+    /// The error for a file the stream cannot take: `roxmltree`'s own, when
+    /// it rejects the file too (its wording and place are what the tests and
+    /// people know), else `message` at `pos` or `span`.
+    fn reject(
+        &self,
+        message: String,
+        pos: Option<(u32, u32)>,
+        span: Option<StrSpan>,
+    ) -> ImportError {
+        let options = ParsingOptions {
+            // No DTD: the format has none, and entity expansion is a way to
+            // blow up memory from a small file.
+            allow_dtd: false,
+            ..ParsingOptions::default()
+        };
+        if let Err(e) = Document::parse_with_options(self.text, options) {
+            return syntax_error(self.text, &e);
+        }
+        let (l, c) = match (pos, span) {
+            (Some(p), _) => p,
+            (None, Some(s)) => line_column(self.text, s.start()),
+            (None, None) => (1, 1),
+        };
+        ImportError::malformed(message).at(l, c)
+    }
+}
+
+/// `e` at byte `offset` of `text`.
+fn at(text: &str, offset: usize, e: ImportError) -> ImportError {
+    let (l, c) = line_column(text, offset);
+    e.at(l, c)
+}
+
+/// `raw` with its entity and character references replaced, or `None` for
+/// a reference XML without a DTD does not know.
+fn entities(raw: &str) -> Option<Cow<'_, str>> {
+    if !raw.contains('&') {
+        return Some(Cow::Borrowed(raw));
+    }
+    let mut out = String::with_capacity(raw.len());
+    let mut rest = raw;
+    while let Some(amp) = rest.find('&') {
+        out.push_str(&rest[..amp]);
+        let after = &rest[amp + 1..];
+        let semi = after.find(';')?;
+        let name = &after[..semi];
+        let c = match name {
+            "lt" => '<',
+            "gt" => '>',
+            "amp" => '&',
+            "apos" => '\'',
+            "quot" => '"',
+            _ => {
+                let n = if let Some(hex) = name.strip_prefix("#x") {
+                    u32::from_str_radix(hex, 16).ok()?
+                } else {
+                    name.strip_prefix('#')?.parse::<u32>().ok()?
+                };
+                let c = char::from_u32(n)?;
+                let xml_char = matches!(c, '\t' | '\n' | '\r')
+                    || ('\u{20}'..='\u{D7FF}').contains(&c)
+                    || ('\u{E000}'..='\u{FFFD}').contains(&c)
+                    || c >= '\u{10000}';
+                if !xml_char {
+                    return None;
+                }
+                c
+            }
+        };
+        out.push(c);
+        rest = &after[semi + 1..];
+    }
+    out.push_str(rest);
+    Some(Cow::Owned(out))
 }
 
 fn syntax_error(text: &str, e: &roxmltree::Error) -> ImportError {
@@ -99,81 +627,6 @@ fn syntax_error(text: &str, e: &roxmltree::Error) -> ImportError {
         _ => (e.pos().row, e.pos().col),
     };
     ImportError::malformed(format!("the XML is malformed: {e}")).at(line, column)
-}
-
-/// The points of polyline `index`, in millimetres, without the closing
-/// repeat.
-fn polyline(
-    doc: &Document,
-    node: Node,
-    index: usize,
-    scale: f64,
-) -> Result<Vec<Point3>, ImportError> {
-    let at = |n: &Node, e: ImportError| {
-        let p = doc.text_pos_at(n.range().start);
-        e.at(p.row, p.col)
-    };
-    let mut points = Vec::new();
-    for (i, point) in node.children().filter(|n| n.is_element()).enumerate() {
-        if !is(&point, "point") {
-            return Err(at(
-                &point,
-                ImportError::malformed(format!(
-                    "polyline {index} contains a <{}> element where a <point> is expected",
-                    point.tag_name().name()
-                )),
-            ));
-        }
-        if points.len() > limits::MAX_LOOP_VERTICES {
-            return Err(at(
-                &node,
-                ImportError::new(
-                    code::LIMIT_EXCEEDED,
-                    format!(
-                        "polyline {index} has more than {} points, the limit for one loop",
-                        limits::MAX_LOOP_VERTICES
-                    ),
-                ),
-            ));
-        }
-        let mut xyz = [0.0; 3];
-        for (slot, axis) in xyz.iter_mut().zip(["x", "y", "z"]) {
-            let mut found = point.children().filter(|n| is(n, axis));
-            if let (Some(_), Some(again)) = (found.next(), found.next()) {
-                return Err(at(
-                    &again,
-                    ImportError::malformed(format!(
-                        "point {i} of polyline {index} has <{axis}> twice; a point has one of each coordinate"
-                    )),
-                ));
-            }
-            let Some(c) = point.children().find(|n| is(n, axis)) else {
-                return Err(at(
-                    &point,
-                    ImportError::malformed(format!(
-                        "point {i} of polyline {index} has no <{axis}> coordinate"
-                    )),
-                ));
-            };
-            let raw = c.text().unwrap_or("").trim();
-            let value = raw
-                .parse::<f64>()
-                .map_err(|_| "not a finite number")
-                .and_then(|v| scaled(v, scale));
-            *slot = value.map_err(|why| {
-                at(
-                    &c,
-                    ImportError::malformed(format!(
-                        "<{axis}> of point {i} of polyline {index} is `{}`, {why}",
-                        shorten(raw)
-                    )),
-                )
-            })?;
-        }
-        points.push(Point3::new(xyz[0], xyz[1], xyz[2]));
-    }
-    drop_closing_vertex(&mut points);
-    Ok(points)
 }
 
 /// A file's text quoted in a message, cut to a readable length.
