@@ -642,6 +642,227 @@ pub(crate) fn shorten(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+    use roxmltree::Node;
+
+    /// The reader before issue 12, over a `roxmltree` DOM: the oracle the
+    /// stream must agree with.
+    fn dom_read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError> {
+        let options = ParsingOptions {
+            // No DTD: the format has none, and entity expansion is a way to
+            // blow up memory from a small file.
+            allow_dtd: false,
+            ..ParsingOptions::default()
+        };
+        let doc =
+            Document::parse_with_options(text, options).map_err(|e| syntax_error(text, &e))?;
+        // One index for the whole text: `text_pos_at` counts from the start at
+        // every call, which made a 10,000-plate file quadratic (16 s).
+        let index = crate::line_index::LineIndex::new(text);
+        let pos = |n: &Node| {
+            let p = index.line_col(text, n.range().start);
+            (p.line + 1, p.col + 1)
+        };
+        let polylines: Vec<Node> = doc.descendants().filter(|n| is(n, "polyline")).collect();
+        if polylines.len() / 2 > limits::MAX_PLATES {
+            return Err(ImportError::new(
+                code::LIMIT_EXCEEDED,
+                format!(
+                    "the file has {} polyline pairs, more than the limit of {} plates",
+                    polylines.len() / 2,
+                    limits::MAX_PLATES
+                ),
+            ));
+        }
+        if polylines.len() % 2 == 1 {
+            let last = polylines[polylines.len() - 1];
+            let (l, c) = pos(&last);
+            return Err(ImportError::malformed(format!(
+                "the file has {} polylines, an odd number: polylines come in pairs (bottom, top), one pair per plate, and the last one has no partner",
+                polylines.len()
+            ))
+            .at(l, c));
+        }
+        let mut plates = Vec::with_capacity(polylines.len() / 2);
+        for (k, pair) in polylines.chunks_exact(2).enumerate() {
+            let mut bottom = polyline(&doc, pair[0], 2 * k, scale)?;
+            let mut top = polyline(&doc, pair[1], 2 * k + 1, scale)?;
+            drop_repeated_pairs(&mut top, &mut bottom);
+            let loops = if top.len() == bottom.len() {
+                Ok(Loops {
+                    top,
+                    bottom,
+                    holes: Vec::new(),
+                })
+            } else {
+                Err(PlateError {
+                    notes: Vec::new(),
+                    code: code::VERTEX_CORRESPONDENCE,
+                    message: format!(
+                        "plate {k}: its bottom outline (polyline {}) has {} vertices but its top outline (polyline {}) has {}: each top vertex must be joined to exactly one bottom vertex",
+                        2 * k,
+                        bottom.len(),
+                        2 * k + 1,
+                        top.len()
+                    ),
+                })
+            };
+            plates.push(RawPlate {
+                id: None,
+                line: Some(index.line(pair[0].range().start) + 1),
+                loops,
+            });
+        }
+        Ok(plates)
+    }
+
+    /// Whether `n` is an element named `name`, ignoring ASCII case (exporters
+    /// disagree on `Polyline` / `polyline`).
+    fn is(n: &Node, name: &str) -> bool {
+        n.is_element() && n.tag_name().name().eq_ignore_ascii_case(name)
+    }
+
+    /// The points of polyline `index`, in millimetres, without the closing
+    /// repeat.
+    fn polyline(
+        doc: &Document,
+        node: Node,
+        index: usize,
+        scale: f64,
+    ) -> Result<Vec<Point3>, ImportError> {
+        let at = |n: &Node, e: ImportError| {
+            let p = doc.text_pos_at(n.range().start);
+            e.at(p.row, p.col)
+        };
+        let mut points = Vec::new();
+        for (i, point) in node.children().filter(|n| n.is_element()).enumerate() {
+            if !is(&point, "point") {
+                return Err(at(
+                    &point,
+                    ImportError::malformed(format!(
+                        "polyline {index} contains a <{}> element where a <point> is expected",
+                        point.tag_name().name()
+                    )),
+                ));
+            }
+            if points.len() > limits::MAX_LOOP_VERTICES {
+                return Err(at(
+                    &node,
+                    ImportError::new(
+                        code::LIMIT_EXCEEDED,
+                        format!(
+                            "polyline {index} has more than {} points, the limit for one loop",
+                            limits::MAX_LOOP_VERTICES
+                        ),
+                    ),
+                ));
+            }
+            let mut xyz = [0.0; 3];
+            for (slot, axis) in xyz.iter_mut().zip(["x", "y", "z"]) {
+                let mut found = point.children().filter(|n| is(n, axis));
+                if let (Some(_), Some(again)) = (found.next(), found.next()) {
+                    return Err(at(
+                        &again,
+                        ImportError::malformed(format!(
+                            "point {i} of polyline {index} has <{axis}> twice; a point has one of each coordinate"
+                        )),
+                    ));
+                }
+                let Some(c) = point.children().find(|n| is(n, axis)) else {
+                    return Err(at(
+                        &point,
+                        ImportError::malformed(format!(
+                            "point {i} of polyline {index} has no <{axis}> coordinate"
+                        )),
+                    ));
+                };
+                let raw = c.text().unwrap_or("").trim();
+                let value = raw
+                    .parse::<f64>()
+                    .map_err(|_| "not a finite number")
+                    .and_then(|v| scaled(v, scale));
+                *slot = value.map_err(|why| {
+                    at(
+                        &c,
+                        ImportError::malformed(format!(
+                            "<{axis}> of point {i} of polyline {index} is `{}`, {why}",
+                            shorten(raw)
+                        )),
+                    )
+                })?;
+            }
+            points.push(Point3::new(xyz[0], xyz[1], xyz[2]));
+        }
+        drop_closing_vertex(&mut points);
+        Ok(points)
+    }
+
+    fn dataset(file: &str) -> String {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/ibois")
+            .join(file);
+        std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    }
+
+    /// Small documents exercising what the stream must handle as the DOM
+    /// did: nesting, case, comments, CDATA, entities, namespaces, stray
+    /// elements, duplicates.
+    const ODD: &[&str] = &[
+        "<a><polyline><point><x>1</x><y>&#50;</y><z><![CDATA[3]]></z></point></polyline><POLYLINE><point><x>1</x><y>2</y><z>3</z></point></POLYLINE></a>",
+        "<a xmlns:p=\"u\"><p:Polyline><p:point><p:x>1<!--c-->2</p:x><y>2</y><z>3</z><q/></p:point></p:Polyline><Polyline/></a>",
+        "<a><Polyline><point><x><b/>1</x><y>2</y><z>3</z></point></Polyline><Polyline/></a>",
+        "<a><Polyline><point><x>1</x><x>2</x><y>2</y><z>3</z></point></Polyline><Polyline/></a>",
+        "<a><Polyline><point><x> 1&amp;</x><y>2</y><z>3</z></point></Polyline><Polyline/></a>",
+        "<a><Polyline><point><Polyline><point/></Polyline><x>1</x><y>2</y><z>3</z></point><p/></Polyline><Polyline/></a>",
+        "<a><Polyline><point><x>1</x><y>&unknown;</y><z>3</z></point></Polyline></a>",
+        "<a><Polyline><point><x>1</x><y>2</y><z>3</z></point></Polyline></a><b/>",
+        "<!DOCTYPE a [<!ENTITY e \"1\">]><a/>",
+        "<a x=\"1\" x=\"2\"/>",
+        "<p:a/>",
+        "<a></b>",
+        "",
+        "text",
+        "<a b='&#0;'/>",
+        "<a><Polyline><point><x>1\r\n2</x><y>2</y><z>3</z></point></Polyline><Polyline/></a>",
+    ];
+
+    #[test]
+    fn the_stream_reads_as_the_dom_did() {
+        for text in ODD {
+            assert_eq!(read(text, 1.0), dom_read(text, 1.0), "{text}");
+        }
+        for file in [
+            "type_plates_name_top_to_side_box.xml",
+            "type_plates_name_cross_vda_hexshell.xml",
+        ] {
+            let text = dataset(file);
+            assert_eq!(read(&text, 1.0), dom_read(&text, 1.0), "{file}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        #[test]
+        fn mutated_files_read_as_the_dom_did(
+            edits in proptest::collection::vec(
+                (any::<usize>(), proptest::sample::select(b"0123456789-.e /<>&;!?x:\"'\n#".to_vec())),
+                1..6,
+            ),
+            cut in any::<usize>(),
+            truncate in any::<bool>(),
+        ) {
+            let mut bytes = dataset("type_plates_name_top_to_side_box.xml").into_bytes();
+            for (at, b) in edits {
+                let i = at % bytes.len();
+                bytes[i] = b;
+            }
+            if truncate {
+                bytes.truncate(cut % (bytes.len() + 1));
+            }
+            let text = String::from_utf8_lossy(&bytes);
+            prop_assert_eq!(read(&text, 1.0), dom_read(&text, 1.0));
+        }
+    }
 
     fn doc(polylines: &[&[(f64, f64, f64)]]) -> String {
         let mut s =
