@@ -123,13 +123,14 @@ impl Polyline {
 /// text of the first one (up to its first child that is not text, as
 /// `roxmltree`'s `Node::text`).
 #[derive(Default)]
-struct Axis {
+struct Axis<'a> {
     count: u32,
-    first: Option<(usize, String)>,
+    /// Borrowed from the file unless pieced together or unescaped.
+    first: Option<(usize, Cow<'a, str>)>,
     again: Option<usize>,
 }
 
-enum Role {
+enum Role<'a> {
     Other,
     /// Polyline `n` (kept only below the plate limit).
     Polyline(Option<usize>),
@@ -137,7 +138,7 @@ enum Role {
     Point {
         polyline: usize,
         i: usize,
-        axes: [Axis; 3],
+        axes: [Axis<'a>; 3],
     },
     /// Coordinate `axis` of the point one level up; `open` while its
     /// first occurrence still takes text.
@@ -152,7 +153,7 @@ struct Frame<'a> {
     prefix: &'a str,
     local: &'a str,
     start: usize,
-    role: Role,
+    role: Role<'a>,
     /// The namespace prefixes it declares.
     ns: Vec<&'a str>,
 }
@@ -308,7 +309,7 @@ impl<'a> Reader<'a> {
                             Some(t),
                         ));
                     };
-                    self.push_text(&decoded);
+                    self.push_text(decoded);
                 }
                 Token::Comment { .. } | Token::ProcessingInstruction { .. } => self.close_text(),
                 Token::Declaration { .. }
@@ -329,7 +330,7 @@ impl<'a> Reader<'a> {
 
     /// The role of a new element named `local`, from its parent's; a
     /// polyline's child that is not a point marks the polyline wrong.
-    fn role_of(&mut self, local: &str, start: usize) -> Role {
+    fn role_of(&mut self, local: &str, start: usize) -> Role<'a> {
         let parent = self.stack.last_mut().map(|f| &mut f.role);
         let mut role = Role::Other;
         match parent {
@@ -372,7 +373,7 @@ impl<'a> Reader<'a> {
                     axis.count += 1;
                     match axis.count {
                         1 => {
-                            axis.first = Some((start, String::new()));
+                            axis.first = Some((start, Cow::Borrowed("")));
                             role = Role::Axis {
                                 axis: a,
                                 open: true,
@@ -402,7 +403,7 @@ impl<'a> Reader<'a> {
     }
 
     /// Adds text to the coordinate being read, if any.
-    fn push_text(&mut self, t: &str) {
+    fn push_text(&mut self, t: Cow<'a, str>) {
         let n = self.stack.len();
         let (
             Some(Frame {
@@ -425,10 +426,15 @@ impl<'a> Reader<'a> {
         }) = self.stack.get_mut(n - 2)
             && let Some((_, s)) = axes[axis].first.as_mut()
         {
-            if t.contains('\r') {
-                s.push_str(&t.replace("\r\n", "\n").replace('\r', "\n"));
+            let t = if t.contains('\r') {
+                Cow::Owned(t.replace("\r\n", "\n").replace('\r', "\n"))
             } else {
-                s.push_str(t);
+                t
+            };
+            if s.is_empty() {
+                *s = t;
+            } else {
+                s.to_mut().push_str(&t);
             }
         }
     }
@@ -465,7 +471,7 @@ impl<'a> Reader<'a> {
     /// Point `i` of polyline `index` from its coordinates, in millimetres.
     fn point(
         &self,
-        axes: &[Axis; 3],
+        axes: &[Axis<'a>; 3],
         i: usize,
         index: usize,
         start: usize,
