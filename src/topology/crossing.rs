@@ -11,10 +11,10 @@ use super::classify::contact_frame;
 use super::faces::Prepared;
 use super::solid::{Cache, Piece};
 use super::zone::{Limits, Workspace};
-use super::{Contact, FaceRef};
+use super::{Contact, ContactGeometry, FaceRef};
 use crate::geometry::decompose::convex_hull;
 use crate::geometry::{Frame, Point2, Point3, Vector3};
-use crate::model::{ContactType, PlateId};
+use crate::model::PlateId;
 
 /// Points within this (mm) of a plane count as on it when collecting the
 /// crossing's vertices: rounding, far below any tolerance.
@@ -41,6 +41,8 @@ pub(super) fn intersecting(
     if line.norm() <= lim.sin_angle {
         return None;
     }
+    // Not zero: its norm exceeds `sin_angle`, which is not negative.
+    let unit_line = line.try_normalize(0.0)?;
     let (depth, lo, hi) = crossing_extent_in(&mut ws.crossing, solids, a, b, (i, j));
     if depth.is_nan() || depth <= lim.distance {
         return None;
@@ -64,21 +66,18 @@ pub(super) fn intersecting(
     let piece = regions.first()?;
     let zone: Vec<Point3> = piece.outline.iter().map(|q| frame.from_plane(q)).collect();
     let center = frame.from_plane(&piece.centroid);
+    let geometry = ContactGeometry::Intersecting { line: unit_line };
     Some(Contact {
         a: i,
         b: j,
-        kind: ContactType::Intersecting,
-        male: None,
+        kind: geometry.kind(),
         faces: (FaceRef::Top, FaceRef::Top),
         frame: contact_frame(center, na, &zone)?,
         zone,
         area,
         center,
         normal: na,
-        edge: None,
-        inward: None,
-        line: line.try_normalize(0.0),
-        in_plane: None,
+        geometry,
     })
 }
 
