@@ -30,7 +30,7 @@ fn files(file: &str, bytes: &[u8]) -> GeometryBytes {
 fn run(source: &str, geometry: &GeometryBytes) -> usize {
     let mut timings = Timings::default();
     let parsed = solve::parse(source, &mut timings);
-    let (model, diagnostics) = platesd::model::lower(&parsed.file, geometry);
+    let (model, _, diagnostics) = platesd::model::lower(&parsed.file, geometry);
     assert!(
         parsed.diagnostics.is_empty() && diagnostics.is_empty(),
         "{diagnostics:?}"

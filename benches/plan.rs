@@ -30,7 +30,7 @@ fn prepared(text: &str) -> (Model, Vec<Contact>) {
     assert!(parsed.diagnostics.is_empty(), "{:?}", parsed.diagnostics);
     let mut bytes = GeometryBytes::new();
     bytes.insert("hexshell.xml".into(), Ok(HEXSHELL_XML.to_vec()));
-    let (model, diagnostics) = lower_with(&parsed.file, &mut FromBytes(&bytes));
+    let (model, _, diagnostics) = lower_with(&parsed.file, &mut FromBytes(&bytes));
     assert!(!diagnostics.iter().any(|d| d.is_error()), "{diagnostics:?}");
     let plates: Vec<_> = model.plates.iter().map(|p| p.geometry.as_ref()).collect();
     let contacts = detect(&plates, &model.tolerance);

@@ -232,7 +232,7 @@ fn plates_of(path: &Path) -> Result<Vec<PlateGeometry>, String> {
 fn xml_grid_is_the_plates_grid(side: usize) {
     let mut timings = platesd::solve::Timings::default();
     let parsed = platesd::solve::parse(&grid::two_layer_grid(side), &mut timings);
-    let (model, diagnostics) =
+    let (model, _, diagnostics) =
         platesd::model::lower(&parsed.file, &platesd::model::GeometryBytes::new());
     assert!(diagnostics.is_empty(), "{diagnostics:?}");
     let lowered: Vec<&PlateGeometry> = model

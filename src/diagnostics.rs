@@ -6,6 +6,8 @@
 
 use std::fmt;
 
+use crate::model::source_map::Locus;
+
 /// A half-open range of **byte offsets** into one source text.
 ///
 /// Byte offsets are deliberately not line/column pairs: those depend on the
@@ -68,6 +70,9 @@ impl Severity {
 pub struct Related {
     /// Where, in the same source.
     pub span: Span,
+    /// The entity there, when a stage named it instead of a span: `span`
+    /// is then its place in the current source map.
+    pub at: Option<Locus>,
     /// What is there.
     pub message: String,
 }
@@ -83,6 +88,12 @@ pub struct Diagnostic {
     pub message: String,
     /// The offending token(s).
     pub span: Span,
+    /// The entity the problem is about, when a stage after lowering named
+    /// it (stages read no spans): `span` is then where the current source
+    /// map writes it ([`SourceMap::locate`]).
+    ///
+    /// [`SourceMap::locate`]: crate::model::source_map::SourceMap::locate
+    pub at: Option<Locus>,
     /// Text printed under the caret; may be empty.
     pub label: String,
     /// Other places that explain the problem.
@@ -99,9 +110,26 @@ impl Diagnostic {
             code,
             message: message.into(),
             span,
+            at: None,
             label: String::new(),
             related: Vec::new(),
             notes: Vec::new(),
+        }
+    }
+
+    /// An error of `code` about `at`, located at the end of the solve.
+    pub fn error_at(code: Code, at: Locus, message: impl Into<String>) -> Self {
+        Diagnostic {
+            at: Some(at),
+            ..Diagnostic::error(code, Span::default(), message)
+        }
+    }
+
+    /// A warning of `code` about `at`, located at the end of the solve.
+    pub fn warning_at(code: Code, at: Locus, message: impl Into<String>) -> Self {
+        Diagnostic {
+            at: Some(at),
+            ..Diagnostic::warning(code, Span::default(), message)
         }
     }
 
@@ -123,6 +151,17 @@ impl Diagnostic {
     pub fn with_related(mut self, span: Span, message: impl Into<String>) -> Self {
         self.related.push(Related {
             span,
+            at: None,
+            message: message.into(),
+        });
+        self
+    }
+
+    /// Adds a related entity, located at the end of the solve.
+    pub fn with_related_at(mut self, at: Locus, message: impl Into<String>) -> Self {
+        self.related.push(Related {
+            span: Span::default(),
+            at: Some(at),
             message: message.into(),
         });
         self

@@ -57,6 +57,7 @@ pub fn human(d: &Diagnostic, file: &str, source: &str) -> String {
             .iter()
             .map(|r| crate::diagnostics::Related {
                 span: r.span,
+                at: r.at,
                 message: escape_controls(&r.message).into_owned(),
             })
             .collect(),

@@ -11,7 +11,9 @@ use crate::fabrication::{self, Fabrication};
 use crate::joints::{self, Joints};
 use crate::memo::Work;
 use crate::mesh::{self, Meshes};
-use crate::model::{self, FromBytes, GeometryBytes, GeometryStage, Model, PlateGeometry};
+use crate::model::{
+    self, FromBytes, GeometryBytes, GeometryStage, Model, PlateGeometry, SourceMap,
+};
 use crate::robot;
 use crate::syntax::{self, ast};
 use crate::topology::{self, Contact};
@@ -64,6 +66,9 @@ pub struct Solution {
     pub file: ast::File,
     /// The lowered model (as complete as the errors allow).
     pub model: Model,
+    /// Where the model's entities are written in this text: the stages'
+    /// diagnostics are located through it.
+    pub source_map: SourceMap,
     /// The contacts between plates (topology stage), when every plate has
     /// a valid geometry; sorted by (a, b).
     pub contacts: Option<Vec<Contact>>,
@@ -97,7 +102,7 @@ impl Solution {
 /// Lowers a parsed source with the bytes of its geometry files: every
 /// stage, nothing reused.
 pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) -> Solution {
-    let (model, lowered) = lower(&parsed.file, &mut FromBytes(geometry), timings);
+    let (model, source_map, lowered) = lower(&parsed.file, &mut FromBytes(geometry), timings);
     let contacts = topology_plates(&model)
         .map(|plates| timings.time("topology", || topology::detect(&plates, &model.tolerance)));
     let assembly = match &contacts {
@@ -108,7 +113,7 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
     };
     let (solution, _, _) = finish(
         parsed,
-        model,
+        (model, source_map),
         lowered,
         contacts,
         assembly,
@@ -166,7 +171,7 @@ pub fn lower(
     file: &ast::File,
     geometry: &mut dyn GeometryStage,
     timings: &mut Timings,
-) -> (Model, Vec<Diagnostic>) {
+) -> (Model, SourceMap, Vec<Diagnostic>) {
     timings.time("model", || model::lower_with(file, geometry))
 }
 
@@ -187,12 +192,12 @@ pub fn assembly_allowed(parsed: &[Diagnostic], lowered: &[Diagnostic]) -> bool {
 
 /// The solution from each stage's result: the diagnostics of parsing,
 /// lowering and assembly gathered; then, when none of them is an error, the
-/// joints and the plate solids; all diagnostics sorted. Returns the memos
-/// of this solve (`reuse`'s, when the stages did not run or were taken
-/// whole) and the work done.
+/// joints and the plate solids; all diagnostics located through
+/// `source_map` and sorted. Returns the memos of this solve (`reuse`'s,
+/// when the stages did not run or were taken whole) and the work done.
 pub fn finish(
     parsed: Parsed,
-    model: Model,
+    (model, source_map): (Model, SourceMap),
     lowered: Vec<Diagnostic>,
     contacts: Option<Vec<Contact>>,
     assembly: Option<(Assembly, Vec<Diagnostic>)>,
@@ -215,6 +220,7 @@ pub fn finish(
     if let Some((joints, meshes)) = whole {
         timings.stages.push(("joints", 0.0));
         timings.stages.push(("mesh", 0.0));
+        source_map.locate(&mut diagnostics);
         diagnostics::sort(&mut diagnostics);
         // Taken whole: every joint and solid is a hit.
         let worked = Worked {
@@ -230,6 +236,7 @@ pub fn finish(
         let solution = Solution {
             file: parsed.file,
             model,
+            source_map,
             contacts,
             assembly,
             joints: Some(joints),
@@ -266,10 +273,12 @@ pub fn finish(
         }
         _ => None,
     };
+    source_map.locate(&mut diagnostics);
     diagnostics::sort(&mut diagnostics);
     let solution = Solution {
         file: parsed.file,
         model,
+        source_map,
         contacts,
         assembly,
         joints,
@@ -306,6 +315,8 @@ pub fn fabricate(
         fabrication::plan(&solution.model, contacts, joints, earlier)
     });
     solution.fabrication = Some(Arc::new(fab));
+    let mut found = found;
+    solution.source_map.locate(&mut found);
     solution.diagnostics.extend(found);
     diagnostics::sort(&mut solution.diagnostics);
     (solution, memo, work)
@@ -358,6 +369,8 @@ pub fn robot_stage(
     });
     solution.robot = trajectories.map(Arc::new);
     if !found.is_empty() {
+        let mut found = found;
+        solution.source_map.locate(&mut found);
         solution.diagnostics.extend(found);
         diagnostics::sort(&mut solution.diagnostics);
     }

@@ -55,7 +55,7 @@ fn run(file: &str) -> Outcome {
             insertion: solve(&default_domain(c, c.b, &plates))
                 .expect("a default domain is never empty")
                 .vector,
-            span: model.plates[c.b].span,
+            at: platesd::model::Locus::PlateDecl(c.b),
             turned: false,
         })
         .collect();

@@ -12,10 +12,11 @@ use crate::assembly::contact_domains::{crossing_travel, default_domain_along};
 use crate::assembly::plan::{self, Plan};
 use crate::assembly::solver::{Insertion, solve};
 use crate::assembly::steps::{Step, Steps, module_label, steps};
-use crate::diagnostics::{Diagnostic, Span, code};
+use crate::diagnostics::{Diagnostic, code};
 use crate::geometry::Vector3;
 use crate::model::{
-    ContactAction, ContactDecl, ContactType, ElementKind, Model, PlateGeometry, PlateId, Sequence,
+    ContactAction, ContactDecl, ContactType, ElementKind, Locus, Model, PlateGeometry, PlateId,
+    Sequence,
 };
 use crate::topology::sweep::Obstacles;
 use crate::topology::{Contact, plate_distance, touching_length};
@@ -187,7 +188,7 @@ fn declarations(
     let mut discarded = vec![false; contacts.len()];
     for (d, decl) in model.contacts.iter().enumerate() {
         let Some(c) = index_of(decl.a, decl.b) else {
-            diagnostics.push(not_in_contact(model, decl));
+            diagnostics.push(not_in_contact(model, d, decl));
             continue;
         };
         decl_of[c] = Some(d);
@@ -197,9 +198,9 @@ fn declarations(
                 joint: Some(joint), ..
             } if joint.kind.contact_type() != contacts[c].kind => {
                 diagnostics.push(
-                    Diagnostic::error(
+                    Diagnostic::error_at(
                         code::JOINT_TYPE_MISMATCH,
-                        decl.joint_span,
+                        Locus::ContactJoint(d),
                         format!(
                             "a `{}` joint cannot join plates in `{}` contact",
                             joint.kind.as_str(),
@@ -226,11 +227,11 @@ fn declarations(
 
 /// P0501 for a `contact` statement on plates that are not in contact, with
 /// how far apart they are or how they touch.
-fn not_in_contact(model: &Model, decl: &ContactDecl) -> Diagnostic {
+fn not_in_contact(model: &Model, index: usize, decl: &ContactDecl) -> Diagnostic {
     let (pa, pb) = (&model.plates[decl.a], &model.plates[decl.b]);
-    let mut diag = Diagnostic::error(
+    let mut diag = Diagnostic::error_at(
         code::NOT_IN_CONTACT,
-        decl.span,
+        Locus::Contact(index),
         format!("`{}` and `{}` are not in contact", pa.name, pb.name),
     )
     .with_label("no contact between these plates");
@@ -363,28 +364,28 @@ fn sources(
     moving: PlateId,
     c: &Contact,
     decl: Option<usize>,
-) -> Vec<(Span, String)> {
+) -> Vec<(Locus, String)> {
     if let Some(d) = decl {
-        let decl = &model.contacts[d];
-        let span = match &decl.action {
-            ContactAction::Keep {
-                insertion: Some((_, s)),
-                ..
-            } => *s,
-            _ => decl.span,
-        };
-        return vec![(span, "its insertion constraint is given here".into())];
+        return vec![(
+            Locus::ContactInsertion(d),
+            "its insertion constraint is given here".into(),
+        )];
     }
     let fixed = if moving == c.a { c.b } else { c.a };
     let plate = &model.plates[fixed];
     vec![(
-        plate.alias_span.unwrap_or(plate.span),
+        Locus::Plate(fixed),
         format!(
             "the default `{}` domain; `{}` is declared here",
             c.kind.as_str(),
             plate.name
         ),
     )]
+}
+
+/// Where a step's moving element is written.
+fn step_locus(step: &Step) -> Locus {
+    Locus::Element(step.module, step.element)
 }
 
 /// Solves one step, given as (step, moving plates, fixed plates), closing
@@ -402,9 +403,9 @@ fn solve_step(
     let group = names(model, fixed);
     if closed.is_empty() {
         diagnostics.push(
-            Diagnostic::warning(
+            Diagnostic::warning_at(
                 code::NEEDS_SUPPORT,
-                step.span,
+                step_locus(step),
                 format!("step {}: {who} touches nothing in {group}", step.index),
             )
             .with_label("needs a temporary support")
@@ -446,16 +447,16 @@ fn solve_step(
             let blocker = &model.plates[fixed[hit]];
             let v = insertion.vector;
             diagnostics.push(
-            Diagnostic::error(
+            Diagnostic::error_at(
                 code::INSERTION_BLOCKED,
-                step.span,
+                step_locus(step),
                 format!(
                     "step {}: {who} cannot travel to its place: `{}` is in the way",
                     step.index, blocker.name
                 ),
             )
             .with_label(format!("inserted along ({:.3}, {:.3}, {:.3})", v.x, v.y, v.z))
-            .with_related(blocker.alias_span.unwrap_or(blocker.span), format!("`{}` is declared here", blocker.name))
+            .with_related_at(Locus::Plate(fixed[hit]), format!("`{}` is declared here", blocker.name))
             .with_note("change the sequence so that this element comes before the plate in the way, or constrain its insertion"),
         );
         }
@@ -475,9 +476,9 @@ fn solve_step(
         .to_degrees();
     if margin_deg < FRAGILE_MARGIN_DEG && has_inequality(&strict) {
         diagnostics.push(
-            Diagnostic::warning(
+            Diagnostic::warning_at(
                 code::FRAGILE_STEP,
-                step.span,
+                step_locus(step),
                 format!("step {}: {who} can only just be inserted (margin {margin_deg:.2}°)", step.index),
             )
             .with_label(format!("margin under {FRAGILE_MARGIN_DEG}°"))
@@ -582,9 +583,9 @@ fn infeasible(
             listed[listed.len() - 1]
         ),
     };
-    let mut d = Diagnostic::error(
+    let mut d = Diagnostic::error_at(
         code::INFEASIBLE_STEP,
-        step.span,
+        step_locus(step),
         format!(
             "step {} is infeasible: no direction inserts {who} into {group}",
             step.index
@@ -594,8 +595,8 @@ fn infeasible(
     for &i in &conflict {
         let (k, moving) = closed[i];
         let c = &contacts[k];
-        for (span, message) in sources(model, moving, c, ctx.decl_of[k]) {
-            d = d.with_related(span, format!("{}: {message}", describe(i)));
+        for (at, message) in sources(model, moving, c, ctx.decl_of[k]) {
+            d = d.with_related_at(at, format!("{}: {message}", describe(i)));
         }
     }
     // The way out: one contact discarded, or one written constraint relaxed

@@ -34,7 +34,7 @@ use std::collections::HashMap;
 use crate::assembly::closing::Context;
 use crate::assembly::solver::Insertion;
 use crate::diagnostics::{Diagnostic, Span, code};
-use crate::model::{ContactType, ElementKind, PlateId, Sequence};
+use crate::model::{ContactType, ElementKind, Locus, PlateId, Sequence};
 use crate::topology::sweep::Pieces;
 
 /// How many choices the planner may undo in one module before it gives
@@ -786,10 +786,6 @@ impl<'c, 'a> Planner<'c, 'a> {
 fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnostic> {
     let model = ctx.model;
     let mut out = Vec::new();
-    let plate_span = |p: PlateId| {
-        let plate = &model.plates[p];
-        plate.alias_span.unwrap_or(plate.span)
-    };
     let label = super::steps::module_label(sequence, plan.module);
     if !plan.discarded.is_empty() {
         let n = plan.discarded.len();
@@ -823,7 +819,8 @@ fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnosti
                 format!("no order keeps {these}, or a crossing plate joins their plates"),
             )
         };
-        let mut d = Diagnostic::warning(code::PLAN_DISCARDED, plan.span, message).with_label(label);
+        let mut d = Diagnostic::warning_at(code::PLAN_DISCARDED, Locus::Auto(plan.module), message)
+            .with_label(label);
         for &c in plan.discarded.iter().take(LISTED) {
             let contact = &ctx.contacts[c];
             let (a, b) = (&model.plates[contact.a], &model.plates[contact.b]);
@@ -834,8 +831,8 @@ fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnosti
                 ),
                 Err(_) => String::new(),
             };
-            d = d.with_related(
-                plate_span(contact.a),
+            d = d.with_related_at(
+                Locus::Plate(contact.a),
                 format!(
                     "contact ({}, {}) `{}` discarded{why}",
                     a.name,
@@ -861,9 +858,9 @@ fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnosti
             },
         };
         let shown: Vec<String> = plan.stuck.iter().take(6).map(|&(e, _)| name(e)).collect();
-        let mut d = Diagnostic::error(
+        let mut d = Diagnostic::error_at(
             code::NO_ASSEMBLY_ORDER,
-            plan.span,
+            Locus::Auto(plan.module),
             format!(
                 "`auto` found no assembly order for `{label}`: {} plates cannot be placed ({}{})",
                 plan.stuck.len(),
@@ -877,8 +874,8 @@ fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnosti
                 Stuck::NoDirection => "its contacts with the others admit no common direction, even with all of them but one discarded".to_string(),
                 Stuck::Blocked(x) => format!("even with contacts discarded, {} is in its way", name(x)),
             };
-            d = d.with_related(
-                elements[e].span,
+            d = d.with_related_at(
+                Locus::Element(plan.module, e),
                 format!("{}, if placed after the others: {reason}", name(e)),
             );
         }

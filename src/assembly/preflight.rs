@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 
 use crate::diagnostics::{Diagnostic, Span, code};
-use crate::model::{ContactType, Model, PlateGeometry, PlateOrigin};
+use crate::model::{ContactType, Locus, Model, PlateGeometry, PlateOrigin};
 use crate::topology::{Contact, Overlap, overlaps};
 
 /// The diagnostics of the model as a whole. Errors among them (overlapping
@@ -30,9 +30,8 @@ pub fn preflight(model: &Model, contacts: &[Contact]) -> Vec<Diagnostic> {
     diagnostics
 }
 
-fn declared_at(model: &Model, p: usize) -> Span {
-    let plate = &model.plates[p];
-    plate.alias_span.unwrap_or(plate.span)
+fn declared_at(p: usize) -> Locus {
+    Locus::Plate(p)
 }
 
 /// Paper, section 4.1 and Fig. 4: plates meet over a face or cross each
@@ -40,19 +39,16 @@ fn declared_at(model: &Model, p: usize) -> Span {
 fn overlap(model: &Model, o: &Overlap) -> Diagnostic {
     let (a, b) = (&model.plates[o.a], &model.plates[o.b]);
     let depth = crate::model::measure::mm(o.depth);
-    let d = Diagnostic::error(
+    let d = Diagnostic::error_at(
         code::PLATES_OVERLAP,
-        declared_at(model, o.b),
+        declared_at(o.b),
         format!(
             "`{}` and `{}` overlap by {depth} (their solids intersect)",
             b.name, a.name
         ),
     )
     .with_label(format!("overlaps `{}`", a.name))
-    .with_related(
-        declared_at(model, o.a),
-        format!("`{}` is declared here", a.name),
-    );
+    .with_related_at(declared_at(o.a), format!("`{}` is declared here", a.name));
     if o.parallel {
         d.with_note(format!(
             "the two plates are parallel and share {depth} of thickness: a plate given twice, or one inside the other"
@@ -91,7 +87,7 @@ fn no_contact(model: &Model, contacts: &[Contact]) -> Option<Diagnostic> {
     if !contacts.is_empty() {
         return None;
     }
-    let Some(first) = model.plates.first() else {
+    if model.plates.is_empty() {
         return Some(
             Diagnostic::warning(code::NO_CONTACT, Span::new(0, 0), "the file declares no plate")
                 .with_label("an empty model")
@@ -99,7 +95,7 @@ fn no_contact(model: &Model, contacts: &[Contact]) -> Option<Diagnostic> {
                     "declare plates with `plate NAME = extrude(outline: [...], thickness: …);` or `import \"FILE\" as NAME;` (see docs/language.md)",
                 ),
         );
-    };
+    }
     let n = model.plates.len();
     let message = if n == 1 {
         "the model has one plate and so no contact".to_string()
@@ -107,7 +103,7 @@ fn no_contact(model: &Model, contacts: &[Contact]) -> Option<Diagnostic> {
         format!("no two of the model's {n} plates are in contact")
     };
     Some(
-        Diagnostic::warning(code::NO_CONTACT, first.alias_span.unwrap_or(first.span), message)
+        Diagnostic::warning_at(code::NO_CONTACT, Locus::Plate(0), message)
             .with_label("in contact with no plate")
             .with_note(format!(
                 "contacts are faces that overlap within `tolerance(distance: {} mm)`: check the plates' coordinates and the file's `units`",
@@ -135,10 +131,10 @@ fn unused_joint_entries(model: &Model, contacts: &[Contact]) -> Vec<Diagnostic> 
         .joint_defaults
         .iter()
         .filter(|(kind, _)| !present.contains_key(kind))
-        .map(|(kind, entry)| {
-            Diagnostic::warning(
+        .map(|(kind, _)| {
+            Diagnostic::warning_at(
                 code::JOINT_ENTRY_UNUSED,
-                entry.span,
+                Locus::JointDefault(*kind),
                 format!(
                     "no contact of this model is `{}`: the entry is not used",
                     kind.as_str()

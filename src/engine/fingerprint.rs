@@ -469,7 +469,7 @@ mod assembly_key {
 
     fn key(text: &str) -> Fingerprint {
         let parsed = crate::syntax::parse(text);
-        let (model, diagnostics) = crate::model::lower(&parsed.file, &GeometryBytes::new());
+        let (model, _, diagnostics) = crate::model::lower(&parsed.file, &GeometryBytes::new());
         assert!(diagnostics.is_empty(), "{diagnostics:?}");
         assembly(&model, Fingerprint(0)).0
     }

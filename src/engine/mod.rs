@@ -258,7 +258,7 @@ impl Engine {
         let parse_diagnostics = parsed.diagnostics.clone();
         let (finished, memos, worked) = solve::finish(
             parsed,
-            lowered.model,
+            (lowered.model, lowered.source_map),
             lowered.diagnostics.clone(),
             contacts,
             solved,

@@ -228,6 +228,8 @@ pub(super) fn read(base: &Path, parsed: &Parsed, files: &dyn Files) -> Read {
 /// The lowered model of a solve and whether it was reused.
 pub(super) struct Lowered {
     pub model: Model,
+    /// Where the model's entities are written in this text.
+    pub source_map: model::SourceMap,
     pub diagnostics: Vec<Diagnostic>,
     /// The keys of the imports and plates a lowering that ran used; `None`
     /// when the previous model was reused (its keys stand).
@@ -261,10 +263,12 @@ pub(super) fn lower(
             }
         }
         if let Some(model) = model {
+            let source_map = model::SourceMap::of_model(&model);
             timings.stages.push(("model", ms(start)));
             counters.lower_hits += 1;
             return Lowered {
                 model,
+                source_map,
                 diagnostics,
                 used: None,
             };
@@ -278,9 +282,10 @@ pub(super) fn lower(
         used_imports: Keys::new(),
         used_plates: Keys::new(),
     };
-    let (model, diagnostics) = solve::lower(&parsed.file, &mut stage, timings);
+    let (model, source_map, diagnostics) = solve::lower(&parsed.file, &mut stage, timings);
     Lowered {
         model,
+        source_map,
         diagnostics,
         used: Some((stage.used_imports, stage.used_plates)),
     }

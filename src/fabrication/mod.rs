@@ -17,13 +17,13 @@ use std::collections::HashMap;
 use std::hash::Hash;
 use std::sync::Arc;
 
-use crate::diagnostics::{Code, Diagnostic, Span, code};
+use crate::diagnostics::{Code, Diagnostic, code};
 use crate::geometry::{Plane, Point3, Vector3};
 use crate::joints::{ContourEdit, JointGeometry, Joints, PlateContours, Solid};
 use crate::memo::Fingerprint as Key;
 use crate::memo::{self, Bits, Same};
 use crate::model::plate::HoleLoops;
-use crate::model::{JointKind, Machine, Model};
+use crate::model::{JointKind, Locus, Machine, Model};
 use crate::topology::Contact;
 
 pub use setup::Setup;
@@ -174,15 +174,10 @@ pub fn plan(
     let machine = model.machine.clone().unwrap_or_default();
     let mut diagnostics = Vec::new();
     if machine.post == "grbl" && machine.axes == 5 {
-        let span = machine
-            .spans
-            .axes
-            .or(machine.spans.post)
-            .unwrap_or(machine.spans.statement);
         diagnostics.push(
-            Diagnostic::error(
+            Diagnostic::error_at(
                 code::POST_AXES_CONFLICT,
-                span,
+                Locus::MachineArgs(&["axes", "post"]),
                 "`post: grbl` drives 3 axes, and this machine has 5",
             )
             .with_label("grbl has no rotary axes")
@@ -283,15 +278,15 @@ pub fn plan(
             continue;
         }
         for f in &outcome.findings {
-            let span = match f.at {
-                At::Plate => plate_span(model, p),
-                At::Contact(i) => contact_span(model, contacts, i).unwrap_or(plate_span(model, p)),
-                At::Machine => machine.spans.statement,
+            let at = match f.at {
+                At::Plate => Locus::Plate(p),
+                At::Contact(i) => contact_locus(model, contacts, i).unwrap_or(Locus::Plate(p)),
+                At::Machine => Locus::Machine,
             };
             let d = if f.error {
-                Diagnostic::error(f.code, span, f.message.clone())
+                Diagnostic::error_at(f.code, at, f.message.clone())
             } else {
-                Diagnostic::warning(f.code, span, f.message.clone())
+                Diagnostic::warning_at(f.code, at, f.message.clone())
             };
             diagnostics.push(d.with_note(f.note.clone()));
         }
@@ -391,20 +386,20 @@ fn machine_key(machine: &Machine) -> MachineKey {
     }
 }
 
-fn plate_span(model: &Model, p: usize) -> Span {
-    let plate = &model.plates[p];
-    plate.alias_span.unwrap_or(plate.span)
-}
-
 /// The `contact` statement of contact `i`, else its type's `joints` entry.
-fn contact_span(model: &Model, contacts: &[Contact], i: usize) -> Option<Span> {
+fn contact_locus(model: &Model, contacts: &[Contact], i: usize) -> Option<Locus> {
     let c = contacts.get(i)?;
     model
         .contacts
         .iter()
-        .find(|d| (d.a, d.b) == (c.a, c.b) || (d.a, d.b) == (c.b, c.a))
-        .map(|d| d.span)
-        .or_else(|| model.joint_defaults.get(&c.kind).map(|d| d.span))
+        .position(|d| (d.a, d.b) == (c.a, c.b) || (d.a, d.b) == (c.b, c.a))
+        .map(Locus::Contact)
+        .or_else(|| {
+            model
+                .joint_defaults
+                .contains_key(&c.kind)
+                .then_some(Locus::JointDefault(c.kind))
+        })
 }
 
 /// Point → contact whose joint put it into the plate's contours.

@@ -159,12 +159,16 @@ pub fn choose(
         ) else {
             continue;
         };
-        let decl = statements
-            .get(&(c.a.min(c.b), c.a.max(c.b)))
-            .map(|&d| &model.contacts[d]);
-        let Some((joint, _, first, _)) =
-            super::resolve(model, decl, c, Default::default(), &mut shared)
-        else {
+        let index = statements.get(&(c.a.min(c.b), c.a.max(c.b))).copied();
+        let decl = index.map(|d| &model.contacts[d]);
+        // The joint's origin (where its errors would go) is not used here.
+        let Some((joint, _, first, _)) = super::resolve(
+            model,
+            index.zip(decl),
+            c,
+            crate::model::Locus::Plate(c.a),
+            &mut shared,
+        ) else {
             continue;
         };
         if joint.kind != JointKind::Halflap {

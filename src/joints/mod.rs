@@ -33,7 +33,9 @@ use crate::memo::{Fingerprint, Table, Work};
 use crate::model::params::{Checked, ParamValue};
 use crate::model::plate::HoleLoops;
 use crate::model::settings::Tolerance;
-use crate::model::{ContactAction, ContactType, Joint, JointKind, Model, PlateGeometry, PlateId};
+use crate::model::{
+    ArgOwner, ContactAction, ContactType, Joint, JointKind, Locus, Model, PlateGeometry, PlateId,
+};
 use crate::topology::Contact;
 
 pub use contours::{ContourEdit, Overlap, PlateContours, PlateEdit};
@@ -255,9 +257,12 @@ impl Memo {
 #[derive(Clone, Copy, Debug)]
 struct Origin {
     /// The `contact` statement or `joints` entry that applies, or the step.
-    span: Span,
-    /// Whether `span` is a statement that names the joint.
+    at: Locus,
+    /// Whether `at` is a statement that names the joint.
     written: bool,
+    /// The contact's `contact` statement, whose joint's arguments come
+    /// before those of its type's `joints` entry.
+    decl: Option<usize>,
 }
 
 /// The joint of contact `index`, with the arguments of a `contact`
@@ -266,11 +271,13 @@ struct Origin {
 /// where it comes from. `None` for a discarded contact.
 fn resolve(
     model: &Model,
-    decl: Option<&crate::model::ContactDecl>,
+    decl: Option<(usize, &crate::model::ContactDecl)>,
     contact: &Contact,
-    step_span: Span,
+    step: Locus,
     shared: &mut HashMap<ContactType, (Arc<Joint>, Arc<Joint>)>,
 ) -> Option<(Arc<Joint>, Arc<Joint>, PlateId, Origin)> {
+    let index = decl.map(|(i, _)| i);
+    let decl = decl.map(|(_, d)| d);
     let first = decl.map_or(contact.a, |d| d.a);
     let default = model.joint_defaults.get(&contact.kind);
     let written = match decl.map(|d| &d.action) {
@@ -303,25 +310,21 @@ fn resolve(
             args.values
                 .extend(j.args.values.iter().map(|(k, v)| (*k, v.clone())));
             args.given.extend(j.args.given.iter().copied());
-            (own(Joint { kind: j.kind, args }), decl.map(|d| d.span))
+            (own(Joint { kind: j.kind, args }), index.map(Locus::Contact))
         }
-        (Some(j), _) => (own(j.clone()), decl.map(|d| d.span)),
-        (None, Some(d)) => (shared_default(), Some(d.span)),
+        (Some(j), _) => (own(j.clone()), index.map(Locus::Contact)),
+        (None, Some(_)) => (shared_default(), Some(Locus::JointDefault(contact.kind))),
         (None, None) => (shared_default(), None),
     };
-    let origin = match (decl, origin) {
-        (_, Some(span)) => Origin {
-            span,
-            written: true,
-        },
-        (Some(d), None) => Origin {
-            span: d.span,
-            written: false,
-        },
-        (None, None) => Origin {
-            span: step_span,
-            written: false,
-        },
+    let (at, written) = match (index, origin) {
+        (_, Some(at)) => (at, true),
+        (Some(i), None) => (Locus::Contact(i), false),
+        (None, None) => (step, false),
+    };
+    let origin = Origin {
+        at,
+        written,
+        decl: index,
     };
     let (joint, bare) = joint;
     Some((joint, bare, first, origin))
@@ -354,7 +357,7 @@ pub fn build(
                     contact.b
                 },
                 insertion: insertion.vector,
-                span: solved.step.span,
+                at: Locus::Element(solved.step.module, solved.step.element),
                 turned: assembly.turned.binary_search(&index).is_ok(),
             })
         })
@@ -372,8 +375,9 @@ pub struct Closure {
     pub moving: PlateId,
     /// The step's insertion vector.
     pub insertion: Vector3,
-    /// The step's statement, where a default joint's error is reported.
-    pub span: Span,
+    /// The step's moving element, where a default joint's error is
+    /// reported.
+    pub at: Locus,
     /// Whether the assembly turned the contact's default sense along its
     /// crossing line (see [`crossings`]): its default half-lap is reported
     /// as adapted.
@@ -570,9 +574,9 @@ fn pending<'a>(
         };
         let decl = statements
             .get(&(contact.a.min(contact.b), contact.a.max(contact.b)))
-            .map(|&i| &model.contacts[i]);
+            .map(|&i| (i, &model.contacts[i]));
         let Some((joint, bare, first, origin)) =
-            resolve(model, decl, contact, closure.span, &mut shared)
+            resolve(model, decl, contact, closure.at, &mut shared)
         else {
             continue;
         };
@@ -1135,11 +1139,11 @@ fn diagnostic(
 ) -> Diagnostic {
     let arg = e
         .parameter
-        .and_then(|p| joint.args.values.get(p).map(|(_, span)| *span));
-    let span = arg.unwrap_or(origin.span);
-    let mut d = Diagnostic::error(
+        .filter(|p| joint.args.values.contains_key(p))
+        .map(|p| Locus::JointArg(arg_owner(model, contact, origin, p), p));
+    let mut d = Diagnostic::error_at(
         e.code,
-        span,
+        arg.unwrap_or(origin.at),
         format!(
             "the {} joint between {}: {}",
             joint.kind.as_str(),
@@ -1147,8 +1151,8 @@ fn diagnostic(
             e.message
         ),
     );
-    if arg.is_some() && origin.span != span {
-        d = d.with_related(origin.span, "the joint is given here");
+    if arg.is_some() {
+        d = d.with_related_at(origin.at, "the joint is given here");
     }
     if e.notes.is_empty() {
         d = d.with_note(format!(
@@ -1171,26 +1175,38 @@ fn diagnostic(
     d
 }
 
+/// Whose argument `p` of a contact's joint is: its `contact` statement's
+/// when the statement writes it, else its type's `joints` entry's (see
+/// [`resolve`]).
+fn arg_owner(model: &Model, contact: &Contact, origin: Origin, p: &str) -> ArgOwner {
+    let written = origin.decl.filter(|&i| match &model.contacts[i].action {
+        ContactAction::Keep { joint: Some(j), .. } => j.args.values.contains_key(p),
+        _ => false,
+    });
+    written.map_or(ArgOwner::Default(contact.kind), ArgOwner::Contact)
+}
+
 fn overlap_diagnostic(model: &Model, contacts: &[Contact], o: &Overlap) -> Diagnostic {
     let (i, j) = o.contacts;
     let statement = |c: &Contact| {
         model
             .contacts
             .iter()
-            .find(|d| (d.a, d.b) == (c.a, c.b) || (d.b, d.a) == (c.a, c.b))
-            .map(|d| d.span)
+            .position(|d| (d.a, d.b) == (c.a, c.b) || (d.b, d.a) == (c.a, c.b))
     };
     let blamed = j.map_or(&contacts[i], |j| &contacts[j]);
-    let span = statement(blamed)
-        .or_else(|| statement(&contacts[i]))
-        .unwrap_or(model.plates[o.plate].span);
+    let at = statement(blamed).or_else(|| statement(&contacts[i]));
     let message = overlap_message(model, contacts, o);
-    let mut d = Diagnostic::error(code::JOINTS_OVERLAP, span, message)
+    let mut d = Diagnostic::error_at(
+        code::JOINTS_OVERLAP,
+        at.map_or(Locus::PlateDecl(o.plate), Locus::Contact),
+        message,
+    )
         .with_note("make the joints smaller or shift one of them (`shift`, fewer or narrower pieces, stub tenons with `length`), or discard one contact with `contact(A, B): none;`");
     if let (Some(_), Some(other)) = (j, statement(&contacts[i]))
-        && other != span
+        && Some(other) != at
     {
-        d = d.with_related(other, "the other joint is given here");
+        d = d.with_related_at(Locus::Contact(other), "the other joint is given here");
     }
     d
 }

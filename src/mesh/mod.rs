@@ -18,7 +18,7 @@ use crate::diagnostics::{Diagnostic, code};
 use crate::geometry::{Frame, Point2, Point3, Vector3};
 use crate::joints::{Joints, PlateContours};
 use crate::memo::{Table, Work};
-use crate::model::Model;
+use crate::model::{Locus, Model};
 
 /// A triangle mesh, counter-clockwise triangles seen from outside.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -465,9 +465,9 @@ pub fn plate_solids(
                 Err(MeshError(why)) => {
                     failed = true;
                     diagnostics.push(
-                        Diagnostic::error(
+                        Diagnostic::error_at(
                             code::MESH_FAILED,
-                            plate.alias_span.unwrap_or(plate.span),
+                            Locus::Plate(p),
                             format!("the solid of `{}` cannot be built: {why}", plate.name),
                         )
                         .with_note("check the joints of this plate; a contact can be discarded with `contact(A, B): none;`"),

@@ -13,6 +13,7 @@ use crate::model::plate::{self, GeometryTolerance, Loops, PlateGeometry};
 use crate::model::refs::{Scope, Target};
 use crate::model::sequence::{self, NamedModuleDecl, SequenceDecl};
 use crate::model::settings::{self, Constraint, Machine, Robot, Tolerance};
+use crate::model::source_map::SourceMap;
 use crate::model::units::{LengthUnit, Units, list_names};
 use crate::model::{
     ContactAction, ContactDecl, Import, JointDefault, Model, Plate, PlateId, PlateOrigin,
@@ -84,14 +85,18 @@ struct Lowering<'a> {
 }
 
 /// Lowers a parsed file. The model is always returned, as complete as the
-/// errors allow, so that an editor can still navigate it.
-pub fn lower(file: &ast::File, geometry: &GeometryBytes) -> (Model, Vec<Diagnostic>) {
+/// errors allow, so that an editor can still navigate it, with the
+/// [`SourceMap`] of where its entities are written.
+pub fn lower(file: &ast::File, geometry: &GeometryBytes) -> (Model, SourceMap, Vec<Diagnostic>) {
     lower_with(file, &mut FromBytes(geometry))
 }
 
 /// [`lower`], with the imports and plate validations asked of `geometry`
 /// (which may answer them from a cache).
-pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model, Vec<Diagnostic>) {
+pub fn lower_with(
+    file: &ast::File,
+    geometry: &mut dyn GeometryStage,
+) -> (Model, SourceMap, Vec<Diagnostic>) {
     let mut lw = Lowering {
         units: Units {
             length: LengthUnit::Mm,
@@ -141,7 +146,8 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
         robot,
         output,
     };
-    (model, lw.diagnostics)
+    let map = SourceMap::of_model(&model);
+    (model, map, lw.diagnostics)
 }
 
 impl Lowering<'_> {

@@ -19,6 +19,7 @@ pub mod plate;
 pub(crate) mod refs;
 pub mod sequence;
 pub mod settings;
+pub mod source_map;
 pub mod units;
 
 use std::collections::BTreeMap;
@@ -30,6 +31,7 @@ pub use lower::{EXTRUDE, GeometryBytes, LOFT, imports, lower, lower_with};
 pub use plate::PlateGeometry;
 pub use sequence::{Element, ElementKind, Module, Sequence};
 pub use settings::{Constraint, Machine, Robot, Tolerance};
+pub use source_map::{ArgOwner, Locus, SourceMap};
 pub use units::LengthUnit;
 
 /// Index of a plate in [`Model::plates`].

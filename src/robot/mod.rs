@@ -22,11 +22,11 @@ use nalgebra::UnitQuaternion;
 
 use crate::assembly::Assembly;
 use crate::assembly::steps::module_label;
-use crate::diagnostics::{Code, Diagnostic, Span, code};
+use crate::diagnostics::{Code, Diagnostic, code};
 use crate::geometry::{Point3, Vector3};
 use crate::joints::{JointGeometry, Joints};
 use crate::memo::{Bits, Memo, Same, Work};
-use crate::model::{ElementKind, Model, PlateId};
+use crate::model::{ElementKind, Locus, Model, PlateId};
 use crate::topology::Contact;
 use kinematics::{Failure, Solver};
 use models::Arm;
@@ -221,9 +221,9 @@ pub fn plan(
     };
     let Some(stack) = robot.stack else {
         diagnostics.push(
-            Diagnostic::error(
+            Diagnostic::error_at(
                 code::ROBOT_NO_STACK,
-                robot.span,
+                Locus::Robot,
                 format!("`robot {}` has no `stack`", robot.name),
             )
             .with_label("the robot stage needs the point where the plates are picked")
@@ -240,7 +240,7 @@ pub fn plan(
         None => sequence.root.into_iter().collect(),
         Some(names) => {
             let mut found = Vec::new();
-            for (name, span) in names {
+            for (i, (name, _)) in names.iter().enumerate() {
                 match sequence
                     .modules
                     .iter()
@@ -249,9 +249,9 @@ pub fn plan(
                     Some(m) => found.push(m),
                     None => {
                         let named = sequence.modules.iter().filter_map(|m| m.name.as_deref());
-                        let mut d = Diagnostic::error(
+                        let mut d = Diagnostic::error_at(
                             code::ROBOT_UNKNOWN_MODULE,
-                            *span,
+                            Locus::RobotModule(i),
                             format!("`{name}` is not a module of the sequence"),
                         )
                         .with_label("the robot assembles named modules");
@@ -292,11 +292,11 @@ pub fn plan(
     for outcome in outcomes {
         match outcome {
             Ok(p) => {
-                diagnostics.extend(near_limit(&p, robot.span));
+                diagnostics.extend(near_limit(&p));
                 programs.push(p);
             }
             Err(r) => diagnostics.push(
-                Diagnostic::error(r.code, robot.span, r.message)
+                Diagnostic::error_at(r.code, Locus::Robot, r.message)
                     .with_label("the robot writes no program while a frame fails")
                     .with_note(r.note),
             ),
@@ -593,16 +593,16 @@ fn refusal(f: &Failure, at: &str, frame: usize, arm: &Arm) -> Refusal {
 
 /// One warning per plate with a frame within [`NEAR_LIMIT`] of a joint
 /// limit.
-fn near_limit(p: &Program, span: Span) -> Vec<Diagnostic> {
+fn near_limit(p: &Program) -> Vec<Diagnostic> {
     p.plates
         .iter()
         .filter_map(|path| {
             let (i, j, m) = path.worst();
             (m < NEAR_LIMIT).then(|| {
                 let f = &path.frames[i];
-                Diagnostic::warning(
+                Diagnostic::warning_at(
                     code::ROBOT_NEAR_LIMIT,
-                    span,
+                    Locus::Robot,
                     format!(
                         "module `{}`: `{}` of `{}`: joint {} at {:.1}° is {:.1}° from its limit",
                         p.module,

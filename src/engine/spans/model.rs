@@ -9,11 +9,22 @@ use crate::model::{
 };
 
 impl Mover<'_> {
+    /// The spans of diagnostics that name no entity (those that do are
+    /// located through the current source map).
     pub fn diagnostics(&mut self, ds: &mut [Diagnostic]) {
         for d in ds {
-            self.span(&mut d.span);
-            for Related { span, message: _ } in &mut d.related {
-                self.span(span);
+            if d.at.is_none() {
+                self.span(&mut d.span);
+            }
+            for Related {
+                span,
+                at,
+                message: _,
+            } in &mut d.related
+            {
+                if at.is_none() {
+                    self.span(span);
+                }
             }
         }
     }

@@ -11,7 +11,8 @@ use crate::syntax::parse;
 fn lowered(source: &str) -> (Model, Vec<Diagnostic>) {
     let parsed = parse(source);
     assert!(parsed.diagnostics.is_empty(), "{:?}", parsed.diagnostics);
-    lower(&parsed.file, &GeometryBytes::new())
+    let (model, _, diagnostics) = lower(&parsed.file, &GeometryBytes::new());
+    (model, diagnostics)
 }
 
 /// The first diagnostic of `code`; fails the test if there is none.
@@ -266,7 +267,7 @@ fn an_import_of_a_missing_file_is_an_error_at_its_path_and_brings_no_plate() {
         "nowhere.xml".into(),
         Err("No such file or directory".into()),
     );
-    let (model, diagnostics) = lower(&parsed.file, &bytes);
+    let (model, _, diagnostics) = lower(&parsed.file, &bytes);
     assert_eq!(diagnostics.len(), 1, "{diagnostics:?}");
     assert_eq!(text(source, diagnostics[0].span), "\"nowhere.xml\"");
     assert_eq!(model.imports.len(), 1);

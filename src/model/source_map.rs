@@ -1,0 +1,282 @@
+//! Where the model's entities are written: the [`SourceMap`] that lowering
+//! returns beside the [`Model`], and the [`Locus`] by which a stage names
+//! what a diagnostic is about.
+//!
+//! Stages after lowering read the model only; a diagnostic of theirs names
+//! its entity (`Locus::Plate(3)`, `Locus::JointArg(…, "width")`) and the
+//! driver locates it through the source map of the text being solved
+//! ([`SourceMap::locate`]). A stage's result so stays valid, located
+//! correctly, across an edit that moves every statement.
+
+use std::collections::BTreeMap;
+
+use super::{ContactAction, ContactType, Model, PlateId};
+use crate::diagnostics::{Diagnostic, Span};
+
+/// What a joint's arguments belong to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ArgOwner {
+    /// The joint of `contact` statement `i` (index into `Model::contacts`).
+    Contact(usize),
+    /// The `joints { TYPE: …; }` entry of a contact type.
+    Default(ContactType),
+}
+
+/// The entity a stage's diagnostic is about, located at the end of a solve
+/// through the current [`SourceMap`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Locus {
+    /// A plate where people see its name: its alias, else its declaration.
+    Plate(PlateId),
+    /// A plate's declaration (the `plate` statement's name, or the
+    /// `import` path).
+    PlateDecl(PlateId),
+    /// `contact` statement `i`.
+    Contact(usize),
+    /// The joint name written in `contact` statement `i`.
+    ContactJoint(usize),
+    /// The insertion constraint of `contact` statement `i`, else the
+    /// statement.
+    ContactInsertion(usize),
+    /// A contact type's entry of the `joints` block.
+    JointDefault(ContactType),
+    /// A joint argument as written.
+    JointArg(ArgOwner, &'static str),
+    /// Element `index` of module `module` (indices of `Sequence::modules`
+    /// and its elements): where an assembly step's moving element is written.
+    Element(usize, usize),
+    /// The `auto` keyword of module `m`.
+    Auto(usize),
+    /// The `machine` statement.
+    Machine,
+    /// The first of these `machine` arguments that is written, else the
+    /// statement.
+    MachineArgs(&'static [&'static str]),
+    /// The `robot` statement.
+    Robot,
+    /// Name `i` of the `robot`'s `modules` list.
+    RobotModule(usize),
+}
+
+/// Where one plate is written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PlateSpans {
+    /// The declaration: the `plate` statement's name, or the `import` path.
+    pub decl: Span,
+    /// The alias statement that renamed it, if any.
+    pub alias: Option<Span>,
+}
+
+/// Where one `contact` statement is written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ContactSpans {
+    /// The statement.
+    pub statement: Span,
+    /// The joint's name as written (`none`, `default` or the joint).
+    pub joint: Span,
+    /// The insertion constraint, if written.
+    pub insertion: Option<Span>,
+}
+
+/// Every span of a lowered text, by the entity written there.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SourceMap {
+    /// By plate id.
+    pub plates: Vec<PlateSpans>,
+    /// By import: (name, path literal).
+    pub imports: Vec<(Span, Span)>,
+    /// By `contact` statement.
+    pub contacts: Vec<ContactSpans>,
+    /// The `joints` block's entries.
+    pub joint_defaults: BTreeMap<ContactType, Span>,
+    /// Each written joint argument.
+    pub joint_args: BTreeMap<(ArgOwner, &'static str), Span>,
+    /// By module: the module, its elements, its `auto`.
+    pub modules: Vec<ModuleSpans>,
+    /// The `machine` statement and its arguments.
+    pub machine: Option<Span>,
+    pub machine_args: BTreeMap<&'static str, Span>,
+    /// The `robot` statement and its `modules` names.
+    pub robot: Option<Span>,
+    pub robot_modules: Vec<Span>,
+}
+
+/// Where one module is written.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ModuleSpans {
+    /// The module's list.
+    pub span: Span,
+    /// Each element.
+    pub elements: Vec<Span>,
+    /// Its `auto`, if written.
+    pub auto: Option<Span>,
+}
+
+impl SourceMap {
+    /// The spans the model's entities were lowered from.
+    pub fn of_model(model: &Model) -> SourceMap {
+        let mut map = SourceMap {
+            plates: model
+                .plates
+                .iter()
+                .map(|p| PlateSpans {
+                    decl: p.span,
+                    alias: p.alias_span,
+                })
+                .collect(),
+            imports: model
+                .imports
+                .iter()
+                .map(|i| (i.name_span, i.path_span))
+                .collect(),
+            ..SourceMap::default()
+        };
+        for (kind, d) in &model.joint_defaults {
+            map.joint_defaults.insert(*kind, d.span);
+            for (name, (_, span)) in &d.joint.args.values {
+                map.joint_args
+                    .insert((ArgOwner::Default(*kind), name), *span);
+            }
+        }
+        for (i, decl) in model.contacts.iter().enumerate() {
+            let mut spans = ContactSpans {
+                statement: decl.span,
+                joint: decl.joint_span,
+                insertion: None,
+            };
+            if let ContactAction::Keep { joint, insertion } = &decl.action {
+                spans.insertion = insertion.as_ref().map(|(_, s)| *s);
+                for (name, (_, span)) in joint.iter().flat_map(|j| &j.args.values) {
+                    map.joint_args.insert((ArgOwner::Contact(i), name), *span);
+                }
+            }
+            map.contacts.push(spans);
+        }
+        map.modules = model
+            .sequence
+            .modules
+            .iter()
+            .map(|m| ModuleSpans {
+                span: m.span,
+                elements: m.elements.iter().map(|e| e.span).collect(),
+                auto: m.auto,
+            })
+            .collect();
+        if let Some(m) = &model.machine {
+            map.machine = Some(m.spans.statement);
+            let args = [
+                ("axes", m.spans.axes),
+                ("post", m.spans.post),
+                ("tool", m.spans.tool),
+            ];
+            for (name, span) in args {
+                if let Some(s) = span {
+                    map.machine_args.insert(name, s);
+                }
+            }
+        }
+        if let Some(r) = &model.robot {
+            map.robot = Some(r.span);
+            map.robot_modules = r.modules.iter().flatten().map(|(_, s)| *s).collect();
+        }
+        map
+    }
+
+    /// Where `locus` is written; an empty span for an entity the map does
+    /// not hold (a stage naming what lowering did not write).
+    pub fn span(&self, locus: Locus) -> Span {
+        self.find(locus).unwrap_or_default()
+    }
+
+    fn find(&self, locus: Locus) -> Option<Span> {
+        match locus {
+            Locus::Plate(p) => self.plates.get(p).map(|s| s.alias.unwrap_or(s.decl)),
+            Locus::PlateDecl(p) => self.plates.get(p).map(|s| s.decl),
+            Locus::Contact(i) => self.contacts.get(i).map(|c| c.statement),
+            Locus::ContactJoint(i) => self.contacts.get(i).map(|c| c.joint),
+            Locus::ContactInsertion(i) => self
+                .contacts
+                .get(i)
+                .map(|c| c.insertion.unwrap_or(c.statement)),
+            Locus::JointDefault(kind) => self.joint_defaults.get(&kind).copied(),
+            Locus::JointArg(owner, name) => self.joint_args.get(&(owner, name)).copied(),
+            Locus::Element(m, e) => self.modules.get(m)?.elements.get(e).copied(),
+            Locus::Auto(m) => self.modules.get(m)?.auto,
+            Locus::Machine => self.machine,
+            Locus::MachineArgs(names) => names
+                .iter()
+                .find_map(|n| self.machine_args.get(n).copied())
+                .or(self.machine),
+            Locus::Robot => self.robot,
+            Locus::RobotModule(i) => self.robot_modules.get(i).copied(),
+        }
+    }
+
+    /// Gives every diagnostic that names an entity (and each of its related
+    /// notes) that entity's span in this map; the others keep theirs.
+    pub fn locate(&self, diagnostics: &mut [Diagnostic]) {
+        for d in diagnostics {
+            if let Some(at) = d.at {
+                d.span = self.span(at);
+            }
+            for r in &mut d.related {
+                if let Some(at) = r.at {
+                    r.span = self.span(at);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnostics::code;
+
+    #[test]
+    fn a_locus_is_located_through_the_map_and_falls_back_as_documented() {
+        let mut map = SourceMap {
+            plates: vec![
+                PlateSpans {
+                    decl: Span::new(1, 2),
+                    alias: None,
+                },
+                PlateSpans {
+                    decl: Span::new(3, 4),
+                    alias: Some(Span::new(5, 6)),
+                },
+            ],
+            contacts: vec![ContactSpans {
+                statement: Span::new(10, 20),
+                joint: Span::new(12, 14),
+                insertion: None,
+            }],
+            machine: Some(Span::new(30, 40)),
+            ..SourceMap::default()
+        };
+        map.machine_args.insert("post", Span::new(33, 35));
+        assert_eq!(map.span(Locus::Plate(0)), Span::new(1, 2));
+        assert_eq!(map.span(Locus::Plate(1)), Span::new(5, 6));
+        assert_eq!(map.span(Locus::PlateDecl(1)), Span::new(3, 4));
+        assert_eq!(map.span(Locus::ContactInsertion(0)), Span::new(10, 20));
+        assert_eq!(map.span(Locus::ContactJoint(0)), Span::new(12, 14));
+        assert_eq!(
+            map.span(Locus::MachineArgs(&["axes", "post"])),
+            Span::new(33, 35)
+        );
+        assert_eq!(map.span(Locus::MachineArgs(&["axes"])), Span::new(30, 40));
+        // What the map does not hold has no place, rather than a wrong one.
+        assert_eq!(map.span(Locus::Plate(7)), Span::default());
+
+        let mut ds = vec![
+            Diagnostic::error_at(code::MESH_FAILED, Locus::Plate(1), "m")
+                .with_related_at(Locus::Contact(0), "r"),
+            Diagnostic::error(code::MESH_FAILED, Span::new(8, 9), "kept"),
+        ];
+        map.locate(&mut ds);
+        assert_eq!(
+            (ds[0].span, ds[0].related[0].span, ds[1].span),
+            (Span::new(5, 6), Span::new(10, 20), Span::new(8, 9))
+        );
+    }
+}
