@@ -156,7 +156,8 @@ pub fn assemble(model: &Model, contacts: &[Contact]) -> (Assembly, Vec<Diagnosti
         Cow::Owned(plan::apply(&model.sequence, &plans))
     };
 
-    let (solved, placed, contact_step) = solve_steps(&ctx, &sequence, &discarded, &mut diagnostics);
+    let (solved, placed, contact_step) =
+        solve_steps(&ctx, (&sequence, &plans), &discarded, &mut diagnostics);
     (
         Assembly {
             steps: solved,
@@ -268,7 +269,7 @@ fn not_in_contact(model: &Model, index: usize, decl: &ContactDecl) -> Diagnostic
 /// vector; with the placed order and each contact's step.
 fn solve_steps(
     ctx: &Context<'_>,
-    sequence: &Sequence,
+    (sequence, plans): (&Sequence, &[Plan]),
     discarded: &[bool],
     diagnostics: &mut Vec<Diagnostic>,
 ) -> (Vec<SolvedStep>, Vec<PlateId>, Vec<Option<usize>>) {
@@ -285,7 +286,14 @@ fn solve_steps(
     let mut contact_step = vec![None; contacts.len()];
     let mut solved = Vec::new();
     // Which side of the current step a plate is on: 1 moving, 2 fixed.
-    let Steps { placed, steps } = steps(sequence);
+    let Steps { placed, mut steps } = steps(sequence);
+    // A planned module's elements are in the plan's order: each step's
+    // element is located where the file writes it.
+    for p in plans {
+        for s in steps.iter_mut().filter(|s| s.module == p.module) {
+            s.written = p.order.get(s.element).copied().unwrap_or(s.element);
+        }
+    }
     let mut obstacles = Obstacles::new(
         placed
             .iter()
@@ -385,7 +393,7 @@ fn sources(
 
 /// Where a step's moving element is written.
 fn step_locus(step: &Step) -> Locus {
-    Locus::Element(step.module, step.element)
+    Locus::Element(step.module, step.written)
 }
 
 /// Solves one step, given as (step, moving plates, fixed plates), closing

@@ -33,7 +33,7 @@ use std::collections::HashMap;
 
 use crate::assembly::closing::Context;
 use crate::assembly::solver::Insertion;
-use crate::diagnostics::{Diagnostic, Span, code};
+use crate::diagnostics::{Diagnostic, code};
 use crate::model::{ContactType, ElementKind, Locus, PlateId, Sequence};
 use crate::topology::sweep::Pieces;
 
@@ -70,8 +70,6 @@ enum Relax {
 pub struct Plan {
     /// The module (index into `Sequence::modules`).
     pub module: usize,
-    /// Where `auto` is written.
-    pub span: Span,
     /// Its elements in assembly order, as indices into its written
     /// elements.
     pub order: Vec<usize>,
@@ -109,16 +107,16 @@ pub(super) fn plan(
     let mut plans = Vec::new();
     let mut diagnostics = Vec::new();
     for m in super::steps::module_order(sequence) {
-        let Some(span) = sequence.modules[m].auto else {
+        if sequence.modules[m].auto.is_none() {
             continue;
-        };
+        }
         let linked = linked_by_crossing(ctx, sequence, m, discarded);
         let mut given = discarded.to_vec();
         given.resize(ctx.contacts.len(), false);
         for &(c, _) in &linked {
             given[c] = true;
         }
-        let mut plan = Planner::new(ctx, sequence, m, &given).run(span);
+        let mut plan = Planner::new(ctx, sequence, m, &given).run();
         plan.discarded.extend(linked.iter().map(|&(c, _)| c));
         plan.discarded.sort_unstable();
         plan.linked = linked;
@@ -696,7 +694,7 @@ impl<'c, 'a> Planner<'c, 'a> {
             .map_or(Stuck::NoDirection, Stuck::Blocked)
     }
 
-    fn run(mut self, span: Span) -> Plan {
+    fn run(mut self) -> Plan {
         let k = self.plates.len();
         let mut backtracks = 0;
         let mut discarded = Vec::new();
@@ -772,7 +770,6 @@ impl<'c, 'a> Planner<'c, 'a> {
         discarded.sort_unstable();
         Plan {
             module: self.module,
-            span,
             order,
             discarded,
             linked: Vec::new(),

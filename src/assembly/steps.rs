@@ -11,7 +11,6 @@
 
 use std::ops::Range;
 
-use crate::diagnostics::Span;
 use crate::model::{ElementKind, PlateId, Sequence};
 
 /// One assembly step: a moving element inserted into a fixed group.
@@ -29,8 +28,10 @@ pub struct Step {
     /// The plates of the group it is inserted into: the range of
     /// [`Steps::placed`] just before `moving`.
     pub fixed: Range<usize>,
-    /// Where the moving element is written.
-    pub span: Span,
+    /// The moving element's index in its module as the file writes it:
+    /// `element`, unless an `auto` plan reordered the module. A stage names
+    /// the step's place with it (`Locus::Element(module, written)`).
+    pub written: usize,
 }
 
 /// The steps of a sequence, with the plates they name.
@@ -101,7 +102,7 @@ pub fn steps(sequence: &Sequence) -> Steps {
                     element: i,
                     moving: at..out.placed.len(),
                     fixed: start..at,
-                    span: e.span,
+                    written: i,
                 });
             }
         }
@@ -144,6 +145,7 @@ fn brackets(path: &[usize]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::diagnostics::Span;
     use crate::model::{Element, Module};
 
     /// A sequence tree from a bracket string of plate numbers.

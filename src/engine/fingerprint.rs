@@ -12,7 +12,6 @@
 
 use std::hash::Hasher as _;
 
-use crate::diagnostics::Span;
 use crate::geometry::{Frame, Plane, Point3, Vector3};
 use crate::import::Format;
 use crate::memo;
@@ -243,11 +242,11 @@ pub(super) fn pair(a: Fingerprint, b: Fingerprint, tol: &Tolerance) -> Fingerpri
 /// `joints::crossings`). Not the other joint defaults or parameters, the
 /// machine, the robot or the output.
 ///
-/// Returns the spans met on the way too, in a fixed order: two models with
-/// the same fingerprint have the same spans in the same roles, so a cached
-/// result's spans can be carried over to the current model's
-/// ([`super::spans::Table`]).
-pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Vec<Span>) {
+/// Spans are no input: the assembly's results hold none, and its
+/// diagnostics name entities (`model::Locus`) that the current source map
+/// locates; which entities exist (plates, elements, `contact` statements
+/// and their insertions, the `joints` entries) is part of the key.
+pub(super) fn assembly(model: &Model, topology: Fingerprint) -> Fingerprint {
     let Model {
         units: _, // lowering has scaled every length to millimetres
         tolerance: tol,
@@ -261,7 +260,6 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
         output: _,  // the driver's
     } = model;
     let mut h = Hasher::new("assembly");
-    let mut spans = Vec::new();
     h.fp(topology);
     tolerance(&mut h, tol);
     h.usize(plates.len());
@@ -269,7 +267,7 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
         let Plate {
             name,
             origin,
-            span,
+            span: _,
             alias_span,
             geometry: _, // through `topology`
         } = p;
@@ -289,9 +287,7 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
                 h.u64(line.map_or(u64::MAX, u64::from));
             }
         }
-        spans.push(*span);
         h.tag(u8::from(alias_span.is_some()));
-        spans.extend(*alias_span);
     }
     let Sequence {
         modules,
@@ -303,14 +299,14 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
         let Module {
             name,
             elements,
-            span,
+            span: _,
             parent,
             auto,
         } = m;
         h.opt_str(name.as_deref());
         h.usize(elements.len());
         for e in elements {
-            let Element { kind, span } = e;
+            let Element { kind, span: _ } = e;
             match *kind {
                 ElementKind::Plate(p) => {
                     h.tag(0);
@@ -321,18 +317,15 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
                     h.usize(c);
                 }
             }
-            spans.push(*span);
         }
-        spans.push(*span);
         h.u64(parent.map_or(u64::MAX, |p| p as u64));
         h.tag(u8::from(auto.is_some()));
-        spans.extend(*auto);
     }
     h.u64(root.map_or(u64::MAX, |r| r as u64));
     h.tag(u8::from(*explicit));
     h.usize(contacts.len());
     for decl in contacts {
-        contact_decl(&mut h, &mut spans, decl);
+        contact_decl(&mut h, decl);
     }
     // The `intersecting` default's arguments (a half-lap's decide where
     // its slots fit) and, of the others, whether there is a `side_to_side`
@@ -349,7 +342,13 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> (Fingerprint, Ve
     h.tag(u8::from(
         joint_defaults.contains_key(&ContactType::SideToSide),
     ));
-    (h.finish(), spans)
+    // Which entries there are: an entry no contact uses is warned of
+    // (`assembly::preflight`).
+    h.usize(joint_defaults.len());
+    for kind in joint_defaults.keys() {
+        h.str(kind.as_str());
+    }
+    h.finish()
 }
 
 /// A joint's kind and arguments (without their spans).
@@ -379,13 +378,13 @@ fn joint_args(h: &mut Hasher, j: &Joint) {
     }
 }
 
-fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
+fn contact_decl(h: &mut Hasher, decl: &ContactDecl) {
     let ContactDecl {
         a,
         b,
         action,
-        span,
-        joint_span,
+        span: _,
+        joint_span: _,
     } = decl;
     h.usize(*a);
     h.usize(*b);
@@ -408,16 +407,13 @@ fn contact_decl(h: &mut Hasher, spans: &mut Vec<Span>, decl: &ContactDecl) {
             }
             match insertion {
                 None => h.tag(0),
-                Some((c, span)) => {
+                Some((c, _)) => {
                     h.tag(1);
                     constraint(h, c);
-                    spans.push(*span);
                 }
             }
         }
     }
-    spans.push(*span);
-    spans.push(*joint_span);
 }
 
 fn constraint(h: &mut Hasher, c: &Constraint) {
@@ -471,7 +467,7 @@ mod assembly_key {
         let parsed = crate::syntax::parse(text);
         let (model, _, diagnostics) = crate::model::lower(&parsed.file, &GeometryBytes::new());
         assert!(diagnostics.is_empty(), "{diagnostics:?}");
-        assembly(&model, Fingerprint(0)).0
+        assembly(&model, Fingerprint(0))
     }
 
     const PLATES: &str = "\

@@ -35,8 +35,12 @@
 //! (`memo::Table`, under a `memo::Fingerprint` of exactly the item's
 //! inputs, every field of them named) and returns this solve's.
 //!
-//! A reused result carries the spans of the text it was made from; they are
-//! moved to the current text (`spans/`), or the stage runs again if one
+//! The stages after lowering hold no spans: their diagnostics name the
+//! entity they are about (`model::Locus`), located through the current
+//! solve's `model::SourceMap` when the solve ends, so their results are
+//! reused as they are. The syntax tree, the model and lowering's
+//! diagnostics still carry spans: reused across a trivia edit, they are
+//! moved to the current text (`spans/`), or lowering runs again if one
 //! cannot be placed. The result is always the [`Solution`] that
 //! `solve::parse` and `solve::solve` give for the same input (tested on the
 //! examples and datasets). Memory is bounded: see `cache.rs`.

@@ -10,10 +10,10 @@ use std::time::Instant;
 
 use super::cache::{Cached, GeometryCaches, Keys, Shared};
 use super::fingerprint::{self, Fingerprint};
-use super::spans::{Mover, Remap, Shift, Table};
+use super::spans::{Mover, Shift};
 use super::{Counters, Files, reparse};
 use crate::assembly::{Assembly, assemble};
-use crate::diagnostics::{Diagnostic, Span};
+use crate::diagnostics::Diagnostic;
 use crate::model::{self, Model, PlateGeometry};
 use crate::solve::{self, Parsed, Solution, Timings};
 use crate::syntax::ast;
@@ -61,8 +61,6 @@ pub(super) struct TopologyState {
 
 pub(super) struct AssemblyState {
     pub key: Fingerprint,
-    /// The spans of the model it was computed for (fingerprint::assembly).
-    pub spans: Vec<Span>,
     /// The assembly, when the solution does not hold it (see [`Previous`]).
     pub assembly: Option<Assembly>,
     pub diagnostics: Vec<Diagnostic>,
@@ -410,9 +408,11 @@ fn narrow(
     (state, contacts)
 }
 
-/// The assembly stage: the previous steps and diagnostics, their spans
-/// moved to the current model, when its inputs are the same. Returns the
-/// state to keep (without the assembly, which goes into the solution).
+/// The assembly stage: the previous steps and diagnostics as they are,
+/// when its inputs are the same (they hold no span: the diagnostics name
+/// entities, located through the current source map when the solve ends).
+/// Returns the state to keep (without the assembly, which goes into the
+/// solution).
 pub(super) fn assembly(
     prev: Option<AssemblyState>,
     previous: &mut Previous,
@@ -423,30 +423,19 @@ pub(super) fn assembly(
     timings: &mut Timings,
 ) -> (AssemblyState, Assembly) {
     let start = Instant::now();
-    let (key, spans) = fingerprint::assembly(model, topology.key);
+    let key = fingerprint::assembly(model, topology.key);
     if let Some(mut a) = prev.filter(|a| a.key == key)
-        && let Some(mut assembly) = a.assembly.take().or_else(|| previous.assembly())
+        && let Some(assembly) = a.assembly.take().or_else(|| previous.assembly())
     {
-        let moved = a.spans == spans
-            || Table::new(&a.spans, &spans).is_some_and(|table| {
-                let mut mover = Mover::new(&table as &dyn Remap);
-                mover.assembly(&mut assembly);
-                mover.diagnostics(&mut a.diagnostics);
-                mover.ok
-            });
-        if moved {
-            counters.assembly_hits += 1;
-            a.spans = spans;
-            timings.stages.push(("assembly", ms(start)));
-            return (a, assembly);
-        }
+        counters.assembly_hits += 1;
+        timings.stages.push(("assembly", ms(start)));
+        return (a, assembly);
     }
     counters.assembly_runs += 1;
     let (assembly, diagnostics) = assemble(model, contacts);
     timings.stages.push(("assembly", ms(start)));
     let state = AssemblyState {
         key,
-        spans,
         assembly: None,
         diagnostics,
     };

@@ -6,7 +6,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::*;
-use crate::model::{GeometryBytes, PlateGeometry};
+use crate::diagnostics::code;
+use crate::model::{ElementKind, GeometryBytes, PlateGeometry};
 
 /// Geometry files in memory.
 #[derive(Default)]
@@ -690,4 +691,76 @@ sequence auto;
     assert_eq!(discarded(&first), Some(vec![true, false, false]));
     assert_eq!(discarded(&second), Some(vec![false, false, false]));
     assert_eq!((c.assembly_runs, c.assembly_hits), (1, 0), "{c}");
+}
+
+#[test]
+fn a_reused_assembly_is_located_through_the_new_source_map_without_any_remap() {
+    // `c` touches nothing: the assembly stage warns at the element `c`.
+    let text = "\
+units mm;
+plate a = extrude(outline: [(0, 0, 0), (100, 0, 0), (100, 100, 0), (0, 100, 0)], thickness: 10);
+plate b = extrude(outline: [(100, 0, 0), (200, 0, 0), (200, 100, 0), (100, 100, 0)], thickness: 10);
+plate c = extrude(outline: [(500, 0, 0), (600, 0, 0), (600, 100, 0), (500, 100, 0)], thickness: 10);
+sequence [a, b, c];
+";
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let (first, _) = step(&mut engine, &source(), text, &files);
+    let at = |s: &Solution, text: &str| -> Vec<(String, String)> {
+        s.diagnostics
+            .iter()
+            .map(|d| {
+                (
+                    d.code.0.to_string(),
+                    text[d.span.start..d.span.end].to_string(),
+                )
+            })
+            .collect()
+    };
+    let expected = vec![(code::NEEDS_SUPPORT.0.to_string(), "c".to_string())];
+    assert_eq!(at(&first, text), expected, "{:?}", first.diagnostics);
+    // Every statement moves: by a comment (the tree moved, the model
+    // reused), then by a statement (the model lowered again); the
+    // assembly, and its diagnostics, are the last solve's as they are.
+    let commented = format!("// an assembly with a support\n{text}");
+    let (s, c) = step(&mut engine, &source(), &commented, &files);
+    assert_eq!((c.lower_hits, c.assembly_hits), (1, 1), "{c}");
+    assert_eq!(at(&s, &commented), expected);
+    let written = format!("output \"out\";\n{commented}");
+    let (s, c) = step(&mut engine, &source(), &written, &files);
+    assert_eq!((c.lower_runs, c.assembly_hits), (1, 1), "{c}");
+    assert_eq!(at(&s, &written), expected);
+}
+
+#[test]
+fn a_step_of_a_planned_module_is_located_at_its_element_as_written() {
+    // `auto` reorders the module; the first step's moving plate touches
+    // only `c`, which touches nothing: the warning is at that plate as
+    // written, not at the element written at the step's place.
+    let text = "\
+units mm;
+plate a = extrude(outline: [(0, 0, 0), (100, 0, 0), (100, 100, 0), (0, 100, 0)], thickness: 10);
+plate b = extrude(outline: [(100, 0, 0), (200, 0, 0), (200, 100, 0), (100, 100, 0)], thickness: 10);
+plate c = extrude(outline: [(500, 0, 0), (600, 0, 0), (600, 100, 0), (500, 100, 0)], thickness: 10);
+sequence auto [c, a, b];
+";
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let (s, _) = step(&mut engine, &source(), text, &files);
+    let plan = &s.assembly.as_ref().expect("assembled").plans[0];
+    let support = s.diagnostics.iter().find(|d| d.code == code::NEEDS_SUPPORT);
+    let support = support.unwrap_or_else(|| panic!("{:?} {:?}", plan.order, s.diagnostics));
+    assert_ne!(
+        plan.order[1], 1,
+        "the plan reorders the step: {:?}",
+        plan.order
+    );
+    let module = &s.model.sequence.modules[plan.module];
+    let ElementKind::Plate(p) = module.elements[plan.order[1]].kind else {
+        panic!("a plate");
+    };
+    assert_eq!(
+        &text[support.span.start..support.span.end],
+        s.model.plates[p].name,
+        "{:?}",
+        plan.order
+    );
 }

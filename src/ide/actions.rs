@@ -27,7 +27,7 @@ use crate::assembly::plan;
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::ide::resolve::{contact_decl, is_identifier, plate_ref_text};
 use crate::ide::{Analysis, Edit, View};
-use crate::model::{ElementKind, Model, Sequence};
+use crate::model::{ElementKind, Locus, Model, Sequence};
 use crate::syntax::ast::{Call, ContactSpec, JointSpec, Statement};
 
 /// A candidate fix of one diagnostic, before the best one is chosen.
@@ -301,11 +301,10 @@ fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
     let (Some(assembly), Some(contacts)) = (&s.assembly, &s.contacts) else {
         return Vec::new();
     };
-    let Some(step) = assembly
-        .steps
-        .iter()
-        .find(|st| st.step.span == d.span && st.insertion.is_none())
-    else {
+    let Some(step) = assembly.steps.iter().find(|st| {
+        let written = Locus::Element(st.step.module, st.step.written);
+        s.source_map.span(written) == d.span && st.insertion.is_none()
+    }) else {
         return Vec::new();
     };
     let model = &s.model;
@@ -444,7 +443,8 @@ fn plan_actions<'a>(a: &Analysis, view: &View<'a>, wanted: Span) -> Vec<Action<'
     let sequence = plan::apply(&model.sequence, &assembly.plans);
     let mut out = Vec::new();
     for p in &assembly.plans {
-        let Some(at) = view.rebase.to_new(p.span) else {
+        let p_span = s.source_map.span(Locus::Auto(p.module));
+        let Some(at) = view.rebase.to_new(p_span) else {
             continue;
         };
         if at.start > wanted.end || wanted.start > at.end {
@@ -456,17 +456,17 @@ fn plan_actions<'a>(a: &Analysis, view: &View<'a>, wanted: Span) -> Vec<Action<'
                 auto: Some(x),
                 items,
                 ..
-            } if *x == p.span => Some(items.as_ref().map_or(x.end, |l| l.span.end)),
+            } if *x == p_span => Some(items.as_ref().map_or(x.end, |l| l.span.end)),
             Statement::Module {
                 auto: Some(x),
                 items,
                 ..
-            } if *x == p.span => Some(items.span.end),
+            } if *x == p_span => Some(items.span.end),
             _ => None,
         });
         let Some(end) = list_end else { continue };
         let list = format!("[{}]", planned_items(model, &sequence, p.module).join(", "));
-        if let Some(range) = view.to_current(Span::new(p.span.start, end)) {
+        if let Some(range) = view.to_current(Span::new(p_span.start, end)) {
             let mut action = fix(
                 "Write the planned order out".to_string(),
                 Edit::new(range, list),
@@ -499,7 +499,7 @@ fn plan_actions<'a>(a: &Analysis, view: &View<'a>, wanted: Span) -> Vec<Action<'
         let warning: Vec<&Diagnostic> = s
             .diagnostics
             .iter()
-            .filter(|d| d.code == code::PLAN_DISCARDED && d.span == p.span)
+            .filter(|d| d.code == code::PLAN_DISCARDED && d.span == p_span)
             .collect();
         let mut action = fix(
             format!(

@@ -6,6 +6,7 @@ use crate::diagnostics::Span;
 use crate::geometry::{Vector3, vector_text};
 use crate::ide::Analysis;
 use crate::ide::describe::{degrees, step_summary};
+use crate::model::Locus;
 
 /// An arrow for the vector's dominant axis, to read the direction at a
 /// glance: ↓ ↑ along z, → ← along x, ↗ ↙ along y (into and out of a plan).
@@ -44,7 +45,10 @@ pub fn inlay_hints(a: &Analysis, wanted: Span) -> Vec<InlayHint> {
     let mut hints = plan_hints(a, wanted);
     hints.extend(assembly.steps.iter().filter_map(|st| {
         let insertion = st.insertion.as_ref()?;
-        let at = view.rebase.to_new(st.step.span)?;
+        let written = Locus::Element(st.step.module, st.step.written);
+        let at = view
+            .rebase
+            .to_new(view.solution().source_map.span(written))?;
         if at.end < wanted.start || at.end > wanted.end {
             return None;
         }
@@ -75,7 +79,9 @@ fn plan_hints(a: &Analysis, wanted: Span) -> Vec<InlayHint> {
         .plans
         .iter()
         .filter_map(|plan| {
-            let at = view.rebase.to_new(plan.span)?;
+            let at = view
+                .rebase
+                .to_new(s.source_map.span(Locus::Auto(plan.module)))?;
             if at.end < wanted.start || at.end > wanted.end {
                 return None;
             }

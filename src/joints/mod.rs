@@ -357,7 +357,7 @@ pub fn build(
                     contact.b
                 },
                 insertion: insertion.vector,
-                at: Locus::Element(solved.step.module, solved.step.element),
+                at: Locus::Element(solved.step.module, solved.step.written),
                 turned: assembly.turned.binary_search(&index).is_ok(),
             })
         })

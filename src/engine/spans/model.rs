@@ -1,7 +1,6 @@
-//! Moving the spans of a model, of diagnostics and of an assembly.
+//! Moving the spans of a model and of diagnostics.
 
 use super::Mover;
-use crate::assembly::{Assembly, SolvedStep};
 use crate::diagnostics::{Diagnostic, Related};
 use crate::model::params::Checked;
 use crate::model::{
@@ -26,29 +25,6 @@ impl Mover<'_> {
                     self.span(span);
                 }
             }
-        }
-    }
-
-    pub fn assembly(&mut self, a: &mut Assembly) {
-        let Assembly {
-            steps,
-            placed: _,
-            contact_step: _,
-            discarded: _,
-            plans,
-            turned: _,
-        } = a;
-        for plan in plans {
-            self.span(&mut plan.span);
-        }
-        for SolvedStep {
-            step,
-            module: _,
-            contacts: _,
-            insertion: _,
-        } in steps
-        {
-            self.span(&mut step.span);
         }
     }
 
