@@ -325,7 +325,7 @@ pub fn fabricate(
 /// [`fabricate`] for a solution whose joints and solids were taken whole
 /// from the solve that planned `earlier`, which raised no fabrication
 /// diagnostic: every plan is that solve's (their inputs are the same), with
-/// the machine as this text writes it (its spans move with the text). Costs
+/// the machine as this text writes it (located through its source map). Costs
 /// nothing per plate, where the memo would still build and look up a key
 /// for each.
 pub fn fabricate_whole(

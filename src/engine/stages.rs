@@ -82,6 +82,7 @@ pub(super) enum Previous {
     /// Its parts, each taken at most once.
     Owned {
         model: Option<Model>,
+        source_map: Option<model::SourceMap>,
         contacts: Option<Vec<Contact>>,
         assembly: Option<Assembly>,
     },
@@ -94,6 +95,7 @@ impl Previous {
         match Arc::try_unwrap(solution) {
             Ok(s) => Previous::Owned {
                 model: Some(s.model),
+                source_map: Some(s.source_map),
                 contacts: s.contacts,
                 assembly: s.assembly,
             },
@@ -106,6 +108,14 @@ impl Previous {
             Previous::None => None,
             Previous::Owned { model, .. } => model.take(),
             Previous::Shared(s) => Some(s.model.clone()),
+        }
+    }
+
+    pub fn source_map(&mut self) -> Option<model::SourceMap> {
+        match self {
+            Previous::None => None,
+            Previous::Owned { source_map, .. } => source_map.take(),
+            Previous::Shared(s) => Some(s.source_map.clone()),
         }
     }
 
@@ -251,17 +261,17 @@ pub(super) fn lower(
     if let Some((p, shift)) = prior.filter(|(p, _)| p.files == read.order) {
         let start = Instant::now();
         let mut diagnostics = p.lowered.clone();
-        let mut model = previous.model();
-        if let (Some(shift), Some(m)) = (shift, model.as_mut()) {
+        let mut model = previous.model().zip(previous.source_map());
+        if let (Some(shift), Some((m, map))) = (shift, model.as_mut()) {
             let mut mover = Mover::new(&shift);
             mover.model(m);
+            mover.source_map(map);
             mover.diagnostics(&mut diagnostics);
             if !mover.ok {
                 model = None;
             }
         }
-        if let Some(model) = model {
-            let source_map = model::SourceMap::of_model(&model);
+        if let Some((model, source_map)) = model {
             timings.stages.push(("model", ms(start)));
             counters.lower_hits += 1;
             return Lowered {

@@ -764,3 +764,38 @@ sequence auto [c, a, b];
         plan.order
     );
 }
+
+#[test]
+fn a_reused_model_keeps_the_machine_and_robot_spans_of_the_moved_text() {
+    // The machine's and the robot's spans are the source map's only: a
+    // model reused across a comment is located through the moved map.
+    let plates = "\
+units mm;
+plate a = extrude(outline: [(0, 0, 0), (100, 0, 0), (100, 100, 0), (0, 100, 0)], thickness: 10);
+plate b = extrude(outline: [(100, 0, 0), (200, 0, 0), (200, 100, 0), (100, 100, 0)], thickness: 10);
+sequence [a, b];
+";
+    for (statement, code, written) in [
+        (
+            "machine router(post: grbl, axes: 5);",
+            code::POST_AXES_CONFLICT,
+            "5",
+        ),
+        (
+            "robot arm(stack: (0, -800, 0), modules: [nowhere]);",
+            code::ROBOT_UNKNOWN_MODULE,
+            "nowhere",
+        ),
+    ] {
+        let (mut engine, files) = (Engine::new(), Mem::default());
+        let text = format!("{plates}{statement}\n");
+        let commented = format!("// moved\n{text}");
+        for (t, lowered) in [(&text, (0, 1)), (&commented, (1, 0))] {
+            let (s, c) = step(&mut engine, &source(), t, &files);
+            assert_eq!((c.lower_hits, c.lower_runs), lowered, "{c}");
+            let d = s.diagnostics.iter().find(|d| d.code == code);
+            let d = d.unwrap_or_else(|| panic!("{:?}", s.diagnostics));
+            assert!(t[d.span.start..d.span.end].contains(written), "{d:?}");
+        }
+    }
+}

@@ -81,6 +81,9 @@ fn writes_number(s: &Statement) -> bool {
 struct Lowering<'a> {
     units: Units,
     diagnostics: Vec<Diagnostic>,
+    /// The spans of what the model does not hold them for (the `machine`
+    /// and `robot` statements); the rest is copied from the model.
+    map: SourceMap,
     geometry: &'a mut dyn GeometryStage,
 }
 
@@ -102,6 +105,7 @@ pub fn lower_with(
             length: LengthUnit::Mm,
         },
         diagnostics: Vec::new(),
+        map: SourceMap::default(),
         geometry,
     };
     let statements = &file.statements;
@@ -146,7 +150,13 @@ pub fn lower_with(
         robot,
         output,
     };
-    let map = SourceMap::of_model(&model);
+    let map = SourceMap {
+        machine: lw.map.machine,
+        machine_args: lw.map.machine_args,
+        robot: lw.map.robot,
+        robot_modules: lw.map.robot_modules,
+        ..SourceMap::of_model(&model)
+    };
     (model, map, lw.diagnostics)
 }
 
@@ -382,7 +392,12 @@ impl Lowering<'_> {
                 &mut self.diagnostics,
             );
             let mut machine = Machine::from_checked(name.name.clone(), &c);
-            machine.spans.statement = span;
+            self.map.machine = Some(span);
+            for name in ["axes", "post", "tool"] {
+                if let Some(s) = c.span(name) {
+                    self.map.machine_args.insert(name, s);
+                }
+            }
             machine.flip = flip_plates(&c, scope, imports, plates, &mut self.diagnostics);
             machine
         })
@@ -403,10 +418,11 @@ impl Lowering<'_> {
                 &self.units,
                 &mut self.diagnostics,
             );
-            Robot {
-                span,
-                ..Robot::from_checked(name.name.clone(), &c)
-            }
+            self.map.robot = Some(span);
+            self.map.robot_modules = c
+                .names("modules")
+                .map_or_else(Vec::new, |names| names.iter().map(|(_, s)| *s).collect());
+            Robot::from_checked(name.name.clone(), &c)
         })
     }
 }

@@ -380,22 +380,9 @@ pub struct Machine {
     /// The bed, (length, width) mm, if limited.
     pub bed: Option<(f64, f64)>,
     /// The plates laid top face down (indices into the model's plates).
+    /// Where the statement and its keys are written is the source map's
+    /// (`SourceMap::machine`, `machine_args`).
     pub flip: Vec<usize>,
-    /// Where the statement and its keys are written (P07xx diagnostics).
-    pub spans: MachineSpans,
-}
-
-/// Where a `machine` statement and its keys are written.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct MachineSpans {
-    /// The statement.
-    pub statement: crate::diagnostics::Span,
-    /// `axes: …`, if given.
-    pub axes: Option<crate::diagnostics::Span>,
-    /// `post: …`, if given.
-    pub post: Option<crate::diagnostics::Span>,
-    /// `tool: …`, if given.
-    pub tool: Option<crate::diagnostics::Span>,
 }
 
 impl Default for Machine {
@@ -425,12 +412,6 @@ impl Machine {
             max_tilt: c.number_or("max_tilt", std::f64::consts::FRAC_PI_3),
             bed: c.size("bed"),
             flip: Vec::new(),
-            spans: MachineSpans {
-                statement: crate::diagnostics::Span::default(),
-                axes: c.span("axes"),
-                post: c.span("post"),
-                tool: c.span("tool"),
-            },
         }
     }
 }
@@ -454,12 +435,11 @@ pub struct Robot {
     pub speed: f64,
     /// Where the arm waits between plates, mm, if given.
     pub safe: Option<Point3>,
-    /// The modules the robot assembles (name, span), if given.
-    pub modules: Option<Vec<(String, crate::diagnostics::Span)>>,
+    /// The modules the robot assembles, if given (where each is written:
+    /// `SourceMap::robot_modules`).
+    pub modules: Option<Vec<String>>,
     /// TCP offset from the flange, mm.
     pub tool: Vector3,
-    /// The `robot` statement.
-    pub span: crate::diagnostics::Span,
 }
 
 impl Robot {
@@ -474,9 +454,10 @@ impl Robot {
             retreat: c.number_or("retreat", 10.0),
             speed: c.number_or("speed", 250.0),
             safe: c.point("safe"),
-            modules: c.names("modules").map(<[_]>::to_vec),
+            modules: c
+                .names("modules")
+                .map(|names| names.iter().map(|(n, _)| n.clone()).collect()),
             tool: c.point("tool").map_or_else(Vector3::zeros, |p| p.coords),
-            span: crate::diagnostics::Span::default(),
         }
     }
 }

@@ -113,7 +113,8 @@ pub struct ModuleSpans {
 }
 
 impl SourceMap {
-    /// The spans the model's entities were lowered from.
+    /// The spans the model's entities were lowered from (all but the
+    /// `machine`'s and `robot`'s, which lowering adds).
     pub fn of_model(model: &Model) -> SourceMap {
         let mut map = SourceMap {
             plates: model
@@ -162,23 +163,6 @@ impl SourceMap {
                 auto: m.auto,
             })
             .collect();
-        if let Some(m) = &model.machine {
-            map.machine = Some(m.spans.statement);
-            let args = [
-                ("axes", m.spans.axes),
-                ("post", m.spans.post),
-                ("tool", m.spans.tool),
-            ];
-            for (name, span) in args {
-                if let Some(s) = span {
-                    map.machine_args.insert(name, s);
-                }
-            }
-        }
-        if let Some(r) = &model.robot {
-            map.robot = Some(r.span);
-            map.robot_modules = r.modules.iter().flatten().map(|(_, s)| *s).collect();
-        }
         map
     }
 

@@ -240,7 +240,7 @@ pub fn plan(
         None => sequence.root.into_iter().collect(),
         Some(names) => {
             let mut found = Vec::new();
-            for (i, (name, _)) in names.iter().enumerate() {
+            for (i, name) in names.iter().enumerate() {
                 match sequence
                     .modules
                     .iter()

@@ -1,8 +1,10 @@
 //! Moving the spans of a model and of diagnostics.
 
 use super::Mover;
+use crate::diagnostics::Span;
 use crate::diagnostics::{Diagnostic, Related};
 use crate::model::params::Checked;
+use crate::model::source_map::{ContactSpans, ModuleSpans, PlateSpans, SourceMap};
 use crate::model::{
     ContactAction, ContactDecl, Element, Import, Joint, JointDefault, Model, Module, Plate,
 };
@@ -37,26 +39,10 @@ impl Mover<'_> {
             sequence,
             joint_defaults,
             contacts,
-            machine,
-            robot,
+            machine: _, // its spans are the source map's
+            robot: _,   // the same
             output: _,
         } = m;
-        if let Some(r) = robot {
-            self.span(&mut r.span);
-            for (_, s) in r.modules.iter_mut().flatten() {
-                self.span(s);
-            }
-        }
-        if let Some(machine) = machine {
-            let spans = &mut machine.spans;
-            self.span(&mut spans.statement);
-            for s in [&mut spans.axes, &mut spans.post, &mut spans.tool]
-                .into_iter()
-                .flatten()
-            {
-                self.span(s);
-            }
-        }
         for Import {
             name: _,
             path: _,
@@ -119,6 +105,67 @@ impl Mover<'_> {
             }
             self.span(span);
             self.span(joint_span);
+        }
+    }
+
+    pub fn source_map(&mut self, map: &mut SourceMap) {
+        let SourceMap {
+            plates,
+            imports,
+            contacts,
+            joint_defaults,
+            joint_args,
+            modules,
+            machine,
+            machine_args,
+            robot,
+            robot_modules,
+        } = map;
+        for PlateSpans { decl, alias } in plates {
+            self.span(decl);
+            self.opt(alias);
+        }
+        for (name, path) in imports {
+            self.span(name);
+            self.span(path);
+        }
+        for ContactSpans {
+            statement,
+            joint,
+            insertion,
+        } in contacts
+        {
+            self.span(statement);
+            self.span(joint);
+            self.opt(insertion);
+        }
+        for s in joint_defaults
+            .values_mut()
+            .chain(joint_args.values_mut())
+            .chain(machine_args.values_mut())
+            .chain(robot_modules.iter_mut())
+        {
+            self.span(s);
+        }
+        for ModuleSpans {
+            span,
+            elements,
+            auto,
+        } in modules
+        {
+            self.span(span);
+            for e in elements {
+                self.span(e);
+            }
+            self.opt(auto);
+        }
+        self.opt(machine);
+        self.opt(robot);
+    }
+
+    fn opt(&mut self, s: &mut Option<Span>) {
+        if let Some(s) = s {
+            self.span(s);
         }
     }
 
