@@ -33,8 +33,8 @@ use std::collections::HashMap;
 
 use crate::assembly::closing::Context;
 use crate::assembly::solver::Insertion;
-use crate::diagnostics::{Diagnostic, Span, code};
-use crate::model::{ContactType, ElementKind, PlateId, Sequence};
+use crate::diagnostics::{Diagnostic, code};
+use crate::model::{ContactType, ElementKind, Locus, PlateId, Sequence};
 use crate::topology::sweep::Pieces;
 
 /// How many choices the planner may undo in one module before it gives
@@ -70,8 +70,6 @@ enum Relax {
 pub struct Plan {
     /// The module (index into `Sequence::modules`).
     pub module: usize,
-    /// Where `auto` is written.
-    pub span: Span,
     /// Its elements in assembly order, as indices into its written
     /// elements.
     pub order: Vec<usize>,
@@ -109,16 +107,16 @@ pub(super) fn plan(
     let mut plans = Vec::new();
     let mut diagnostics = Vec::new();
     for m in super::steps::module_order(sequence) {
-        let Some(span) = sequence.modules[m].auto else {
+        if sequence.modules[m].auto.is_none() {
             continue;
-        };
+        }
         let linked = linked_by_crossing(ctx, sequence, m, discarded);
         let mut given = discarded.to_vec();
         given.resize(ctx.contacts.len(), false);
         for &(c, _) in &linked {
             given[c] = true;
         }
-        let mut plan = Planner::new(ctx, sequence, m, &given).run(span);
+        let mut plan = Planner::new(ctx, sequence, m, &given).run();
         plan.discarded.extend(linked.iter().map(|&(c, _)| c));
         plan.discarded.sort_unstable();
         plan.linked = linked;
@@ -696,7 +694,7 @@ impl<'c, 'a> Planner<'c, 'a> {
             .map_or(Stuck::NoDirection, Stuck::Blocked)
     }
 
-    fn run(mut self, span: Span) -> Plan {
+    fn run(mut self) -> Plan {
         let k = self.plates.len();
         let mut backtracks = 0;
         let mut discarded = Vec::new();
@@ -772,7 +770,6 @@ impl<'c, 'a> Planner<'c, 'a> {
         discarded.sort_unstable();
         Plan {
             module: self.module,
-            span,
             order,
             discarded,
             linked: Vec::new(),
@@ -786,10 +783,6 @@ impl<'c, 'a> Planner<'c, 'a> {
 fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnostic> {
     let model = ctx.model;
     let mut out = Vec::new();
-    let plate_span = |p: PlateId| {
-        let plate = &model.plates[p];
-        plate.alias_span.unwrap_or(plate.span)
-    };
     let label = super::steps::module_label(sequence, plan.module);
     if !plan.discarded.is_empty() {
         let n = plan.discarded.len();
@@ -823,7 +816,8 @@ fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnosti
                 format!("no order keeps {these}, or a crossing plate joins their plates"),
             )
         };
-        let mut d = Diagnostic::warning(code::PLAN_DISCARDED, plan.span, message).with_label(label);
+        let mut d = Diagnostic::warning_at(code::PLAN_DISCARDED, Locus::Auto(plan.module), message)
+            .with_label(label);
         for &c in plan.discarded.iter().take(LISTED) {
             let contact = &ctx.contacts[c];
             let (a, b) = (&model.plates[contact.a], &model.plates[contact.b]);
@@ -834,8 +828,8 @@ fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnosti
                 ),
                 Err(_) => String::new(),
             };
-            d = d.with_related(
-                plate_span(contact.a),
+            d = d.with_related_at(
+                Locus::Plate(contact.a),
                 format!(
                     "contact ({}, {}) `{}` discarded{why}",
                     a.name,
@@ -861,9 +855,9 @@ fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnosti
             },
         };
         let shown: Vec<String> = plan.stuck.iter().take(6).map(|&(e, _)| name(e)).collect();
-        let mut d = Diagnostic::error(
+        let mut d = Diagnostic::error_at(
             code::NO_ASSEMBLY_ORDER,
-            plan.span,
+            Locus::Auto(plan.module),
             format!(
                 "`auto` found no assembly order for `{label}`: {} plates cannot be placed ({}{})",
                 plan.stuck.len(),
@@ -877,8 +871,8 @@ fn explain(ctx: &Context<'_>, sequence: &Sequence, plan: &Plan) -> Vec<Diagnosti
                 Stuck::NoDirection => "its contacts with the others admit no common direction, even with all of them but one discarded".to_string(),
                 Stuck::Blocked(x) => format!("even with contacts discarded, {} is in its way", name(x)),
             };
-            d = d.with_related(
-                elements[e].span,
+            d = d.with_related_at(
+                Locus::Element(plan.module, e),
                 format!("{}, if placed after the others: {reason}", name(e)),
             );
         }

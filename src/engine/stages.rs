@@ -10,10 +10,10 @@ use std::time::Instant;
 
 use super::cache::{Cached, GeometryCaches, Keys, Shared};
 use super::fingerprint::{self, Fingerprint};
-use super::spans::{Mover, Remap, Shift, Table};
+use super::spans::{Mover, Shift};
 use super::{Counters, Files, reparse};
 use crate::assembly::{Assembly, assemble};
-use crate::diagnostics::{Diagnostic, Span};
+use crate::diagnostics::Diagnostic;
 use crate::model::{self, Model, PlateGeometry};
 use crate::solve::{self, Parsed, Solution, Timings};
 use crate::syntax::ast;
@@ -61,8 +61,6 @@ pub(super) struct TopologyState {
 
 pub(super) struct AssemblyState {
     pub key: Fingerprint,
-    /// The spans of the model it was computed for (fingerprint::assembly).
-    pub spans: Vec<Span>,
     /// The assembly, when the solution does not hold it (see [`Previous`]).
     pub assembly: Option<Assembly>,
     pub diagnostics: Vec<Diagnostic>,
@@ -84,6 +82,7 @@ pub(super) enum Previous {
     /// Its parts, each taken at most once.
     Owned {
         model: Option<Model>,
+        source_map: Option<model::SourceMap>,
         contacts: Option<Vec<Contact>>,
         assembly: Option<Assembly>,
     },
@@ -96,6 +95,7 @@ impl Previous {
         match Arc::try_unwrap(solution) {
             Ok(s) => Previous::Owned {
                 model: Some(s.model),
+                source_map: Some(s.source_map),
                 contacts: s.contacts,
                 assembly: s.assembly,
             },
@@ -108,6 +108,14 @@ impl Previous {
             Previous::None => None,
             Previous::Owned { model, .. } => model.take(),
             Previous::Shared(s) => Some(s.model.clone()),
+        }
+    }
+
+    pub fn source_map(&mut self) -> Option<model::SourceMap> {
+        match self {
+            Previous::None => None,
+            Previous::Owned { source_map, .. } => source_map.take(),
+            Previous::Shared(s) => Some(s.source_map.clone()),
         }
     }
 
@@ -228,6 +236,8 @@ pub(super) fn read(base: &Path, parsed: &Parsed, files: &dyn Files) -> Read {
 /// The lowered model of a solve and whether it was reused.
 pub(super) struct Lowered {
     pub model: Model,
+    /// Where the model's entities are written in this text.
+    pub source_map: model::SourceMap,
     pub diagnostics: Vec<Diagnostic>,
     /// The keys of the imports and plates a lowering that ran used; `None`
     /// when the previous model was reused (its keys stand).
@@ -251,20 +261,22 @@ pub(super) fn lower(
     if let Some((p, shift)) = prior.filter(|(p, _)| p.files == read.order) {
         let start = Instant::now();
         let mut diagnostics = p.lowered.clone();
-        let mut model = previous.model();
-        if let (Some(shift), Some(m)) = (shift, model.as_mut()) {
+        let mut model = previous.model().zip(previous.source_map());
+        if let (Some(shift), Some((m, map))) = (shift, model.as_mut()) {
             let mut mover = Mover::new(&shift);
             mover.model(m);
+            mover.source_map(map);
             mover.diagnostics(&mut diagnostics);
             if !mover.ok {
                 model = None;
             }
         }
-        if let Some(model) = model {
+        if let Some((model, source_map)) = model {
             timings.stages.push(("model", ms(start)));
             counters.lower_hits += 1;
             return Lowered {
                 model,
+                source_map,
                 diagnostics,
                 used: None,
             };
@@ -278,9 +290,10 @@ pub(super) fn lower(
         used_imports: Keys::new(),
         used_plates: Keys::new(),
     };
-    let (model, diagnostics) = solve::lower(&parsed.file, &mut stage, timings);
+    let (model, source_map, diagnostics) = solve::lower(&parsed.file, &mut stage, timings);
     Lowered {
         model,
+        source_map,
         diagnostics,
         used: Some((stage.used_imports, stage.used_plates)),
     }
@@ -405,9 +418,11 @@ fn narrow(
     (state, contacts)
 }
 
-/// The assembly stage: the previous steps and diagnostics, their spans
-/// moved to the current model, when its inputs are the same. Returns the
-/// state to keep (without the assembly, which goes into the solution).
+/// The assembly stage: the previous steps and diagnostics as they are,
+/// when its inputs are the same (they hold no span: the diagnostics name
+/// entities, located through the current source map when the solve ends).
+/// Returns the state to keep (without the assembly, which goes into the
+/// solution).
 pub(super) fn assembly(
     prev: Option<AssemblyState>,
     previous: &mut Previous,
@@ -418,30 +433,19 @@ pub(super) fn assembly(
     timings: &mut Timings,
 ) -> (AssemblyState, Assembly) {
     let start = Instant::now();
-    let (key, spans) = fingerprint::assembly(model, topology.key);
+    let key = fingerprint::assembly(model, topology.key);
     if let Some(mut a) = prev.filter(|a| a.key == key)
-        && let Some(mut assembly) = a.assembly.take().or_else(|| previous.assembly())
+        && let Some(assembly) = a.assembly.take().or_else(|| previous.assembly())
     {
-        let moved = a.spans == spans
-            || Table::new(&a.spans, &spans).is_some_and(|table| {
-                let mut mover = Mover::new(&table as &dyn Remap);
-                mover.assembly(&mut assembly);
-                mover.diagnostics(&mut a.diagnostics);
-                mover.ok
-            });
-        if moved {
-            counters.assembly_hits += 1;
-            a.spans = spans;
-            timings.stages.push(("assembly", ms(start)));
-            return (a, assembly);
-        }
+        counters.assembly_hits += 1;
+        timings.stages.push(("assembly", ms(start)));
+        return (a, assembly);
     }
     counters.assembly_runs += 1;
     let (assembly, diagnostics) = assemble(model, contacts);
     timings.stages.push(("assembly", ms(start)));
     let state = AssemblyState {
         key,
-        spans,
         assembly: None,
         diagnostics,
     };

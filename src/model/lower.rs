@@ -13,6 +13,7 @@ use crate::model::plate::{self, GeometryTolerance, Loops, PlateGeometry};
 use crate::model::refs::{Scope, Target};
 use crate::model::sequence::{self, NamedModuleDecl, SequenceDecl};
 use crate::model::settings::{self, Constraint, Machine, Robot, Tolerance};
+use crate::model::source_map::SourceMap;
 use crate::model::units::{LengthUnit, Units, list_names};
 use crate::model::{
     ContactAction, ContactDecl, Import, JointDefault, Model, Plate, PlateId, PlateOrigin,
@@ -80,23 +81,31 @@ fn writes_number(s: &Statement) -> bool {
 struct Lowering<'a> {
     units: Units,
     diagnostics: Vec<Diagnostic>,
+    /// The spans of what the model does not hold them for (the `machine`
+    /// and `robot` statements); the rest is copied from the model.
+    map: SourceMap,
     geometry: &'a mut dyn GeometryStage,
 }
 
 /// Lowers a parsed file. The model is always returned, as complete as the
-/// errors allow, so that an editor can still navigate it.
-pub fn lower(file: &ast::File, geometry: &GeometryBytes) -> (Model, Vec<Diagnostic>) {
+/// errors allow, so that an editor can still navigate it, with the
+/// [`SourceMap`] of where its entities are written.
+pub fn lower(file: &ast::File, geometry: &GeometryBytes) -> (Model, SourceMap, Vec<Diagnostic>) {
     lower_with(file, &mut FromBytes(geometry))
 }
 
 /// [`lower`], with the imports and plate validations asked of `geometry`
 /// (which may answer them from a cache).
-pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model, Vec<Diagnostic>) {
+pub fn lower_with(
+    file: &ast::File,
+    geometry: &mut dyn GeometryStage,
+) -> (Model, SourceMap, Vec<Diagnostic>) {
     let mut lw = Lowering {
         units: Units {
             length: LengthUnit::Mm,
         },
         diagnostics: Vec::new(),
+        map: SourceMap::default(),
         geometry,
     };
     let statements = &file.statements;
@@ -141,7 +150,14 @@ pub fn lower_with(file: &ast::File, geometry: &mut dyn GeometryStage) -> (Model,
         robot,
         output,
     };
-    (model, lw.diagnostics)
+    let map = SourceMap {
+        machine: lw.map.machine,
+        machine_args: lw.map.machine_args,
+        robot: lw.map.robot,
+        robot_modules: lw.map.robot_modules,
+        ..SourceMap::of_model(&model)
+    };
+    (model, map, lw.diagnostics)
 }
 
 impl Lowering<'_> {
@@ -376,7 +392,12 @@ impl Lowering<'_> {
                 &mut self.diagnostics,
             );
             let mut machine = Machine::from_checked(name.name.clone(), &c);
-            machine.spans.statement = span;
+            self.map.machine = Some(span);
+            for name in ["axes", "post", "tool"] {
+                if let Some(s) = c.span(name) {
+                    self.map.machine_args.insert(name, s);
+                }
+            }
             machine.flip = flip_plates(&c, scope, imports, plates, &mut self.diagnostics);
             machine
         })
@@ -397,10 +418,11 @@ impl Lowering<'_> {
                 &self.units,
                 &mut self.diagnostics,
             );
-            Robot {
-                span,
-                ..Robot::from_checked(name.name.clone(), &c)
-            }
+            self.map.robot = Some(span);
+            self.map.robot_modules = c
+                .names("modules")
+                .map_or_else(Vec::new, |names| names.iter().map(|(_, s)| *s).collect());
+            Robot::from_checked(name.name.clone(), &c)
         })
     }
 }

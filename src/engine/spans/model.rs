@@ -1,43 +1,32 @@
-//! Moving the spans of a model, of diagnostics and of an assembly.
+//! Moving the spans of a model and of diagnostics.
 
 use super::Mover;
-use crate::assembly::{Assembly, SolvedStep};
+use crate::diagnostics::Span;
 use crate::diagnostics::{Diagnostic, Related};
 use crate::model::params::Checked;
+use crate::model::source_map::{ContactSpans, ModuleSpans, PlateSpans, SourceMap};
 use crate::model::{
     ContactAction, ContactDecl, Element, Import, Joint, JointDefault, Model, Module, Plate,
 };
 
 impl Mover<'_> {
+    /// The spans of diagnostics that name no entity (those that do are
+    /// located through the current source map).
     pub fn diagnostics(&mut self, ds: &mut [Diagnostic]) {
         for d in ds {
-            self.span(&mut d.span);
-            for Related { span, message: _ } in &mut d.related {
-                self.span(span);
+            if d.at.is_none() {
+                self.span(&mut d.span);
             }
-        }
-    }
-
-    pub fn assembly(&mut self, a: &mut Assembly) {
-        let Assembly {
-            steps,
-            placed: _,
-            contact_step: _,
-            discarded: _,
-            plans,
-            turned: _,
-        } = a;
-        for plan in plans {
-            self.span(&mut plan.span);
-        }
-        for SolvedStep {
-            step,
-            module: _,
-            contacts: _,
-            insertion: _,
-        } in steps
-        {
-            self.span(&mut step.span);
+            for Related {
+                span,
+                at,
+                message: _,
+            } in &mut d.related
+            {
+                if at.is_none() {
+                    self.span(span);
+                }
+            }
         }
     }
 
@@ -50,26 +39,10 @@ impl Mover<'_> {
             sequence,
             joint_defaults,
             contacts,
-            machine,
-            robot,
+            machine: _, // its spans are the source map's
+            robot: _,   // the same
             output: _,
         } = m;
-        if let Some(r) = robot {
-            self.span(&mut r.span);
-            for (_, s) in r.modules.iter_mut().flatten() {
-                self.span(s);
-            }
-        }
-        if let Some(machine) = machine {
-            let spans = &mut machine.spans;
-            self.span(&mut spans.statement);
-            for s in [&mut spans.axes, &mut spans.post, &mut spans.tool]
-                .into_iter()
-                .flatten()
-            {
-                self.span(s);
-            }
-        }
         for Import {
             name: _,
             path: _,
@@ -132,6 +105,67 @@ impl Mover<'_> {
             }
             self.span(span);
             self.span(joint_span);
+        }
+    }
+
+    pub fn source_map(&mut self, map: &mut SourceMap) {
+        let SourceMap {
+            plates,
+            imports,
+            contacts,
+            joint_defaults,
+            joint_args,
+            modules,
+            machine,
+            machine_args,
+            robot,
+            robot_modules,
+        } = map;
+        for PlateSpans { decl, alias } in plates {
+            self.span(decl);
+            self.opt(alias);
+        }
+        for (name, path) in imports {
+            self.span(name);
+            self.span(path);
+        }
+        for ContactSpans {
+            statement,
+            joint,
+            insertion,
+        } in contacts
+        {
+            self.span(statement);
+            self.span(joint);
+            self.opt(insertion);
+        }
+        for s in joint_defaults
+            .values_mut()
+            .chain(joint_args.values_mut())
+            .chain(machine_args.values_mut())
+            .chain(robot_modules.iter_mut())
+        {
+            self.span(s);
+        }
+        for ModuleSpans {
+            span,
+            elements,
+            auto,
+        } in modules
+        {
+            self.span(span);
+            for e in elements {
+                self.span(e);
+            }
+            self.opt(auto);
+        }
+        self.opt(machine);
+        self.opt(robot);
+    }
+
+    fn opt(&mut self, s: &mut Option<Span>) {
+        if let Some(s) = s {
+            self.span(s);
         }
     }
 
