@@ -68,36 +68,45 @@ pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError>
     let mut k = 0;
     while let (Some(b), Some(t)) = (pairs.next(), pairs.next()) {
         let line = Some(index.line(b.start) + 1);
-        let mut bottom = b.finish()?;
-        let mut top = t.finish()?;
-        drop_repeated_pairs(&mut top, &mut bottom);
-        let loops = if top.len() == bottom.len() {
-            Ok(Loops {
-                top,
-                bottom,
-                holes: Vec::new(),
-            })
-        } else {
-            Err(PlateError {
-                notes: Vec::new(),
-                code: code::VERTEX_CORRESPONDENCE,
-                message: format!(
-                    "plate {k}: its bottom outline (polyline {}) has {} vertices but its top outline (polyline {}) has {}: each top vertex must be joined to exactly one bottom vertex",
-                    2 * k,
-                    bottom.len(),
-                    2 * k + 1,
-                    top.len()
-                ),
-            })
-        };
-        plates.push(RawPlate {
-            id: None,
-            line,
-            loops,
-        });
+        plates.push(pair_plate(k, b.finish()?, t.finish()?, line));
         k += 1;
     }
     Ok(plates)
+}
+
+/// Plate `k` from its bottom and top polylines (`2k`, `2k + 1`), repeated
+/// vertex pairs dropped; the two outlines must have as many vertices.
+fn pair_plate(
+    k: usize,
+    mut bottom: Vec<Point3>,
+    mut top: Vec<Point3>,
+    line: Option<u32>,
+) -> RawPlate {
+    drop_repeated_pairs(&mut top, &mut bottom);
+    let loops = if top.len() == bottom.len() {
+        Ok(Loops {
+            top,
+            bottom,
+            holes: Vec::new(),
+        })
+    } else {
+        Err(PlateError {
+            notes: Vec::new(),
+            code: code::VERTEX_CORRESPONDENCE,
+            message: format!(
+                "plate {k}: its bottom outline (polyline {}) has {} vertices but its top outline (polyline {}) has {}: each top vertex must be joined to exactly one bottom vertex",
+                2 * k,
+                bottom.len(),
+                2 * k + 1,
+                top.len()
+            ),
+        })
+    };
+    RawPlate {
+        id: None,
+        line,
+        loops,
+    }
 }
 
 /// One `<Polyline>` as it is read: its points so far, or the first thing
@@ -691,33 +700,10 @@ mod tests {
         }
         let mut plates = Vec::with_capacity(polylines.len() / 2);
         for (k, pair) in polylines.chunks_exact(2).enumerate() {
-            let mut bottom = polyline(&doc, pair[0], 2 * k, scale)?;
-            let mut top = polyline(&doc, pair[1], 2 * k + 1, scale)?;
-            drop_repeated_pairs(&mut top, &mut bottom);
-            let loops = if top.len() == bottom.len() {
-                Ok(Loops {
-                    top,
-                    bottom,
-                    holes: Vec::new(),
-                })
-            } else {
-                Err(PlateError {
-                    notes: Vec::new(),
-                    code: code::VERTEX_CORRESPONDENCE,
-                    message: format!(
-                        "plate {k}: its bottom outline (polyline {}) has {} vertices but its top outline (polyline {}) has {}: each top vertex must be joined to exactly one bottom vertex",
-                        2 * k,
-                        bottom.len(),
-                        2 * k + 1,
-                        top.len()
-                    ),
-                })
-            };
-            plates.push(RawPlate {
-                id: None,
-                line: Some(index.line(pair[0].range().start) + 1),
-                loops,
-            });
+            let bottom = polyline(&doc, pair[0], 2 * k, scale)?;
+            let top = polyline(&doc, pair[1], 2 * k + 1, scale)?;
+            let line = Some(index.line(pair[0].range().start) + 1);
+            plates.push(pair_plate(k, bottom, top, line));
         }
         Ok(plates)
     }

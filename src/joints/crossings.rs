@@ -201,7 +201,7 @@ pub fn choose(
                     .ok()?;
                     // Alone on its plates' outlines, as the fit check sees it.
                     let alone = [c.a, c.b].iter().all(|&p| {
-                        let edits = edits_on(&g, i, p);
+                        let edits = g.edits_on(i, p);
                         edits.is_empty() || fits(model, p, &edits)
                     });
                     alone.then_some(g)
@@ -249,19 +249,6 @@ pub fn choose(
         at: values,
     });
     out
-}
-
-/// The edits of joint `g` (of contact `index`) on plate `p`.
-fn edits_on(g: &JointGeometry, index: usize, p: PlateId) -> Vec<PlateEdit> {
-    g.edits
-        .iter()
-        .filter(|(q, _)| *q == p)
-        .map(|(plate, edit)| PlateEdit {
-            plate: *plate,
-            contact: index,
-            edit: edit.clone(),
-        })
-        .collect()
 }
 
 /// Whether the bounding boxes of two sets of edits meet (within 1 mm):
@@ -335,8 +322,8 @@ impl Problem {
                             else {
                                 continue;
                             };
-                            let mut edits = edits_on(gx, senses[x].contact, p);
-                            let other = edits_on(gy, senses[y].contact, p);
+                            let mut edits = gx.edits_on(senses[x].contact, p);
+                            let other = gy.edits_on(senses[y].contact, p);
                             // Slots apart (the usual case) cannot cut into
                             // each other: no contours to build.
                             if !boxes_meet(&edits, &other) {

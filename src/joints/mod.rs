@@ -124,6 +124,19 @@ impl JointGeometry {
             edits: Vec::new(),
         }
     }
+
+    /// Its edits of plate `p`, as the edits of contact `index`.
+    pub(crate) fn edits_on(&self, index: usize, p: PlateId) -> Vec<PlateEdit> {
+        self.edits
+            .iter()
+            .filter(|(q, _)| *q == p)
+            .map(|(plate, edit)| PlateEdit {
+                plate: *plate,
+                contact: index,
+                edit: edit.clone(),
+            })
+            .collect()
+    }
 }
 
 /// Why a joint cannot be built as asked.
@@ -873,16 +886,7 @@ fn clash(
             fits.keep_clean(p, chain, own.clone());
             Some(own)
         });
-        let new_edits: Vec<PlateEdit> = g
-            .edits
-            .iter()
-            .filter(|(q, _)| *q == p)
-            .map(|(plate, edit)| PlateEdit {
-                plate: *plate,
-                contact: index,
-                edit: edit.clone(),
-            })
-            .collect();
+        let new_edits = g.edits_on(index, p);
         let all: Vec<&PlateEdit> = accepted
             .edits
             .get(p)
