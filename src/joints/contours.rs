@@ -31,6 +31,16 @@ pub enum ContourEdit {
     Pocket(Solid),
 }
 
+impl ContourEdit {
+    /// The through hole this edit cuts, if it is one.
+    pub fn hole(&self) -> Option<&HoleLoops> {
+        match self {
+            ContourEdit::Hole(h) => Some(h),
+            _ => None,
+        }
+    }
+}
+
 /// One edit for one plate, from one contact's joint.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlateEdit {
@@ -784,10 +794,7 @@ pub(crate) mod tests {
                 let full = PlateContours::with_edits_checked(&g, 0, &with);
                 let holes: Vec<&HoleLoops> = mine
                     .iter()
-                    .filter_map(|e| match e {
-                        ContourEdit::Hole(h) => Some(h),
-                        _ => None,
-                    })
+                    .filter_map(|e| e.hole())
                     .collect();
                 if let Some(c) = &clean {
                     let refs: Vec<&PlateEdit> = with.iter().collect();

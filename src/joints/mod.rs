@@ -895,13 +895,7 @@ fn clash(
             .chain(&new_edits)
             .collect();
         if let Some(clean) = &clean {
-            let holes: Vec<&HoleLoops> = mine
-                .iter()
-                .filter_map(|e| match e {
-                    ContourEdit::Hole(h) => Some(h),
-                    _ => None,
-                })
-                .collect();
+            let holes: Vec<&HoleLoops> = mine.iter().filter_map(|e| e.hole()).collect();
             let beside = if holes_only {
                 contours::fits_beside(clean, &holes)
             } else {

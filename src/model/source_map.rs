@@ -93,11 +93,13 @@ pub struct SourceMap {
     pub joint_args: BTreeMap<(ArgOwner, &'static str), Span>,
     /// By module: the module, its elements, its `auto`.
     pub modules: Vec<ModuleSpans>,
-    /// The `machine` statement and its arguments.
+    /// The `machine` statement.
     pub machine: Option<Span>,
+    /// Each written `machine` argument, by name.
     pub machine_args: BTreeMap<&'static str, Span>,
-    /// The `robot` statement and its `modules` names.
+    /// The `robot` statement.
     pub robot: Option<Span>,
+    /// Each name of the `robot`'s `modules` list.
     pub robot_modules: Vec<Span>,
 }
 
