@@ -40,8 +40,7 @@ pub fn small(kind: JointKind) -> Joint {
             .find(|p| p.name == *name)
             .expect("a parameter")
             .name;
-        args.values
-            .insert(name, (ParamValue::Number(*v), Default::default()));
+        args.values.insert(name, ParamValue::Number(*v));
         args.given.insert(name);
     }
     Joint { kind, args }

@@ -109,8 +109,7 @@ pub(super) fn domain(ctx: &Context<'_>, c: usize, moving: PlateId) -> (Vec<Const
     let (model, contacts, plates) = (ctx.model, ctx.contacts, &ctx.plates);
     let written = ctx.decl_of[c].and_then(|d| match &model.contacts[d].action {
         ContactAction::Keep {
-            insertion: Some((w, _)),
-            ..
+            insertion: Some(w), ..
         } => Some(w),
         _ => None,
     });

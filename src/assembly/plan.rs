@@ -107,7 +107,7 @@ pub(super) fn plan(
     let mut plans = Vec::new();
     let mut diagnostics = Vec::new();
     for m in super::steps::module_order(sequence) {
-        if sequence.modules[m].auto.is_none() {
+        if !sequence.modules[m].auto {
             continue;
         }
         let linked = linked_by_crossing(ctx, sequence, m, discarded);

@@ -145,7 +145,6 @@ fn brackets(path: &[usize]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::diagnostics::Span;
     use crate::model::{Element, Module};
 
     /// A sequence tree from a bracket string of plate numbers.
@@ -160,9 +159,8 @@ mod tests {
             modules.push(Module {
                 name: None,
                 elements: Vec::new(),
-                span: Span::default(),
                 parent,
-                auto: None,
+                auto: false,
             });
             *at += 1; // '['
             loop {
@@ -176,7 +174,6 @@ mod tests {
                         let child = parse(chars, at, modules, Some(index));
                         modules[index].elements.push(Element {
                             kind: ElementKind::Module(child),
-                            span: Span::default(),
                         });
                     }
                     _ => {
@@ -190,7 +187,6 @@ mod tests {
                             .unwrap();
                         modules[index].elements.push(Element {
                             kind: ElementKind::Plate(n),
-                            span: Span::new(n, n + 1),
                         });
                     }
                 }

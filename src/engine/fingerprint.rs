@@ -267,8 +267,6 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> Fingerprint {
         let Plate {
             name,
             origin,
-            span: _,
-            alias_span,
             geometry: _, // through `topology`
         } = p;
         h.str(name);
@@ -287,7 +285,6 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> Fingerprint {
                 h.u64(line.map_or(u64::MAX, u64::from));
             }
         }
-        h.tag(u8::from(alias_span.is_some()));
     }
     let Sequence {
         modules,
@@ -299,14 +296,13 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> Fingerprint {
         let Module {
             name,
             elements,
-            span: _,
             parent,
             auto,
         } = m;
         h.opt_str(name.as_deref());
         h.usize(elements.len());
         for e in elements {
-            let Element { kind, span: _ } = e;
+            let Element { kind } = e;
             match *kind {
                 ElementKind::Plate(p) => {
                     h.tag(0);
@@ -319,7 +315,7 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> Fingerprint {
             }
         }
         h.u64(parent.map_or(u64::MAX, |p| p as u64));
-        h.tag(u8::from(auto.is_some()));
+        h.tag(u8::from(*auto));
     }
     h.u64(root.map_or(u64::MAX, |r| r as u64));
     h.tag(u8::from(*explicit));
@@ -334,7 +330,7 @@ pub(super) fn assembly(model: &Model, topology: Fingerprint) -> Fingerprint {
     // defaults only word diagnostics of the joints stage.
     match joint_defaults.get(&ContactType::Intersecting) {
         None => h.tag(0),
-        Some(JointDefault { joint, span: _ }) => {
+        Some(JointDefault { joint }) => {
             h.tag(1);
             joint_args(&mut h, joint);
         }
@@ -359,7 +355,7 @@ fn joint_args(h: &mut Hasher, j: &Joint) {
     } = j;
     h.str(kind.as_str());
     h.usize(values.len());
-    for (name, (value, _span)) in values {
+    for (name, value) in values {
         h.str(name);
         match value {
             ParamValue::Number(v) => {
@@ -379,13 +375,7 @@ fn joint_args(h: &mut Hasher, j: &Joint) {
 }
 
 fn contact_decl(h: &mut Hasher, decl: &ContactDecl) {
-    let ContactDecl {
-        a,
-        b,
-        action,
-        span: _,
-        joint_span: _,
-    } = decl;
+    let ContactDecl { a, b, action } = decl;
     h.usize(*a);
     h.usize(*b);
     match action {
@@ -407,7 +397,7 @@ fn contact_decl(h: &mut Hasher, decl: &ContactDecl) {
             }
             match insertion {
                 None => h.tag(0),
-                Some((c, _)) => {
+                Some(c) => {
                     h.tag(1);
                     constraint(h, c);
                 }

@@ -261,10 +261,10 @@ pub(super) fn lower(
     if let Some((p, shift)) = prior.filter(|(p, _)| p.files == read.order) {
         let start = Instant::now();
         let mut diagnostics = p.lowered.clone();
+        // The model holds no spans: taken as it is; only its map moves.
         let mut model = previous.model().zip(previous.source_map());
-        if let (Some(shift), Some((m, map))) = (shift, model.as_mut()) {
+        if let (Some(shift), Some((_, map))) = (shift, model.as_mut()) {
             let mut mover = Mover::new(&shift);
-            mover.model(m);
             mover.source_map(map);
             mover.diagnostics(&mut diagnostics);
             if !mover.ok {

@@ -27,7 +27,7 @@ use crate::assembly::plan;
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::ide::resolve::{contact_decl, is_identifier, plate_ref_text};
 use crate::ide::{Analysis, Edit, View};
-use crate::model::{ElementKind, Locus, Model, Sequence};
+use crate::model::{ElementKind, Locus, Model, Sequence, SourceMap};
 use crate::syntax::ast::{Call, ContactSpec, JointSpec, Statement};
 
 /// A candidate fix of one diagnostic, before the best one is chosen.
@@ -164,7 +164,7 @@ fn default_insertion(view: &View, d: &Diagnostic) -> Vec<Fix> {
         let Some(k) = contact_decl(&s.model, x, y) else {
             continue;
         };
-        let span = s.model.contacts[k].span;
+        let span = s.source_map.contacts[k].statement;
         let Some((joint_end, insertion)) = s.file.statements.iter().find_map(|st| match st {
             Statement::Contact {
                 spec:
@@ -308,6 +308,7 @@ fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
         return Vec::new();
     };
     let model = &s.model;
+    let map = &s.source_map;
     let mut out = Vec::new();
     for &ci in &step.contacts {
         let c = &contacts[ci];
@@ -332,13 +333,13 @@ fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
             .find_map(|n| margin_of(n));
         let statement = format!(
             "contact({}, {}): none;",
-            plate_ref_text(model, moving),
-            plate_ref_text(model, other)
+            plate_ref_text(model, map, moving),
+            plate_ref_text(model, map, other)
         );
         // A pair with a `contact` statement already: replace it, since a
         // second statement for the pair would be an error (P0218).
         let edit = match contact_decl(model, moving, other) {
-            Some(k) => match view.to_current(model.contacts[k].span) {
+            Some(k) => match view.to_current(s.source_map.contacts[k].statement) {
                 Some(range) => Edit::new(range, statement),
                 None => continue,
             },
@@ -356,15 +357,20 @@ fn discard(a: &Analysis, view: &View, d: &Diagnostic) -> Vec<Fix> {
 fn add_missing<'a>(view: &View<'a>) -> Option<Action<'a>> {
     let s = view.solution();
     let model = &s.model;
+    let map = &s.source_map;
     let missing: Vec<(&Diagnostic, usize)> = s
         .diagnostics
         .iter()
         .filter(|d| d.code == code::PLATE_NOT_IN_SEQUENCE)
         .filter_map(|d| {
-            let p = model.plates.iter().position(|p| {
-                p.alias_span.unwrap_or(p.span) == d.span
-                    && d.message == format!("plate `{}` is not in the sequence", p.name)
-            })?;
+            let p = model
+                .plates
+                .iter()
+                .zip(&s.source_map.plates)
+                .position(|(p, w)| {
+                    w.alias.unwrap_or(w.decl) == d.span
+                        && d.message == format!("plate `{}` is not in the sequence", p.name)
+                })?;
             Some((d, p))
         })
         .collect();
@@ -384,7 +390,7 @@ fn add_missing<'a>(view: &View<'a>) -> Option<Action<'a>> {
     let between = text.get(after_last..close)?;
     let names: Vec<String> = missing
         .iter()
-        .map(|(_, p)| plate_ref_text(model, *p))
+        .map(|(_, p)| plate_ref_text(model, map, *p))
         .collect();
     let insert = if items.items.is_empty() {
         names.join(", ")
@@ -405,10 +411,21 @@ fn add_missing<'a>(view: &View<'a>) -> Option<Action<'a>> {
 /// How each element of `module` is written in a list, in its order in
 /// `sequence`: a plate by its reference, a named module by its name, a
 /// bracket as its own list.
-pub fn planned_items(model: &Model, sequence: &Sequence, module: usize) -> Vec<String> {
-    fn item(model: &Model, sequence: &Sequence, kind: ElementKind, depth: usize) -> String {
+pub fn planned_items(
+    model: &Model,
+    map: &SourceMap,
+    sequence: &Sequence,
+    module: usize,
+) -> Vec<String> {
+    fn item(
+        model: &Model,
+        map: &SourceMap,
+        sequence: &Sequence,
+        kind: ElementKind,
+        depth: usize,
+    ) -> String {
         match kind {
-            ElementKind::Plate(p) => plate_ref_text(model, p),
+            ElementKind::Plate(p) => plate_ref_text(model, map, p),
             ElementKind::Module(m) => match &sequence.modules[m].name {
                 Some(name) => name.clone(),
                 // Depth bounds the walk even if a cycle slipped through.
@@ -417,7 +434,7 @@ pub fn planned_items(model: &Model, sequence: &Sequence, module: usize) -> Vec<S
                     sequence.modules[m]
                         .elements
                         .iter()
-                        .map(|e| item(model, sequence, e.kind, depth + 1))
+                        .map(|e| item(model, map, sequence, e.kind, depth + 1))
                         .collect::<Vec<_>>()
                         .join(", ")
                 ),
@@ -428,7 +445,7 @@ pub fn planned_items(model: &Model, sequence: &Sequence, module: usize) -> Vec<S
     sequence.modules[module]
         .elements
         .iter()
-        .map(|e| item(model, sequence, e.kind, 0))
+        .map(|e| item(model, map, sequence, e.kind, 0))
         .collect()
 }
 
@@ -440,6 +457,7 @@ fn plan_actions<'a>(a: &Analysis, view: &View<'a>, wanted: Span) -> Vec<Action<'
         return Vec::new();
     };
     let model = &s.model;
+    let map = &s.source_map;
     let sequence = plan::apply(&model.sequence, &assembly.plans);
     let mut out = Vec::new();
     for p in &assembly.plans {
@@ -465,7 +483,10 @@ fn plan_actions<'a>(a: &Analysis, view: &View<'a>, wanted: Span) -> Vec<Action<'
             _ => None,
         });
         let Some(end) = list_end else { continue };
-        let list = format!("[{}]", planned_items(model, &sequence, p.module).join(", "));
+        let list = format!(
+            "[{}]",
+            planned_items(model, map, &sequence, p.module).join(", ")
+        );
         if let Some(range) = view.to_current(Span::new(p_span.start, end)) {
             let mut action = fix(
                 "Write the planned order out".to_string(),
@@ -485,10 +506,12 @@ fn plan_actions<'a>(a: &Analysis, view: &View<'a>, wanted: Span) -> Vec<Action<'
             let (x, y) = (contacts[c].a, contacts[c].b);
             let statement = format!(
                 "contact({}, {}): none;",
-                plate_ref_text(model, x),
-                plate_ref_text(model, y)
+                plate_ref_text(model, map, x),
+                plate_ref_text(model, map, y)
             );
-            match contact_decl(model, x, y).and_then(|k| view.to_current(model.contacts[k].span)) {
+            match contact_decl(model, x, y)
+                .and_then(|k| view.to_current(s.source_map.contacts[k].statement))
+            {
                 Some(range) => edits.push(Edit::new(range, statement)),
                 None => appended.push(statement),
             }

@@ -131,10 +131,21 @@ pub fn completion(a: &Analysis, offset: usize) -> Option<Vec<Item>> {
                     .plates
                     .iter()
                     .enumerate()
-                    .filter(|(_, p)| {
-                        matches!(p.origin, PlateOrigin::Import { .. }) && p.alias_span.is_none()
+                    .filter(|(i, p)| {
+                        matches!(p.origin, PlateOrigin::Import { .. })
+                            && !s
+                                .source_map
+                                .plates
+                                .get(*i)
+                                .is_some_and(|w| w.alias.is_some())
                     })
-                    .map(|(i, p)| item(plate_ref_text(&s.model, i), Kind::Plate, detail(p))),
+                    .map(|(i, p)| {
+                        item(
+                            plate_ref_text(&s.model, &s.source_map, i),
+                            Kind::Plate,
+                            detail(p),
+                        )
+                    }),
             );
             items
         }
@@ -231,7 +242,13 @@ fn plates(s: &Solution) -> Vec<Item> {
         .plates
         .iter()
         .enumerate()
-        .map(|(i, p)| item(plate_ref_text(&s.model, i), Kind::Plate, detail(p)))
+        .map(|(i, p)| {
+            item(
+                plate_ref_text(&s.model, &s.source_map, i),
+                Kind::Plate,
+                detail(p),
+            )
+        })
         .collect()
 }
 

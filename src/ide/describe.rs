@@ -50,8 +50,8 @@ pub fn joint_values(j: &Joint) -> String {
         .schema()
         .iter()
         .filter_map(|p| match j.args.values.get(p.name) {
-            Some((ParamValue::Number(v), _)) => Some(format!("{}: {}", p.name, number(*v, p.kind))),
-            Some((ParamValue::Choice(c), _)) => Some(format!("{}: {c}", p.name)),
+            Some(ParamValue::Number(v)) => Some(format!("{}: {}", p.name, number(*v, p.kind))),
+            Some(ParamValue::Choice(c)) => Some(format!("{}: {c}", p.name)),
             _ => None,
         })
         .collect();

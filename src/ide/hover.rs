@@ -30,7 +30,7 @@ pub fn hover(a: &Analysis, offset: usize) -> Option<Hover> {
     let view = &a.model;
     let offset = view.to_solved(offset)?;
     let s = view.solution();
-    let hit = resolve::hit(&s.file, &s.model, offset);
+    let hit = resolve::hit(&s.file, &s.model, &s.source_map, offset);
     // A keyword wins over the statement around it (`insertion`, `none` and
     // `default` lie inside a contact statement), but not outside any
     // statement, where it is in a comment. A contact statement's own
@@ -395,7 +395,7 @@ fn contact(s: &Solution, decl: usize) -> String {
                     let _ = write!(out, "joint: {}", default_joint(s, c.kind));
                 }
             }
-            if let Some((constraint, _)) = insertion {
+            if let Some(constraint) = insertion {
                 let _ = write!(
                     out,
                     "\n\ninsertion constraint: {}",

@@ -85,7 +85,8 @@ fn plan_hints(a: &Analysis, wanted: Span) -> Vec<InlayHint> {
             if at.end < wanted.start || at.end > wanted.end {
                 return None;
             }
-            let names = crate::ide::actions::planned_items(&s.model, &sequence, plan.module);
+            let names =
+                crate::ide::actions::planned_items(&s.model, &s.source_map, &sequence, plan.module);
             let mut shown: Vec<String> = names.iter().take(SHOWN).cloned().collect();
             if names.len() > SHOWN {
                 shown.push(format!("… ({} in all)", names.len()));

@@ -32,7 +32,7 @@ pub fn definition(a: &Analysis, offset: usize) -> Option<Target> {
     let view = &a.model;
     let offset = view.to_solved(offset)?;
     let s = view.solution();
-    match resolve::hit(&s.file, &s.model, offset)? {
+    match resolve::hit(&s.file, &s.model, &s.source_map, offset)? {
         Hit::ImportPath { import, .. } => geometry_file(a, view, import, None),
         Hit::Name(o) => {
             if let (Entity::Plate(p), true) = (&o.entity, o.through_import) {
@@ -71,9 +71,8 @@ fn geometry_file(a: &Analysis, view: &View, import: usize, line: Option<u32>) ->
     Some(Target::File { path, line })
 }
 
-fn occurrences(view: &View) -> Vec<Occurrence> {
-    let s = view.solution();
-    resolve::occurrences(&s.file, &s.model)
+fn occurrences<'v>(view: &View<'v>) -> &'v [Occurrence] {
+    &view.solution().source_map.names
 }
 
 /// Every place (spans of the current text) that names the plate, module or
@@ -82,7 +81,7 @@ pub fn references(a: &Analysis, offset: usize, include_declaration: bool) -> Opt
     let view = &a.model;
     let offset = view.to_solved(offset)?;
     let s = view.solution();
-    let entity = match resolve::hit(&s.file, &s.model, offset)? {
+    let entity = match resolve::hit(&s.file, &s.model, &s.source_map, offset)? {
         Hit::Name(o) => o.entity,
         Hit::ImportPath { import, .. } => Entity::Import(import),
         _ => return None,
@@ -243,9 +242,9 @@ pub fn document_links(a: &Analysis) -> Vec<Link> {
     s.model
         .imports
         .iter()
-        .filter_map(|import| {
+        .zip(&s.source_map.imports)
+        .filter_map(|(import, &(_, literal))| {
             // Inside the quotes.
-            let literal = import.path_span;
             let inner = Span::new(
                 (literal.start + 1).min(literal.end),
                 literal.end.saturating_sub(1).max(literal.start),

@@ -52,12 +52,12 @@ fn changed() -> String {
 fn target(view: &View, offset: usize) -> Result<Target, String> {
     let offset = view.to_solved(offset).ok_or_else(changed)?;
     let s = view.solution();
-    let Some(Hit::Name(hit)) = resolve::hit(&s.file, &s.model, offset) else {
+    let Some(Hit::Name(hit)) = resolve::hit(&s.file, &s.model, &s.source_map, offset) else {
         return Err("only the name of a plate, a module or an import can be renamed".into());
     };
     let text = view.text();
     let written = |span: Span| text.get(span.start..span.end).unwrap_or("").to_string();
-    let all = resolve::occurrences(&s.file, &s.model);
+    let all = &s.source_map.names;
     // A plate written through its import (`box.3`) has the import's name
     // for it, which is no identifier of the source to rename.
     let imported = |name: &str| {

@@ -1,95 +1,23 @@
 //! What the names of a syntax tree refer to in its model, and what lies at
 //! an offset: the shared ground of hover, navigation and code actions.
 //!
-//! Names are resolved by the model's own resolver (`model/refs.rs`, the one
-//! lowering used), over the scope rebuilt from the tree and the model; the
-//! parameters of a form come from the model's one table,
-//! [`crate::model::schema_of`].
+//! Names are those of the source map's identifier index, which lowering
+//! fills as its resolver (`model/refs.rs`) resolved them; the name at an
+//! offset is a binary search of it. The parameters of a form come from the
+//! model's one table, [`crate::model::schema_of`].
 //!
 //! Everything here works on one solve's tree and model, in that solve's
 //! byte offsets; the handlers map offsets to and from the editor's text.
 
 use crate::diagnostics::Span;
-use crate::model::names::Symbol;
 use crate::model::params::Param;
-use crate::model::refs::{Scope, Target};
 use crate::model::units::Kind;
-use crate::model::{ContactType, JointKind, Model, PlateId, PlateOrigin, schema_of};
+use crate::model::{ContactType, JointKind, Model, PlateId, PlateOrigin, SourceMap, schema_of};
 use crate::syntax::ast::{
-    self, Args, Call, ContactSpec, Ident, Item, ItemList, JointSpec, PlateExpr, PlateRef,
-    Statement, Value,
+    self, Args, Call, ContactSpec, Ident, JointSpec, PlateExpr, Statement, Value,
 };
 
-/// A thing a name can refer to.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Entity {
-    /// A plate of the model.
-    Plate(PlateId),
-    /// A named module (by name: modules are the sequence's, not the
-    /// tree's, and a module that failed to build still has its name).
-    Module(String),
-    /// An import (index into `Model::imports`).
-    Import(usize),
-}
-
-/// One place where a name is written.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Occurrence {
-    /// What it names.
-    pub entity: Entity,
-    /// Where.
-    pub span: Span,
-    /// Whether this is the declaration.
-    pub decl: bool,
-    /// Whether the plate is written through its import (`box.3`,
-    /// `box.id`): its definition is then in the geometry file.
-    pub through_import: bool,
-}
-
-/// Every name in `file`, resolved in `model`, in source order.
-pub fn occurrences(file: &ast::File, model: &Model) -> Vec<Occurrence> {
-    let mut out = Vec::new();
-    let scope = Scope::of_model(file, model);
-    let modules = &scope;
-    let mut push = |entity, span, decl, through_import| {
-        out.push(Occurrence {
-            entity,
-            span,
-            decl,
-            through_import,
-        })
-    };
-    for s in &file.statements {
-        match s {
-            Statement::Import { name, .. } => {
-                if let Some(Symbol::Import(i)) = scope.symbol(&name.name) {
-                    push(Entity::Import(i), name.span, true, false);
-                }
-            }
-            Statement::Plate { name, value, .. } => {
-                if let Some(Symbol::Plate(p)) = scope.symbol(&name.name) {
-                    push(Entity::Plate(p), name.span, true, false);
-                }
-                if let PlateExpr::Ref(r) = value {
-                    reference(model, modules, r, &mut push);
-                }
-            }
-            Statement::Module { name, items, .. } => {
-                push(Entity::Module(name.name.clone()), name.span, true, false);
-                list(model, modules, items, &mut push);
-            }
-            Statement::Sequence {
-                items: Some(items), ..
-            } => list(model, modules, items, &mut push),
-            Statement::Contact { a, b, .. } => {
-                reference(model, modules, a, &mut push);
-                reference(model, modules, b, &mut push);
-            }
-            _ => {}
-        }
-    }
-    out
-}
+pub use crate::model::source_map::{Entity, Occurrence};
 
 /// The names of the `module` statements.
 pub fn module_names(file: &ast::File) -> Vec<&Ident> {
@@ -105,54 +33,6 @@ pub fn module_names(file: &ast::File) -> Vec<&Ident> {
 /// The import called `name`.
 pub fn import_by_name(model: &Model, name: &str) -> Option<usize> {
     model.imports.iter().position(|i| i.name == name)
-}
-
-fn list(
-    model: &Model,
-    scope: &Scope,
-    items: &ItemList,
-    push: &mut impl FnMut(Entity, Span, bool, bool),
-) {
-    for item in &items.items {
-        match item {
-            Item::Ref(r) => reference(model, scope, r, push),
-            Item::List(inner) => list(model, scope, inner, push),
-        }
-    }
-}
-
-/// A reference, resolved as lowering resolved it: a plate, a module, or
-/// (`IMPORT.N`, `IMPORT.ID`, `IMPORT.*`) the import and the one plate it
-/// names, if it names one.
-fn reference(
-    model: &Model,
-    scope: &Scope,
-    r: &PlateRef,
-    push: &mut impl FnMut(Entity, Span, bool, bool),
-) {
-    let resolved = scope.resolve(r, &model.imports, &model.plates, true, true);
-    match r {
-        PlateRef::Name(n) => match resolved {
-            Ok(Target::Plates(ps)) if ps.len() == 1 => {
-                push(Entity::Plate(ps[0]), n.span, false, false)
-            }
-            Ok(Target::Module(_)) => push(Entity::Module(n.name.clone()), n.span, false, false),
-            _ => {}
-        },
-        PlateRef::Index { import, span, .. }
-        | PlateRef::Id { import, span, .. }
-        | PlateRef::All { import, span } => {
-            let Some(Symbol::Import(i)) = scope.symbol(&import.name) else {
-                return;
-            };
-            push(Entity::Import(i), import.span, false, false);
-            if let (Ok(Target::Plates(ps)), false) = (resolved, matches!(r, PlateRef::All { .. }))
-                && let [p] = ps[..]
-            {
-                push(Entity::Plate(p), *span, false, true);
-            }
-        }
-    }
 }
 
 /// What lies at an offset, besides names.
@@ -223,13 +103,9 @@ fn on(span: Span, offset: usize) -> bool {
 
 /// What is at `offset` of the solve's text. A name wins over the statement
 /// around it; of two names (`box` in `box.3`), the shorter.
-pub fn hit(file: &ast::File, model: &Model, offset: usize) -> Option<Hit> {
-    let name = occurrences(file, model)
-        .into_iter()
-        .filter(|o| on(o.span, offset))
-        .min_by_key(|o| o.span.len());
-    if let Some(o) = name {
-        return Some(Hit::Name(o));
+pub fn hit(file: &ast::File, model: &Model, map: &SourceMap, offset: usize) -> Option<Hit> {
+    if let Some(o) = map.name_at(offset) {
+        return Some(Hit::Name(o.clone()));
     }
     let statement = file.statements.iter().find(|s| on(s.span(), offset))?;
     match statement {
@@ -283,7 +159,12 @@ pub fn hit(file: &ast::File, model: &Model, offset: usize) -> Option<Hit> {
                 ContactSpec::None(_) => None,
             };
             inner.or_else(|| {
-                let decl = model.contacts.iter().position(|d| d.span == *span)?;
+                // In statement order, so sorted by span.
+                let decl = map
+                    .contacts
+                    .binary_search_by_key(&span.start, |c| c.statement.start)
+                    .ok()
+                    .filter(|&k| map.contacts[k].statement == *span)?;
                 Some(Hit::Contact { decl, span: *span })
             })
         }
@@ -333,14 +214,14 @@ pub fn contact_decl(model: &Model, a: PlateId, b: PlateId) -> Option<usize> {
 
 /// How to write a reference to plate `p` in the source: its name where that
 /// is an identifier or `IMPORT.INDEX`, else `IMPORT."ID"`.
-pub fn plate_ref_text(model: &Model, p: PlateId) -> String {
+pub fn plate_ref_text(model: &Model, map: &SourceMap, p: PlateId) -> String {
     let plate = &model.plates[p];
     match &plate.origin {
         PlateOrigin::Import {
             import,
             id: Some(id),
             ..
-        } if plate.alias_span.is_none() && !is_identifier(id) => {
+        } if !map.plates.get(p).is_some_and(|w| w.alias.is_some()) && !is_identifier(id) => {
             let escaped = id.replace('\\', "\\\\").replace('"', "\\\"");
             format!("{}.\"{escaped}\"", model.imports[*import].name)
         }
@@ -380,7 +261,7 @@ contact(a, b): dowel(count: 2);
     #[test]
     fn names_resolve_to_their_declarations() {
         let s = solve(SRC);
-        let occ = occurrences(&s.file, &s.model);
+        let occ = &s.source_map.names;
         let a: Vec<&Occurrence> = occ
             .iter()
             .filter(|o| o.entity == Entity::Plate(0))
@@ -400,22 +281,22 @@ contact(a, b): dowel(count: 2);
         let s = solve(SRC);
         let at = |needle: &str| SRC.rfind(needle).unwrap() + 1;
         assert!(matches!(
-            hit(&s.file, &s.model, at("count")),
+            hit(&s.file, &s.model, &s.source_map, at("count")),
             Some(Hit::Param { param, .. }) if param.name == "count" && param.symbol == "n_d"
         ));
         assert!(matches!(
-            hit(&s.file, &s.model, at("dowel")),
+            hit(&s.file, &s.model, &s.source_map, at("dowel")),
             Some(Hit::Joint {
                 kind: JointKind::Dowel,
                 ..
             })
         ));
         assert!(matches!(
-            hit(&s.file, &s.model, at("contact")),
+            hit(&s.file, &s.model, &s.source_map, at("contact")),
             Some(Hit::Contact { decl: 0, .. })
         ));
         assert!(matches!(
-            hit(&s.file, &s.model, at("thickness")),
+            hit(&s.file, &s.model, &s.source_map, at("thickness")),
             Some(Hit::Param { form, .. }) if form == "extrude"
         ));
     }
@@ -432,7 +313,9 @@ sequence [m, box.*];
         let s = f.analysis().model.solution();
         assert!(!s.model.imports[0].plates.is_empty(), "{:?}", s.diagnostics);
         let written = |o: &Occurrence| &text[o.span.start..o.span.end];
-        let got: Vec<(&str, Entity, bool, bool)> = occurrences(&s.file, &s.model)
+        let got: Vec<(&str, Entity, bool, bool)> = s
+            .source_map
+            .names
             .iter()
             .map(|o| (written(o), o.entity.clone(), o.decl, o.through_import))
             .collect();

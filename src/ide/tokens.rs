@@ -8,7 +8,7 @@
 
 use crate::diagnostics::{Span, code};
 use crate::ide::Analysis;
-use crate::ide::resolve::{self, Entity};
+use crate::ide::resolve::Entity;
 
 /// What a name is. The order is the legend's (`lsp/convert.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -41,10 +41,10 @@ pub struct Token {
 pub fn semantic_tokens(a: &Analysis) -> Vec<Token> {
     let view = &a.model;
     let s = view.solution();
-    let all = resolve::occurrences(&s.file, &s.model);
+    let all = &s.source_map.names;
     // (span in the current text, kind, declaration)
     let mut names: Vec<(Span, Kind, bool)> = Vec::new();
-    for o in &all {
+    for (k, o) in all.iter().enumerate() {
         let Some(span) = view.rebase.to_new(o.span) else {
             continue;
         };
@@ -55,9 +55,13 @@ pub fn semantic_tokens(a: &Analysis) -> Vec<Token> {
         };
         if o.through_import {
             // `box.3`: `box` is the import's token; the rest is the plate.
-            let import = all
+            // Sorted by (start, end): it is just before, with the same start.
+            let import = all[..k]
                 .iter()
-                .find(|i| matches!(i.entity, Entity::Import(_)) && i.span.start == o.span.start);
+                .rev()
+                .take_while(|i| i.span.start == o.span.start)
+                .filter(|i| matches!(i.entity, Entity::Import(_)))
+                .last();
             if let Some(import) = import.and_then(|i| view.rebase.to_new(i.span)) {
                 let tail = Span::new((import.end + 1).min(span.end), span.end);
                 if !tail.is_empty() {

@@ -82,9 +82,7 @@ pub fn candidates(joint: &Joint) -> Vec<(Joint, Vec<Change>)> {
                 .filter(|&&d| d != d0)
                 .map(|&d| {
                     let mut j = joint.clone();
-                    j.args
-                        .values
-                        .insert("depth", (ParamValue::Number(d), Default::default()));
+                    j.args.values.insert("depth", ParamValue::Number(d));
                     (j, vec![("depth", d0, d)])
                 })
                 .collect();
@@ -94,9 +92,7 @@ pub fn candidates(joint: &Joint) -> Vec<(Joint, Vec<Change>)> {
         let mut j = joint.clone();
         for &(name, _, v) in changes {
             // Not in `given`: the report tells written from adapted.
-            j.args
-                .values
-                .insert(name, (ParamValue::Number(v), Default::default()));
+            j.args.values.insert(name, ParamValue::Number(v));
         }
         (j, changes.to_vec())
     };

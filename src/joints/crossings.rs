@@ -162,7 +162,7 @@ pub fn choose(
         let index = statements.get(&(c.a.min(c.b), c.a.max(c.b))).copied();
         let decl = index.map(|d| &model.contacts[d]);
         // The joint's origin (where its errors would go) is not used here.
-        let Some((joint, _, first, _)) = super::resolve(
+        let Some((joint, first, _)) = super::resolve(
             model,
             index.zip(decl),
             c,

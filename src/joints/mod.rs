@@ -27,7 +27,7 @@ use std::hash::Hash;
 use std::sync::Arc;
 
 use crate::assembly::Assembly;
-use crate::diagnostics::{Code, Diagnostic, Span, code};
+use crate::diagnostics::{Code, Diagnostic, code};
 use crate::geometry::{Frame, Point3, Vector3};
 use crate::memo::{Fingerprint, Table, Work};
 use crate::model::params::{Checked, ParamValue};
@@ -192,8 +192,8 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
 #[derive(Clone, Debug, PartialEq)]
 pub struct BuiltJoint {
     /// The joint with its resolved arguments (one per `joints` default,
-    /// shared by the contacts it applies to), without the spans of the
-    /// text they were written in: a joint does not move with its text.
+    /// shared by the contacts it applies to); it holds no span, so it
+    /// does not move with its text.
     pub joint: Arc<Joint>,
     /// Its geometry (shared with the solve it was first built in, when an
     /// edit left its inputs unchanged).
@@ -275,8 +275,8 @@ fn resolve(
     decl: Option<(usize, &crate::model::ContactDecl)>,
     contact: &Contact,
     step: Locus,
-    shared: &mut HashMap<ContactType, (Arc<Joint>, Arc<Joint>)>,
-) -> Option<(Arc<Joint>, Arc<Joint>, PlateId, Origin)> {
+    shared: &mut HashMap<ContactType, Arc<Joint>>,
+) -> Option<(Arc<Joint>, PlateId, Origin)> {
     let index = decl.map(|(i, _)| i);
     let decl = decl.map(|(_, d)| d);
     let first = decl.map_or(contact.a, |d| d.a);
@@ -288,23 +288,17 @@ fn resolve(
     };
     // The joint of a type's default is shared by all its contacts.
     let mut shared_default = || {
-        let (j, bare) = shared.entry(contact.kind).or_insert_with(|| {
-            let j = default.map_or_else(
+        Arc::clone(shared.entry(contact.kind).or_insert_with(|| {
+            Arc::new(default.map_or_else(
                 || Joint {
                     kind: contact.kind.default_joint(),
                     args: Checked::default(),
                 },
                 |d| d.joint.clone(),
-            );
-            let bare = without_spans(&j);
-            (Arc::new(j), Arc::new(bare))
-        });
-        (Arc::clone(j), Arc::clone(bare))
+            ))
+        }))
     };
-    let own = |j: Joint| {
-        let bare = without_spans(&j);
-        (Arc::new(j), Arc::new(bare))
-    };
+    let own = Arc::new;
     let (joint, origin) = match (written, default) {
         (Some(j), Some(d)) if d.joint.kind == j.kind => {
             let mut args: Checked = d.joint.args.clone();
@@ -327,8 +321,7 @@ fn resolve(
         written,
         decl: index,
     };
-    let (joint, bare) = joint;
-    Some((joint, bare, first, origin))
+    Some((joint, first, origin))
 }
 
 /// The joints stage: every contact closed by a solved step gets its joint;
@@ -591,8 +584,7 @@ fn pending<'a>(
         let decl = statements
             .get(&(contact.a.min(contact.b), contact.a.max(contact.b)))
             .map(|&i| (i, &model.contacts[i]));
-        let Some((joint, bare, first, origin)) =
-            resolve(model, decl, contact, closure.at, &mut shared)
+        let Some((joint, first, origin)) = resolve(model, decl, contact, closure.at, &mut shared)
         else {
             continue;
         };
@@ -601,7 +593,6 @@ fn pending<'a>(
             index,
             contact,
             joint,
-            bare,
             first,
             origin,
             moving,
@@ -642,7 +633,7 @@ fn adapted(
     let (index, contact) = (p.index, p.contact);
     let candidates = adapt::candidates(&p.joint);
     let (mut k, mut outcome) = attempt(&p.joint);
-    let mut chosen: (Arc<Joint>, Option<Arc<Adapted>>) = (Arc::clone(&p.bare), None);
+    let mut chosen: (Arc<Joint>, Option<Arc<Adapted>>) = (Arc::clone(&p.joint), None);
     if !candidates.is_empty() {
         // A default that does not fit, or that cuts into a joint
         // accepted before it, adapts.
@@ -668,7 +659,7 @@ fn adapted(
                     k = ck;
                     outcome = o;
                     chosen = (
-                        Arc::new(without_spans(joint)),
+                        Arc::new(joint.clone()),
                         Some(Arc::new(Adapted {
                             changed: adapt::describe(joint.kind, changes),
                             written: adapt::written(joint.kind, changes),
@@ -815,7 +806,6 @@ struct Pending<'a> {
     index: usize,
     contact: &'a Contact,
     joint: Arc<Joint>,
-    bare: Arc<Joint>,
     first: PlateId,
     origin: Origin,
     moving: PlateId,
@@ -1086,8 +1076,7 @@ pub fn joint_key(ctx: &JointContext, plates: (u128, u128)) -> u128 {
         k.u(u64::from(p));
     }
     k.s(joint_kind.as_str()).u(values.len() as u64);
-    // Spans are positions in the text, not inputs.
-    for (name, (value, _span)) in values {
+    for (name, value) in values {
         k.s(name);
         param(&mut k, value);
     }
@@ -1153,15 +1142,6 @@ fn param(k: &mut Fingerprint, value: &ParamValue) {
             }
         }
     }
-}
-
-/// `j` with every argument's span emptied.
-fn without_spans(j: &Joint) -> Joint {
-    let mut args = j.args.clone();
-    for (_, span) in args.values.values_mut() {
-        *span = Span::default();
-    }
-    Joint { kind: j.kind, args }
 }
 
 /// Whether the result can be reused whole by a solve whose model (spans

@@ -61,9 +61,7 @@ pub fn joint(kind: JointKind, args: &[(&'static str, f64)]) -> Joint {
             .find(|p| p.name == *name)
             .unwrap_or_else(|| panic!("`{name}` is not a parameter of {kind:?}"))
             .name;
-        checked
-            .values
-            .insert(name, (ParamValue::Number(*v), Default::default()));
+        checked.values.insert(name, ParamValue::Number(*v));
         checked.given.insert(name);
     }
     Joint {

@@ -450,8 +450,7 @@ mod tests {
     fn checked(args: &[(&'static str, f64)]) -> Checked {
         let mut c = Checked::default();
         for &(name, v) in args {
-            c.values
-                .insert(name, (ParamValue::Number(v), Default::default()));
+            c.values.insert(name, ParamValue::Number(v));
             c.given.insert(name);
         }
         c

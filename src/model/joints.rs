@@ -160,13 +160,8 @@ mod tests {
     #[test]
     fn derived_defaults_follow_their_parameter() {
         let mut args = Checked::default();
-        args.values.insert(
-            "width",
-            (
-                crate::model::params::ParamValue::Number(80.0),
-                Default::default(),
-            ),
-        );
+        args.values
+            .insert("width", crate::model::params::ParamValue::Number(80.0));
         let j = Joint {
             kind: JointKind::Tenon,
             args,

@@ -8,12 +8,12 @@ use crate::import::{Format, RawPlate};
 use crate::model::geometry::{FromBytes, GeometryStage, Imported};
 use crate::model::joints::{ContactType, Joint, JointKind};
 use crate::model::names::{Symbol, suggest};
-use crate::model::params::{self, require};
+use crate::model::params::{self, ArgSpans, require};
 use crate::model::plate::{self, GeometryTolerance, Loops, PlateGeometry};
-use crate::model::refs::{Scope, Target};
+use crate::model::refs::{self, Scope, Target};
 use crate::model::sequence::{self, NamedModuleDecl, SequenceDecl};
 use crate::model::settings::{self, Constraint, Machine, Robot, Tolerance};
-use crate::model::source_map::SourceMap;
+use crate::model::source_map::{ArgOwner, ContactSpans, Locus, PlateSpans, SourceMap};
 use crate::model::units::{LengthUnit, Units, list_names};
 use crate::model::{
     ContactAction, ContactDecl, Import, JointDefault, Model, Plate, PlateId, PlateOrigin,
@@ -81,8 +81,7 @@ fn writes_number(s: &Statement) -> bool {
 struct Lowering<'a> {
     units: Units,
     diagnostics: Vec<Diagnostic>,
-    /// The spans of what the model does not hold them for (the `machine`
-    /// and `robot` statements); the rest is copied from the model.
+    /// Where the model's entities are written: filled as they are lowered.
     map: SourceMap,
     geometry: &'a mut dyn GeometryStage,
 }
@@ -121,8 +120,15 @@ pub fn lower_with(
 
     // The sequence and its modules.
     let sequence_stmt = lw.sequence_statement(statements);
-    let (sequence, seq_diags) =
-        sequence::build(&scope, &imports, &plates, &named_modules, sequence_stmt);
+    let (sequence, module_spans, seq_diags) = sequence::build(
+        &scope,
+        &imports,
+        &plates,
+        &lw.map.plates,
+        &named_modules,
+        sequence_stmt,
+    );
+    lw.map.modules = module_spans;
     lw.diagnostics.extend(seq_diags);
 
     // Joints, contacts, machine, robot, output.
@@ -138,6 +144,7 @@ pub fn lower_with(
         .and_then(|(path, _, _)| lw.output(path));
     let _ = settings::DEFAULT_PLANARITY;
 
+    lw.map.names = refs::occurrences(file, &scope, &imports, &plates);
     let model = Model {
         units: lw.units.length,
         tolerance,
@@ -150,14 +157,7 @@ pub fn lower_with(
         robot,
         output,
     };
-    let map = SourceMap {
-        machine: lw.map.machine,
-        machine_args: lw.map.machine_args,
-        robot: lw.map.robot,
-        robot_modules: lw.map.robot_modules,
-        ..SourceMap::of_model(&model)
-    };
-    (model, map, lw.diagnostics)
+    (model, lw.map, lw.diagnostics)
 }
 
 impl Lowering<'_> {
@@ -253,9 +253,11 @@ impl Lowering<'_> {
                     plates.push(Plate {
                         name: name.name.clone(),
                         origin: PlateOrigin::Inline,
-                        span: name.span,
-                        alias_span: None,
                         geometry,
+                    });
+                    self.map.plates.push(PlateSpans {
+                        decl: name.span,
+                        alias: None,
                     });
                 }
                 Statement::Module {
@@ -333,7 +335,7 @@ impl Lowering<'_> {
                     if self.declare(scope, name, Symbol::Plate(p)) {
                         aliased.insert(p, name.span);
                         plates[p].name = name.name.clone();
-                        plates[p].alias_span = Some(name.span);
+                        self.map.plates[p].alias = Some(name.span);
                     }
                 }
                 Ok(_) => {}
@@ -383,7 +385,7 @@ impl Lowering<'_> {
             _ => None,
         });
         machine.map(|(name, args, span)| {
-            let c = params::check(
+            let (c, spans) = params::check(
                 args,
                 settings::MACHINE,
                 0,
@@ -394,7 +396,7 @@ impl Lowering<'_> {
             let mut machine = Machine::from_checked(name.name.clone(), &c);
             self.map.machine = Some(span);
             for name in ["axes", "post", "tool"] {
-                if let Some(s) = c.span(name) {
+                if let Some(&s) = spans.get(name) {
                     self.map.machine_args.insert(name, s);
                 }
             }
@@ -410,7 +412,7 @@ impl Lowering<'_> {
             _ => None,
         });
         robot.map(|(name, args, span)| {
-            let c = params::check(
+            let (c, _) = params::check(
                 args,
                 settings::ROBOT,
                 0,
@@ -484,7 +486,7 @@ impl Lowering<'_> {
             return tol;
         };
         let mut diags = Vec::new();
-        let c = params::check(
+        let (c, _) = params::check(
             args,
             settings::TOLERANCE,
             0,
@@ -525,10 +527,9 @@ impl Lowering<'_> {
         imports.push(Import {
             name: name.name.clone(),
             path: path.value.clone(),
-            name_span: name.span,
-            path_span: path.span,
             plates: Vec::new(),
         });
+        self.map.imports.push((name.span, path.span));
         let Some(raw) = self.read_import(path, scale, tol) else {
             return true;
         };
@@ -583,9 +584,11 @@ impl Lowering<'_> {
                     id: r.id.clone(),
                     line: r.line,
                 },
-                span: path.span,
-                alias_span: None,
                 geometry,
+            });
+            self.map.plates.push(PlateSpans {
+                decl: path.span,
+                alias: None,
             });
         }
         self.import_warnings(path, &beams, invalid);
@@ -771,7 +774,7 @@ impl Lowering<'_> {
         let empty = Args::default();
         let args = call.args.as_ref().unwrap_or(&empty);
         let before = self.diagnostics.len();
-        let c = params::check(args, schema, 0, form, &self.units, &mut self.diagnostics);
+        let (c, _) = params::check(args, schema, 0, form, &self.units, &mut self.diagnostics);
         if form == "extrude" {
             negative_thickness_hint(args, &mut self.diagnostics[before..]);
         }
@@ -818,8 +821,9 @@ impl Lowering<'_> {
         }
     }
 
-    /// A joint call checked against its schema.
-    fn joint(&mut self, call: &Call) -> Option<Joint> {
+    /// A joint call checked against its schema, and where its arguments
+    /// are written.
+    fn joint(&mut self, call: &Call) -> Option<(Joint, ArgSpans)> {
         let Some(kind) = JointKind::from_name(&call.name.name) else {
             let names: Vec<&str> = JointKind::ALL.iter().map(|j| j.as_str()).collect();
             let mut d = Diagnostic::error(
@@ -836,7 +840,7 @@ impl Lowering<'_> {
         };
         let empty = Args::default();
         let args = call.args.as_ref().unwrap_or(&empty);
-        let c = params::check(
+        let (c, spans) = params::check(
             args,
             kind.schema(),
             0,
@@ -844,7 +848,7 @@ impl Lowering<'_> {
             &self.units,
             &mut self.diagnostics,
         );
-        Some(Joint { kind, args: c })
+        Some((Joint { kind, args: c }, spans))
     }
 
     fn joint_defaults(&mut self, statements: &[Statement]) -> BTreeMap<ContactType, JointDefault> {
@@ -868,7 +872,7 @@ impl Lowering<'_> {
                     self.diagnostics.push(d);
                     continue;
                 };
-                let Some(joint) = self.joint(&e.joint) else {
+                let Some((joint, spans)) = self.joint(&e.joint) else {
                     continue;
                 };
                 if joint.kind.contact_type() != t {
@@ -895,7 +899,10 @@ impl Lowering<'_> {
                     );
                     continue;
                 }
-                if let Some(first) = out.get(&t) {
+                if let Some(first) = out
+                    .contains_key(&t)
+                    .then(|| self.map.span(Locus::JointDefault(t)))
+                {
                     self.diagnostics.push(
                         Diagnostic::error(
                             code::DUPLICATE_STATEMENT,
@@ -903,17 +910,17 @@ impl Lowering<'_> {
                             format!("the default joint of `{}` is given twice", t.as_str()),
                         )
                         .with_label("second default")
-                        .with_related(first.span, "first given here"),
+                        .with_related(first, "first given here"),
                     );
                     continue;
                 }
-                out.insert(
-                    t,
-                    JointDefault {
-                        joint,
-                        span: e.span,
-                    },
-                );
+                out.insert(t, JointDefault { joint });
+                self.map.joint_defaults.insert(t, e.span);
+                for (name, span) in spans {
+                    self.map
+                        .joint_args
+                        .insert((ArgOwner::Default(t), name), span);
+                }
             }
         }
         out
@@ -941,7 +948,7 @@ impl Lowering<'_> {
                 return None;
             }
         };
-        let c = params::check(
+        let (c, spans) = params::check(
             args,
             schema,
             positional,
@@ -965,7 +972,7 @@ impl Lowering<'_> {
             self.diagnostics.push(
                 Diagnostic::error(
                     code::BAD_CONSTRAINT,
-                    c.span(key).unwrap_or(call.span),
+                    spans.get(key).copied().unwrap_or(call.span),
                     "the zero vector has no direction",
                 )
                 .with_label("expected a non-zero vector"),
@@ -1009,7 +1016,7 @@ impl Lowering<'_> {
             let pa = resolve(a, self);
             let pb = resolve(b, self);
             let action = match spec {
-                ContactSpec::None(_) => Some(ContactAction::Discard),
+                ContactSpec::None(_) => Some((ContactAction::Discard, ArgSpans::new(), None)),
                 ContactSpec::Joint { joint, insertion } => {
                     let j = match joint {
                         JointSpec::Default(_) => Ok(None),
@@ -1017,16 +1024,21 @@ impl Lowering<'_> {
                     };
                     let ins = insertion.as_ref().map(|c| (self.constraint(c), c.span));
                     match (j, ins) {
-                        (Ok(joint), None) => Some(ContactAction::Keep {
-                            joint,
-                            insertion: None,
-                        }),
-                        (Ok(joint), Some((Some(c), sp))) => Some(ContactAction::Keep {
-                            joint,
-                            insertion: Some((c, sp)),
-                        }),
+                        (Ok(joint), None) => Some((joint, None)),
+                        (Ok(joint), Some((Some(c), sp))) => Some((joint, Some((c, sp)))),
                         _ => None,
                     }
+                    .map(|(joint, insertion)| {
+                        let (joint, spans) = joint.unzip();
+                        (
+                            ContactAction::Keep {
+                                joint,
+                                insertion: insertion.map(|(c, _)| c),
+                            },
+                            spans.unwrap_or_default(),
+                            insertion.map(|(_, s)| s),
+                        )
+                    })
                 }
             };
             let (Some(pa), Some(pb)) = (pa, pb) else {
@@ -1064,7 +1076,7 @@ impl Lowering<'_> {
                 continue;
             }
             pairs.insert(key, *span);
-            if let Some(action) = action {
+            if let Some((action, args, insertion)) = action {
                 let joint_span = match spec {
                     ContactSpec::None(s) => *s,
                     ContactSpec::Joint {
@@ -1076,13 +1088,22 @@ impl Lowering<'_> {
                         ..
                     } => call.name.span,
                 };
+                let i = out.len();
                 out.push(ContactDecl {
                     a: pa,
                     b: pb,
                     action,
-                    span: *span,
-                    joint_span,
                 });
+                self.map.contacts.push(ContactSpans {
+                    statement: *span,
+                    joint: joint_span,
+                    insertion,
+                });
+                for (name, span) in args {
+                    self.map
+                        .joint_args
+                        .insert((ArgOwner::Contact(i), name), span);
+                }
             }
         }
         out

@@ -25,7 +25,6 @@ pub mod units;
 
 use std::collections::BTreeMap;
 
-use crate::diagnostics::Span;
 pub use geometry::{FromBytes, GeometryStage, Imported};
 pub use joints::{ContactType, Joint, JointKind};
 pub use lower::{EXTRUDE, GeometryBytes, LOFT, imports, lower, lower_with};
@@ -63,10 +62,6 @@ pub struct Plate {
     pub name: String,
     /// Where its geometry comes from.
     pub origin: PlateOrigin,
-    /// The declaration: the `plate` statement's name, or the `import` path.
-    pub span: Span,
-    /// An alias statement that renamed it (`plate lid = box.5;`), if any.
-    pub alias_span: Option<Span>,
     /// The validated geometry; `None` when it broke a rule (an error says which).
     pub geometry: Option<PlateGeometry>,
 }
@@ -78,10 +73,6 @@ pub struct Import {
     pub name: String,
     /// The path as written, relative to the `.plates` file.
     pub path: String,
-    /// The name's span.
-    pub name_span: Span,
-    /// The path literal's span: geometry errors point here.
-    pub path_span: Span,
     /// The plates it brought in, in file order (indices into [`Model::plates`]).
     pub plates: Vec<PlateId>,
 }
@@ -91,8 +82,6 @@ pub struct Import {
 pub struct JointDefault {
     /// The joint.
     pub joint: Joint,
-    /// The entry.
-    pub span: Span,
 }
 
 /// What a `contact(A, B): …;` statement asks for.
@@ -104,8 +93,8 @@ pub enum ContactAction {
     Keep {
         /// The joint, or `None` for `default`.
         joint: Option<Joint>,
-        /// The replacement insertion constraint and its span.
-        insertion: Option<(Constraint, Span)>,
+        /// The replacement insertion constraint.
+        insertion: Option<Constraint>,
     },
 }
 
@@ -118,11 +107,6 @@ pub struct ContactDecl {
     pub b: PlateId,
     /// What to do.
     pub action: ContactAction,
-    /// The statement.
-    pub span: Span,
-    /// The joint's name as written (`none`, `default` or the joint), where
-    /// a joint that does not fit the contact's type is reported.
-    pub joint_span: Span,
 }
 
 /// The lowered model.

@@ -117,8 +117,9 @@ pub enum ParamValue {
 /// The arguments that passed their checks, by parameter name.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Checked {
-    /// Value and the span of the argument that gave it.
-    pub values: BTreeMap<&'static str, (ParamValue, Span)>,
+    /// The value of each valid argument (where it is written is the
+    /// source map's: [`ArgSpans`] from [`check`]).
+    pub values: BTreeMap<&'static str, ParamValue>,
     /// Every parameter that was written, valid or not.
     pub given: std::collections::BTreeSet<&'static str>,
 }
@@ -127,7 +128,7 @@ impl Checked {
     /// A number, if given and valid.
     pub fn number(&self, name: &str) -> Option<f64> {
         match self.values.get(name) {
-            Some((ParamValue::Number(v), _)) => Some(*v),
+            Some(ParamValue::Number(v)) => Some(*v),
             _ => None,
         }
     }
@@ -140,7 +141,7 @@ impl Checked {
     /// A point, if given and valid.
     pub fn point(&self, name: &str) -> Option<Point3> {
         match self.values.get(name) {
-            Some((ParamValue::Point(p), _)) => Some(*p),
+            Some(ParamValue::Point(p)) => Some(*p),
             _ => None,
         }
     }
@@ -148,7 +149,7 @@ impl Checked {
     /// A vector, if given and valid.
     pub fn vector(&self, name: &str) -> Option<Vector3> {
         match self.values.get(name) {
-            Some((ParamValue::Vector(v), _)) => Some(*v),
+            Some(ParamValue::Vector(v)) => Some(*v),
             _ => None,
         }
     }
@@ -156,7 +157,7 @@ impl Checked {
     /// A loop, if given and valid.
     pub fn points(&self, name: &str) -> Option<&[Point3]> {
         match self.values.get(name) {
-            Some((ParamValue::Points(p), _)) => Some(p),
+            Some(ParamValue::Points(p)) => Some(p),
             _ => None,
         }
     }
@@ -164,7 +165,7 @@ impl Checked {
     /// Loops, if given and valid.
     pub fn loops(&self, name: &str) -> Option<&[Vec<Point3>]> {
         match self.values.get(name) {
-            Some((ParamValue::Loops(l), _)) => Some(l),
+            Some(ParamValue::Loops(l)) => Some(l),
             _ => None,
         }
     }
@@ -172,7 +173,7 @@ impl Checked {
     /// A size's two lengths.
     pub fn size(&self, name: &str) -> Option<(f64, f64)> {
         match self.values.get(name) {
-            Some((ParamValue::Size(l, w), _)) => Some((*l, *w)),
+            Some(ParamValue::Size(l, w)) => Some((*l, *w)),
             _ => None,
         }
     }
@@ -180,7 +181,7 @@ impl Checked {
     /// A list of names, if given and valid.
     pub fn names(&self, name: &str) -> Option<&[(String, Span)]> {
         match self.values.get(name) {
-            Some((ParamValue::Names(n), _)) => Some(n),
+            Some(ParamValue::Names(n)) => Some(n),
             _ => None,
         }
     }
@@ -188,7 +189,7 @@ impl Checked {
     /// A list of plate references as written.
     pub fn plate_list(&self, name: &str) -> &[(String, Span)] {
         match self.values.get(name) {
-            Some((ParamValue::PlateList(l), _)) => l,
+            Some(ParamValue::PlateList(l)) => l,
             _ => &[],
         }
     }
@@ -196,14 +197,9 @@ impl Checked {
     /// A choice, if given and valid.
     pub fn choice(&self, name: &str) -> Option<&'static str> {
         match self.values.get(name) {
-            Some((ParamValue::Choice(c), _)) => Some(c),
+            Some(ParamValue::Choice(c)) => Some(c),
             _ => None,
         }
-    }
-
-    /// Where an argument was written.
-    pub fn span(&self, name: &str) -> Option<Span> {
-        self.values.get(name).map(|(_, s)| *s)
     }
 }
 
@@ -336,9 +332,13 @@ fn names(value: &Value, what: &str) -> Result<Vec<(String, Span)>, Diagnostic> {
         .collect()
 }
 
+/// Where each valid argument of a [`Checked`] is written (its value).
+pub type ArgSpans = BTreeMap<&'static str, Span>;
+
 /// Checks `args` against `schema`. The first `positional` parameters of the
 /// schema may also be given without a key, in order. Every problem is pushed
-/// to `diagnostics`; the values that passed are returned.
+/// to `diagnostics`; the values that passed are returned, and where each is
+/// written.
 pub fn check(
     args: &Args,
     schema: &[Param],
@@ -346,8 +346,9 @@ pub fn check(
     form: &str,
     units: &Units,
     diagnostics: &mut Vec<Diagnostic>,
-) -> Checked {
+) -> (Checked, ArgSpans) {
     let mut checked = Checked::default();
+    let mut spans = ArgSpans::new();
     let mut seen: BTreeMap<&str, Span> = BTreeMap::new();
     for (i, value) in args.positional.iter().enumerate() {
         let Some(param) = schema.get(i).filter(|_| i < positional) else {
@@ -373,7 +374,8 @@ pub fn check(
         checked.given.insert(param.name);
         match check_value(param, value, units, form) {
             Ok(v) => {
-                checked.values.insert(param.name, (v, value.span()));
+                checked.values.insert(param.name, v);
+                spans.insert(param.name, value.span());
             }
             Err(d) => diagnostics.push(d),
         }
@@ -409,12 +411,13 @@ pub fn check(
         checked.given.insert(param.name);
         match check_value(param, &arg.value, units, form) {
             Ok(v) => {
-                checked.values.insert(param.name, (v, arg.value.span()));
+                checked.values.insert(param.name, v);
+                spans.insert(param.name, arg.value.span());
             }
             Err(d) => diagnostics.push(d),
         }
     }
-    checked
+    (checked, spans)
 }
 
 /// Reports each of `required` that was not written at all (one that was

@@ -1,12 +1,13 @@
 //! Resolution of plate references (`NAME`, `IMPORT.INDEX`, `IMPORT.ID`,
 //! `IMPORT.*`) against the file's one namespace.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::model::names::{Symbol, suggest};
-use crate::model::{Import, Model, Plate, PlateId, PlateOrigin};
-use crate::syntax::ast::{self, Ident, PlateExpr, PlateRef, Statement};
+use crate::model::source_map::{Entity, Occurrence};
+use crate::model::{Import, Plate, PlateId, PlateOrigin};
+use crate::syntax::ast::{self, Ident, Item, ItemList, PlateExpr, PlateRef, Statement};
 
 /// The names in scope, built before any reference is resolved so that
 /// declarations may come after their uses.
@@ -33,74 +34,6 @@ pub(crate) enum Target {
 pub(crate) type Resolution = Result<Target, Option<Diagnostic>>;
 
 impl Scope {
-    /// The scope lowering resolved `file`'s references in, rebuilt from
-    /// the tree and the model it gave: the same names, declared in the same
-    /// order (imports, inline plates and modules in statement order, a
-    /// duplicate losing to the first; names whose declaration did not
-    /// parse; aliases), so that [`Scope::resolve`] answers as it did in
-    /// lowering. For the language server, which resolves the tree's names
-    /// again to find what is under the cursor. No import counts as broken
-    /// here: a reference into one still names the import.
-    pub(crate) fn of_model(file: &ast::File, model: &Model) -> Scope {
-        let mut scope = Scope::default();
-        let mut declare = |name: &Ident, symbol: Symbol| {
-            let free = !scope.symbols.contains_key(&name.name);
-            if free {
-                scope.symbols.insert(name.name.clone(), (symbol, name.span));
-            }
-            free
-        };
-        let inline: HashMap<Span, PlateId> = model
-            .plates
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| matches!(p.origin, PlateOrigin::Inline))
-            .map(|(i, p)| (p.span, i))
-            .collect();
-        let (mut imports, mut modules) = (0, 0);
-        for s in &file.statements {
-            match s {
-                Statement::Import { name, .. } => {
-                    if model
-                        .imports
-                        .get(imports)
-                        .is_some_and(|i| i.name_span == name.span)
-                    {
-                        let _ = declare(name, Symbol::Import(imports));
-                    }
-                    imports += 1;
-                }
-                Statement::Plate {
-                    name,
-                    value: PlateExpr::Call(_),
-                    ..
-                } => {
-                    if let Some(&p) = inline.get(&name.span) {
-                        let _ = declare(name, Symbol::Plate(p));
-                    }
-                }
-                // A named module's index counts the declared ones only.
-                Statement::Module { name, .. } if declare(name, Symbol::Module(modules)) => {
-                    modules += 1;
-                }
-                _ => {}
-            }
-        }
-        for ident in &file.unparsed_names {
-            let _ = declare(ident, Symbol::Unparsed);
-        }
-        for (p, plate) in model.plates.iter().enumerate() {
-            if let Some(span) = plate.alias_span {
-                scope
-                    .symbols
-                    .entry(plate.name.clone())
-                    .or_insert((Symbol::Plate(p), span));
-            }
-        }
-        scope.broken_imports = vec![false; model.imports.len()];
-        scope
-    }
-
     /// What `name` is declared as, if anything.
     pub(crate) fn symbol(&self, name: &str) -> Option<Symbol> {
         self.symbols.get(name).map(|(s, _)| *s)
@@ -292,6 +225,107 @@ impl Scope {
                         .with_label("expected one plate"),
                     ))
                 }
+            }
+        }
+    }
+}
+
+/// Every name in `file`, resolved in `scope` as lowering resolved it, in
+/// source order (by start, then end): the source map's identifier index.
+/// A reference into a broken import still names the import.
+pub(crate) fn occurrences(
+    file: &ast::File,
+    scope: &Scope,
+    imports: &[Import],
+    plates: &[Plate],
+) -> Vec<Occurrence> {
+    let scope = Scope {
+        symbols: scope.symbols.clone(),
+        broken_imports: vec![false; scope.broken_imports.len()],
+    };
+    let scope = &scope;
+    let mut out = Vec::new();
+    let mut push = |entity, span, decl, through_import| {
+        out.push(Occurrence {
+            entity,
+            span,
+            decl,
+            through_import,
+        })
+    };
+    let cx = (scope, imports, plates);
+    for s in &file.statements {
+        match s {
+            Statement::Import { name, .. } => {
+                if let Some(Symbol::Import(i)) = scope.symbol(&name.name) {
+                    push(Entity::Import(i), name.span, true, false);
+                }
+            }
+            Statement::Plate { name, value, .. } => {
+                if let Some(Symbol::Plate(p)) = scope.symbol(&name.name) {
+                    push(Entity::Plate(p), name.span, true, false);
+                }
+                if let PlateExpr::Ref(r) = value {
+                    reference(cx, r, &mut push);
+                }
+            }
+            Statement::Module { name, items, .. } => {
+                push(Entity::Module(name.name.clone()), name.span, true, false);
+                list(cx, items, &mut push);
+            }
+            Statement::Sequence {
+                items: Some(items), ..
+            } => list(cx, items, &mut push),
+            Statement::Contact { a, b, .. } => {
+                reference(cx, a, &mut push);
+                reference(cx, b, &mut push);
+            }
+            _ => {}
+        }
+    }
+    out.sort_by_key(|o| (o.span.start, o.span.end));
+    out
+}
+
+type Cx<'a> = (&'a Scope, &'a [Import], &'a [Plate]);
+
+fn list(cx: Cx<'_>, items: &ItemList, push: &mut impl FnMut(Entity, Span, bool, bool)) {
+    for item in &items.items {
+        match item {
+            Item::Ref(r) => reference(cx, r, push),
+            Item::List(inner) => list(cx, inner, push),
+        }
+    }
+}
+
+/// A reference, resolved as lowering resolved it: a plate, a module, or
+/// (`IMPORT.N`, `IMPORT.ID`, `IMPORT.*`) the import and the one plate it
+/// names, if it names one.
+fn reference(
+    (scope, imports, plates): Cx<'_>,
+    r: &PlateRef,
+    push: &mut impl FnMut(Entity, Span, bool, bool),
+) {
+    let resolved = scope.resolve(r, imports, plates, true, true);
+    match r {
+        PlateRef::Name(n) => match resolved {
+            Ok(Target::Plates(ps)) if ps.len() == 1 => {
+                push(Entity::Plate(ps[0]), n.span, false, false)
+            }
+            Ok(Target::Module(_)) => push(Entity::Module(n.name.clone()), n.span, false, false),
+            _ => {}
+        },
+        PlateRef::Index { import, span, .. }
+        | PlateRef::Id { import, span, .. }
+        | PlateRef::All { import, span } => {
+            let Some(Symbol::Import(i)) = scope.symbol(&import.name) else {
+                return;
+            };
+            push(Entity::Import(i), import.span, false, false);
+            if let (Ok(Target::Plates(ps)), false) = (resolved, matches!(r, PlateRef::All { .. }))
+                && let [p] = ps[..]
+            {
+                push(Entity::Plate(p), *span, false, true);
             }
         }
     }

@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 
 use crate::diagnostics::{Diagnostic, Span, code};
 use crate::model::refs::{Scope, Target};
+use crate::model::source_map::{ModuleSpans, PlateSpans};
 use crate::model::{Import, Plate, PlateId};
 use crate::syntax::ast::{Item, ItemList};
 
@@ -20,13 +21,12 @@ pub enum ElementKind {
     Module(usize),
 }
 
-/// One element of a module, with the token that put it there.
+/// One element of a module (where it is written is the source map's,
+/// [`ModuleSpans::elements`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Element {
     /// Plate or module.
     pub kind: ElementKind,
-    /// Where it is written (for an implicit sequence: the plate's declaration).
-    pub span: Span,
 }
 
 /// A module: a group of elements assembled in order (k elements, k−1 steps).
@@ -36,15 +36,13 @@ pub struct Module {
     pub name: Option<String>,
     /// The elements in order.
     pub elements: Vec<Element>,
-    /// The brackets (for a named module, its list).
-    pub span: Span,
     /// The module this one is an element of; `None` for the model and for
     /// named modules that are never used.
     pub parent: Option<usize>,
-    /// Where `auto` is written when platesd orders the elements (the
-    /// assembly planner, `crate::assembly::plan`); `None` when the order is
-    /// the one written.
-    pub auto: Option<Span>,
+    /// Whether `auto` is written: platesd orders the elements (the
+    /// assembly planner, `crate::assembly::plan`); else the order is the
+    /// one written.
+    pub auto: bool,
 }
 
 /// The whole assembly.
@@ -103,6 +101,8 @@ struct Builder<'a> {
     imports: &'a [Import],
     plates: &'a [Plate],
     modules: Vec<Module>,
+    /// Where each of `modules` is written.
+    spans: Vec<ModuleSpans>,
     /// For each named module, the spans that use it.
     uses: Vec<Vec<Span>>,
     diagnostics: Vec<Diagnostic>,
@@ -114,9 +114,12 @@ impl Builder<'_> {
         self.modules.push(Module {
             name,
             elements: Vec::new(),
-            span: list.span,
             parent: None,
-            auto: None,
+            auto: false,
+        });
+        self.spans.push(ModuleSpans {
+            span: list.span,
+            ..ModuleSpans::default()
         });
         self.fill(index, list);
         index
@@ -130,6 +133,7 @@ impl Builder<'_> {
             );
         }
         let mut elements = Vec::new();
+        let mut spans = Vec::new();
         for item in &list.items {
             match item {
                 Item::List(inner) => {
@@ -137,23 +141,23 @@ impl Builder<'_> {
                     self.modules[child].parent = Some(index);
                     elements.push(Element {
                         kind: ElementKind::Module(child),
-                        span: inner.span,
                     });
+                    spans.push(inner.span);
                 }
                 Item::Ref(r) => {
                     match self.scope.resolve(r, self.imports, self.plates, true, true) {
                         Ok(Target::Plates(ps)) => {
+                            spans.extend(ps.iter().map(|_| r.span()));
                             elements.extend(ps.into_iter().map(|p| Element {
                                 kind: ElementKind::Plate(p),
-                                span: r.span(),
-                            }))
+                            }));
                         }
                         Ok(Target::Module(m)) => {
                             self.uses[m].push(r.span());
                             elements.push(Element {
                                 kind: ElementKind::Module(m),
-                                span: r.span(),
                             });
+                            spans.push(r.span());
                         }
                         Err(Some(d)) => self.diagnostics.push(d),
                         Err(None) => {}
@@ -162,25 +166,29 @@ impl Builder<'_> {
             }
         }
         self.modules[index].elements = elements;
+        self.spans[index].elements = spans;
     }
 }
 
-/// Builds the sequence. `named` are the named modules in declaration order
-/// (their indices in the scope's symbols); `sequence` the `sequence`
-/// statement's list, if any.
+/// Builds the sequence and where its modules are written. `named` are the
+/// named modules in declaration order (their indices in the scope's
+/// symbols); `sequence` the `sequence` statement's list, if any; `written`
+/// where each plate is written.
 pub(crate) fn build(
     scope: &Scope,
     imports: &[Import],
     plates: &[Plate],
+    written: &[PlateSpans],
     named: &[NamedModuleDecl<'_>],
     statement: Option<SequenceDecl<'_>>,
-) -> (Sequence, Vec<Diagnostic>) {
+) -> (Sequence, Vec<ModuleSpans>, Vec<Diagnostic>) {
     let sequence = statement.and_then(|s| s.items);
     let mut b = Builder {
         scope,
         imports,
         plates,
         modules: Vec::new(),
+        spans: Vec::new(),
         uses: vec![Vec::new(); named.len()],
         diagnostics: Vec::new(),
     };
@@ -190,8 +198,12 @@ pub(crate) fn build(
         b.modules.push(Module {
             name: Some(decl.name.to_string()),
             elements: Vec::new(),
-            span: decl.items.span,
             parent: None,
+            auto: decl.auto.is_some(),
+        });
+        b.spans.push(ModuleSpans {
+            span: decl.items.span,
+            elements: Vec::new(),
             auto: decl.auto,
         });
     }
@@ -206,28 +218,40 @@ pub(crate) fn build(
             let index = b.modules.len();
             b.modules.push(Module {
                 name: None,
-                elements: plates
-                    .iter()
-                    .enumerate()
-                    .map(|(p, plate)| Element {
+                elements: (0..plates.len())
+                    .map(|p| Element {
                         kind: ElementKind::Plate(p),
-                        span: plate.alias_span.unwrap_or(plate.span),
                     })
                     .collect(),
-                span: Span::default(),
                 parent: None,
+                auto: false,
+            });
+            b.spans.push(ModuleSpans {
+                span: Span::default(),
+                elements: written.iter().map(|w| w.alias.unwrap_or(w.decl)).collect(),
                 auto: None,
             });
             index
         }
     };
-    b.modules[root].auto = statement.and_then(|s| s.auto);
+    let auto = statement.and_then(|s| s.auto);
+    b.modules[root].auto = auto.is_some();
+    b.spans[root].auto = auto;
     let mut diagnostics = std::mem::take(&mut b.diagnostics);
     let mut modules = b.modules;
+    let mut spans = b.spans;
 
     module_uses(named, &b.uses, statement.is_some(), &mut diagnostics);
-    parents_and_cycles(&mut modules, root, named, &mut diagnostics);
-    plates_once(&modules, root, plates, sequence, &mut diagnostics);
+    parents_and_cycles(&mut modules, &mut spans, root, named, &mut diagnostics);
+    plates_once(
+        &modules,
+        &spans,
+        root,
+        plates,
+        written,
+        sequence,
+        &mut diagnostics,
+    );
 
     (
         Sequence {
@@ -235,6 +259,7 @@ pub(crate) fn build(
             root: Some(root),
             explicit: statement.is_some(),
         },
+        spans,
         diagnostics,
     )
 }
@@ -282,6 +307,7 @@ fn module_uses(
 /// error; their cycles are cut so that later walks terminate).
 fn parents_and_cycles(
     modules: &mut [Module],
+    spans: &mut [ModuleSpans],
     root: usize,
     named: &[NamedModuleDecl<'_>],
     diagnostics: &mut Vec<Diagnostic>,
@@ -308,9 +334,18 @@ fn parents_and_cycles(
         );
     }
     if !cyclic.is_empty() {
-        for m in modules.iter_mut() {
-            m.elements
-                .retain(|e| !matches!(e.kind, ElementKind::Module(c) if cyclic.contains(&c)));
+        for (m, written) in modules.iter_mut().zip(spans.iter_mut()) {
+            let keep: Vec<bool> = m
+                .elements
+                .iter()
+                .map(|e| !matches!(e.kind, ElementKind::Module(c) if cyclic.contains(&c)))
+                .collect();
+            let mut k = keep.iter();
+            m.elements.retain(|_| k.next().copied().unwrap_or(true));
+            let mut k = keep.iter();
+            written
+                .elements
+                .retain(|_| k.next().copied().unwrap_or(true));
         }
     }
 }
@@ -320,8 +355,10 @@ fn parents_and_cycles(
 /// leaves out.
 fn plates_once(
     modules: &[Module],
+    spans: &[ModuleSpans],
     root: usize,
     plates: &[Plate],
+    written: &[PlateSpans],
     sequence: Option<&ItemList>,
     diagnostics: &mut Vec<Diagnostic>,
 ) {
@@ -342,9 +379,9 @@ fn plates_once(
     }
     let mut occurrences: Vec<(Span, PlateId)> = Vec::new();
     for &m in &order {
-        for e in &modules[m].elements {
+        for (e, span) in modules[m].elements.iter().zip(&spans[m].elements) {
             if let ElementKind::Plate(p) = e.kind {
-                occurrences.push((e.span, p));
+                occurrences.push((*span, p));
             }
         }
     }
@@ -366,17 +403,18 @@ fn plates_once(
         }
     }
     if let Some(list) = sequence {
-        let missing: Vec<&Plate> = plates
+        let missing: Vec<(&Plate, &PlateSpans)> = plates
             .iter()
+            .zip(written)
             .enumerate()
             .filter(|(p, _)| !seen.contains_key(p))
-            .map(|(_, plate)| plate)
+            .map(|(_, pw)| pw)
             .collect();
-        for plate in missing {
+        for (plate, w) in missing {
             diagnostics.push(
                 Diagnostic::warning(
                     code::PLATE_NOT_IN_SEQUENCE,
-                    plate.alias_span.unwrap_or(plate.span),
+                    w.alias.unwrap_or(w.decl),
                     format!("plate `{}` is not in the sequence", plate.name),
                 )
                 .with_label("declared here")

@@ -10,7 +10,7 @@
 
 use std::collections::BTreeMap;
 
-use super::{ContactAction, ContactType, Model, PlateId};
+use super::{ContactType, PlateId};
 use crate::diagnostics::{Diagnostic, Span};
 
 /// What a joint's arguments belong to.
@@ -58,6 +58,33 @@ pub enum Locus {
     RobotModule(usize),
 }
 
+/// A thing a name can refer to.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Entity {
+    /// A plate of the model.
+    Plate(PlateId),
+    /// A named module (by name: modules are the sequence's, not the
+    /// tree's, and a module that failed to build still has its name).
+    Module(String),
+    /// An import (index into `Model::imports`).
+    Import(usize),
+}
+
+/// One place where a name is written: an entry of the identifier index,
+/// [`SourceMap::names`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Occurrence {
+    /// What it names.
+    pub entity: Entity,
+    /// Where.
+    pub span: Span,
+    /// Whether this is the declaration.
+    pub decl: bool,
+    /// Whether the plate is written through its import (`box.3`,
+    /// `box.id`): its definition is then in the geometry file.
+    pub through_import: bool,
+}
+
 /// Where one plate is written.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PlateSpans {
@@ -101,6 +128,11 @@ pub struct SourceMap {
     pub robot: Option<Span>,
     /// Each name of the `robot`'s `modules` list.
     pub robot_modules: Vec<Span>,
+    /// The identifier index: every name of the text (declarations and
+    /// references of plates, modules and imports) and what it names,
+    /// sorted by span (start, then end). `box.3` is two entries with the
+    /// same start: the import `box` and the plate `box.3`.
+    pub names: Vec<Occurrence>,
 }
 
 /// Where one module is written.
@@ -115,57 +147,23 @@ pub struct ModuleSpans {
 }
 
 impl SourceMap {
-    /// The spans the model's entities were lowered from (all but the
-    /// `machine`'s and `robot`'s, which lowering adds).
-    pub fn of_model(model: &Model) -> SourceMap {
-        let mut map = SourceMap {
-            plates: model
-                .plates
-                .iter()
-                .map(|p| PlateSpans {
-                    decl: p.span,
-                    alias: p.alias_span,
-                })
-                .collect(),
-            imports: model
-                .imports
-                .iter()
-                .map(|i| (i.name_span, i.path_span))
-                .collect(),
-            ..SourceMap::default()
-        };
-        for (kind, d) in &model.joint_defaults {
-            map.joint_defaults.insert(*kind, d.span);
-            for (name, (_, span)) in &d.joint.args.values {
-                map.joint_args
-                    .insert((ArgOwner::Default(*kind), name), *span);
+    /// The innermost name at `offset` (its span holds it, ends included):
+    /// of two (`box` in `box.3`), the shorter. A binary search of
+    /// [`SourceMap::names`]: names overlap only when they start together.
+    pub fn name_at(&self, offset: usize) -> Option<&Occurrence> {
+        let after = self.names.partition_point(|o| o.span.start <= offset);
+        let mut best: Option<&Occurrence> = None;
+        for o in self.names[..after].iter().rev() {
+            if o.span.end < offset {
+                // Sorted by (start, end): those before it start no later
+                // and, not overlapping it, end before it too.
+                break;
+            }
+            if best.is_none_or(|b| o.span.len() <= b.span.len()) {
+                best = Some(o);
             }
         }
-        for (i, decl) in model.contacts.iter().enumerate() {
-            let mut spans = ContactSpans {
-                statement: decl.span,
-                joint: decl.joint_span,
-                insertion: None,
-            };
-            if let ContactAction::Keep { joint, insertion } = &decl.action {
-                spans.insertion = insertion.as_ref().map(|(_, s)| *s);
-                for (name, (_, span)) in joint.iter().flat_map(|j| &j.args.values) {
-                    map.joint_args.insert((ArgOwner::Contact(i), name), *span);
-                }
-            }
-            map.contacts.push(spans);
-        }
-        map.modules = model
-            .sequence
-            .modules
-            .iter()
-            .map(|m| ModuleSpans {
-                span: m.span,
-                elements: m.elements.iter().map(|e| e.span).collect(),
-                auto: m.auto,
-            })
-            .collect();
-        map
+        best
     }
 
     /// Where `locus` is written; an empty span for an entity the map does

@@ -268,7 +268,7 @@ fn margin_cell(
                 && matches!(
                     d.action,
                     ContactAction::Keep {
-                        insertion: Some((Constraint::Direction(_), _)),
+                        insertion: Some(Constraint::Direction(_)),
                         ..
                     }
                 )

@@ -3,23 +3,23 @@
 //! Cache keys leave spans out, so a result found under a key may carry the
 //! spans of the text it was computed from. [`Shift`] moves them: an edit
 //! confined to the trivia between two statements moves everything after it
-//! by the same amount and nothing before it. The stages after lowering
-//! hold no spans (their diagnostics name entities, located through the
-//! current source map), so only the syntax tree, the model and lowering's
-//! diagnostics are moved.
+//! by the same amount and nothing before it. The model and the stages
+//! after lowering hold no spans (their diagnostics name entities, located
+//! through the current source map), so only the syntax tree, the source map
+//! and lowering's diagnostics are moved: a reused model is taken as it is.
 //!
 //! A span that a map cannot place makes the remap fail, and the engine then
 //! recomputes the stage instead: a stale location is never shown.
 //!
-//! The walkers (`model.rs` for the model and diagnostics,
-//! `tree.rs` for the syntax tree) destructure every struct without `..`, so
-//! that a field added to the syntax tree or the model breaks the build there
+//! The walkers (below for the source map and diagnostics, `tree.rs` for
+//! the syntax tree) destructure every struct without `..`, so that a field
+//! added to the syntax tree or the source map breaks the build there
 //! instead of keeping its old span silently.
 
-mod model;
 mod tree;
 
-use crate::diagnostics::Span;
+use crate::diagnostics::{Diagnostic, Related, Span};
+use crate::model::source_map::{ContactSpans, ModuleSpans, Occurrence, PlateSpans, SourceMap};
 
 /// A map of old byte offsets to new ones; `None` where it cannot tell.
 pub(super) trait Remap {
@@ -82,6 +82,100 @@ impl<'a> Mover<'a> {
         match (self.map.start(s.start), self.map.end(s.end)) {
             (Some(a), Some(b)) if a <= b => *s = Span { start: a, end: b },
             _ => self.ok = false,
+        }
+    }
+}
+
+/// Moving the spans of a source map and of diagnostics.
+impl Mover<'_> {
+    /// The spans of diagnostics that name no entity (those that do are
+    /// located through the current source map).
+    pub fn diagnostics(&mut self, ds: &mut [Diagnostic]) {
+        for d in ds {
+            if d.at.is_none() {
+                self.span(&mut d.span);
+            }
+            for Related {
+                span,
+                at,
+                message: _,
+            } in &mut d.related
+            {
+                if at.is_none() {
+                    self.span(span);
+                }
+            }
+        }
+    }
+
+    pub fn source_map(&mut self, map: &mut SourceMap) {
+        let SourceMap {
+            plates,
+            imports,
+            contacts,
+            joint_defaults,
+            joint_args,
+            modules,
+            machine,
+            machine_args,
+            robot,
+            robot_modules,
+            names,
+        } = map;
+        for PlateSpans { decl, alias } in plates {
+            self.span(decl);
+            self.opt(alias);
+        }
+        for (name, path) in imports {
+            self.span(name);
+            self.span(path);
+        }
+        for ContactSpans {
+            statement,
+            joint,
+            insertion,
+        } in contacts
+        {
+            self.span(statement);
+            self.span(joint);
+            self.opt(insertion);
+        }
+        for s in joint_defaults
+            .values_mut()
+            .chain(joint_args.values_mut())
+            .chain(machine_args.values_mut())
+            .chain(robot_modules.iter_mut())
+        {
+            self.span(s);
+        }
+        for ModuleSpans {
+            span,
+            elements,
+            auto,
+        } in modules
+        {
+            self.span(span);
+            for e in elements {
+                self.span(e);
+            }
+            self.opt(auto);
+        }
+        self.opt(machine);
+        self.opt(robot);
+        for Occurrence {
+            entity: _,
+            span,
+            decl: _,
+            through_import: _,
+        } in names
+        {
+            self.span(span);
+        }
+    }
+
+    fn opt(&mut self, s: &mut Option<Span>) {
+        if let Some(s) = s {
+            self.span(s);
         }
     }
 }

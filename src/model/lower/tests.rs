@@ -9,10 +9,15 @@ use crate::syntax::parse;
 
 /// Lowers `source`, which must be free of syntax errors.
 fn lowered(source: &str) -> (Model, Vec<Diagnostic>) {
+    let (model, _, diagnostics) = lowered_map(source);
+    (model, diagnostics)
+}
+
+/// [`lowered`], with the source map.
+fn lowered_map(source: &str) -> (Model, SourceMap, Vec<Diagnostic>) {
     let parsed = parse(source);
     assert!(parsed.diagnostics.is_empty(), "{:?}", parsed.diagnostics);
-    let (model, _, diagnostics) = lower(&parsed.file, &GeometryBytes::new());
-    (model, diagnostics)
+    lower(&parsed.file, &GeometryBytes::new())
 }
 
 /// The first diagnostic of `code`; fails the test if there is none.
@@ -42,7 +47,7 @@ fn bare_lengths_are_in_the_files_unit_and_suffixed_ones_in_their_own() {
         slab("a", 0.0, "2"),
         slab("b", 2.0, "24mm")
     );
-    let (model, diagnostics) = lowered(&source);
+    let (model, map, diagnostics) = lowered_map(&source);
     assert!(diagnostics.is_empty(), "{diagnostics:?}");
     assert_eq!(model.units, LengthUnit::Cm);
     let a = model.plates[0].geometry.as_ref().expect("a is valid");
@@ -52,7 +57,7 @@ fn bare_lengths_are_in_the_files_unit_and_suffixed_ones_in_their_own() {
     assert!((b.thickness - 24.0).abs() < 1e-9, "{}", b.thickness);
     assert!((a.area - 1000.0 * 500.0).abs() < 1e-6, "{}", a.area);
     assert_eq!(model.plates[0].origin, PlateOrigin::Inline);
-    assert_eq!(text(&source, model.plates[1].span), "b");
+    assert_eq!(text(&source, map.plates[1].decl), "b");
 }
 
 #[test]
@@ -116,7 +121,7 @@ fn brackets_and_named_modules_become_modules_with_their_parents() {
         slab("c", 40.0, "20"),
         slab("d", 60.0, "20")
     );
-    let (model, diagnostics) = lowered(&source);
+    let (model, map, diagnostics) = lowered_map(&source);
     assert!(diagnostics.is_empty(), "{diagnostics:?}");
     let sequence = &model.sequence;
     assert!(sequence.explicit);
@@ -134,7 +139,7 @@ fn brackets_and_named_modules_become_modules_with_their_parents() {
     };
     assert_eq!(sequence.modules[bracket].name, None);
     assert_eq!(sequence.modules[bracket].parent, Some(root_id));
-    assert_eq!(text(&source, root.elements[1].span), "pair");
+    assert_eq!(text(&source, map.modules[root_id].elements[1]), "pair");
 }
 
 #[test]
@@ -177,7 +182,7 @@ fn contacts_keep_the_order_written_and_their_actions() {
         slab("b", 20.0, "20"),
         slab("c", 40.0, "20")
     );
-    let (model, diagnostics) = lowered(&source);
+    let (model, map, diagnostics) = lowered_map(&source);
     assert!(diagnostics.is_empty(), "{diagnostics:?}");
     let pairs: Vec<(PlateId, PlateId)> = model.contacts.iter().map(|c| (c.a, c.b)).collect();
     assert_eq!(pairs, vec![(1, 0), (0, 2), (2, 1)]);
@@ -199,7 +204,7 @@ fn contacts_keep_the_order_written_and_their_actions() {
             insertion: None
         }
     );
-    assert_eq!(text(&source, model.contacts[1].joint_span), "finger");
+    assert_eq!(text(&source, map.contacts[1].joint), "finger");
 }
 
 #[test]
