@@ -11,11 +11,10 @@
 
 use crate::diagnostics::Span;
 use crate::model::params::Param;
+use crate::model::source_map::Argument;
 use crate::model::units::Kind;
 use crate::model::{ContactType, JointKind, Model, PlateId, PlateOrigin, SourceMap, schema_of};
-use crate::syntax::ast::{
-    self, Args, Call, ContactSpec, Ident, JointSpec, PlateExpr, Statement, Value,
-};
+use crate::syntax::ast::{self, Call, ContactSpec, Ident, JointSpec, PlateExpr, Statement};
 
 pub use crate::model::source_map::{Entity, Occurrence};
 
@@ -107,6 +106,10 @@ pub fn hit(file: &ast::File, model: &Model, map: &SourceMap, offset: usize) -> O
     if let Some(o) = map.name_at(offset) {
         return Some(Hit::Name(o.clone()));
     }
+    // An argument's key or named value: the argument index.
+    if let Some(h) = map.arg_at(offset).and_then(|a| arg_hit(a, offset)) {
+        return Some(h);
+    }
     let statement = file.statements.iter().find(|s| on(s.span(), offset))?;
     match statement {
         Statement::Import { path, name, .. } => {
@@ -120,7 +123,6 @@ pub fn hit(file: &ast::File, model: &Model, map: &SourceMap, offset: usize) -> O
             value: PlateExpr::Call(c),
             ..
         } => call_hit(c, offset),
-        Statement::Tolerance { args, .. } => args_hit("tolerance", args, offset),
         Statement::Machine { name, .. } | Statement::Robot { name, .. }
             if on(name.span, offset) =>
         {
@@ -133,8 +135,6 @@ pub fn hit(file: &ast::File, model: &Model, map: &SourceMap, offset: usize) -> O
                 span: name.span,
             })
         }
-        Statement::Machine { args, .. } => args_hit("machine", args, offset),
-        Statement::Robot { args, .. } => args_hit("robot", args, offset),
         Statement::Joints { entries, .. } => {
             let entry = entries.iter().find(|e| on(e.span, offset))?;
             if on(entry.contact_type.span, offset) {
@@ -172,6 +172,7 @@ pub fn hit(file: &ast::File, model: &Model, map: &SourceMap, offset: usize) -> O
     }
 }
 
+/// The name of a call (its arguments are the argument index's).
 fn call_hit(call: &Call, offset: usize) -> Option<Hit> {
     if on(call.name.span, offset) {
         return JointKind::from_name(&call.name.name).map(|kind| Hit::Joint {
@@ -179,26 +180,26 @@ fn call_hit(call: &Call, offset: usize) -> Option<Hit> {
             span: call.name.span,
         });
     }
-    args_hit(&call.name.name, call.args.as_ref()?, offset)
+    None
 }
 
-fn args_hit(form: &str, args: &Args, offset: usize) -> Option<Hit> {
-    let schema = schema_of(form)?;
-    let arg = args.named.iter().find(|a| on(a.span, offset))?;
-    let param = schema.iter().find(|p| p.name == arg.key.name)?;
-    if on(arg.key.span, offset) {
+/// What of argument `arg` lies at `offset`: its key, or its value where it
+/// is a choice.
+fn arg_hit(arg: &Argument, offset: usize) -> Option<Hit> {
+    let param = schema_of(arg.form)?.iter().find(|p| p.name == arg.param)?;
+    if on(arg.key, offset) {
         return Some(Hit::Param {
-            form: form.to_string(),
+            form: arg.form.to_string(),
             param,
-            span: arg.key.span,
+            span: arg.key,
         });
     }
-    match (&arg.value, param.kind) {
-        (Value::Ident(v), Kind::Choice(_)) if on(v.span, offset) => Some(Hit::Choice {
-            form: form.to_string(),
+    match (&arg.name, param.kind) {
+        (Some((value, span)), Kind::Choice(_)) if on(*span, offset) => Some(Hit::Choice {
+            form: arg.form.to_string(),
             param,
-            value: v.name.clone(),
-            span: v.span,
+            value: value.clone(),
+            span: *span,
         }),
         _ => None,
     }

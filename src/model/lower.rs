@@ -13,10 +13,11 @@ use crate::model::plate::{self, GeometryTolerance, Loops, PlateGeometry};
 use crate::model::refs::{self, Scope, Target};
 use crate::model::sequence::{self, NamedModuleDecl, SequenceDecl};
 use crate::model::settings::{self, Constraint, Machine, Robot, Tolerance};
-use crate::model::source_map::{ArgOwner, ContactSpans, Locus, PlateSpans, SourceMap};
+use crate::model::source_map::{ArgOwner, Argument, ContactSpans, Locus, PlateSpans, SourceMap};
 use crate::model::units::{LengthUnit, Units, list_names};
 use crate::model::{
     ContactAction, ContactDecl, Import, JointDefault, Model, Plate, PlateId, PlateOrigin,
+    form_and_schema,
 };
 use crate::syntax::ast::{self, Args, Call, ContactSpec, JointSpec, PlateExpr, Statement, Value};
 
@@ -145,6 +146,7 @@ pub fn lower_with(
     let _ = settings::DEFAULT_PLANARITY;
 
     lw.map.names = refs::occurrences(file, &scope, &imports, &plates);
+    lw.map.args = arguments(file);
     let model = Model {
         units: lw.units.length,
         tolerance,
@@ -1124,6 +1126,63 @@ impl Lowering<'_> {
         }
         Some(p.to_string())
     }
+}
+
+/// The argument index of `file`: the named arguments of the forms the
+/// editor answers for whose key is a parameter of the form, in source
+/// order.
+fn arguments(file: &ast::File) -> Vec<Argument> {
+    let mut out = Vec::new();
+    let mut args = |form: &str, a: Option<&Args>| {
+        let (Some(a), Some((form, schema))) = (a, form_and_schema(form)) else {
+            return;
+        };
+        for arg in &a.named {
+            let Some(param) = schema.iter().find(|p| p.name == arg.key.name) else {
+                continue;
+            };
+            out.push(Argument {
+                span: arg.span,
+                key: arg.key.span,
+                form,
+                param: param.name,
+                name: match &arg.value {
+                    Value::Ident(v) => Some((v.name.clone(), v.span)),
+                    _ => None,
+                },
+            });
+        }
+    };
+    for s in &file.statements {
+        match s {
+            Statement::Plate {
+                value: PlateExpr::Call(c),
+                ..
+            } => args(&c.name.name, c.args.as_ref()),
+            Statement::Tolerance { args: a, .. } => args("tolerance", Some(a)),
+            Statement::Machine { args: a, .. } => args("machine", Some(a)),
+            Statement::Robot { args: a, .. } => args("robot", Some(a)),
+            Statement::Joints { entries, .. } => {
+                for e in entries {
+                    args(&e.joint.name.name, e.joint.args.as_ref());
+                }
+            }
+            Statement::Contact {
+                spec: ContactSpec::Joint { joint, insertion },
+                ..
+            } => {
+                if let JointSpec::Joint(c) = joint {
+                    args(&c.name.name, c.args.as_ref());
+                }
+                if let Some(c) = insertion {
+                    args(&c.name.name, c.args.as_ref());
+                }
+            }
+            _ => {}
+        }
+    }
+    out.sort_by_key(|a| (a.span.start, a.span.end));
+    out
 }
 
 const fn geo(

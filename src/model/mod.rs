@@ -153,6 +153,25 @@ pub fn schema_of(form: &str) -> Option<&'static [params::Param]> {
     })
 }
 
+/// [`schema_of`], with the form's name as the one table spells it.
+pub fn form_and_schema(form: &str) -> Option<(&'static str, &'static [params::Param])> {
+    if let Some(kind) = JointKind::from_name(form) {
+        return Some((kind.as_str(), kind.schema()));
+    }
+    let name = [
+        "machine",
+        "robot",
+        "tolerance",
+        "extrude",
+        "loft",
+        "cone",
+        "direction",
+    ]
+    .into_iter()
+    .find(|f| *f == form)?;
+    Some((name, schema_of(name)?))
+}
+
 impl Model {
     /// The plate called `name`, if any.
     pub fn plate_by_name(&self, name: &str) -> Option<PlateId> {

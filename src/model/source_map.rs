@@ -85,6 +85,24 @@ pub struct Occurrence {
     pub through_import: bool,
 }
 
+/// A named argument of a form, as written: an entry of the argument
+/// index, [`SourceMap::args`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Argument {
+    /// From the key to the end of the value.
+    pub span: Span,
+    /// The key.
+    pub key: Span,
+    /// The form (`dowel`, `machine`, `extrude`, …: a key of
+    /// [`crate::model::schema_of`]).
+    pub form: &'static str,
+    /// The parameter (of that form's schema).
+    pub param: &'static str,
+    /// The value when it is a name, with its span (`linuxcnc` in
+    /// `post: linuxcnc`).
+    pub name: Option<(String, Span)>,
+}
+
 /// Where one plate is written.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PlateSpans {
@@ -133,6 +151,11 @@ pub struct SourceMap {
     /// sorted by span (start, then end). `box.3` is two entries with the
     /// same start: the import `box` and the plate `box.3`.
     pub names: Vec<Occurrence>,
+    /// The argument index: every named argument of a form whose key is a
+    /// parameter of it, in the forms the editor answers for (plates'
+    /// calls, `tolerance`, `machine`, `robot`, joints and insertion
+    /// constraints), sorted by span.
+    pub args: Vec<Argument>,
 }
 
 /// Where one module is written.
@@ -164,6 +187,14 @@ impl SourceMap {
             }
         }
         best
+    }
+
+    /// The argument whose span holds `offset` (ends included): a binary
+    /// search of [`SourceMap::args`], which do not overlap.
+    pub fn arg_at(&self, offset: usize) -> Option<&Argument> {
+        let after = self.args.partition_point(|a| a.span.start <= offset);
+        let a = self.args[..after].last()?;
+        (offset <= a.span.end).then_some(a)
     }
 
     /// Where `locus` is written; an empty span for an entity the map does
@@ -261,6 +292,53 @@ mod tests {
         assert_eq!(
             (ds[0].span, ds[0].related[0].span, ds[1].span),
             (Span::new(5, 6), Span::new(10, 20), Span::new(8, 9))
+        );
+    }
+
+    #[test]
+    fn the_name_and_the_argument_at_an_offset_are_found_by_binary_search() {
+        let name = |entity, start, end| Occurrence {
+            entity,
+            span: Span::new(start, end),
+            decl: false,
+            through_import: false,
+        };
+        // `box.3 … a … lid`: `box` and `box.3` start together.
+        let map = SourceMap {
+            names: vec![
+                name(Entity::Import(0), 0, 3),
+                name(Entity::Plate(3), 0, 5),
+                name(Entity::Plate(7), 10, 11),
+                name(Entity::Plate(8), 20, 23),
+            ],
+            args: vec![Argument {
+                span: Span::new(30, 39),
+                key: Span::new(30, 35),
+                form: "dowel",
+                param: "count",
+                name: None,
+            }],
+            ..SourceMap::default()
+        };
+        let at = |offset| map.name_at(offset).map(|o| o.entity.clone());
+        assert_eq!(at(0), Some(Entity::Import(0)));
+        // On both: the shorter.
+        assert_eq!(at(3), Some(Entity::Import(0)));
+        assert_eq!(at(4), Some(Entity::Plate(3)));
+        assert_eq!(at(5), Some(Entity::Plate(3)));
+        assert_eq!((at(7), at(12), at(19)), (None, None, None));
+        assert_eq!(
+            (at(10), at(11), at(23)),
+            (
+                Some(Entity::Plate(7)),
+                Some(Entity::Plate(7)),
+                Some(Entity::Plate(8))
+            )
+        );
+        let arg = |offset| map.arg_at(offset).map(|a| a.param);
+        assert_eq!(
+            (arg(29), arg(30), arg(39), arg(40)),
+            (None, Some("count"), Some("count"), None)
         );
     }
 }

@@ -19,7 +19,9 @@
 mod tree;
 
 use crate::diagnostics::{Diagnostic, Related, Span};
-use crate::model::source_map::{ContactSpans, ModuleSpans, Occurrence, PlateSpans, SourceMap};
+use crate::model::source_map::{
+    Argument, ContactSpans, ModuleSpans, Occurrence, PlateSpans, SourceMap,
+};
 
 /// A map of old byte offsets to new ones; `None` where it cannot tell.
 pub(super) trait Remap {
@@ -121,6 +123,7 @@ impl Mover<'_> {
             robot,
             robot_modules,
             names,
+            args,
         } = map;
         for PlateSpans { decl, alias } in plates {
             self.span(decl);
@@ -170,6 +173,20 @@ impl Mover<'_> {
         } in names
         {
             self.span(span);
+        }
+        for Argument {
+            span,
+            key,
+            form: _,
+            param: _,
+            name,
+        } in args
+        {
+            self.span(span);
+            self.span(key);
+            if let Some((_, s)) = name {
+                self.span(s);
+            }
         }
     }
 
