@@ -799,3 +799,61 @@ sequence [a, b];
         }
     }
 }
+
+#[test]
+fn a_reused_model_is_located_and_answered_through_the_moved_source_map() {
+    // A line at the top moves every statement: the tree moves, the model
+    // and every stage after it are reused as they are, and only the source
+    // map is shifted. The diagnostics and the editor's answers (hover,
+    // definition, references) must be a fresh solve's, not the old map's.
+    let text = "\
+units mm;
+plate a = extrude(outline: [(0, 0, 0), (100, 0, 0), (100, 100, 0), (0, 100, 0)], thickness: 10);
+plate b = extrude(outline: [(100, 0, 0), (200, 0, 0), (200, 100, 0), (100, 100, 0)], thickness: 10);
+plate c = extrude(outline: [(500, 0, 0), (600, 0, 0), (600, 100, 0), (500, 100, 0)], thickness: 10);
+sequence [a, b, c];
+contact(b, a): finger(count: 1, width: 30);
+";
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let _ = step(&mut engine, &source(), text, &files);
+    let moved = format!("// a line above everything\n{text}");
+    // Not `step`: this test compares for itself.
+    let before = engine.counters();
+    let s = engine
+        .solve(&source(), &moved, &files, &mut Timings::default())
+        .solution;
+    let c = engine.counters().since(&before);
+    assert_eq!((c.lower_hits, c.assembly_hits), (1, 1), "{c}");
+    let fresh = plain(&source(), &moved, &files);
+    assert!(!fresh.diagnostics.is_empty(), "`c` needs a support");
+    assert_eq!(s.diagnostics, fresh.diagnostics);
+    assert_eq!(s.source_map, fresh.source_map);
+    let answers = |solution: &Solution| {
+        let view = crate::ide::View {
+            solution,
+            text: &moved,
+            rebase: crate::ide::Rebase::new(&moved, &moved),
+        };
+        let a = crate::ide::Analysis {
+            path: Path::new("m.plates"),
+            current: &moved,
+            model: view,
+            latest: view,
+        };
+        let at = |needle: &str| moved.rfind(needle).expect("in the text") + 1;
+        (
+            crate::ide::hover::hover(&a, at("width")).map(|h| (h.markdown, h.span)),
+            crate::ide::navigation::definition(&a, at("b, a")),
+            crate::ide::navigation::references(&a, at("a, b"), true),
+        )
+    };
+    let (engine_answers, fresh_answers) = (answers(&s), answers(&fresh));
+    assert!(engine_answers.0.is_some() && engine_answers.1.is_some());
+    assert_eq!(engine_answers, fresh_answers);
+    // The definition of `b` is its declaration in the moved text.
+    let Some(crate::ide::navigation::Target::Here(d)) = engine_answers.1 else {
+        panic!("{:?}", engine_answers.1);
+    };
+    assert_eq!(&moved[d.start..d.end], "b");
+    assert!(d.start > moved.find("plate b").expect("declared"));
+}
