@@ -285,7 +285,7 @@ pub fn artefact_list<'a>(
     source_name: &'a str,
     text: &'a str,
 ) -> Vec<Artefact<'a>> {
-    let contacts = solution.contacts.as_deref();
+    let contacts = solution.contacts.as_deref().map(Vec::as_slice);
     let programs = std::rc::Rc::new(program_names(solution));
     let json_programs = programs.clone();
     let mut files = vec![Artefact::encoded("model.json", move || {
@@ -293,7 +293,7 @@ pub fn artefact_list<'a>(
             &solution.model,
             source_name,
             contacts,
-            solution.assembly.as_ref(),
+            solution.assembly.as_deref(),
             solution.joints.as_deref(),
             solution
                 .fabrication

@@ -64,18 +64,19 @@ pub fn parse(text: &str, timings: &mut Timings) -> Parsed {
 pub struct Solution {
     /// The syntax tree.
     pub file: ast::File,
-    /// The lowered model (as complete as the errors allow).
-    pub model: Model,
+    /// The lowered model (as complete as the errors allow); shared, so that
+    /// a solve that reuses it (an edit of comments) copies no plate.
+    pub model: Arc<Model>,
     /// Where the model's entities are written in this text: the stages'
     /// diagnostics are located through it.
     pub source_map: SourceMap,
     /// The contacts between plates (topology stage), when every plate has
     /// a valid geometry; sorted by (a, b).
-    pub contacts: Option<Vec<Contact>>,
+    pub contacts: Option<Arc<Vec<Contact>>>,
     /// The steps and their insertion vectors (assembly stage), when the
     /// stages before it reported no error: assembling a model with broken
     /// names or values would only report consequences of those errors.
-    pub assembly: Option<Assembly>,
+    pub assembly: Option<Arc<Assembly>>,
     /// The joints (joints stage) and every plate's final contours, when
     /// the stages before it reported no error.
     pub joints: Option<Arc<Joints>>,
@@ -113,10 +114,10 @@ pub fn solve(parsed: Parsed, geometry: &GeometryBytes, timings: &mut Timings) ->
     };
     let (solution, _, _) = finish(
         parsed,
-        (model, source_map),
+        (Arc::new(model), source_map),
         lowered,
-        contacts,
-        assembly,
+        contacts.map(Arc::new),
+        assembly.map(|(a, found)| (Arc::new(a), found)),
         Reuse::default(),
         timings,
     );
@@ -197,10 +198,10 @@ pub fn assembly_allowed(parsed: &[Diagnostic], lowered: &[Diagnostic]) -> bool {
 /// when the stages did not run or were taken whole) and the work done.
 pub fn finish(
     parsed: Parsed,
-    (model, source_map): (Model, SourceMap),
+    (model, source_map): (Arc<Model>, SourceMap),
     lowered: Vec<Diagnostic>,
-    contacts: Option<Vec<Contact>>,
-    assembly: Option<(Assembly, Vec<Diagnostic>)>,
+    contacts: Option<Arc<Vec<Contact>>>,
+    assembly: Option<(Arc<Assembly>, Vec<Diagnostic>)>,
     reuse: Reuse,
     timings: &mut Timings,
 ) -> (Solution, Memos, Worked) {

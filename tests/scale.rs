@@ -120,7 +120,7 @@ fn a_one_shot_engine_keeps_no_pair_and_solves_alike() {
     let a = cached.solve(path, &text, &DiskFiles, &mut t1);
     let b = one_shot.solve(path, &text, &DiskFiles, &mut t2);
     assert!(!a.solution.has_errors(), "{:?}", a.solution.diagnostics);
-    assert_eq!(a.solution.contacts.as_ref().map(Vec::len), Some(97));
+    assert_eq!(a.solution.contacts.as_deref().map(Vec::len), Some(97));
     assert_eq!(*a.solution, *b.solution);
     assert!(cached.cache_sizes().pairs > 0);
     assert_eq!(one_shot.cache_sizes().pairs, 0);

@@ -53,7 +53,7 @@ pub(super) struct Prior {
 pub(super) struct TopologyState {
     pub key: Fingerprint,
     /// The contacts, when the solution does not hold them (see [`Previous`]).
-    pub contacts: Option<Vec<Contact>>,
+    pub contacts: Option<Arc<Vec<Contact>>>,
     /// The number of candidate pairs, and the keys of their contacts.
     pub pair_count: usize,
     pub pair_keys: Keys,
@@ -62,32 +62,26 @@ pub(super) struct TopologyState {
 pub(super) struct AssemblyState {
     pub key: Fingerprint,
     /// The assembly, when the solution does not hold it (see [`Previous`]).
-    pub assembly: Option<Assembly>,
+    pub assembly: Option<Arc<Assembly>>,
     pub diagnostics: Vec<Diagnostic>,
 }
 
-/// The previous solution, to reuse its parts: moved out of it when no
-/// snapshot holds it any more (the CLI and watch drop theirs at once),
-/// copied when one still does (a language server keeping the latest for
-/// hovers). Why not always copy: an assembly lists each step's fixed group,
-/// which grows with the square of the plates (400 MB for 10,000), and a
-/// copy per solve would cost more than the reuse saves.
-#[expect(
-    clippy::large_enum_variant,
-    reason = "one per solve, on the stack for its duration: boxing buys nothing"
-)]
+/// The previous solution's parts, to reuse them: the model, the contacts
+/// and the assembly are shared (`Arc`), so taking one copies nothing, even
+/// while a snapshot still holds the solution (a language server keeping
+/// the latest for hovers: an assembly lists each step's fixed group, which
+/// grows with the square of the plates, 400 MB for 10,000). Only the source
+/// map, which a trivia edit moves, is copied when the solution is shared.
 pub(super) enum Previous {
     /// No previous solve.
     None,
     /// Its parts, each taken at most once.
     Owned {
-        model: Option<Model>,
+        model: Option<Arc<Model>>,
         source_map: Option<model::SourceMap>,
-        contacts: Option<Vec<Contact>>,
-        assembly: Option<Assembly>,
+        contacts: Option<Arc<Vec<Contact>>>,
+        assembly: Option<Arc<Assembly>>,
     },
-    /// Still shared with a snapshot.
-    Shared(Arc<Solution>),
 }
 
 impl Previous {
@@ -99,15 +93,19 @@ impl Previous {
                 contacts: s.contacts,
                 assembly: s.assembly,
             },
-            Err(shared) => Previous::Shared(shared),
+            Err(shared) => Previous::Owned {
+                model: Some(Arc::clone(&shared.model)),
+                source_map: Some(shared.source_map.clone()),
+                contacts: shared.contacts.clone(),
+                assembly: shared.assembly.clone(),
+            },
         }
     }
 
-    pub fn model(&mut self) -> Option<Model> {
+    pub fn model(&mut self) -> Option<Arc<Model>> {
         match self {
             Previous::None => None,
             Previous::Owned { model, .. } => model.take(),
-            Previous::Shared(s) => Some(s.model.clone()),
         }
     }
 
@@ -115,23 +113,20 @@ impl Previous {
         match self {
             Previous::None => None,
             Previous::Owned { source_map, .. } => source_map.take(),
-            Previous::Shared(s) => Some(s.source_map.clone()),
         }
     }
 
-    pub fn contacts(&mut self) -> Option<Vec<Contact>> {
+    pub fn contacts(&mut self) -> Option<Arc<Vec<Contact>>> {
         match self {
             Previous::None => None,
             Previous::Owned { contacts, .. } => contacts.take(),
-            Previous::Shared(s) => s.contacts.clone(),
         }
     }
 
-    pub fn assembly(&mut self) -> Option<Assembly> {
+    pub fn assembly(&mut self) -> Option<Arc<Assembly>> {
         match self {
             Previous::None => None,
             Previous::Owned { assembly, .. } => assembly.take(),
-            Previous::Shared(s) => s.assembly.clone(),
         }
     }
 }
@@ -235,7 +230,7 @@ pub(super) fn read(base: &Path, parsed: &Parsed, files: &dyn Files) -> Read {
 
 /// The lowered model of a solve and whether it was reused.
 pub(super) struct Lowered {
-    pub model: Model,
+    pub model: Arc<Model>,
     /// Where the model's entities are written in this text.
     pub source_map: model::SourceMap,
     pub diagnostics: Vec<Diagnostic>,
@@ -292,7 +287,7 @@ pub(super) fn lower(
     };
     let (model, source_map, diagnostics) = solve::lower(&parsed.file, &mut stage, timings);
     Lowered {
-        model,
+        model: Arc::new(model),
         source_map,
         diagnostics,
         used: Some((stage.used_imports, stage.used_plates)),
@@ -313,7 +308,7 @@ pub(super) fn topology(
     pairs: Option<&mut Shared<Option<Contact>>>,
     counters: &mut Counters,
     timings: &mut Timings,
-) -> Result<(Vec<Fingerprint>, TopologyState, Vec<Contact>), Option<TopologyState>> {
+) -> Result<(Vec<Fingerprint>, TopologyState, Arc<Vec<Contact>>), Option<TopologyState>> {
     let start = Instant::now();
     let model = &lowered.model;
     let valid: Option<Vec<&PlateGeometry>> =
@@ -357,7 +352,7 @@ pub(super) fn topology(
             pair_keys: Keys::new(),
         };
         timings.stages.push(("topology", ms(start)));
-        return Ok((plate_fps, state, contacts));
+        return Ok((plate_fps, state, Arc::new(contacts)));
     };
     let (state, contacts) = narrow(&plates, &plate_fps, key, pairs, counters, model);
     let empty = Keys::new();
@@ -366,7 +361,7 @@ pub(super) fn topology(
         &state.pair_keys,
     );
     timings.stages.push(("topology", ms(start)));
-    Ok((plate_fps, state, contacts))
+    Ok((plate_fps, state, Arc::new(contacts)))
 }
 
 /// The broad phase, and the narrow phase of the candidate pairs not in the
@@ -431,7 +426,7 @@ pub(super) fn assembly(
     contacts: &[Contact],
     counters: &mut Counters,
     timings: &mut Timings,
-) -> (AssemblyState, Assembly) {
+) -> (AssemblyState, Arc<Assembly>) {
     let start = Instant::now();
     let key = fingerprint::assembly(model, topology.key);
     if let Some(mut a) = prev.filter(|a| a.key == key)
@@ -449,7 +444,7 @@ pub(super) fn assembly(
         assembly: None,
         diagnostics,
     };
-    (state, assembly)
+    (state, Arc::new(assembly))
 }
 
 /// Milliseconds since `start`, as [`Timings`] records them.

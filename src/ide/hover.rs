@@ -60,7 +60,7 @@ pub fn hover(a: &Analysis, offset: usize) -> Option<Hover> {
         Hit::Joint { kind, span } => (joint(kind), span),
         Hit::Contact { decl, span } => (contact(s, decl), span),
         Hit::ContactType { kind, span } => (
-            glossary::contact_type(&s.model, s.contacts.as_deref(), kind),
+            glossary::contact_type(&s.model, s.contacts.as_deref().map(Vec::as_slice), kind),
             span,
         ),
         Hit::Choice {
