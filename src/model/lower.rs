@@ -145,7 +145,7 @@ pub fn lower_with(
         .and_then(|(path, _, _)| lw.output(path));
     let _ = settings::DEFAULT_PLANARITY;
 
-    lw.map.names = refs::occurrences(file, &scope, &imports, &plates);
+    lw.map.names = refs::occurrences(file, scope, &imports, &plates);
     lw.map.args = arguments(file);
     let model = Model {
         units: lw.units.length,

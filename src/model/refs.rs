@@ -232,17 +232,15 @@ impl Scope {
 
 /// Every name in `file`, resolved in `scope` as lowering resolved it, in
 /// source order (by start, then end): the source map's identifier index.
-/// A reference into a broken import still names the import.
+/// A reference into a broken import still names the import (the scope's
+/// imports are all taken as loaded: it is not used again).
 pub(crate) fn occurrences(
     file: &ast::File,
-    scope: &Scope,
+    mut scope: Scope,
     imports: &[Import],
     plates: &[Plate],
 ) -> Vec<Occurrence> {
-    let scope = Scope {
-        symbols: scope.symbols.clone(),
-        broken_imports: vec![false; scope.broken_imports.len()],
-    };
+    scope.broken_imports.fill(false);
     let scope = &scope;
     let mut out = Vec::new();
     let mut push = |entity, span, decl, through_import| {
