@@ -184,7 +184,7 @@ impl Engine {
         } = Earlier::take(prev.as_mut());
         let (prior, mut previous) = match prev {
             Some(p) => (Some(p.prior), Previous::new(p.solution)),
-            None => (None, Previous::None),
+            None => (None, Previous::default()),
         };
 
         let moved = match reuse {

@@ -72,28 +72,25 @@ pub(super) struct AssemblyState {
 /// the latest for hovers: an assembly lists each step's fixed group, which
 /// grows with the square of the plates, 400 MB for 10,000). Only the source
 /// map, which a trivia edit moves, is copied when the solution is shared.
-pub(super) enum Previous {
-    /// No previous solve.
-    None,
-    /// Its parts, each taken at most once.
-    Owned {
-        model: Option<Arc<Model>>,
-        source_map: Option<model::SourceMap>,
-        contacts: Option<Arc<Vec<Contact>>>,
-        assembly: Option<Arc<Assembly>>,
-    },
+#[derive(Default)]
+pub(super) struct Previous {
+    // Each taken at most once; all `None` when there was no previous solve.
+    model: Option<Arc<Model>>,
+    source_map: Option<model::SourceMap>,
+    contacts: Option<Arc<Vec<Contact>>>,
+    assembly: Option<Arc<Assembly>>,
 }
 
 impl Previous {
     pub fn new(solution: Arc<Solution>) -> Previous {
         match Arc::try_unwrap(solution) {
-            Ok(s) => Previous::Owned {
+            Ok(s) => Previous {
                 model: Some(s.model),
                 source_map: Some(s.source_map),
                 contacts: s.contacts,
                 assembly: s.assembly,
             },
-            Err(shared) => Previous::Owned {
+            Err(shared) => Previous {
                 model: Some(Arc::clone(&shared.model)),
                 source_map: Some(shared.source_map.clone()),
                 contacts: shared.contacts.clone(),
@@ -103,31 +100,19 @@ impl Previous {
     }
 
     pub fn model(&mut self) -> Option<Arc<Model>> {
-        match self {
-            Previous::None => None,
-            Previous::Owned { model, .. } => model.take(),
-        }
+        self.model.take()
     }
 
     pub fn source_map(&mut self) -> Option<model::SourceMap> {
-        match self {
-            Previous::None => None,
-            Previous::Owned { source_map, .. } => source_map.take(),
-        }
+        self.source_map.take()
     }
 
     pub fn contacts(&mut self) -> Option<Arc<Vec<Contact>>> {
-        match self {
-            Previous::None => None,
-            Previous::Owned { contacts, .. } => contacts.take(),
-        }
+        self.contacts.take()
     }
 
     pub fn assembly(&mut self) -> Option<Arc<Assembly>> {
-        match self {
-            Previous::None => None,
-            Previous::Owned { assembly, .. } => assembly.take(),
-        }
+        self.assembly.take()
     }
 }
 
@@ -294,6 +279,10 @@ pub(super) fn lower(
     }
 }
 
+/// What the topology stage gives: the plates' fingerprints, the state to
+/// keep and the contacts.
+pub(super) type Topology = (Vec<Fingerprint>, TopologyState, Arc<Vec<Contact>>);
+
 /// The topology stage, when every plate is valid: the previous contacts if
 /// no plate and no tolerance changed; else the broad phase, and the narrow
 /// phase of only those candidate pairs whose two plates are new together.
@@ -308,7 +297,7 @@ pub(super) fn topology(
     pairs: Option<&mut Shared<Option<Contact>>>,
     counters: &mut Counters,
     timings: &mut Timings,
-) -> Result<(Vec<Fingerprint>, TopologyState, Arc<Vec<Contact>>), Option<TopologyState>> {
+) -> Result<Topology, Option<TopologyState>> {
     let start = Instant::now();
     let model = &lowered.model;
     let valid: Option<Vec<&PlateGeometry>> =

@@ -133,11 +133,10 @@ pub fn completion(a: &Analysis, offset: usize) -> Option<Vec<Item>> {
                     .enumerate()
                     .filter(|(i, p)| {
                         matches!(p.origin, PlateOrigin::Import { .. })
-                            && !s
-                                .source_map
+                            && s.source_map
                                 .plates
                                 .get(*i)
-                                .is_some_and(|w| w.alias.is_some())
+                                .is_none_or(|w| w.alias.is_none())
                     })
                     .map(|(i, p)| {
                         item(

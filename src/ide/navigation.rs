@@ -42,7 +42,7 @@ pub fn definition(a: &Analysis, offset: usize) -> Option<Target> {
                 }
             }
             let decl = occurrences(view)
-                .into_iter()
+                .iter()
                 .find(|d| d.decl && d.entity == o.entity);
             match decl {
                 Some(d) => view.to_current(d.span).map(Target::Here),
@@ -88,7 +88,7 @@ pub fn references(a: &Analysis, offset: usize, include_declaration: bool) -> Opt
     };
     Some(
         occurrences(view)
-            .into_iter()
+            .iter()
             .filter(|o| o.entity == entity && (include_declaration || !o.decl))
             .filter_map(|o| view.to_current(o.span))
             .collect(),

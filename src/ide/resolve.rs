@@ -222,7 +222,7 @@ pub fn plate_ref_text(model: &Model, map: &SourceMap, p: PlateId) -> String {
             import,
             id: Some(id),
             ..
-        } if !map.plates.get(p).is_some_and(|w| w.alias.is_some()) && !is_identifier(id) => {
+        } if map.plates.get(p).is_none_or(|w| w.alias.is_none()) && !is_identifier(id) => {
             let escaped = id.replace('\\', "\\\\").replace('"', "\\\"");
             format!("{}.\"{escaped}\"", model.imports[*import].name)
         }
