@@ -135,7 +135,7 @@ pub struct Reuse {
     pub joints: Option<Arc<Joints>>,
     /// The earlier solids.
     pub meshes: Option<Arc<Meshes>>,
-    /// Whether the model (spans aside), the contacts and the steps are
+    /// Whether the model, the contacts and the steps are
     /// those the earlier joints were built from: then joints and solids
     /// without failures are taken whole.
     pub unchanged: bool,

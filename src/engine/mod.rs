@@ -16,7 +16,7 @@
 //! | broad phase | every plate's geometry and the tolerances are | the source's last |
 //! | contact of a pair | the two plates' geometries and the tolerances are | shared |
 //! | assembly | the contacts, plates (names and origins), sequence, `contact` statements (their joints' kinds and insertions; of joint parameters only a half-lap's), the `intersecting` default, whether a `side_to_side` default is written, and the tolerances are | the source's last |
-//! | joint of a contact | its contact, its two plates' geometries, its joint and arguments (spans aside), its step's moving plate and insertion vector, the first plate as written and the tolerances are (`joints::joint_key`); a default's fit check, the joints accepted before it on its plates | the source's last solve's queries (`solve::Memos`) |
+//! | joint of a contact | its contact, its two plates' geometries, its joint and arguments, its step's moving plate and insertion vector, the first plate as written and the tolerances are (`joints::joint_key`); a default's fit check, the joints accepted before it on its plates | the source's last solve's queries (`solve::Memos`) |
 //! | a plate's contours | its geometry and the keys of the joints that edit it are | the source's last solve's queries |
 //! | a plate's solid | its contours' key is | the source's last solve's queries |
 //! | fabrication of a plate | its contours (the same allocation) and their key, the machine, the angle tolerance, its flip and the names of the plates its joints join are (`fabrication::PlateKey`) | the source's last plans |
@@ -250,7 +250,7 @@ impl Engine {
 
         let (used_imports, used_plates) =
             claim_geometry(&mut self.geometry, lowered.used, old_imports, old_plates);
-        // The model (spans aside), the contacts and the steps are the last
+        // The model, the contacts and the steps are the last
         // solve's: its joints and solids are this one's.
         let mut earlier = earlier;
         let earlier_ptrs = (
