@@ -138,6 +138,12 @@ pub struct Reuse {
     /// those the earlier joints were built from: then joints and solids
     /// without failures are taken whole.
     pub unchanged: bool,
+    /// When the engine proved the plates, the contacts and the steps those
+    /// the earlier joints were built from, and that only the joints of
+    /// these contacts changed (their `contact` statements or their type's
+    /// default): the joints stage places those again and what follows from
+    /// them ([`joints::rebuild`]), not every joint.
+    pub changed: Option<Vec<usize>>,
     /// The earlier solve's queries of the joints and mesh stages.
     pub memos: Memos,
 }
@@ -255,7 +261,23 @@ pub fn finish(
     let joints = match (&contacts, &assembly) {
         (Some(contacts), Some(assembly)) if clean => {
             let (joints, found, memo, work) = timings.time("joints", || {
-                joints::build(&model, contacts, assembly, &joints_memo)
+                let memo = match (&reuse.changed, &reuse.joints) {
+                    (Some(changed), Some(earlier)) => {
+                        match joints::rebuild(
+                            &model,
+                            contacts,
+                            assembly,
+                            earlier,
+                            std::mem::take(&mut joints_memo),
+                            changed,
+                        ) {
+                            Ok(rebuilt) => return rebuilt,
+                            Err(memo) => memo,
+                        }
+                    }
+                    _ => std::mem::take(&mut joints_memo),
+                };
+                joints::build(&model, contacts, assembly, &memo)
             });
             (joints_memo, worked.joints) = (memo, work);
             diagnostics.extend(found);

@@ -50,6 +50,7 @@
 
 mod cache;
 mod counters;
+mod diff;
 mod fingerprint;
 mod reparse;
 mod spans;
@@ -259,6 +260,7 @@ impl Engine {
         );
         earlier.unchanged =
             counters.lower_hits > start.lower_hits && counters.assembly_hits > start.assembly_hits;
+        earlier.changed = changed_joints(&previous, &lowered.model, &contacts, counters, &start);
         let parse_diagnostics = parsed.diagnostics.clone();
         let (finished, memos, worked) = solve::finish(
             parsed,
@@ -339,6 +341,25 @@ impl Engine {
             pairs: self.pairs.len(),
         }
     }
+}
+
+/// When this solve lowered the source again but took the contacts and the
+/// assembly again, the contacts whose joints the edit may have changed
+/// (`diff.rs`): the joints stage places those again, not every joint.
+fn changed_joints(
+    previous: &Previous,
+    model: &crate::model::Model,
+    contacts: &Option<Vec<Contact>>,
+    counters: &Counters,
+    start: &Counters,
+) -> Option<Vec<usize>> {
+    let taken = counters.lower_runs > start.lower_runs
+        && counters.broad_hits > start.broad_hits
+        && counters.assembly_hits > start.assembly_hits;
+    let (true, Some(before), Some(contacts)) = (taken, previous.peek_model(), contacts) else {
+        return None;
+    };
+    diff::changed_joints(before, model, contacts)
 }
 
 /// Whether `solution` took the earlier joints and solids whole (the same
@@ -486,6 +507,7 @@ impl Earlier {
                 joints: p.solution.joints.clone(),
                 meshes: p.solution.meshes.clone(),
                 unchanged: false,
+                changed: None,
                 memos: std::mem::take(&mut p.memos),
             },
             plans: std::mem::take(&mut p.fabrication),

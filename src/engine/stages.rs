@@ -111,6 +111,15 @@ impl Previous {
         }
     }
 
+    /// The previous model, when it is still here (not taken).
+    pub fn peek_model(&self) -> Option<&Model> {
+        match self {
+            Previous::None => None,
+            Previous::Owned { model, .. } => model.as_ref(),
+            Previous::Shared(s) => Some(&s.model),
+        }
+    }
+
     pub fn source_map(&mut self) -> Option<model::SourceMap> {
         match self {
             Previous::None => None,

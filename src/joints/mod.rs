@@ -12,6 +12,7 @@ pub mod adapt;
 pub mod construct;
 pub mod contours;
 pub mod crossings;
+mod rebuild;
 pub mod solid;
 #[cfg(test)]
 pub mod testkit;
@@ -39,6 +40,7 @@ use crate::model::{
 use crate::topology::{Contact, ContactGeometry};
 
 pub use contours::{ContourEdit, Overlap, PlateContours, PlateEdit};
+pub use rebuild::rebuild;
 pub use solid::Solid;
 
 /// Everything one joint is built from.
@@ -245,6 +247,8 @@ pub struct Memo {
     contours: Table<Result<Arc<PlateContours>, Overlap>>,
     /// The fit checks that passed, under the fingerprint of what they read.
     fits: Table<()>,
+    /// What the solve placed, in build order: what [`rebuild`] starts from.
+    placed: rebuild::Placed,
 }
 
 impl Memo {
@@ -346,24 +350,27 @@ pub fn build(
     let closures: Vec<Closure> = contacts
         .iter()
         .enumerate()
-        .filter_map(|(index, contact)| {
-            let step = assembly.contact_step.get(index).copied().flatten()?;
-            let solved = &assembly.steps[step];
-            let insertion = solved.insertion.as_ref()?;
-            Some(Closure {
-                contact: index,
-                moving: if assembly.moving(solved).contains(&contact.a) {
-                    contact.a
-                } else {
-                    contact.b
-                },
-                insertion: insertion.vector,
-                at: Locus::Element(solved.step.module, solved.step.written),
-                turned: assembly.turned.binary_search(&index).is_ok(),
-            })
-        })
+        .filter_map(|(index, contact)| closure_of(assembly, index, contact))
         .collect();
     build_closing(model, contacts, &closures, earlier)
+}
+
+/// How the assembly closes contact `index`, when a solved step does.
+fn closure_of(assembly: &Assembly, index: usize, contact: &Contact) -> Option<Closure> {
+    let step = assembly.contact_step.get(index).copied().flatten()?;
+    let solved = &assembly.steps[step];
+    let insertion = solved.insertion.as_ref()?;
+    Some(Closure {
+        contact: index,
+        moving: if assembly.moving(solved).contains(&contact.a) {
+            contact.a
+        } else {
+            contact.b
+        },
+        insertion: insertion.vector,
+        at: Locus::Element(solved.step.module, solved.step.written),
+        turned: assembly.turned.binary_search(&index).is_ok(),
+    })
 }
 
 /// How one contact is closed: the assembly step's moving plate and
@@ -404,7 +411,9 @@ pub fn build_closing(
         joints: Table::with_capacity(contacts.len()),
         contours: Table::with_capacity(model.plates.len()),
         fits: Table::default(),
+        placed: rebuild::Placed::default(),
     };
+    memo.placed.position = vec![None; contacts.len()];
     let plate_keys: Vec<Option<u128>> = model
         .plates
         .iter()
@@ -466,6 +475,7 @@ pub fn build_closing(
         };
         let (k, outcome, mut chosen) =
             adapted(model, contacts, p, &accepted, &mut fits, &mut attempt);
+        let mut fit = false;
         if p.turned && outcome.is_ok() {
             chosen.1 = Some(Arc::new(turned(
                 model,
@@ -479,8 +489,7 @@ pub fn build_closing(
                 // The fit checks see only joints that fit together: one that
                 // cuts into another (an error at the end) is left out of
                 // them, so that it does not refuse every default after it.
-                let fit =
-                    clash(model, contacts, index, (k, geometry), &accepted, &mut fits).is_ok();
+                fit = clash(model, contacts, index, (k, geometry), &accepted, &mut fits).is_ok();
                 for (plate, edit) in &geometry.edits {
                     if let Some(list) = editors.get_mut(*plate)
                         && list.last().is_none_or(|(i, _, _)| *i != index)
@@ -521,6 +530,7 @@ pub fn build_closing(
                 diagnostics.push(diagnostic(model, contact, &p.joint, p.origin, e.clone()));
             }
         }
+        memo.placed.record(p, k, fit);
         // A plate's clean faces serve only the joints still to come on it.
         for q in [contact.a, contact.b] {
             if let Some(r) = remaining.get_mut(q) {
@@ -539,6 +549,11 @@ pub fn build_closing(
     for list in &mut editors {
         list.sort_by_key(|(i, _, _)| *i);
     }
+    memo.placed.editors = editors
+        .iter()
+        .map(|list| list.iter().map(|(i, _, _)| *i).collect())
+        .collect();
+    memo.placed.geometry = plate_keys.clone();
     out.plate_keys = plate_keys
         .iter()
         .enumerate()
