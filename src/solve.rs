@@ -167,6 +167,9 @@ pub struct Worked {
     pub joints: Work,
     /// Plate solids.
     pub solids: Work,
+    /// Joints placed (see [`joints::rebuild`]): all of them when the stage
+    /// built from nothing.
+    pub placed: u64,
 }
 
 // The stages one by one, for drivers that cache some of them (the engine).
@@ -238,6 +241,7 @@ pub fn finish(
                 runs: 0,
                 hits: meshes.meshes.iter().filter(|m| m.is_some()).count() as u64,
             },
+            placed: 0,
         };
         let solution = Solution {
             file: parsed.file,
@@ -260,7 +264,7 @@ pub fn finish(
     let mut worked = Worked::default();
     let joints = match (&contacts, &assembly) {
         (Some(contacts), Some(assembly)) if clean => {
-            let (joints, found, memo, work) = timings.time("joints", || {
+            let (joints, found, memo, work, placed) = timings.time("joints", || {
                 let memo = match (&reuse.changed, &reuse.joints) {
                     (Some(changed), Some(earlier)) => {
                         match joints::rebuild(
@@ -277,9 +281,11 @@ pub fn finish(
                     }
                     _ => std::mem::take(&mut joints_memo),
                 };
-                joints::build(&model, contacts, assembly, &memo)
+                let (joints, found, memo, work) = joints::build(&model, contacts, assembly, &memo);
+                let placed = memo.placed() as u64;
+                (joints, found, memo, work, placed)
             });
-            (joints_memo, worked.joints) = (memo, work);
+            (joints_memo, worked.joints, worked.placed) = (memo, work, placed);
             diagnostics.extend(found);
             Some(Arc::new(joints))
         }

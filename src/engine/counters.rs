@@ -47,6 +47,11 @@ pub struct Counters {
     pub joint_runs: u64,
     /// Joints reused (same contact, plates, joint arguments, insertion).
     pub joint_hits: u64,
+    /// Joints placed by the joints stage (built or taken again, each fit
+    /// checked beside those before it): every joint after an edit the
+    /// engine could not narrow down, else only those the edit reached
+    /// (`joints::rebuild`).
+    pub joint_places: u64,
     /// Plate solids built.
     pub solid_runs: u64,
     /// Plate solids reused (same plate and joints).
@@ -82,6 +87,7 @@ impl Counters {
             assembly_hits: d(self.assembly_hits, earlier.assembly_hits),
             joint_runs: d(self.joint_runs, earlier.joint_runs),
             joint_hits: d(self.joint_hits, earlier.joint_hits),
+            joint_places: d(self.joint_places, earlier.joint_places),
             solid_runs: d(self.solid_runs, earlier.solid_runs),
             solid_hits: d(self.solid_hits, earlier.solid_hits),
             fabrication_runs: d(self.fabrication_runs, earlier.fabrication_runs),

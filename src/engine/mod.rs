@@ -283,6 +283,7 @@ impl Engine {
         let solution = Arc::new(solution);
         counters.joint_runs += worked.joints.runs;
         counters.joint_hits += worked.joints.hits;
+        counters.joint_places += worked.placed;
         counters.solid_runs += worked.solids.runs;
         counters.solid_hits += worked.solids.hits;
         let snapshot = Snapshot {

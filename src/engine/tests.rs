@@ -799,3 +799,95 @@ sequence [a, b];
         }
     }
 }
+
+/// The joints of `solution` on plate `name`: contacts with a built joint
+/// one of whose plates it is.
+fn joints_on(solution: &Solution, names: &[&str]) -> u64 {
+    let model = &solution.model;
+    let plates: Vec<usize> = names
+        .iter()
+        .filter_map(|n| model.plate_by_name(n))
+        .collect();
+    let (Some(contacts), Some(joints)) = (&solution.contacts, &solution.joints) else {
+        return 0;
+    };
+    contacts
+        .iter()
+        .zip(&joints.joints)
+        .filter(|(c, j)| j.is_some() && (plates.contains(&c.a) || plates.contains(&c.b)))
+        .count() as u64
+}
+
+/// The joints stage places again exactly what an edit reaches, each kind of
+/// edit checked against a solve from nothing (`step`): one contact's joint,
+/// its own joints and those after it on its two plates; a default of
+/// `joints {}`, every joint of its type and those after them; an edit the
+/// diff cannot narrow down (a plate moved, the sequence), every joint; a
+/// comment, none.
+#[test]
+fn each_kind_of_edit_places_again_exactly_the_joints_it_reaches() {
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let written = "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);";
+    let text = format!("{}{written}\n", grid(4));
+    let (first, c) = step(&mut engine, &source(), &text, &files);
+    assert!(!first.has_errors(), "{:?}", first.diagnostics);
+    let all = first.joints.as_ref().map_or(0, |j| {
+        j.joints.iter().filter(|j| j.is_some()).count() as u64
+    });
+    assert!(all > 50, "{all} joints");
+    assert_eq!(c.joint_places, all, "{c}");
+    // One contact's joint: the designer's joints come first, so every
+    // default on its two plates comes after it and is checked again.
+    let width = text.replace(
+        written,
+        "contact(p0_0_0, p0_0_1): finger(count: 1, width: 25);",
+    );
+    let (solved, c) = step(&mut engine, &source(), &width, &files);
+    let reached = joints_on(&solved, &["p0_0_0", "p0_0_1"]);
+    assert_eq!((c.joint_places, c.joint_runs), (reached, 1), "{c}");
+    assert!(reached < all / 4, "{reached} of {all}");
+    // And back: the same joints again, the old one taken from the memo.
+    let (_, c) = step(&mut engine, &source(), &text, &files);
+    assert_eq!((c.joint_places, c.joint_runs), (reached, 0), "{c}");
+    // A default of `joints {}`: every face-to-face contact's joint, and
+    // the joints after them on their plates.
+    let dowels = text.replace("dowel(count: 2,", "dowel(count: 3,");
+    let (solved, c) = step(&mut engine, &source(), &dowels, &files);
+    let model = &solved.model;
+    let face = solved.contacts.as_ref().map_or(0, |cs| {
+        cs.iter()
+            .filter(|k| k.kind == crate::model::ContactType::FaceToFace)
+            .count() as u64
+    });
+    assert!(face > 0 && c.joint_places >= face, "{face}: {c}");
+    assert!(c.joint_places <= all, "{c}");
+    assert_eq!(c.assembly_hits, 1, "{c}");
+    let _ = model;
+    // A plate moved: the contacts change, every joint is placed.
+    let moved = dowels.replace(
+        "(300, 300, 0), (400, 300, 0)",
+        "(300, 300, 0), (401, 300, 0)",
+    );
+    assert_ne!(moved, dowels);
+    let (solved, c) = step(&mut engine, &source(), &moved, &files);
+    let placed = solved.joints.as_ref().map_or(0, |j| {
+        j.joints.iter().filter(|j| j.is_some()).count() as u64
+    });
+    assert_eq!(c.joint_places, placed, "{c}");
+    // The sequence: the steps change, every joint is placed.
+    let sequence = dowels
+        .replacen("sequence [[", "sequence [[p0_0_1, ", 1)
+        .replacen(", p0_0_1,", ",", 1);
+    assert_ne!(sequence, dowels);
+    let (_, c) = step(&mut engine, &source(), &dowels, &files);
+    let (solved, c2) = step(&mut engine, &source(), &sequence, &files);
+    let placed = solved.joints.as_ref().map_or(0, |j| {
+        j.joints.iter().filter(|j| j.is_some()).count() as u64
+    });
+    assert!(c.joint_places > 0, "{c}");
+    assert_eq!((c2.assembly_runs, c2.joint_places), (1, placed), "{c2}");
+    // A comment: nothing.
+    let comment = sequence.replace("joints {", "// a comment\njoints {");
+    let (_, c) = step(&mut engine, &source(), &comment, &files);
+    assert_eq!(c.joint_places, 0, "{c}");
+}

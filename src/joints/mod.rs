@@ -256,6 +256,11 @@ impl Memo {
     pub fn len(&self) -> (usize, usize, usize) {
         (self.joints.len(), self.contours.len(), self.fits.len())
     }
+
+    /// How many joints the solve that made this memo placed.
+    pub fn placed(&self) -> usize {
+        self.placed.placed()
+    }
 }
 
 /// Where a contact's joint comes from, for diagnostics.

@@ -39,6 +39,11 @@ pub(super) struct Placed {
 }
 
 impl Placed {
+    /// How many joints were placed.
+    pub fn placed(&self) -> usize {
+        self.order.len()
+    }
+
     /// Records that `p` was placed with joint key `k`.
     pub fn record(&mut self, p: &Pending, k: u128, fit: bool) {
         if let Some(slot) = self.position.get_mut(p.index) {
@@ -57,7 +62,7 @@ const SLACK: usize = 256;
 /// the contacts `changed` (indices into `contacts`) and nothing else the
 /// stage reads: the plates, the contacts and the steps are those `earlier`
 /// was built from with `memo`. Gives the result of [`build`] (its memo
-/// updated in place), or the memo back when the record cannot prove the
+/// updated in place) and how many joints it placed again, or the memo back when the record cannot prove the
 /// build order unchanged.
 #[expect(
     clippy::result_large_err,
@@ -70,7 +75,7 @@ pub fn rebuild(
     earlier: &Joints,
     memo: Memo,
     changed: &[usize],
-) -> Result<(Joints, Vec<Diagnostic>, Memo, Work), Memo> {
+) -> Result<(Joints, Vec<Diagnostic>, Memo, Work, u64), Memo> {
     let n_plates = model.plates.len();
     let usable = !earlier.failed
         && earlier.joints.len() == contacts.len()
@@ -292,7 +297,7 @@ pub fn rebuild(
         fits: fit_table,
         placed,
     };
-    Ok((out, diagnostics, memo, work))
+    Ok((out, diagnostics, memo, work, again.len() as u64))
 }
 
 /// Adds joint `k` of contact `c`'s edits to the chains of the plates
