@@ -891,3 +891,74 @@ fn each_kind_of_edit_places_again_exactly_the_joints_it_reaches() {
     let (_, c) = step(&mut engine, &source(), &comment, &files);
     assert_eq!(c.joint_places, 0, "{c}");
 }
+
+/// Random edits of joints, of a `contact` statement's and of the defaults
+/// of `joints {}` (sizes that fit, that must adapt, that do not fit at
+/// all), each solved as the plain pipeline does (`step`), with the joints
+/// stage placing again only what the edit reaches whenever it can.
+#[test]
+fn random_joint_edits_solve_as_the_plain_pipeline() {
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let written = "contact(p0_1_1, p0_1_2): finger(count: 1, width: 30);";
+    let mut text = format!("{}{written}\n", grid(3));
+    let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = |n: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n as u64) as usize
+    };
+    let edits: [(&str, &[&str]); 4] = [
+        (
+            "finger(count: 1, width: 30);\n",
+            &[
+                "finger(count: 1, width: 20);\n",
+                "finger(count: 2, width: 30);\n",
+                "finger(count: 1, width: 95);\n",
+                "finger(count: 1, width: 30);\n",
+            ],
+        ),
+        (
+            "dowel(count: 2, circle: 20, radius: 4)",
+            &[
+                "dowel(count: 3, circle: 20, radius: 4)",
+                "dowel(count: 2, circle: 20, radius: 9)",
+                "dowel(count: 1, radius: 4)",
+                "dowel(count: 2, circle: 20, radius: 4)",
+            ],
+        ),
+        (
+            "side_to_side: finger(count: 1, width: 30)",
+            &[
+                "side_to_side: finger(count: 2, width: 30)",
+                "side_to_side: finger(count: 1, width: 90)",
+                "side_to_side: finger(count: 1, width: 30)",
+            ],
+        ),
+        (
+            "contact(p0_1_1, p0_1_2): finger",
+            &[
+                "contact(p0_1_1, p0_1_2): finger",
+                "contact(p0_1_1, p0_1_2): finger",
+            ],
+        ),
+    ];
+    let mut current: Vec<String> = edits.iter().map(|(s, _)| s.to_string()).collect();
+    let mut narrowed = 0;
+    for _ in 0..24 {
+        let which = next(edits.len());
+        let options = edits[which].1;
+        let to = options[next(options.len())].to_string();
+        let at = text
+            .find(&current[which])
+            .unwrap_or_else(|| panic!("{} not in the text", current[which]));
+        text.replace_range(at..at + current[which].len(), &to);
+        current[which] = to;
+        let (solved, c) = step(&mut engine, &source(), &text, &files);
+        let all = solved.joints.as_ref().map_or(0, |j| j.joints.len() as u64);
+        if c.joint_places < all {
+            narrowed += 1;
+        }
+    }
+    assert!(narrowed > 4, "{narrowed} edits narrowed down");
+}
