@@ -168,6 +168,7 @@ impl Session {
                 return;
             }
         };
+        let start = std::time::Instant::now();
         let solved = Arc::new(Solved {
             revision,
             version,
@@ -195,6 +196,13 @@ impl Session {
             .publish_diagnostics(uri.clone(), diagnostics, Some(version))
             .await;
         tokio::task::spawn_blocking(move || drop(replaced));
+        if crate::engine::debug_log() {
+            eprintln!(
+                "platesd: published {}: {:.2}ms",
+                uri.as_str(),
+                start.elapsed().as_secs_f64() * 1000.0
+            );
+        }
 
         let Some(doc) = self.docs.get_mut(&uri) else {
             return;
@@ -245,15 +253,19 @@ pub(super) fn solve_guarded(
         let mut solver = lock(solver);
         let mut timings = Timings::default();
         let before = solver.counters();
+        let start = std::time::Instant::now();
         let snapshot = solver.solve(path, text, files, &mut timings);
         if crate::engine::debug_log() {
+            // The whole solve, the stages and what the engine does around
+            // them (keeping the text, the last solve's parts).
+            let whole = start.elapsed().as_secs_f64() * 1000.0;
             let stages: Vec<String> = timings
                 .stages
                 .iter()
                 .map(|(stage, ms)| format!("{stage}={ms:.2}ms"))
                 .collect();
             eprintln!(
-                "platesd: solved {}: {} | {}",
+                "platesd: solved {}: {} | {} solve={whole:.2}ms",
                 path.display(),
                 solver.counters().since(&before),
                 stages.join(" ")
