@@ -535,7 +535,7 @@ pub fn build_closing(
                 diagnostics.push(diagnostic(model, contact, &p.joint, p.origin, e.clone()));
             }
         }
-        memo.placed.record(p, k, fit);
+        memo.placed.record(p, k, fit, &outcome);
         // A plate's clean faces serve only the joints still to come on it.
         for q in [contact.a, contact.b] {
             if let Some(r) = remaining.get_mut(q) {

@@ -27,15 +27,30 @@ use super::*;
 /// each joint left for those after it.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Placed {
-    /// In build order: (contact, key of its joint, whether the fit checks
-    /// accepted it, whether it is built among the defaults).
-    order: Vec<(usize, u128, bool, bool)>,
+    /// In build order: what each joint placed left, see [`Step`].
+    order: Vec<Step>,
+    /// Whether some joint edits a plate other than its contact's two:
+    /// then [`rebuild`] declines (it follows a joint's effects through
+    /// its contact's plates).
+    nonlocal: bool,
     /// By contact: its position in `order`.
     pub position: Vec<Option<u32>>,
     /// By plate: the key of its geometry ([`plate_key`]).
     pub geometry: Vec<Option<u128>>,
     /// By plate: the contacts whose joints edit it, in contact order.
     pub editors: Vec<Vec<usize>>,
+}
+
+/// One joint as placed: its contact and the contact's two plates, the key
+/// of its joint, whether the fit checks accepted it and whether it is
+/// built among the defaults.
+#[derive(Clone, Copy, Debug)]
+struct Step {
+    contact: usize,
+    plates: [PlateId; 2],
+    key: u128,
+    fit: bool,
+    late: bool,
 }
 
 impl Placed {
@@ -45,12 +60,21 @@ impl Placed {
     }
 
     /// Records that `p` was placed with joint key `k`.
-    pub fn record(&mut self, p: &Pending, k: u128, fit: bool) {
+    pub fn record(&mut self, p: &Pending, k: u128, fit: bool, outcome: &Outcome) {
         if let Some(slot) = self.position.get_mut(p.index) {
             *slot = Some(self.order.len() as u32);
         }
-        self.order
-            .push((p.index, k, fit, adapt::built_late(&p.joint)));
+        let plates = [p.contact.a, p.contact.b];
+        if let Ok(g) = outcome {
+            self.nonlocal |= g.edits.iter().any(|(q, _)| !plates.contains(q));
+        }
+        self.order.push(Step {
+            contact: p.index,
+            plates,
+            key: k,
+            fit,
+            late: adapt::built_late(&p.joint),
+        });
     }
 }
 
@@ -78,6 +102,7 @@ pub fn rebuild(
 ) -> Result<(Joints, Vec<Diagnostic>, Memo, Work, u64), Memo> {
     let n_plates = model.plates.len();
     let usable = !earlier.failed
+        && !memo.placed.nonlocal
         && earlier.joints.len() == contacts.len()
         && earlier.contours.len() == n_plates
         && memo.placed.position.len() == contacts.len()
@@ -159,17 +184,20 @@ pub fn rebuild(
     let mut again: Vec<usize> = Vec::new();
     let mut touched: Vec<PlateId> = Vec::new();
     let mut declined = false;
-    let order = std::mem::take(&mut placed.order);
-    let mut next_order = order.clone();
-    for (at, &(c, k_old, fit_old, late)) in order.iter().enumerate().skip(start) {
-        let contact = &contacts[c];
-        let plates = [contact.a, contact.b];
-        let edited = out.joints[c].as_ref().map(|b| &b.geometry.edits);
-        let hits_dirty = plates
-            .iter()
-            .copied()
-            .chain(edited.into_iter().flatten().map(|(q, _)| *q))
-            .any(|q| dirty.get(q).copied().unwrap_or(false));
+    let mut order = std::mem::take(&mut placed.order);
+    // The steps placed again, applied to `order` at the end (until then,
+    // `follow` reads the last solve's).
+    let mut updates: Vec<(usize, Step)> = Vec::new();
+    for (at, step) in order.iter().enumerate().skip(start) {
+        let Step {
+            contact: c,
+            plates,
+            key: k_old,
+            fit: fit_old,
+            late,
+        } = *step;
+        // Every joint edits its contact's plates only (`nonlocal`).
+        let hits_dirty = plates.iter().any(|&q| dirty[q]);
         if !is_changed[c] && !hits_dirty {
             // The last solve's joint: its edits join the chains of the
             // plates followed.
@@ -179,6 +207,11 @@ pub fn rebuild(
                 }
             }
             continue;
+        }
+        let contact = &contacts[c];
+        if plates != [contact.a, contact.b] {
+            declined = true;
+            break;
         }
         for q in plates {
             if !tracked[q] {
@@ -261,7 +294,14 @@ pub fn rebuild(
                 dirty[q] = true;
             }
         }
-        next_order[at] = (c, k, fit, late);
+        updates.push((
+            at,
+            Step {
+                key: k,
+                fit,
+                ..*step
+            },
+        ));
     }
     let fit_table = fits.now;
     if declined {
@@ -273,7 +313,10 @@ pub fn rebuild(
             placed,
         });
     }
-    placed.order = next_order;
+    for (at, step) in updates {
+        order[at] = step;
+    }
+    placed.order = order;
     // Every joint not placed again is the last solve's: a hit each.
     let placed_ok = placed.order.len().saturating_sub(again.len());
     work.hits += placed_ok as u64;
@@ -322,7 +365,7 @@ fn accept(accepted: &mut Accepted, tracked: &[bool], c: usize, k: u128, geometry
 fn follow(
     accepted: &mut Accepted,
     placed: &Placed,
-    order: &[(usize, u128, bool, bool)],
+    order: &[Step],
     out: &Joints,
     q: PlateId,
     at: usize,
@@ -334,7 +377,7 @@ fn follow(
         .collect();
     before.sort_unstable();
     for (pos, c) in before {
-        let (_, k, fit, _) = order[pos as usize];
+        let Step { key: k, fit, .. } = order[pos as usize];
         if !fit {
             continue;
         }
@@ -390,7 +433,7 @@ fn contours_again(
     };
     let key_of = |c: usize| {
         placed.position[c]
-            .map(|pos| placed.order[pos as usize].1)
+            .map(|pos| placed.order[pos as usize].key)
             .unwrap_or(0)
     };
     let mut key = Fingerprint::new("contours");
