@@ -22,6 +22,9 @@ pub struct Counters {
     pub lower_runs: u64,
     /// Models reused (the tree reused, the same geometry bytes).
     pub lower_hits: u64,
+    /// Of the models lowered, those lowered by one `contact` statement
+    /// alone, put in the last model (`relower.rs`).
+    pub statement_lowerings: u64,
     /// Geometry files read by their format's reader.
     pub import_runs: u64,
     /// Geometry files whose plates were reused (same bytes, scale, tolerances).
@@ -75,6 +78,7 @@ impl Counters {
             parse_hits: d(self.parse_hits, earlier.parse_hits),
             lower_runs: d(self.lower_runs, earlier.lower_runs),
             lower_hits: d(self.lower_hits, earlier.lower_hits),
+            statement_lowerings: d(self.statement_lowerings, earlier.statement_lowerings),
             import_runs: d(self.import_runs, earlier.import_runs),
             import_hits: d(self.import_hits, earlier.import_hits),
             plate_runs: d(self.plate_runs, earlier.plate_runs),

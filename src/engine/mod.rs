@@ -52,6 +52,7 @@ mod cache;
 mod counters;
 mod diff;
 mod fingerprint;
+mod relower;
 mod reparse;
 mod spans;
 mod stages;
@@ -189,19 +190,32 @@ impl Engine {
         };
 
         let moved = match reuse {
-            Reuse::None | Reuse::Spliced => None,
+            Reuse::None | Reuse::Spliced(_) => None,
             Reuse::Same => Some(None),
             Reuse::Shifted(shift) => Some(Some(shift)),
         };
-        let lowered = stages::lower(
-            prior.as_ref().zip(moved),
+        let relowered = relower::contact_statement(
+            prior.as_ref(),
             &mut previous,
-            &parsed,
-            &read,
-            &mut self.geometry,
+            (&parsed, &read, reuse),
             counters,
             timings,
         );
+        let (lowered, relowered_pair) = match relowered {
+            Some((lowered, pair)) => (lowered, Some(pair)),
+            None => (
+                stages::lower(
+                    prior.as_ref().zip(moved),
+                    &mut previous,
+                    &parsed,
+                    &read,
+                    &mut self.geometry,
+                    counters,
+                    timings,
+                ),
+                None,
+            ),
+        };
         let (old_imports, old_plates, prev_fps, prev_topology, prev_assembly) = match prior {
             Some(p) => (
                 Some(p.used_imports),
@@ -260,7 +274,13 @@ impl Engine {
         );
         earlier.unchanged =
             counters.lower_hits > start.lower_hits && counters.assembly_hits > start.assembly_hits;
-        earlier.changed = changed_joints(&previous, &lowered.model, &contacts, counters, &start);
+        earlier.changed = changed_joints(
+            (&previous, relowered_pair),
+            &lowered.model,
+            &contacts,
+            counters,
+            &start,
+        );
         let parse_diagnostics = parsed.diagnostics.clone();
         let (finished, memos, worked) = solve::finish(
             parsed,
@@ -347,8 +367,10 @@ impl Engine {
 /// When this solve lowered the source again but took the contacts and the
 /// assembly again, the contacts whose joints the edit may have changed
 /// (`diff.rs`): the joints stage places those again, not every joint.
+/// When the lowering lowered one `contact` statement alone (`relower.rs`),
+/// the contacts of its pair of plates.
 fn changed_joints(
-    previous: &Previous,
+    (previous, relowered): (&Previous, Option<(usize, usize)>),
     model: &crate::model::Model,
     contacts: &Option<Vec<Contact>>,
     counters: &Counters,
@@ -357,10 +379,21 @@ fn changed_joints(
     let taken = counters.lower_runs > start.lower_runs
         && counters.broad_hits > start.broad_hits
         && counters.assembly_hits > start.assembly_hits;
-    let (true, Some(before), Some(contacts)) = (taken, previous.peek_model(), contacts) else {
+    let (true, Some(contacts)) = (taken, contacts) else {
         return None;
     };
-    diff::changed_joints(before, model, contacts)
+    if let Some((a, b)) = relowered {
+        let pair = (a.min(b), a.max(b));
+        return Some(
+            contacts
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| (c.a.min(c.b), c.a.max(c.b)) == pair)
+                .map(|(i, _)| i)
+                .collect(),
+        );
+    }
+    diff::changed_joints(previous.peek_model()?, model, contacts)
 }
 
 /// Whether `solution` took the earlier joints and solids whole (the same

@@ -155,8 +155,23 @@ pub(super) enum Reuse {
     /// The same statements, moved by a trivia edit.
     Shifted(Shift),
     /// One statement parsed again and spliced in, the others moved: the
-    /// tree differs, so what follows runs as after a fresh parse.
-    Spliced,
+    /// tree differs, so what follows runs as after a fresh parse (or
+    /// lowers that statement alone, `relower.rs`).
+    Spliced(Splice),
+}
+
+/// Which statement an edit re-parsed, and how the text around it moved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Splice {
+    /// Its index among the statements.
+    pub index: usize,
+    /// Its span in the old text.
+    pub old: crate::diagnostics::Span,
+    /// The edit.
+    pub shift: Shift,
+    /// Whether it is a `contact` statement before and after whose two
+    /// plate references are written the same (so name the same plates).
+    pub same_plates: bool,
 }
 
 /// The parse stage.
@@ -203,13 +218,49 @@ fn reuse_tree(p: &SourceState, text: &str) -> Option<(ast::File, Reuse)> {
         return None;
     }
     let Some(shift) = reparse::trivia_edit(&p.text, &p.solution.file, text) else {
-        let (file, _) = reparse::statement_edit(&p.text, &p.solution.file, text)?;
-        return Some((file, Reuse::Spliced));
+        let (file, shift) = reparse::statement_edit(&p.text, &p.solution.file, text)?;
+        let splice = splice(&p.text, &p.solution.file, text, &file, shift);
+        return Some((file, Reuse::Spliced(splice)));
     };
     let mut file = p.solution.file.clone();
     let mut mover = Mover::new(&shift);
     mover.file(&mut file);
     mover.ok.then_some((file, Reuse::Shifted(shift)))
+}
+
+/// The [`Splice`] of an edit `shift` from `old` (tree `old_file`) to `new`
+/// (tree `new_file`, one statement re-parsed).
+fn splice(
+    old: &str,
+    old_file: &ast::File,
+    new: &str,
+    new_file: &ast::File,
+    shift: Shift,
+) -> Splice {
+    let statements = &old_file.statements;
+    // As `reparse::statement_edit` finds it.
+    let index = statements.partition_point(|s| s.span().end <= shift.p);
+    let old_span = statements
+        .get(index)
+        .map(ast::Statement::span)
+        .unwrap_or_default();
+    let refs = |file: &ast::File, text: &str| -> Option<(String, String)> {
+        match file.statements.get(index)? {
+            ast::Statement::Contact { a, b, .. } => Some((
+                text.get(a.span().start..a.span().end)?.to_string(),
+                text.get(b.span().start..b.span().end)?.to_string(),
+            )),
+            _ => None,
+        }
+    };
+    let before = refs(old_file, old);
+    let same_plates = before.is_some() && before == refs(new_file, new);
+    Splice {
+        index,
+        old: old_span,
+        shift,
+        same_plates,
+    }
 }
 
 /// What reading a source's geometry files gave, by the path as written.

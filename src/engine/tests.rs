@@ -962,3 +962,65 @@ fn random_joint_edits_solve_as_the_plain_pipeline() {
     }
     assert!(narrowed > 4, "{narrowed} edits narrowed down");
 }
+
+/// An edit within one `contact` statement lowers that statement alone,
+/// put in the last model: the model, its source map and the diagnostics
+/// are those of lowering the whole tree (`step` compares the solution with
+/// a solve from nothing); whatever it cannot prove the same declines.
+#[test]
+fn an_edit_within_one_contact_statement_lowers_it_alone() {
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let written = "contact(p0_1_1, p0_1_2): finger(count: 1, width: 30);";
+    let text = format!("{}{written}\n// the end\n", grid(3));
+    step(&mut engine, &source(), &text, &files);
+    // (from, to, the tree spliced, the statement lowered alone)
+    let cases: [(&str, &str, u64, u64); 9] = [
+        // A joint argument: that statement alone, everything after it moved.
+        (
+            written,
+            "contact(p0_1_1, p0_1_2): finger(count: 1, width: 25);",
+            1,
+            1,
+        ),
+        // Longer: what follows moves by more.
+        ("width: 25)", "width: 25.5)", 1, 1),
+        // An error in it: lowered whole, for its diagnostic.
+        ("width: 25.5)", "width: -4)", 1, 0),
+        // Fixed again: the last lowering's diagnostic is in it, so whole.
+        ("width: -4)", "width: 20)", 1, 0),
+        ("width: 20)", "width: 22)", 1, 1),
+        // The statement right after `joints {}` is parsed whole
+        // (`reparse.rs`), so lowered whole.
+        ("cone((0, 0, -1), 30deg)", "cone((0, 0, -1), 25deg)", 0, 0),
+        // A statement in the middle, its joint: the default, then its own.
+        (
+            "contact(p0_1_1, p0_1_2): finger(count: 1, width: 22);",
+            "contact(p0_1_1, p0_1_2): finger(count: 1, width: 22);\ncontact(p0_2_2, p0_2_1): default;",
+            0,
+            0,
+        ),
+        ("finger(count: 1, width: 22)", "dowel(count: 1)", 1, 1),
+        // Another plate: the pair changes, lowered whole.
+        ("contact(p0_1_1, p0_1_2)", "contact(p0_1_1, p0_2_1)", 1, 0),
+    ];
+    let mut text = text;
+    for (from, to, spliced, alone) in cases {
+        assert!(text.contains(from), "{from}");
+        text = text.replacen(from, to, 1);
+        let (_, c) = step(&mut engine, &source(), &text, &files);
+        assert_eq!(
+            (c.parse_hits, c.lower_runs, c.statement_lowerings),
+            (spliced, 1, alone),
+            "{from} → {to}: {c}"
+        );
+    }
+    // A second statement on the same pair is an error that names the
+    // first: an edit of the first lowers the whole tree.
+    let twice = text + "contact(p0_2_1, p0_1_1): finger(count: 1);\n";
+    step(&mut engine, &source(), &twice, &files);
+    let edited = twice.replacen("dowel(count: 1)", "dowel(count: 2)", 1);
+    assert_ne!(edited, twice);
+    let (solved, c) = step(&mut engine, &source(), &edited, &files);
+    assert!(solved.has_errors(), "{:?}", solved.diagnostics);
+    assert_eq!((c.lower_runs, c.statement_lowerings), (1, 0), "{c}");
+}

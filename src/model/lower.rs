@@ -1008,27 +1008,7 @@ impl Lowering<'_> {
             };
             let pa = resolve(a, self);
             let pb = resolve(b, self);
-            let action = match spec {
-                ContactSpec::None(_) => Some(ContactAction::Discard),
-                ContactSpec::Joint { joint, insertion } => {
-                    let j = match joint {
-                        JointSpec::Default(_) => Ok(None),
-                        JointSpec::Joint(call) => self.joint(call).map(Some).ok_or(()),
-                    };
-                    let ins = insertion.as_ref().map(|c| (self.constraint(c), c.span));
-                    match (j, ins) {
-                        (Ok(joint), None) => Some(ContactAction::Keep {
-                            joint,
-                            insertion: None,
-                        }),
-                        (Ok(joint), Some((Some(c), sp))) => Some(ContactAction::Keep {
-                            joint,
-                            insertion: Some((c, sp)),
-                        }),
-                        _ => None,
-                    }
-                }
-            };
+            let action = self.contact_action(spec);
             let (Some(pa), Some(pb)) = (pa, pb) else {
                 continue;
             };
@@ -1065,17 +1045,7 @@ impl Lowering<'_> {
             }
             pairs.insert(key, *span);
             if let Some(action) = action {
-                let joint_span = match spec {
-                    ContactSpec::None(s) => *s,
-                    ContactSpec::Joint {
-                        joint: JointSpec::Default(s),
-                        ..
-                    } => *s,
-                    ContactSpec::Joint {
-                        joint: JointSpec::Joint(call),
-                        ..
-                    } => call.name.span,
-                };
+                let joint_span = contact_joint_span(spec);
                 out.push(ContactDecl {
                     a: pa,
                     b: pb,
@@ -1086,6 +1056,32 @@ impl Lowering<'_> {
             }
         }
         out
+    }
+
+    /// A `contact` statement's joint and insertion constraint, or `None`
+    /// after an error in them.
+    fn contact_action(&mut self, spec: &ContactSpec) -> Option<ContactAction> {
+        match spec {
+            ContactSpec::None(_) => Some(ContactAction::Discard),
+            ContactSpec::Joint { joint, insertion } => {
+                let j = match joint {
+                    JointSpec::Default(_) => Ok(None),
+                    JointSpec::Joint(call) => self.joint(call).map(Some).ok_or(()),
+                };
+                let ins = insertion.as_ref().map(|c| (self.constraint(c), c.span));
+                match (j, ins) {
+                    (Ok(joint), None) => Some(ContactAction::Keep {
+                        joint,
+                        insertion: None,
+                    }),
+                    (Ok(joint), Some((Some(c), sp))) => Some(ContactAction::Keep {
+                        joint,
+                        insertion: Some((c, sp)),
+                    }),
+                    _ => None,
+                }
+            }
+        }
     }
 
     fn output(&mut self, path: &ast::StringLit) -> Option<String> {
@@ -1164,6 +1160,22 @@ pub const LOFT: &[params::Param] = &[
 /// The side of `g` larger than its top face, if any, and by how much (%).
 /// The top face is measured by its outline, holes included, so that a plate
 /// with a large opening is not taken for a beam.
+/// Where a `contact` statement's joint is written (its `none` or
+/// `default`, or the joint's name).
+fn contact_joint_span(spec: &ContactSpec) -> Span {
+    match spec {
+        ContactSpec::None(s) => *s,
+        ContactSpec::Joint {
+            joint: JointSpec::Default(s),
+            ..
+        } => *s,
+        ContactSpec::Joint {
+            joint: JointSpec::Joint(call),
+            ..
+        } => call.name.span,
+    }
+}
+
 fn larger_side(g: &PlateGeometry) -> Option<(usize, f64)> {
     let top = crate::geometry::polygon::newell_normal(&g.top).norm() / 2.0;
     let (side, area) = g.largest_side()?;
@@ -1234,6 +1246,9 @@ fn negative_thickness_hint(args: &Args, found: &mut [Diagnostic]) {
         );
     }
 }
+
+mod patch;
+pub use patch::contact_statement;
 
 #[cfg(test)]
 mod tests;

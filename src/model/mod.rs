@@ -28,7 +28,7 @@ use std::collections::BTreeMap;
 use crate::diagnostics::Span;
 pub use geometry::{FromBytes, GeometryStage, Imported};
 pub use joints::{ContactType, Joint, JointKind};
-pub use lower::{EXTRUDE, GeometryBytes, LOFT, imports, lower, lower_with};
+pub use lower::{EXTRUDE, GeometryBytes, LOFT, contact_statement, imports, lower, lower_with};
 pub use plate::PlateGeometry;
 pub use sequence::{Element, ElementKind, Module, Sequence};
 pub use settings::{Constraint, Machine, Robot, Tolerance};
