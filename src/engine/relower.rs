@@ -49,7 +49,7 @@ pub(super) fn contact_statement(
     let i = before.contacts.iter().position(|d| d.span == splice.old)?;
     let (action, span, joint_span) =
         model::contact_statement(&parsed.file, splice.index, before.units)?;
-    let (mut model, mut map) = previous.model().zip(previous.source_map())?;
+    let (mut model, map) = previous.model().zip(previous.source_map())?;
     let (a, b) = (model.contacts[i].a, model.contacts[i].b);
     // The old declaration's spans lie in the edit: out of the move.
     model.contacts[i] = ContactDecl {

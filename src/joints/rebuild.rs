@@ -201,10 +201,11 @@ pub fn rebuild(
         if !is_changed[c] && !hits_dirty {
             // The last solve's joint: its edits join the chains of the
             // plates followed.
-            if plates.iter().any(|&q| tracked[q]) && fit_old {
-                if let Some(built) = &out.joints[c] {
-                    accept(&mut accepted, &tracked, c, k_old, &built.geometry);
-                }
+            if plates.iter().any(|&q| tracked[q])
+                && fit_old
+                && let Some(built) = &out.joints[c]
+            {
+                accept(&mut accepted, &tracked, c, k_old, &built.geometry);
             }
             continue;
         }
