@@ -10,13 +10,13 @@
 //! | stage | reused when | kept |
 //! |---|---|---|
 //! | parse | the text is the same, or an edit touched only comments and whitespace between statements (`reparse.rs`: the tree is moved, not parsed); an edit within one statement parses that statement alone and splices it in | the source's last tree |
-//! | lowering | the tree was reused and every geometry file read the same bytes; otherwise it runs again, cheaply, with the two caches below | the source's last model |
+//! | lowering | the tree was reused and every geometry file read the same bytes; an edit within one `contact` statement that names the same plates lowers that statement alone into the last model (`relower.rs`); otherwise it runs again, cheaply, with the two caches below | the source's last model |
 //! | import | a file's bytes, format, scale and tolerances are | shared by all sources |
 //! | plate validation | a plate's loops and tolerances are | shared |
 //! | broad phase | every plate's geometry and the tolerances are | the source's last |
 //! | contact of a pair | the two plates' geometries and the tolerances are | shared |
 //! | assembly | the contacts, plates (names and origins), sequence, `contact` statements (their joints' kinds and insertions; of joint parameters only a half-lap's), the `intersecting` default, whether a `side_to_side` default is written, and the tolerances are | the source's last |
-//! | joint of a contact | its contact, its two plates' geometries, its joint and arguments (spans aside), its step's moving plate and insertion vector, the first plate as written and the tolerances are (`joints::joint_key`); a default's fit check, the joints accepted before it on its plates | the source's last solve's queries (`solve::Memos`) |
+//! | joint of a contact | its contact, its two plates' geometries, its joint and arguments (spans aside), its step's moving plate and insertion vector, the first plate as written and the tolerances are (`joints::joint_key`); a default's fit check, the joints accepted before it on its plates. When the contacts and steps were taken again, only the joints whose inputs the lowered model's diff says changed (`diff.rs`) and those their fit checks reach are placed (`joints::rebuild`) | the source's last solve's queries (`solve::Memos`) |
 //! | a plate's contours | its geometry and the keys of the joints that edit it are | the source's last solve's queries |
 //! | a plate's solid | its contours' key is | the source's last solve's queries |
 //! | fabrication of a plate | its contours (the same allocation) and their key, the machine, the angle tolerance, its flip and the names of the plates its joints join are (`fabrication::PlateKey`) | the source's last plans |
