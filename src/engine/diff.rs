@@ -155,3 +155,62 @@ fn same_value(a: &crate::model::params::ParamValue, b: &crate::model::params::Pa
         _ => false,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::{self, Timings};
+
+    /// Two plates side by side, with a `joints` default and a `contact`
+    /// statement; the model and its contacts.
+    fn solved(text: &str) -> (Model, Vec<Contact>) {
+        let mut t = Timings::default();
+        let parsed = solve::parse(text, &mut t);
+        let s = solve::solve(parsed, &crate::model::GeometryBytes::new(), &mut t);
+        assert!(!s.has_errors(), "{:?}", s.diagnostics);
+        (s.model, s.contacts.unwrap_or_default())
+    }
+
+    const TEXT: &str = "units mm;\n\
+        plate p = extrude(outline: [(0, 0, 0), (100, 0, 0), (100, 100, 0), (0, 100, 0)], thickness: 10);\n\
+        plate q = extrude(outline: [(100, 0, 0), (200, 0, 0), (200, 100, 0), (100, 100, 0)], thickness: 10);\n\
+        plate r = extrude(outline: [(0, 100, 0), (100, 100, 0), (100, 200, 0), (0, 200, 0)], thickness: 10);\n\
+        sequence [p, q, r];\n\
+        joints { side_to_side: finger(count: 1, width: 30); }\n\
+        contact(p, q): finger(count: 1, width: 20);\n";
+
+    #[test]
+    fn each_kind_of_edit_names_exactly_the_contacts_whose_joint_changed() {
+        let (before, contacts) = solved(TEXT);
+        assert_eq!(contacts.len(), 2, "{contacts:?}");
+        let pq = contacts
+            .iter()
+            .position(|c| (c.a.min(c.b), c.a.max(c.b)) == (0, 1))
+            .expect("p and q touch");
+        // (the edited text, the contacts named; `None`: cannot tell)
+        let comment = TEXT.replace("contact(p, q)", "// moved\ncontact(p, q)");
+        let width = TEXT.replace("width: 20", "width: 25");
+        let default = TEXT.replace("width: 30", "width: 35");
+        let zero = TEXT.replace("width: 20", "width: 20.0");
+        let removed = TEXT.replace("contact(p, q): finger(count: 1, width: 20);\n", "");
+        let cases: [(&str, Option<Vec<usize>>); 5] = [
+            // Spans moved, nothing changed.
+            (&comment, Some(vec![])),
+            (&width, Some(vec![pq])),
+            // Every side-to-side contact (the one with its own joint too:
+            // over-including is safe).
+            (&default, Some(vec![0, 1])),
+            // The same value written otherwise.
+            (&zero, Some(vec![])),
+            (&removed, None),
+        ];
+        for (text, expected) in cases {
+            let (after, _) = solved(text);
+            assert_eq!(
+                changed_joints(&before, &after, &contacts),
+                expected,
+                "{text}"
+            );
+        }
+    }
+}
