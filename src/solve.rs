@@ -139,6 +139,12 @@ pub struct Reuse {
     /// those the earlier joints were built from: then joints and solids
     /// without failures are taken whole.
     pub unchanged: bool,
+    /// When the engine proved the plates, the contacts and the steps those
+    /// the earlier joints were built from, and that only the joints of
+    /// these contacts changed (their `contact` statements or their type's
+    /// default): the joints stage places those again and what follows from
+    /// them ([`joints::rebuild`]), not every joint.
+    pub changed: Option<Vec<usize>>,
     /// The earlier solve's queries of the joints and mesh stages.
     pub memos: Memos,
 }
@@ -162,6 +168,9 @@ pub struct Worked {
     pub joints: Work,
     /// Plate solids.
     pub solids: Work,
+    /// Joints placed (see [`joints::rebuild`]): all of them when the stage
+    /// built from nothing.
+    pub placed: u64,
 }
 
 // The stages one by one, for drivers that cache some of them (the engine).
@@ -233,6 +242,7 @@ pub fn finish(
                 runs: 0,
                 hits: meshes.meshes.iter().filter(|m| m.is_some()).count() as u64,
             },
+            placed: 0,
         };
         let solution = Solution {
             file: parsed.file,
@@ -255,10 +265,28 @@ pub fn finish(
     let mut worked = Worked::default();
     let joints = match (&contacts, &assembly) {
         (Some(contacts), Some(assembly)) if clean => {
-            let (joints, found, memo, work) = timings.time("joints", || {
-                joints::build(&model, contacts, assembly, &joints_memo)
+            let (joints, found, memo, work, placed) = timings.time("joints", || {
+                let memo = match (&reuse.changed, &reuse.joints) {
+                    (Some(changed), Some(earlier)) => {
+                        match joints::rebuild(
+                            &model,
+                            contacts,
+                            assembly,
+                            earlier,
+                            std::mem::take(&mut joints_memo),
+                            changed,
+                        ) {
+                            Ok(rebuilt) => return rebuilt,
+                            Err(memo) => memo,
+                        }
+                    }
+                    _ => std::mem::take(&mut joints_memo),
+                };
+                let (joints, found, memo, work) = joints::build(&model, contacts, assembly, &memo);
+                let placed = memo.placed() as u64;
+                (joints, found, memo, work, placed)
             });
-            (joints_memo, worked.joints) = (memo, work);
+            (joints_memo, worked.joints, worked.placed) = (memo, work, placed);
             diagnostics.extend(found);
             Some(Arc::new(joints))
         }

@@ -22,6 +22,9 @@ pub struct Counters {
     pub lower_runs: u64,
     /// Models reused (the tree reused, the same geometry bytes).
     pub lower_hits: u64,
+    /// Of the models lowered, those lowered by one `contact` statement
+    /// alone, put in the last model (`relower.rs`).
+    pub statement_lowerings: u64,
     /// Geometry files read by their format's reader.
     pub import_runs: u64,
     /// Geometry files whose plates were reused (same bytes, scale, tolerances).
@@ -47,6 +50,11 @@ pub struct Counters {
     pub joint_runs: u64,
     /// Joints reused (same contact, plates, joint arguments, insertion).
     pub joint_hits: u64,
+    /// Joints placed by the joints stage (built or taken again, each fit
+    /// checked beside those before it): every joint after an edit the
+    /// engine could not narrow down, else only those the edit reached
+    /// (`joints::rebuild`).
+    pub joint_places: u64,
     /// Plate solids built.
     pub solid_runs: u64,
     /// Plate solids reused (same plate and joints).
@@ -70,6 +78,7 @@ impl Counters {
             parse_hits: d(self.parse_hits, earlier.parse_hits),
             lower_runs: d(self.lower_runs, earlier.lower_runs),
             lower_hits: d(self.lower_hits, earlier.lower_hits),
+            statement_lowerings: d(self.statement_lowerings, earlier.statement_lowerings),
             import_runs: d(self.import_runs, earlier.import_runs),
             import_hits: d(self.import_hits, earlier.import_hits),
             plate_runs: d(self.plate_runs, earlier.plate_runs),
@@ -82,6 +91,7 @@ impl Counters {
             assembly_hits: d(self.assembly_hits, earlier.assembly_hits),
             joint_runs: d(self.joint_runs, earlier.joint_runs),
             joint_hits: d(self.joint_hits, earlier.joint_hits),
+            joint_places: d(self.joint_places, earlier.joint_places),
             solid_runs: d(self.solid_runs, earlier.solid_runs),
             solid_hits: d(self.solid_hits, earlier.solid_hits),
             fabrication_runs: d(self.fabrication_runs, earlier.fabrication_runs),

@@ -10,7 +10,7 @@
 //! | stage | reused when | kept |
 //! |---|---|---|
 //! | parse | the text is the same, or an edit touched only comments and whitespace between statements (`reparse.rs`: the tree is moved, not parsed); an edit within one statement parses that statement alone and splices it in | the source's last tree |
-//! | lowering | the tree was reused and every geometry file read the same bytes; otherwise it runs again, cheaply, with the two caches below | the source's last model |
+//! | lowering | the tree was reused and every geometry file read the same bytes; an edit within one `contact` statement that names the same plates lowers that statement alone into the last model (`relower.rs`); otherwise it runs again, cheaply, with the two caches below | the source's last model |
 //! | import | a file's bytes, format, scale and tolerances are | shared by all sources |
 //! | plate validation | a plate's loops and tolerances are | shared |
 //! | broad phase | every plate's geometry and the tolerances are | the source's last |
@@ -50,7 +50,9 @@
 
 mod cache;
 mod counters;
+mod diff;
 mod fingerprint;
+mod relower;
 mod reparse;
 mod spans;
 mod stages;
@@ -188,19 +190,32 @@ impl Engine {
         };
 
         let moved = match reuse {
-            Reuse::None | Reuse::Spliced => None,
+            Reuse::None | Reuse::Spliced(_) => None,
             Reuse::Same => Some(None),
             Reuse::Shifted(shift) => Some(Some(shift)),
         };
-        let lowered = stages::lower(
-            prior.as_ref().zip(moved),
+        let relowered = relower::contact_statement(
+            prior.as_ref(),
             &mut previous,
-            &parsed,
-            &read,
-            &mut self.geometry,
+            (&parsed, &read, reuse),
             counters,
             timings,
         );
+        let (lowered, relowered_pair) = match relowered {
+            Some((lowered, pair)) => (lowered, Some(pair)),
+            None => (
+                stages::lower(
+                    prior.as_ref().zip(moved),
+                    &mut previous,
+                    &parsed,
+                    &read,
+                    &mut self.geometry,
+                    counters,
+                    timings,
+                ),
+                None,
+            ),
+        };
         let (old_imports, old_plates, prev_fps, prev_topology, prev_assembly) = match prior {
             Some(p) => (
                 Some(p.used_imports),
@@ -259,6 +274,13 @@ impl Engine {
         );
         earlier.unchanged =
             counters.lower_hits > start.lower_hits && counters.assembly_hits > start.assembly_hits;
+        earlier.changed = changed_joints(
+            (&previous, relowered_pair),
+            &lowered.model,
+            &contacts,
+            counters,
+            &start,
+        );
         let parse_diagnostics = parsed.diagnostics.clone();
         let (finished, memos, worked) = solve::finish(
             parsed,
@@ -281,6 +303,7 @@ impl Engine {
         let solution = Arc::new(solution);
         counters.joint_runs += worked.joints.runs;
         counters.joint_hits += worked.joints.hits;
+        counters.joint_places += worked.placed;
         counters.solid_runs += worked.solids.runs;
         counters.solid_hits += worked.solids.hits;
         let snapshot = Snapshot {
@@ -339,6 +362,38 @@ impl Engine {
             pairs: self.pairs.len(),
         }
     }
+}
+
+/// When this solve lowered the source again but took the contacts and the
+/// assembly again, the contacts whose joints the edit may have changed
+/// (`diff.rs`): the joints stage places those again, not every joint.
+/// When the lowering lowered one `contact` statement alone (`relower.rs`),
+/// the contacts of its pair of plates.
+fn changed_joints(
+    (previous, relowered): (&Previous, Option<(usize, usize)>),
+    model: &crate::model::Model,
+    contacts: &Option<Arc<Vec<Contact>>>,
+    counters: &Counters,
+    start: &Counters,
+) -> Option<Vec<usize>> {
+    let taken = counters.lower_runs > start.lower_runs
+        && counters.broad_hits > start.broad_hits
+        && counters.assembly_hits > start.assembly_hits;
+    let (true, Some(contacts)) = (taken, contacts) else {
+        return None;
+    };
+    if let Some((a, b)) = relowered {
+        let pair = (a.min(b), a.max(b));
+        return Some(
+            contacts
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| (c.a.min(c.b), c.a.max(c.b)) == pair)
+                .map(|(i, _)| i)
+                .collect(),
+        );
+    }
+    diff::changed_joints(previous.peek_model()?, model, contacts)
 }
 
 /// Whether `solution` took the earlier joints and solids whole (the same
@@ -486,6 +541,7 @@ impl Earlier {
                 joints: p.solution.joints.clone(),
                 meshes: p.solution.meshes.clone(),
                 unchanged: false,
+                changed: None,
                 memos: std::mem::take(&mut p.memos),
             },
             plans: std::mem::take(&mut p.fabrication),

@@ -857,3 +857,228 @@ contact(b, a): finger(count: 1, width: 30);
     assert_eq!(&moved[d.start..d.end], "b");
     assert!(d.start > moved.find("plate b").expect("declared"));
 }
+
+/// The joints of `solution` on plate `name`: contacts with a built joint
+/// one of whose plates it is.
+fn joints_on(solution: &Solution, names: &[&str]) -> u64 {
+    let model = &solution.model;
+    let plates: Vec<usize> = names
+        .iter()
+        .filter_map(|n| model.plate_by_name(n))
+        .collect();
+    let (Some(contacts), Some(joints)) = (&solution.contacts, &solution.joints) else {
+        return 0;
+    };
+    contacts
+        .iter()
+        .zip(&joints.joints)
+        .filter(|(c, j)| j.is_some() && (plates.contains(&c.a) || plates.contains(&c.b)))
+        .count() as u64
+}
+
+/// The joints stage places again exactly what an edit reaches, each kind of
+/// edit checked against a solve from nothing (`step`): one contact's joint,
+/// its own joints and those after it on its two plates; a default of
+/// `joints {}`, every joint of its type and those after them; an edit the
+/// diff cannot narrow down (a plate moved, the sequence), every joint; a
+/// comment, none.
+#[test]
+fn each_kind_of_edit_places_again_exactly_the_joints_it_reaches() {
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let written = "contact(p0_0_0, p0_0_1): finger(count: 1, width: 30);";
+    let text = format!("{}{written}\n", grid(4));
+    let (first, c) = step(&mut engine, &source(), &text, &files);
+    assert!(!first.has_errors(), "{:?}", first.diagnostics);
+    let all = first.joints.as_ref().map_or(0, |j| {
+        j.joints.iter().filter(|j| j.is_some()).count() as u64
+    });
+    assert!(all > 50, "{all} joints");
+    assert_eq!(c.joint_places, all, "{c}");
+    // One contact's joint: the designer's joints come first, so every
+    // default on its two plates comes after it and is checked again.
+    let width = text.replace(
+        written,
+        "contact(p0_0_0, p0_0_1): finger(count: 1, width: 25);",
+    );
+    let (solved, c) = step(&mut engine, &source(), &width, &files);
+    let reached = joints_on(&solved, &["p0_0_0", "p0_0_1"]);
+    assert_eq!((c.joint_places, c.joint_runs), (reached, 1), "{c}");
+    assert!(reached < all / 4, "{reached} of {all}");
+    // And back: the same joints again, the old one taken from the memo.
+    let (_, c) = step(&mut engine, &source(), &text, &files);
+    assert_eq!((c.joint_places, c.joint_runs), (reached, 0), "{c}");
+    // A default of `joints {}`: every face-to-face contact's joint, and
+    // the joints after them on their plates.
+    let dowels = text.replace("dowel(count: 2,", "dowel(count: 3,");
+    let (solved, c) = step(&mut engine, &source(), &dowels, &files);
+    let model = &solved.model;
+    let face = solved.contacts.as_ref().map_or(0, |cs| {
+        cs.iter()
+            .filter(|k| k.kind == crate::model::ContactType::FaceToFace)
+            .count() as u64
+    });
+    assert!(face > 0 && c.joint_places >= face, "{face}: {c}");
+    assert!(c.joint_places <= all, "{c}");
+    assert_eq!(c.assembly_hits, 1, "{c}");
+    let _ = model;
+    // A plate moved: the contacts change, every joint is placed.
+    let moved = dowels.replace(
+        "(300, 300, 0), (400, 300, 0)",
+        "(300, 300, 0), (401, 300, 0)",
+    );
+    assert_ne!(moved, dowels);
+    let (solved, c) = step(&mut engine, &source(), &moved, &files);
+    let placed = solved.joints.as_ref().map_or(0, |j| {
+        j.joints.iter().filter(|j| j.is_some()).count() as u64
+    });
+    assert_eq!(c.joint_places, placed, "{c}");
+    // The sequence: the steps change, every joint is placed.
+    let sequence = dowels
+        .replacen("sequence [[", "sequence [[p0_0_1, ", 1)
+        .replacen(", p0_0_1,", ",", 1);
+    assert_ne!(sequence, dowels);
+    let (_, c) = step(&mut engine, &source(), &dowels, &files);
+    let (solved, c2) = step(&mut engine, &source(), &sequence, &files);
+    let placed = solved.joints.as_ref().map_or(0, |j| {
+        j.joints.iter().filter(|j| j.is_some()).count() as u64
+    });
+    assert!(c.joint_places > 0, "{c}");
+    assert_eq!((c2.assembly_runs, c2.joint_places), (1, placed), "{c2}");
+    // A comment: nothing.
+    let comment = sequence.replace("joints {", "// a comment\njoints {");
+    let (_, c) = step(&mut engine, &source(), &comment, &files);
+    assert_eq!(c.joint_places, 0, "{c}");
+}
+
+/// Random edits of joints, of a `contact` statement's and of the defaults
+/// of `joints {}` (sizes that fit, that must adapt, that do not fit at
+/// all), each solved as the plain pipeline does (`step`), with the joints
+/// stage placing again only what the edit reaches whenever it can.
+#[test]
+fn random_joint_edits_solve_as_the_plain_pipeline() {
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let written = "contact(p0_1_1, p0_1_2): finger(count: 1, width: 30);";
+    let mut text = format!("{}{written}\n", grid(3));
+    let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = |n: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n as u64) as usize
+    };
+    let edits: [(&str, &[&str]); 4] = [
+        (
+            "finger(count: 1, width: 30);\n",
+            &[
+                "finger(count: 1, width: 20);\n",
+                "finger(count: 2, width: 30);\n",
+                "finger(count: 1, width: 95);\n",
+                "finger(count: 1, width: 30);\n",
+            ],
+        ),
+        (
+            "dowel(count: 2, circle: 20, radius: 4)",
+            &[
+                "dowel(count: 3, circle: 20, radius: 4)",
+                "dowel(count: 2, circle: 20, radius: 9)",
+                "dowel(count: 1, radius: 4)",
+                "dowel(count: 2, circle: 20, radius: 4)",
+            ],
+        ),
+        (
+            "side_to_side: finger(count: 1, width: 30)",
+            &[
+                "side_to_side: finger(count: 2, width: 30)",
+                "side_to_side: finger(count: 1, width: 90)",
+                "side_to_side: finger(count: 1, width: 30)",
+            ],
+        ),
+        (
+            "contact(p0_1_1, p0_1_2): finger",
+            &[
+                "contact(p0_1_1, p0_1_2): finger",
+                "contact(p0_1_1, p0_1_2): finger",
+            ],
+        ),
+    ];
+    let mut current: Vec<String> = edits.iter().map(|(s, _)| s.to_string()).collect();
+    let mut narrowed = 0;
+    for _ in 0..24 {
+        let which = next(edits.len());
+        let options = edits[which].1;
+        let to = options[next(options.len())].to_string();
+        let at = text
+            .find(&current[which])
+            .unwrap_or_else(|| panic!("{} not in the text", current[which]));
+        text.replace_range(at..at + current[which].len(), &to);
+        current[which] = to;
+        let (solved, c) = step(&mut engine, &source(), &text, &files);
+        let all = solved.joints.as_ref().map_or(0, |j| j.joints.len() as u64);
+        if c.joint_places < all {
+            narrowed += 1;
+        }
+    }
+    assert!(narrowed > 4, "{narrowed} edits narrowed down");
+}
+
+/// An edit within one `contact` statement lowers that statement alone,
+/// put in the last model: the model, its source map and the diagnostics
+/// are those of lowering the whole tree (`step` compares the solution with
+/// a solve from nothing); whatever it cannot prove the same declines.
+#[test]
+fn an_edit_within_one_contact_statement_lowers_it_alone() {
+    let (mut engine, files) = (Engine::new(), Mem::default());
+    let written = "contact(p0_1_1, p0_1_2): finger(count: 1, width: 30);";
+    let text = format!("{}{written}\n// the end\n", grid(3));
+    step(&mut engine, &source(), &text, &files);
+    // (from, to, the tree spliced, the statement lowered alone)
+    let cases: [(&str, &str, u64, u64); 9] = [
+        // A joint argument: that statement alone, everything after it moved.
+        (
+            written,
+            "contact(p0_1_1, p0_1_2): finger(count: 1, width: 25);",
+            1,
+            1,
+        ),
+        // Longer: what follows moves by more.
+        ("width: 25)", "width: 25.5)", 1, 1),
+        // An error in it: lowered whole, for its diagnostic.
+        ("width: 25.5)", "width: -4)", 1, 0),
+        // Fixed again: the last lowering's diagnostic is in it, so whole.
+        ("width: -4)", "width: 20)", 1, 0),
+        ("width: 20)", "width: 22)", 1, 1),
+        // The statement right after `joints {}` is parsed whole
+        // (`reparse.rs`), so lowered whole.
+        ("cone((0, 0, -1), 30deg)", "cone((0, 0, -1), 25deg)", 0, 0),
+        // A statement in the middle, its joint: the default, then its own.
+        (
+            "contact(p0_1_1, p0_1_2): finger(count: 1, width: 22);",
+            "contact(p0_1_1, p0_1_2): finger(count: 1, width: 22);\ncontact(p0_2_2, p0_2_1): default;",
+            0,
+            0,
+        ),
+        ("finger(count: 1, width: 22)", "dowel(count: 1)", 1, 1),
+        // Another plate: the pair changes, lowered whole.
+        ("contact(p0_1_1, p0_1_2)", "contact(p0_1_1, p0_2_1)", 1, 0),
+    ];
+    let mut text = text;
+    for (from, to, spliced, alone) in cases {
+        assert!(text.contains(from), "{from}");
+        text = text.replacen(from, to, 1);
+        let (_, c) = step(&mut engine, &source(), &text, &files);
+        assert_eq!(
+            (c.parse_hits, c.lower_runs, c.statement_lowerings),
+            (spliced, 1, alone),
+            "{from} → {to}: {c}"
+        );
+    }
+    // A second statement on the same pair is an error that names the
+    // first: an edit of the first lowers the whole tree.
+    let twice = text + "contact(p0_2_1, p0_1_1): finger(count: 1);\n";
+    step(&mut engine, &source(), &twice, &files);
+    let edited = twice.replacen("dowel(count: 1)", "dowel(count: 2)", 1);
+    assert_ne!(edited, twice);
+    let (solved, c) = step(&mut engine, &source(), &edited, &files);
+    assert!(solved.has_errors(), "{:?}", solved.diagnostics);
+    assert_eq!((c.lower_runs, c.statement_lowerings), (1, 0), "{c}");
+}

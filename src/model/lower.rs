@@ -146,7 +146,7 @@ pub fn lower_with(
     let _ = settings::DEFAULT_PLANARITY;
 
     lw.map.names = refs::occurrences(file, scope, &imports, &plates);
-    lw.map.args = arguments(file);
+    lw.map.args = arguments(&file.statements);
     let model = Model {
         units: lw.units.length,
         tolerance,
@@ -1017,32 +1017,7 @@ impl Lowering<'_> {
             };
             let pa = resolve(a, self);
             let pb = resolve(b, self);
-            let action = match spec {
-                ContactSpec::None(_) => Some((ContactAction::Discard, ArgSpans::new(), None)),
-                ContactSpec::Joint { joint, insertion } => {
-                    let j = match joint {
-                        JointSpec::Default(_) => Ok(None),
-                        JointSpec::Joint(call) => self.joint(call).map(Some).ok_or(()),
-                    };
-                    let ins = insertion.as_ref().map(|c| (self.constraint(c), c.span));
-                    match (j, ins) {
-                        (Ok(joint), None) => Some((joint, None)),
-                        (Ok(joint), Some((Some(c), sp))) => Some((joint, Some((c, sp)))),
-                        _ => None,
-                    }
-                    .map(|(joint, insertion)| {
-                        let (joint, spans) = joint.unzip();
-                        (
-                            ContactAction::Keep {
-                                joint,
-                                insertion: insertion.map(|(c, _)| c),
-                            },
-                            spans.unwrap_or_default(),
-                            insertion.map(|(_, s)| s),
-                        )
-                    })
-                }
-            };
+            let action = self.contact_action(spec);
             let (Some(pa), Some(pb)) = (pa, pb) else {
                 continue;
             };
@@ -1079,17 +1054,7 @@ impl Lowering<'_> {
             }
             pairs.insert(key, *span);
             if let Some((action, args, insertion)) = action {
-                let joint_span = match spec {
-                    ContactSpec::None(s) => *s,
-                    ContactSpec::Joint {
-                        joint: JointSpec::Default(s),
-                        ..
-                    } => *s,
-                    ContactSpec::Joint {
-                        joint: JointSpec::Joint(call),
-                        ..
-                    } => call.name.span,
-                };
+                let joint_span = contact_joint_span(spec);
                 let i = out.len();
                 out.push(ContactDecl {
                     a: pa,
@@ -1111,6 +1076,41 @@ impl Lowering<'_> {
         out
     }
 
+    /// A `contact` statement's joint and insertion constraint, the spans of
+    /// the joint's arguments and of the insertion, or `None` after an error
+    /// in them.
+    fn contact_action(
+        &mut self,
+        spec: &ContactSpec,
+    ) -> Option<(ContactAction, ArgSpans, Option<Span>)> {
+        match spec {
+            ContactSpec::None(_) => Some((ContactAction::Discard, ArgSpans::new(), None)),
+            ContactSpec::Joint { joint, insertion } => {
+                let j = match joint {
+                    JointSpec::Default(_) => Ok(None),
+                    JointSpec::Joint(call) => self.joint(call).map(Some).ok_or(()),
+                };
+                let ins = insertion.as_ref().map(|c| (self.constraint(c), c.span));
+                match (j, ins) {
+                    (Ok(joint), None) => Some((joint, None)),
+                    (Ok(joint), Some((Some(c), sp))) => Some((joint, Some((c, sp)))),
+                    _ => None,
+                }
+                .map(|(joint, insertion)| {
+                    let (joint, spans) = joint.unzip();
+                    (
+                        ContactAction::Keep {
+                            joint,
+                            insertion: insertion.map(|(c, _)| c),
+                        },
+                        spans.unwrap_or_default(),
+                        insertion.map(|(_, s)| s),
+                    )
+                })
+            }
+        }
+    }
+
     fn output(&mut self, path: &ast::StringLit) -> Option<String> {
         let p = path.value.trim();
         if p.is_empty() {
@@ -1128,10 +1128,10 @@ impl Lowering<'_> {
     }
 }
 
-/// The argument index of `file`: the named arguments of the forms the
-/// editor answers for whose key is a parameter of the form, in source
+/// The argument index of `statements`: the named arguments of the forms
+/// the editor answers for whose key is a parameter of the form, in source
 /// order.
-fn arguments(file: &ast::File) -> Vec<Argument> {
+fn arguments(statements: &[Statement]) -> Vec<Argument> {
     let mut out = Vec::new();
     let mut args = |form: &str, a: Option<&Args>| {
         let (Some(a), Some((form, schema))) = (a, form_and_schema(form)) else {
@@ -1153,7 +1153,7 @@ fn arguments(file: &ast::File) -> Vec<Argument> {
             });
         }
     };
-    for s in &file.statements {
+    for s in statements {
         match s {
             Statement::Plate {
                 value: PlateExpr::Call(c),
@@ -1244,6 +1244,22 @@ pub const LOFT: &[params::Param] = &[
 /// The side of `g` larger than its top face, if any, and by how much (%).
 /// The top face is measured by its outline, holes included, so that a plate
 /// with a large opening is not taken for a beam.
+/// Where a `contact` statement's joint is written (its `none` or
+/// `default`, or the joint's name).
+fn contact_joint_span(spec: &ContactSpec) -> Span {
+    match spec {
+        ContactSpec::None(s) => *s,
+        ContactSpec::Joint {
+            joint: JointSpec::Default(s),
+            ..
+        } => *s,
+        ContactSpec::Joint {
+            joint: JointSpec::Joint(call),
+            ..
+        } => call.name.span,
+    }
+}
+
 fn larger_side(g: &PlateGeometry) -> Option<(usize, f64)> {
     let top = crate::geometry::polygon::newell_normal(&g.top).norm() / 2.0;
     let (side, area) = g.largest_side()?;
@@ -1314,6 +1330,9 @@ fn negative_thickness_hint(args: &Args, found: &mut [Diagnostic]) {
         );
     }
 }
+
+mod patch;
+pub use patch::{LoweredContact, contact_statement};
 
 #[cfg(test)]
 mod tests;

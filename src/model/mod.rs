@@ -27,7 +27,9 @@ use std::collections::BTreeMap;
 
 pub use geometry::{FromBytes, GeometryStage, Imported};
 pub use joints::{ContactType, Joint, JointKind};
-pub use lower::{EXTRUDE, GeometryBytes, LOFT, imports, lower, lower_with};
+pub use lower::{
+    EXTRUDE, GeometryBytes, LOFT, LoweredContact, contact_statement, imports, lower, lower_with,
+};
 pub use plate::PlateGeometry;
 pub use sequence::{Element, ElementKind, Module, Sequence};
 pub use settings::{Constraint, Machine, Robot, Tolerance};
