@@ -168,7 +168,12 @@ mod tests {
         let parsed = solve::parse(text, &mut t);
         let s = solve::solve(parsed, &crate::model::GeometryBytes::new(), &mut t);
         assert!(!s.has_errors(), "{:?}", s.diagnostics);
-        (s.model, s.contacts.unwrap_or_default())
+        (
+            std::sync::Arc::unwrap_or_clone(s.model),
+            s.contacts
+                .map(std::sync::Arc::unwrap_or_clone)
+                .unwrap_or_default(),
+        )
     }
 
     const TEXT: &str = "units mm;\n\
