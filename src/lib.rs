@@ -21,6 +21,7 @@ pub mod memo;
 pub mod mesh;
 pub mod model;
 pub mod output;
+pub mod par;
 pub mod render;
 pub mod robot;
 pub mod solve;

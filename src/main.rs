@@ -168,6 +168,10 @@ fn run(args: &SolveArgs, output: Option<PathBuf>, build: bool) -> u8 {
             exit = exit.max(EXIT_FAILURE);
         }
     }
+    // The process ends here: what the engine holds (a 16k-plate model's
+    // contours, solids and plans, a gigabyte) goes back to the system with
+    // it. Freeing it block by block first took a tenth of a large check.
+    std::mem::forget(engine);
     exit
 }
 

@@ -142,6 +142,35 @@ impl<K: Hash + Eq, V: Clone> Memo<K, V> {
     }
 }
 
+impl<K: Hash + Eq + Clone + Sync, V: Clone + Send> Memo<K, V> {
+    /// [`Memo::map`] with the results to compute built on every core
+    /// ([`crate::par`]): the same results, memo and work.
+    pub fn map_par(
+        &self,
+        keys: Vec<K>,
+        compute: impl Fn(&K) -> V + Sync,
+    ) -> (Vec<V>, Memo<K, V>, Work) {
+        let mut fresh: std::collections::HashSet<&K> = std::collections::HashSet::new();
+        let mut missing: Vec<&K> = Vec::new();
+        for key in &keys {
+            if !self.entries.contains_key(key) && fresh.insert(key) {
+                missing.push(key);
+            }
+        }
+        let mut built: Vec<Option<V>> = crate::par::map(&missing, |_, k| Some(compute(k)));
+        let mut by_key: HashMap<K, V> = HashMap::with_capacity(missing.len());
+        for (k, v) in missing.iter().zip(built.iter_mut()) {
+            if let Some(v) = v.take() {
+                by_key.insert((*k).clone(), v);
+            }
+        }
+        // `map` computes exactly the keys built above: it takes them.
+        self.map(keys, |k| {
+            by_key.get(k).cloned().unwrap_or_else(|| compute(k))
+        })
+    }
+}
+
 /// A running 128-bit fingerprint: two independent multiply–rotate lanes
 /// over 64-bit words (the inputs are coordinates and small integers, not
 /// adversarial; 128 bits make an accidental collision negligible, where a

@@ -258,7 +258,7 @@ pub fn plan(
             })
         })
         .collect();
-    let (planned, next, work) = earlier.map(keys, |k| {
+    let (planned, next, work) = earlier.map_par(keys, |k| {
         let touching = touching(k.plate);
         Arc::new(plan_plate(&inputs(
             model, contacts, joints, touching, &machine, &mkey, k,

@@ -29,7 +29,7 @@ use std::sync::Arc;
 use crate::assembly::Assembly;
 use crate::diagnostics::{Code, Diagnostic, Span, code};
 use crate::geometry::{Frame, Point3, Vector3};
-use crate::memo::{Fingerprint, Table, Work};
+use crate::memo::{Fingerprint, KeyMap, Table, Work};
 use crate::model::params::{Checked, ParamValue};
 use crate::model::plate::HoleLoops;
 use crate::model::settings::Tolerance;
@@ -444,23 +444,34 @@ pub fn build_closing(
             }
         }
     }
+    // Every joint as asked (each contact's first attempt) reads only its
+    // contact, so those neither table holds are generated first on every
+    // core (`par`), each key once; the loop below takes them as it reaches
+    // them, in the same order, with the same work counted.
+    let mut first_attempts: KeyMap<Outcome> = {
+        let mut seen = std::collections::HashSet::new();
+        let missing: Vec<(u128, &Pending)> = pending
+            .iter()
+            .filter_map(|p| {
+                let k = joint_key(&context(model, p, &p.joint), p.keys);
+                let held = memo.joints.contains(&earlier.joints, k);
+                (!held && seen.insert(k)).then_some((k, p))
+            })
+            .collect();
+        let built = crate::par::map(&missing, |_, (_, p)| {
+            generate(&context(model, p, &p.joint)).map(Arc::new)
+        });
+        missing.iter().map(|(k, _)| *k).zip(built).collect()
+    };
     for p in &pending {
         let (index, contact) = (p.index, p.contact);
         let mut attempt = |joint: &Joint| -> (u128, Outcome) {
-            let ctx = JointContext {
-                index,
-                contact,
-                joint,
-                a: p.a,
-                b: p.b,
-                moving: p.moving,
-                insertion: p.insertion,
-                first: p.first,
-                tolerance: &model.tolerance,
-            };
+            let ctx = context(model, p, joint);
             let k = joint_key(&ctx, p.keys);
             let outcome = memo.joints.get(&earlier.joints, k, &mut work, || {
-                generate(&ctx).map(Arc::new)
+                first_attempts
+                    .remove(&k)
+                    .unwrap_or_else(|| generate(&ctx).map(Arc::new))
             });
             (k, outcome)
         };
@@ -824,6 +835,21 @@ struct Pending<'a> {
     a: &'a PlateGeometry,
     b: &'a PlateGeometry,
     keys: (u128, u128),
+}
+
+/// The context of pending contact `p`'s `joint`.
+fn context<'a>(model: &'a Model, p: &Pending<'a>, joint: &'a Joint) -> JointContext<'a> {
+    JointContext {
+        index: p.index,
+        contact: p.contact,
+        joint,
+        a: p.a,
+        b: p.b,
+        moving: p.moving,
+        insertion: p.insertion,
+        first: p.first,
+        tolerance: &model.tolerance,
+    }
 }
 
 /// Whether the joint `g` of contact `index` fits beside the joints

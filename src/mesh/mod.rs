@@ -469,6 +469,29 @@ pub fn plate_solids(
     let mut memo = Memo::with_capacity(model.plates.len());
     let mut work = Work::default();
     let mut failed = false;
+    // The solids neither this solve nor `earlier` holds, each key once,
+    // built on every core (`par`), then kept: the lookups below are hits,
+    // and the work counts them as the one-by-one lookups did.
+    let mut missing = Vec::new();
+    let mut asked = 0u64;
+    let mut seen = std::collections::HashSet::new();
+    for p in 0..model.plates.len() {
+        let (Some(Some(c)), Some(Some(key))) = (joints.contours.get(p), joints.plate_keys.get(p))
+        else {
+            continue;
+        };
+        asked += 1;
+        if !memo.contains(earlier, *key) && seen.insert(*key) {
+            missing.push((*key, c));
+        }
+    }
+    let built = crate::par::map(&missing, |_, (_, c)| plate_solid(c).map(Arc::new));
+    work.runs += missing.len() as u64;
+    work.hits += asked - missing.len() as u64;
+    for ((key, _), solid) in missing.iter().zip(built) {
+        memo.insert(*key, solid);
+    }
+    let mut lookups = Work::default();
     let meshes = model
         .plates
         .iter()
@@ -476,7 +499,7 @@ pub fn plate_solids(
         .map(|(p, plate)| {
             let c = joints.contours.get(p)?.as_ref()?;
             let key = joints.plate_keys.get(p).copied().flatten()?;
-            let outcome = memo.get(earlier, key, &mut work, || plate_solid(c).map(Arc::new));
+            let outcome = memo.get(earlier, key, &mut lookups, || plate_solid(c).map(Arc::new));
             match outcome {
                 Ok(m) => Some(m),
                 Err(MeshError(why)) => {
