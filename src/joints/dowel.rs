@@ -310,12 +310,12 @@ pub fn generate(ctx: &JointContext) -> Result<JointGeometry, JointError> {
                 (&at_contact, &at_end)
             };
             let prism = Solid::ruled(upper, lower);
-            out.subtract.push((side.id, prism.clone()));
             let edit = if side.blind {
-                ContourEdit::Pocket(prism)
+                ContourEdit::Pocket(prism.clone())
             } else {
                 ContourEdit::Hole(hole_loops(side.g, upper, lower, &frame))
             };
+            out.subtract.push((side.id, prism));
             out.edits.push((side.id, edit));
         }
         // The dowel: the n_p-gon prism of radius r between the two ends.

@@ -737,6 +737,26 @@ fn plate_contours(
     failed: &mut bool,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Vec<Option<Arc<PlateContours>>> {
+    // Only a plate whose joints changed gathers their edits: the plates
+    // neither table holds, each key once, are built on every core (`par`)
+    // and kept, so that the lookups below take them.
+    let mut seen = std::collections::HashSet::new();
+    let missing: Vec<(usize, u128, &PlateGeometry)> = model
+        .plates
+        .iter()
+        .enumerate()
+        .filter_map(|(p, plate)| {
+            let g = plate.geometry.as_ref()?;
+            let k = plate_keys[p]?;
+            (!now.contains(earlier, k) && seen.insert(k)).then_some((p, k, g))
+        })
+        .collect();
+    let built = crate::par::map(&missing, |_, &(p, _, g)| {
+        contours_of(g, p, &editors[p], fitted)
+    });
+    for ((_, k, _), outcome) in missing.iter().zip(built) {
+        now.insert(*k, outcome);
+    }
     model
         .plates
         .iter()
@@ -748,27 +768,7 @@ fn plate_contours(
             // counted apart.
             let mut uncounted = Work::default();
             let outcome = now.get(earlier, k, &mut uncounted, || {
-                // Only a plate whose joints changed gathers their edits.
-                let edits: Vec<PlateEdit> = editors[p]
-                    .iter()
-                    .flat_map(|(contact, _, geometry)| {
-                        geometry.edits.iter().filter(|(plate, _)| *plate == p).map(
-                            |(plate, edit)| PlateEdit {
-                                plate: *plate,
-                                contact: *contact,
-                                edit: edit.clone(),
-                            },
-                        )
-                    })
-                    .collect();
-                // Edits whose fit check found the faces clean are not
-                // checked again (see `PlateContours::with_edits_fitted`).
-                if fitted.get(p).copied().unwrap_or(false) {
-                    let edits: Vec<&PlateEdit> = edits.iter().collect();
-                    PlateContours::with_edits_fitted(g, p, &edits).map(Arc::new)
-                } else {
-                    PlateContours::with_edits(g, p, &edits).map(Arc::new)
-                }
+                contours_of(g, p, &editors[p], fitted)
             });
             match outcome {
                 Ok(c) => Some(c),
@@ -780,6 +780,39 @@ fn plate_contours(
             }
         })
         .collect()
+}
+
+/// Plate `p`'s contours from the joints that edit it (see
+/// [`plate_contours`]).
+fn contours_of(
+    g: &PlateGeometry,
+    p: PlateId,
+    editors: &Editors,
+    fitted: &[bool],
+) -> Result<Arc<PlateContours>, Overlap> {
+    // Only a plate whose joints changed gathers their edits.
+    let edits: Vec<PlateEdit> = editors
+        .iter()
+        .flat_map(|(contact, _, geometry)| {
+            geometry
+                .edits
+                .iter()
+                .filter(|(plate, _)| *plate == p)
+                .map(|(plate, edit)| PlateEdit {
+                    plate: *plate,
+                    contact: *contact,
+                    edit: edit.clone(),
+                })
+        })
+        .collect();
+    // Edits whose fit check found the faces clean are not
+    // checked again (see `PlateContours::with_edits_fitted`).
+    if fitted.get(p).copied().unwrap_or(false) {
+        let edits: Vec<&PlateEdit> = edits.iter().collect();
+        PlateContours::with_edits_fitted(g, p, &edits).map(Arc::new)
+    } else {
+        PlateContours::with_edits(g, p, &edits).map(Arc::new)
+    }
 }
 
 /// How a half-lap whose default sense the assembly turned (see

@@ -99,11 +99,19 @@ fn grid_too_coarse(rings: &[Vec<Point2>], extent: f64) -> Option<MeshError> {
     })
 }
 
+#[cfg(test)]
+thread_local! {
+    /// How many faces this thread triangulated (tests count them).
+    static TRIANGULATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
 /// Triangles covering the planar face bounded by `rings` (the outline
 /// counter-clockwise, holes clockwise, in the plane's 2D coordinates), as
 /// (ring, vertex) pairs, counter-clockwise. Every input vertex is used, so
 /// that the face's edges are exactly the loops' edges.
 fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<[(usize, usize); 3]>, MeshError> {
+    #[cfg(test)]
+    TRIANGULATIONS.with(|n| n.set(n.get() + 1));
     if rings
         .iter()
         .flatten()
@@ -351,6 +359,10 @@ pub fn plate_mesh(c: &PlateContours) -> Result<Mesh, MeshError> {
     let origin = c.top[0];
     let frame = Frame::from_z(origin, c.normal)
         .ok_or_else(|| MeshError("the plate's normal is zero".into()))?;
+    // The top face's rings and triangles: a bottom face whose rings are the
+    // same to the bit (a right prism's) is the same triangulation, which is
+    // a function of the rings alone, so it is taken instead of computed.
+    let mut first: Option<(Vec<Vec<Point2>>, Vec<[(usize, usize); 3]>)> = None;
     for (outer, inner, up, plane, flatness) in [
         (
             &top,
@@ -391,14 +403,32 @@ pub fn plate_mesh(c: &PlateContours) -> Result<Mesh, MeshError> {
                     .collect()
             })
             .collect();
-        for [p, q, r] in triangulate(&rings)? {
+        let same = |a: &[Vec<Point2>], b: &[Vec<Point2>]| {
+            a.len() == b.len()
+                && a.iter().zip(b).all(|(a, b)| {
+                    a.len() == b.len()
+                        && a.iter().zip(b).all(|(p, q)| {
+                            p.x.to_bits() == q.x.to_bits() && p.y.to_bits() == q.y.to_bits()
+                        })
+                })
+        };
+        let faces = match first.take() {
+            Some((seen, faces)) if same(&seen, &rings) => faces,
+            _ => triangulate(&rings)?,
+        };
+        for &[p, q, r] in &faces {
             let t = [loops[p.0][p.1], loops[q.0][q.1], loops[r.0][r.1]];
             if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
                 continue;
             }
             triangles.push(if up { t } else { [t[0], t[2], t[1]] });
         }
+        first = Some((rings, faces));
     }
+    // A solve keeps every plate's solid: not the room the pushes left
+    // (up to half again as much).
+    vertices.shrink_to_fit();
+    triangles.shrink_to_fit();
     Ok(Mesh {
         vertices,
         triangles,
@@ -631,6 +661,50 @@ contact(a, b): dowel(count: 2, circle: 40, angle: 10deg);
         assert!(m.is_closed());
         assert!((m.volume() - (50_000.0 - 2_000.0)).abs() < 1e-6);
         assert!(normal_sum(&m).norm() < 1e-6);
+    }
+
+    #[test]
+    fn a_right_prism_is_triangulated_once_and_a_sheared_one_twice() {
+        let count = |c: &PlateContours| {
+            TRIANGULATIONS.with(|n| n.set(0));
+            let m = plate_mesh(c).unwrap();
+            assert!(m.is_closed());
+            (TRIANGULATIONS.with(std::cell::Cell::get), m)
+        };
+        let hole = vec![
+            Point3::new(40.0, 20.0, 0.0),
+            Point3::new(40.0, 30.0, 0.0),
+            Point3::new(60.0, 30.0, 0.0),
+            Point3::new(60.0, 20.0, 0.0),
+        ];
+        let g = plate(&[hole]);
+        let c = PlateContours::of(&g);
+        let (n, m) = count(&c);
+        assert_eq!(n, 1);
+        // The bottom's triangles are the top's, reversed to face down.
+        let top: Vec<[u32; 3]> = m
+            .triangles
+            .iter()
+            .copied()
+            .filter(|t| t.iter().all(|&i| m.vertices[i as usize].z == c.top[0].z))
+            .collect();
+        let bottom = m
+            .triangles
+            .iter()
+            .filter(|t| t.iter().all(|&i| m.vertices[i as usize].z == c.bottom[0].z))
+            .count();
+        assert_eq!((top.len(), bottom), (8, 8));
+        // A bottom loop moved sideways is another face: triangulated apart.
+        let mut sheared = c.clone();
+        for p in &mut sheared.bottom {
+            p.x += 5.0;
+        }
+        for h in &mut sheared.holes {
+            for p in &mut h.bottom {
+                p.x += 5.0;
+            }
+        }
+        assert_eq!(count(&sheared).0, 2);
     }
 
     #[test]
