@@ -403,7 +403,38 @@ fn contact_locus(model: &Model, contacts: &[Contact], i: usize) -> Option<Locus>
 }
 
 /// Point → contact whose joint put it into the plate's contours.
-type Owners = HashMap<[u64; 3], usize>;
+/// Which contact owns each point of a plate's contours, by its bits. Only
+/// looked up, never iterated, so the hasher is free: a multiply–rotate
+/// over the three words instead of SipHash (fabrication hashed hundreds of
+/// points per plate).
+type Owners = HashMap<[u64; 3], usize, std::hash::BuildHasherDefault<PointHasher>>;
+
+/// The hasher of [`Owners`].
+#[derive(Default)]
+struct PointHasher(u64);
+
+impl std::hash::Hasher for PointHasher {
+    fn finish(&self) -> u64 {
+        let x = self.0 ^ (self.0 >> 29);
+        x.wrapping_mul(0xBF58_476D_1CE4_E5B9) ^ (x >> 32)
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(w));
+        }
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(23) ^ v).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+}
 
 fn bits(p: &Point3) -> [u64; 3] {
     [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
@@ -422,7 +453,7 @@ fn owners(key: &PlateInputs) -> (Owners, Vec<(usize, JointKind, String)>) {
             ContourEdit::Pocket(s) => s.vertices.len(),
         })
         .sum();
-    let mut out = Owners::with_capacity(points);
+    let mut out = Owners::with_capacity_and_hasher(points, Default::default());
     let mut named = Vec::with_capacity(key.joints.len());
     for (i, kind, g, names) in &key.joints {
         named.push((*i, *kind, names.clone()));

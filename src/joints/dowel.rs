@@ -186,6 +186,10 @@ struct Dowel {
     e1: Vector3,
     /// `axis × e1`, tangential.
     e2: Vector3,
+    /// The directions of the `p.sides`-gon's vertices from the axis
+    /// (step 5's `e1 cos φ_j + e2 sin φ_j`): every section of the dowel and
+    /// its holes reads them, so they are computed once.
+    dirs: Vec<Vector3>,
 }
 
 impl Dowel {
@@ -199,12 +203,16 @@ impl Dowel {
         // Step 2: the dowel's construction axes.
         let e1 = (radial - axis * radial.dot(&axis)).normalize();
         let e2 = axis.cross(&e1);
+        let dirs = (0..p.sides)
+            .map(|j| direction(&e1, &e2, j, p.sides))
+            .collect();
         Dowel {
             foot,
             radial,
             axis,
             e1,
             e2,
+            dirs,
         }
     }
 
@@ -215,19 +223,30 @@ impl Dowel {
     fn section(&self, r_in: f64, sides: usize, plane: &Plane) -> Option<Vec<Point3>> {
         // Step 5: the extern radius.
         let r_ext = r_in / (PI / sides as f64).cos();
-        (0..sides)
-            .map(|j| {
-                let phi = 2.0 * PI * j as f64 / sides as f64;
-                let v = self.foot + (self.e1 * phi.cos() + self.e2 * phi.sin()) * r_ext;
-                line_plane(&v, &self.axis, plane)
-            })
-            .collect()
+        let at = |d: Vector3| {
+            let v = self.foot + d * r_ext;
+            line_plane(&v, &self.axis, plane)
+        };
+        if sides == self.dirs.len() {
+            self.dirs.iter().map(|d| at(*d)).collect()
+        } else {
+            (0..sides)
+                .map(|j| at(direction(&self.e1, &self.e2, j, sides)))
+                .collect()
+        }
     }
 
     /// Where the axis meets `plane`.
     fn point_on(&self, plane: &Plane) -> Option<Point3> {
         line_plane(&self.foot, &self.axis, plane)
     }
+}
+
+/// The direction of vertex `j` of a regular `sides`-gon in the plane of
+/// `e1` and `e2` (step 5).
+fn direction(e1: &Vector3, e2: &Vector3, j: usize, sides: usize) -> Vector3 {
+    let phi = 2.0 * PI * j as f64 / sides as f64;
+    e1 * phi.cos() + e2 * phi.sin()
 }
 
 /// A line of the axis parallel to a face: impossible below 90°, but never a

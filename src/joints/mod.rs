@@ -945,21 +945,25 @@ fn clash(
             fits.keep_clean(p, chain, own.clone());
             Some(own)
         });
-        let new_edits = g.edits_on(index, p);
-        let all: Vec<&PlateEdit> = accepted
-            .edits
-            .get(p)
-            .into_iter()
-            .flatten()
-            .chain(&new_edits)
-            .collect();
+        // The plate's edits with this joint's, for the checks that read
+        // them all (a joint's holes beside clean faces need none).
+        let new_edits = std::cell::OnceCell::new();
+        let all = || -> Vec<&PlateEdit> {
+            accepted
+                .edits
+                .get(p)
+                .into_iter()
+                .flatten()
+                .chain(new_edits.get_or_init(|| g.edits_on(index, p)))
+                .collect()
+        };
         if let Some(clean) = &clean {
             let holes: Vec<&HoleLoops> = mine.iter().filter_map(|e| e.hole()).collect();
             let beside = if holes_only {
                 contours::fits_beside(clean, &holes)
             } else {
                 // The side overlaps come first, as in the full check.
-                let (top, bottom, _) = contours::outline(geometry, p, &all)
+                let (top, bottom, _) = contours::outline(geometry, p, &all())
                     .map_err(|o| overlap_message(model, contacts, &o))?;
                 contours::fits_beside_outline(
                     clean,
@@ -972,7 +976,7 @@ fn clash(
                 continue;
             }
         }
-        match PlateContours::checked(geometry, p, &all) {
+        match PlateContours::checked(geometry, p, &all()) {
             Err(o) => return Err(overlap_message(model, contacts, &o)),
             Ok((_, Some(clean))) => fits.keep_clean(p, next, clean),
             Ok((_, None)) => {}
