@@ -157,13 +157,8 @@ impl<K: Hash + Eq + Clone + Sync, V: Clone + Send> Memo<K, V> {
                 missing.push(key);
             }
         }
-        let mut built: Vec<Option<V>> = crate::par::map(&missing, |_, k| Some(compute(k)));
-        let mut by_key: HashMap<K, V> = HashMap::with_capacity(missing.len());
-        for (k, v) in missing.iter().zip(built.iter_mut()) {
-            if let Some(v) = v.take() {
-                by_key.insert((*k).clone(), v);
-            }
-        }
+        let built = crate::par::map(&missing, |_, k| compute(k));
+        let by_key: HashMap<K, V> = missing.iter().map(|k| (*k).clone()).zip(built).collect();
         // `map` computes exactly the keys built above: it takes them.
         self.map(keys, |k| {
             by_key.get(k).cloned().unwrap_or_else(|| compute(k))
@@ -420,6 +415,28 @@ mod tests {
         assert_eq!(memo.len(), 2);
         let (_, _, work) = memo.map([key(0, 6.0)], |_| 7);
         assert_eq!(work.runs, 1);
+    }
+
+    #[test]
+    fn map_par_gives_the_results_memo_and_work_of_map() {
+        // Enough keys that the map runs on several threads, with repeats
+        // and some taken from an earlier memo.
+        let keys = |n: u64| (0..n).map(|i| Bits((i % 1_500) as f64)).collect::<Vec<_>>();
+        let (_, earlier, _) = Memo::default().map(keys(700), |k| k.0 * 2.0);
+        let (out, next, work) = earlier.map(keys(3_000), |k| k.0 * 2.0);
+        let (par_out, par_next, par_work) = earlier.map_par(keys(3_000), |k| k.0 * 2.0);
+        assert_eq!(out, par_out);
+        assert_eq!(work, par_work);
+        assert_eq!(
+            work,
+            Work {
+                runs: 800,
+                hits: 2_200
+            }
+        );
+        assert_eq!(next.len(), par_next.len());
+        let (_, _, again) = par_next.map(keys(1_500), |_| unreachable!());
+        assert_eq!(again.hits, 1_500);
     }
 
     #[test]

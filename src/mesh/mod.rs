@@ -99,6 +99,9 @@ fn grid_too_coarse(rings: &[Vec<Point2>], extent: f64) -> Option<MeshError> {
     })
 }
 
+/// A triangle of a face, as (ring, vertex) pairs.
+type FaceTriangle = [(usize, usize); 3];
+
 #[cfg(test)]
 thread_local! {
     /// How many faces this thread triangulated (tests count them).
@@ -109,7 +112,7 @@ thread_local! {
 /// counter-clockwise, holes clockwise, in the plane's 2D coordinates), as
 /// (ring, vertex) pairs, counter-clockwise. Every input vertex is used, so
 /// that the face's edges are exactly the loops' edges.
-fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<[(usize, usize); 3]>, MeshError> {
+fn triangulate(rings: &[Vec<Point2>]) -> Result<Vec<FaceTriangle>, MeshError> {
     #[cfg(test)]
     TRIANGULATIONS.with(|n| n.set(n.get() + 1));
     if rings
@@ -362,7 +365,7 @@ pub fn plate_mesh(c: &PlateContours) -> Result<Mesh, MeshError> {
     // The top face's rings and triangles: a bottom face whose rings are the
     // same to the bit (a right prism's) is the same triangulation, which is
     // a function of the rings alone, so it is taken instead of computed.
-    let mut first: Option<(Vec<Vec<Point2>>, Vec<[(usize, usize); 3]>)> = None;
+    let mut first: Option<(Vec<Vec<Point2>>, Vec<FaceTriangle>)> = None;
     for (outer, inner, up, plane, flatness) in [
         (
             &top,
