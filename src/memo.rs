@@ -142,6 +142,30 @@ impl<K: Hash + Eq, V: Clone> Memo<K, V> {
     }
 }
 
+impl<K: Hash + Eq + Clone + Sync, V: Clone + Send> Memo<K, V> {
+    /// [`Memo::map`] with the results to compute built on every core
+    /// ([`crate::par`]): the same results, memo and work.
+    pub fn map_par(
+        &self,
+        keys: Vec<K>,
+        compute: impl Fn(&K) -> V + Sync,
+    ) -> (Vec<V>, Memo<K, V>, Work) {
+        let mut fresh: std::collections::HashSet<&K> = std::collections::HashSet::new();
+        let mut missing: Vec<&K> = Vec::new();
+        for key in &keys {
+            if !self.entries.contains_key(key) && fresh.insert(key) {
+                missing.push(key);
+            }
+        }
+        let built = crate::par::map(&missing, |_, k| compute(k));
+        let by_key: HashMap<K, V> = missing.iter().map(|k| (*k).clone()).zip(built).collect();
+        // `map` computes exactly the keys built above: it takes them.
+        self.map(keys, |k| {
+            by_key.get(k).cloned().unwrap_or_else(|| compute(k))
+        })
+    }
+}
+
 /// A running 128-bit fingerprint: two independent multiply–rotate lanes
 /// over 64-bit words (the inputs are coordinates and small integers, not
 /// adversarial; 128 bits make an accidental collision negligible, where a
@@ -391,6 +415,28 @@ mod tests {
         assert_eq!(memo.len(), 2);
         let (_, _, work) = memo.map([key(0, 6.0)], |_| 7);
         assert_eq!(work.runs, 1);
+    }
+
+    #[test]
+    fn map_par_gives_the_results_memo_and_work_of_map() {
+        // Enough keys that the map runs on several threads, with repeats
+        // and some taken from an earlier memo.
+        let keys = |n: u64| (0..n).map(|i| Bits((i % 1_500) as f64)).collect::<Vec<_>>();
+        let (_, earlier, _) = Memo::default().map(keys(700), |k| k.0 * 2.0);
+        let (out, next, work) = earlier.map(keys(3_000), |k| k.0 * 2.0);
+        let (par_out, par_next, par_work) = earlier.map_par(keys(3_000), |k| k.0 * 2.0);
+        assert_eq!(out, par_out);
+        assert_eq!(work, par_work);
+        assert_eq!(
+            work,
+            Work {
+                runs: 800,
+                hits: 2_200
+            }
+        );
+        assert_eq!(next.len(), par_next.len());
+        let (_, _, again) = par_next.map(keys(1_500), |_| unreachable!());
+        assert_eq!(again.hits, 1_500);
     }
 
     #[test]

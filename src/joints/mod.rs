@@ -30,7 +30,7 @@ use std::sync::Arc;
 use crate::assembly::Assembly;
 use crate::diagnostics::{Code, Diagnostic, code};
 use crate::geometry::{Frame, Point3, Vector3};
-use crate::memo::{Fingerprint, Table, Work};
+use crate::memo::{Fingerprint, KeyMap, Table, Work};
 use crate::model::params::{Checked, ParamValue};
 use crate::model::plate::HoleLoops;
 use crate::model::settings::Tolerance;
@@ -451,23 +451,34 @@ pub fn build_closing(
             }
         }
     }
+    // Every joint as asked (each contact's first attempt) reads only its
+    // contact, so those neither table holds are generated first on every
+    // core (`par`), each key once; the loop below takes them as it reaches
+    // them, in the same order, with the same work counted.
+    let mut first_attempts: KeyMap<Outcome> = {
+        let mut seen = std::collections::HashSet::new();
+        let missing: Vec<(u128, &Pending)> = pending
+            .iter()
+            .filter_map(|p| {
+                let k = joint_key(&context(model, p, &p.joint), p.keys);
+                let held = memo.joints.contains(&earlier.joints, k);
+                (!held && seen.insert(k)).then_some((k, p))
+            })
+            .collect();
+        let built = crate::par::map(&missing, |_, (_, p)| {
+            generate(&context(model, p, &p.joint)).map(Arc::new)
+        });
+        missing.iter().map(|(k, _)| *k).zip(built).collect()
+    };
     for p in &pending {
         let (index, contact) = (p.index, p.contact);
         let mut attempt = |joint: &Joint| -> (u128, Outcome) {
-            let ctx = JointContext {
-                index,
-                contact,
-                joint,
-                a: p.a,
-                b: p.b,
-                moving: p.moving,
-                insertion: p.insertion,
-                first: p.first,
-                tolerance: &model.tolerance,
-            };
+            let ctx = context(model, p, joint);
             let k = joint_key(&ctx, p.keys);
             let outcome = memo.joints.get(&earlier.joints, k, &mut work, || {
-                generate(&ctx).map(Arc::new)
+                first_attempts
+                    .remove(&k)
+                    .unwrap_or_else(|| generate(&ctx).map(Arc::new))
             });
             (k, outcome)
         };
@@ -737,6 +748,26 @@ fn plate_contours(
     failed: &mut bool,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Vec<Option<Arc<PlateContours>>> {
+    // Only a plate whose joints changed gathers their edits: the plates
+    // neither table holds, each key once, are built on every core (`par`)
+    // and kept, so that the lookups below take them.
+    let mut seen = std::collections::HashSet::new();
+    let missing: Vec<(usize, u128, &PlateGeometry)> = model
+        .plates
+        .iter()
+        .enumerate()
+        .filter_map(|(p, plate)| {
+            let g = plate.geometry.as_ref()?;
+            let k = plate_keys[p]?;
+            (!now.contains(earlier, k) && seen.insert(k)).then_some((p, k, g))
+        })
+        .collect();
+    let built = crate::par::map(&missing, |_, &(p, _, g)| {
+        contours_of(g, p, &editors[p], fitted)
+    });
+    for ((_, k, _), outcome) in missing.iter().zip(built) {
+        now.insert(*k, outcome);
+    }
     model
         .plates
         .iter()
@@ -748,27 +779,7 @@ fn plate_contours(
             // counted apart.
             let mut uncounted = Work::default();
             let outcome = now.get(earlier, k, &mut uncounted, || {
-                // Only a plate whose joints changed gathers their edits.
-                let edits: Vec<PlateEdit> = editors[p]
-                    .iter()
-                    .flat_map(|(contact, _, geometry)| {
-                        geometry.edits.iter().filter(|(plate, _)| *plate == p).map(
-                            |(plate, edit)| PlateEdit {
-                                plate: *plate,
-                                contact: *contact,
-                                edit: edit.clone(),
-                            },
-                        )
-                    })
-                    .collect();
-                // Edits whose fit check found the faces clean are not
-                // checked again (see `PlateContours::with_edits_fitted`).
-                if fitted.get(p).copied().unwrap_or(false) {
-                    let edits: Vec<&PlateEdit> = edits.iter().collect();
-                    PlateContours::with_edits_fitted(g, p, &edits).map(Arc::new)
-                } else {
-                    PlateContours::with_edits(g, p, &edits).map(Arc::new)
-                }
+                contours_of(g, p, &editors[p], fitted)
             });
             match outcome {
                 Ok(c) => Some(c),
@@ -780,6 +791,39 @@ fn plate_contours(
             }
         })
         .collect()
+}
+
+/// Plate `p`'s contours from the joints that edit it (see
+/// [`plate_contours`]).
+fn contours_of(
+    g: &PlateGeometry,
+    p: PlateId,
+    editors: &Editors,
+    fitted: &[bool],
+) -> Result<Arc<PlateContours>, Overlap> {
+    // Only a plate whose joints changed gathers their edits.
+    let edits: Vec<PlateEdit> = editors
+        .iter()
+        .flat_map(|(contact, _, geometry)| {
+            geometry
+                .edits
+                .iter()
+                .filter(|(plate, _)| *plate == p)
+                .map(|(plate, edit)| PlateEdit {
+                    plate: *plate,
+                    contact: *contact,
+                    edit: edit.clone(),
+                })
+        })
+        .collect();
+    // Edits whose fit check found the faces clean are not
+    // checked again (see `PlateContours::with_edits_fitted`).
+    if fitted.get(p).copied().unwrap_or(false) {
+        let edits: Vec<&PlateEdit> = edits.iter().collect();
+        PlateContours::with_edits_fitted(g, p, &edits).map(Arc::new)
+    } else {
+        PlateContours::with_edits(g, p, &edits).map(Arc::new)
+    }
 }
 
 /// How a half-lap whose default sense the assembly turned (see
@@ -834,6 +878,21 @@ struct Pending<'a> {
     a: &'a PlateGeometry,
     b: &'a PlateGeometry,
     keys: (u128, u128),
+}
+
+/// The context of pending contact `p`'s `joint`.
+fn context<'a>(model: &'a Model, p: &Pending<'a>, joint: &'a Joint) -> JointContext<'a> {
+    JointContext {
+        index: p.index,
+        contact: p.contact,
+        joint,
+        a: p.a,
+        b: p.b,
+        moving: p.moving,
+        insertion: p.insertion,
+        first: p.first,
+        tolerance: &model.tolerance,
+    }
 }
 
 /// Whether the joint `g` of contact `index` fits beside the joints
@@ -896,21 +955,25 @@ fn clash(
             fits.keep_clean(p, chain, own.clone());
             Some(own)
         });
-        let new_edits = g.edits_on(index, p);
-        let all: Vec<&PlateEdit> = accepted
-            .edits
-            .get(p)
-            .into_iter()
-            .flatten()
-            .chain(&new_edits)
-            .collect();
+        // The plate's edits with this joint's, for the checks that read
+        // them all (a joint's holes beside clean faces need none).
+        let new_edits = std::cell::OnceCell::new();
+        let all = || -> Vec<&PlateEdit> {
+            accepted
+                .edits
+                .get(p)
+                .into_iter()
+                .flatten()
+                .chain(new_edits.get_or_init(|| g.edits_on(index, p)))
+                .collect()
+        };
         if let Some(clean) = &clean {
             let holes: Vec<&HoleLoops> = mine.iter().filter_map(|e| e.hole()).collect();
             let beside = if holes_only {
                 contours::fits_beside(clean, &holes)
             } else {
                 // The side overlaps come first, as in the full check.
-                let (top, bottom, _) = contours::outline(geometry, p, &all)
+                let (top, bottom, _) = contours::outline(geometry, p, &all())
                     .map_err(|o| overlap_message(model, contacts, &o))?;
                 contours::fits_beside_outline(
                     clean,
@@ -923,7 +986,7 @@ fn clash(
                 continue;
             }
         }
-        match PlateContours::checked(geometry, p, &all) {
+        match PlateContours::checked(geometry, p, &all()) {
             Err(o) => return Err(overlap_message(model, contacts, &o)),
             Ok((_, Some(clean))) => fits.keep_clean(p, next, clean),
             Ok((_, None)) => {}
