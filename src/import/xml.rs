@@ -28,6 +28,61 @@ use crate::model::plate::{Loops, PlateError};
 
 /// Reads the plates of an XML document.
 pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError> {
+    match read_stream(text, scale) {
+        // `xmlparser` is stricter than `roxmltree` on the XML declaration
+        // (it takes `version="1.x"` only, and checks the encoding's and
+        // `standalone`'s values). A declaration `roxmltree` takes is read
+        // as no declaration: it holds nothing the format reads.
+        Err(e) => match without_declaration(text) {
+            Some(blank) if dom_accepts(text) => read_stream(&blank, scale),
+            _ => Err(e),
+        },
+        ok => ok,
+    }
+}
+
+/// `text` with its XML declaration (`<?xml … ?>`, after an optional
+/// byte-order mark) replaced by as many spaces, line breaks kept, so every
+/// byte after it stays where it was; `None` without a declaration.
+fn without_declaration(text: &str) -> Option<String> {
+    let start = usize::from(text.starts_with('\u{feff}')) * '\u{feff}'.len_utf8();
+    let rest = text.get(start..)?;
+    let after = rest.strip_prefix("<?xml")?;
+    if !after.starts_with([' ', '\t', '\r', '\n']) {
+        return None;
+    }
+    let end = start + 5 + after.find("?>")? + 2;
+    let mut out = String::with_capacity(text.len());
+    out.push_str(&text[..start]);
+    out.extend(text.as_bytes()[start..end].iter().map(|&b| {
+        if b == b'\n' || b == b'\r' {
+            char::from(b)
+        } else {
+            ' '
+        }
+    }));
+    out.push_str(&text[end..]);
+    Some(out)
+}
+
+/// Whether `roxmltree`, with the options the reader's errors come from,
+/// takes `text`.
+fn dom_accepts(text: &str) -> bool {
+    Document::parse_with_options(text, dom_options()).is_ok()
+}
+
+/// `roxmltree`'s options for the error path.
+fn dom_options<'t>() -> ParsingOptions<'t> {
+    ParsingOptions {
+        // No DTD: the format has none, and entity expansion is a way to
+        // blow up memory from a small file.
+        allow_dtd: false,
+        ..ParsingOptions::default()
+    }
+}
+
+/// [`read`] by the stream alone.
+fn read_stream(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError> {
     let mut reader = Reader {
         text,
         scale,
@@ -565,13 +620,7 @@ impl<'a> Reader<'a> {
         pos: Option<(u32, u32)>,
         span: Option<StrSpan>,
     ) -> ImportError {
-        let options = ParsingOptions {
-            // No DTD: the format has none, and entity expansion is a way to
-            // blow up memory from a small file.
-            allow_dtd: false,
-            ..ParsingOptions::default()
-        };
-        if let Err(e) = Document::parse_with_options(self.text, options) {
+        if let Err(e) = Document::parse_with_options(self.text, dom_options()) {
             return syntax_error(self.text, &e);
         }
         let (l, c) = match (pos, span) {
@@ -832,8 +881,25 @@ mod tests {
         }
     }
 
+    /// A declaration `roxmltree` takes and `xmlparser` does not (the
+    /// proptest's seed `version="2.0"`), or neither takes.
+    #[test]
+    fn a_declaration_only_the_dom_takes_reads_as_the_dom_did() {
+        let file = dataset("type_plates_name_top_to_side_box.xml");
+        for (from, to) in [
+            ("version=\"1.0\"", "version=\"2.0\""),
+            ("encoding=\"utf-8\"", "encoding=\"u f\""),
+            ("version=\"1.0\"", "versio=\"1.0\""),
+        ] {
+            assert!(file.contains(from));
+            let text = file.replacen(from, to, 1);
+            assert_eq!(read(&text, 1.0), dom_read(&text, 1.0), "{to}");
+        }
+        assert!(read(&file.replacen("1.0", "2.0", 1), 1.0).is_ok());
+    }
+
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(300))]
+        #![proptest_config(crate::proptest_support::config(300))]
         #[test]
         fn mutated_files_read_as_the_dom_did(
             edits in proptest::collection::vec(
