@@ -234,17 +234,8 @@ pub fn rebuild(
             break;
         }
         let mut attempt = |joint: &Joint| -> (u128, Outcome) {
-            let ctx = JointContext {
-                index: c,
-                contact,
-                joint,
-                a: p.a,
-                b: p.b,
-                moving: p.moving,
-                insertion: p.insertion,
-                first: p.first,
-                tolerance: &model.tolerance,
-            };
+            // `p` is contact `c`'s (`closure_of` names it).
+            let ctx = super::context(model, p, joint);
             let k = joint_key(&ctx, p.keys);
             let outcome =
                 joint_table.get(&none_joints, k, &mut work, || generate(&ctx).map(Arc::new));
