@@ -896,6 +896,14 @@ mod tests {
             assert_eq!(read(&text, 1.0), dom_read(&text, 1.0), "{to}");
         }
         assert!(read(&file.replacen("1.0", "2.0", 1), 1.0).is_ok());
+        // Any whitespace may follow `<?xml` by the grammar; `roxmltree`
+        // takes a space only. The stream follows the grammar.
+        let line_break = file.replacen("<?xml version", "<?xml\nversion", 1);
+        let loops = |text: &str| {
+            read(text, 1.0).map(|ps| ps.into_iter().map(|p| p.loops).collect::<Vec<_>>())
+        };
+        assert_eq!(loops(&line_break), loops(&file));
+        assert!(dom_read(&line_break, 1.0).is_err());
     }
 
     proptest! {
@@ -918,6 +926,16 @@ mod tests {
                 bytes.truncate(cut % (bytes.len() + 1));
             }
             let text = String::from_utf8_lossy(&bytes);
+            // `roxmltree` takes `<?xml` followed by a space only, and reads
+            // `<?xml` and a tab or line break as a processing instruction
+            // with a reserved name; the grammar allows any whitespace there
+            // (`VersionInfo ::= S 'version' …`), as the stream does
+            // (`a_declaration_only_the_dom_takes_reads_as_the_dom_did`).
+            let declaration = text.trim_start_matches('\u{feff}');
+            prop_assume!(
+                !declaration.starts_with("<?xml")
+                    || !declaration[5..].starts_with(['\t', '\r', '\n'])
+            );
             prop_assert_eq!(read(&text, 1.0), dom_read(&text, 1.0));
         }
     }
