@@ -158,11 +158,10 @@ impl<K: Hash + Eq + Clone + Sync, V: Clone + Send> Memo<K, V> {
             }
         }
         let built = crate::par::map(&missing, |_, k| compute(k));
-        let by_key: HashMap<K, V> = missing.iter().map(|k| (*k).clone()).zip(built).collect();
-        // `map` computes exactly the keys built above: it takes them.
-        self.map(keys, |k| {
-            by_key.get(k).cloned().unwrap_or_else(|| compute(k))
-        })
+        let mut by_key: HashMap<K, V> = missing.iter().map(|k| (*k).clone()).zip(built).collect();
+        // `map` computes exactly the keys built above, each once: it moves
+        // them out.
+        self.map(keys, |k| by_key.remove(k).unwrap_or_else(|| compute(k)))
     }
 }
 

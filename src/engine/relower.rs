@@ -48,14 +48,15 @@ pub(super) fn contact_statement(
     if prior.lowered.iter().any(named) {
         return None;
     }
-    let before = previous.peek_model()?;
-    let lowered = model::contact_statement(&parsed.file, splice.index, before.units)?;
-    let (mut model, mut map) = previous.model().zip(previous.source_map())?;
+    let units = previous.peek_model()?.units;
+    let lowered = model::contact_statement(&parsed.file, splice.index, units)?;
+    // The map is taken first, the model once the map has moved: a decline
+    // before that leaves the previous model to the joints' diff.
+    let mut map = previous.source_map()?;
     let i = map
         .contacts
         .iter()
         .position(|c| c.statement == splice.old)?;
-    let (a, b) = (model.contacts[i].a, model.contacts[i].b);
     // What the map holds of the old statement lies in the edit: out of the
     // move, and replaced by the new statement's below. The plate
     // references' entries of the name index stay: the statement names the
@@ -80,6 +81,8 @@ pub(super) fn contact_statement(
         args,
         index,
     } = lowered;
+    let mut model = previous.model()?;
+    let (a, b) = model.contacts.get(i).map(|d| (d.a, d.b))?;
     map.contacts[i] = spans;
     map.joint_args.extend(
         args.into_iter()
@@ -90,7 +93,6 @@ pub(super) fn contact_statement(
         .partition_point(|arg| (arg.span.start, arg.span.end) < (spans.statement.start, 0));
     map.args.splice(at..at, index);
     Arc::make_mut(&mut model).contacts[i].action = action;
-    let source_map = map;
     counters.lower_runs += 1;
     counters.statement_lowerings += 1;
     timings
@@ -99,7 +101,7 @@ pub(super) fn contact_statement(
     Some((
         Lowered {
             model,
-            source_map,
+            source_map: map,
             diagnostics,
             // The imports and plates are the last lowering's.
             used: None,

@@ -45,8 +45,8 @@ pub(super) fn read(text: &str, scale: f64) -> Result<Vec<RawPlate>, ImportError>
 /// byte-order mark) replaced by as many spaces, line breaks kept, so every
 /// byte after it stays where it was; `None` without a declaration.
 fn without_declaration(text: &str) -> Option<String> {
-    let start = usize::from(text.starts_with('\u{feff}')) * '\u{feff}'.len_utf8();
-    let rest = text.get(start..)?;
+    let rest = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let start = text.len() - rest.len();
     let after = rest.strip_prefix("<?xml")?;
     if !after.starts_with([' ', '\t', '\r', '\n']) {
         return None;
