@@ -10,7 +10,7 @@
 //! cannot compare one to one (a statement added, removed or moved to
 //! another pair) makes it answer `None`, and the stage builds every joint.
 
-use std::collections::HashMap;
+use std::collections::HashSet;
 
 use crate::model::params::Checked;
 use crate::model::{ContactAction, ContactDecl, Joint, JointDefault, Model};
@@ -52,13 +52,13 @@ pub(super) fn changed_joints(
         }
     }
     // `contact` statements whose joint changed, by their pair.
-    let mut pairs = HashMap::new();
+    let mut pairs = HashSet::new();
     for (a, b) in before.contacts.iter().zip(&after.contacts) {
         if (a.a, a.b) != (b.a, b.b) {
             return None;
         }
         if !same_decl(a, b)? {
-            pairs.insert((b.a.min(b.b), b.a.max(b.b)), ());
+            pairs.insert((b.a.min(b.b), b.a.max(b.b)));
         }
     }
     if kinds.is_empty() && pairs.is_empty() {
@@ -69,7 +69,7 @@ pub(super) fn changed_joints(
             .iter()
             .enumerate()
             .filter(|(_, c)| {
-                kinds.contains(&c.kind) || pairs.contains_key(&(c.a.min(c.b), c.a.max(c.b)))
+                kinds.contains(&c.kind) || pairs.contains(&(c.a.min(c.b), c.a.max(c.b)))
             })
             .map(|(i, _)| i)
             .collect(),
